@@ -1,0 +1,31 @@
+"""loopmodes: reconfiguration analysis of single-loop mechanisms.
+
+Public API (stable names)::
+
+    mech = loopmodes.load("rrrrs-perpendicular", r=2)   # preset name or TOML path
+    phi = loopmodes.qme_coefficients(mech, theta1)       # (..., 5): phi_0..phi_4
+    sol = loopmodes.solve(mech, theta1)                  # Solutions, (N, 4, 4) angles
+"""
+
+from loopmodes.errors import AnalysisError, InputError, LoopmodesError
+from loopmodes.kinematics import loop_residual
+from loopmodes.mechanism import Mechanism
+from loopmodes.mechfile import load, preset_names
+from loopmodes.qme import qme_coefficients
+from loopmodes.solve import Solutions, solve
+from loopmodes.vanishing import find_vanishing
+
+__all__ = [
+    "AnalysisError",
+    "InputError",
+    "LoopmodesError",
+    "Mechanism",
+    "Solutions",
+    "find_vanishing",
+    "load",
+    "loop_residual",
+    "preset_names",
+    "qme_coefficients",
+    "solve",
+]
+__version__ = "0.1.0"
