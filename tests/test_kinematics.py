@@ -1,8 +1,9 @@
 import numpy as np
 
-from conftest import chain_frames
 from loopmodes.kinematics import end_position, frames, joint_origins, loop_residual
 from loopmodes.mechfile import load
+
+from independent import chain_frames
 
 
 def test_frames_match_explicit_products(rng):

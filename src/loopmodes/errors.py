@@ -38,10 +38,10 @@ class InputError(LoopmodesError, ValueError):
     def located(self, *, source: str | None = None, field: str | None = None) -> InputError:
         """Return a copy with the source and/or a field prefix filled in."""
         if field and self.field:
-            field = f"{field}.{self.field}" if not self.field.startswith("[") else field + self.field
-        return InputError(
-            self.message, source=self.source or source, field=field or self.field
-        )
+            field = (
+                f"{field}.{self.field}" if not self.field.startswith("[") else field + self.field
+            )
+        return InputError(self.message, source=self.source or source, field=field or self.field)
 
 
 class AnalysisError(LoopmodesError, RuntimeError):

@@ -142,7 +142,5 @@ def loop_residual(mechanism: Mechanism | DHTable, theta: np.ndarray) -> np.ndarr
 def _check_theta(dh: DHTable, theta) -> np.ndarray:
     theta = np.asarray(theta, dtype=float)
     if theta.ndim == 0 or theta.shape[-1] != dh.n:
-        raise ValueError(
-            f"expected joint angles of shape (..., {dh.n}), got shape {theta.shape}"
-        )
+        raise ValueError(f"expected joint angles of shape (..., {dh.n}), got shape {theta.shape}")
     return theta

@@ -124,7 +124,9 @@ class Mechanism:
             raise InputError("a mechanism needs at least one joint", source=self.source)
         for i, row in enumerate(self.exact_joints(), start=1):
             for key in ("alpha", "a", "d"):
-                self._check(getattr(row, key), getattr(self.joints[i - 1], key), f"joints[{i}].{key}")
+                self._check(
+                    getattr(row, key), getattr(self.joints[i - 1], key), f"joints[{i}].{key}"
+                )
         for k, value in enumerate(self.exact_center(), start=1):
             self._check(value, self.closure.center[k - 1], f"closure.center[{k}]")
 

@@ -144,8 +144,9 @@ def solve(
     Solutions
     """
     theta1 = np.atleast_1d(np.asarray(theta1, dtype=float)).ravel()
-    chunks = list(solve_chunks(mechanism, theta1, tolerance=tolerance, vanishing=vanishing,
-                               workers=workers))
+    chunks = list(
+        solve_chunks(mechanism, theta1, tolerance=tolerance, vanishing=vanishing, workers=workers)
+    )
     return _concatenate(chunks, theta1, tolerance, mechanism.length_scale)
 
 
@@ -245,10 +246,10 @@ def _solve_chunk(setup: _Setup, theta1: np.ndarray) -> Solutions:
     valid &= ~free[:, None]
 
     xt, yt, zt = s_in_frame1(v, c1, s1)
-    c3, s3, folded = _theta3(v, xt[:, None], yt[:, None], zt[:, None], c2, s2, c4, s4,
-                              setup.length_scale)
+    c3, s3, folded = _theta3(
+        v, xt[:, None], yt[:, None], zt[:, None], c2, s2, c4, s4, setup.length_scale
+    )
 
-    n = len(theta1)
     cos_all = np.stack([np.broadcast_to(c1[:, None], c2.shape), c2, c3, c4], axis=-1)
     sin_all = np.stack([np.broadcast_to(s1[:, None], s2.shape), s2, s3, s4], axis=-1)
     position = end_position_cs(setup.dh, cos_all, sin_all)
@@ -408,7 +409,6 @@ def _drop_duplicates(theta: np.ndarray, valid: np.ndarray, tol: float = 1e-7) ->
 
 
 def _pack(theta1, theta, residual, valid, free, folded, phi, setup: _Setup) -> Solutions:
-    n = len(theta1)
     # Order: valid first, then by theta_2.
     key = np.where(valid, theta[..., 1], np.inf)
     order = np.argsort(key, axis=1, kind="stable")

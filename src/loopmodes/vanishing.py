@@ -16,7 +16,7 @@ import numpy as np
 import sympy as sp
 
 from loopmodes.mechanism import Mechanism
-from loopmodes.qme import U, chain_values, coefficients_at, exact_qme_polynomials
+from loopmodes.qme import chain_values, coefficients_at, exact_qme_polynomials
 
 NUMERIC_TOLERANCE = 1e-9
 
@@ -122,7 +122,9 @@ def _exact(mechanism: Mechanism, polys: list[sp.Poly]) -> VanishingSet:
         order = min(8 - p.degree() for p in nonzero)
         points.append(VanishingPoint(float(np.pi), "pi", "oo", order))
     points.sort(key=lambda p: p.theta1)
-    return VanishingSet(points=tuple(points), everywhere=False, method="exact", gcd=str(gcd.as_expr()))
+    return VanishingSet(
+        points=tuple(points), everywhere=False, method="exact", gcd=str(gcd.as_expr())
+    )
 
 
 def _real_roots(factor: sp.Poly) -> list[sp.Expr]:
