@@ -52,3 +52,51 @@ def random_rrrrs(rng: np.random.Generator, assemblable: bool = True):
     center = chain_frames(rows, pose)[-1][:3, 3] if assemblable else rng.normal(size=3)
     mech = parse_mechanism(rrrrs_toml(rows, [float(c) for c in center]), source="random.toml")
     return mech, rows, pose
+
+
+def dh_matrices(theta: np.ndarray, d: float, a: float, alpha: float) -> np.ndarray:
+    """`dh_matrix` batched over theta of shape (N,): shape (N, 4, 4)."""
+    ct, st, ca, sa = np.cos(theta), np.sin(theta), np.cos(alpha), np.sin(alpha)
+    out = np.zeros((len(theta), 4, 4))
+    out[:, 0] = np.stack([ct, -st * ca, st * sa, a * ct], axis=1)
+    out[:, 1] = np.stack([st, ct * ca, -ct * sa, a * st], axis=1)
+    out[:, 2, 1:] = [sa, ca, d]
+    out[:, 3, 3] = 1.0
+    return out
+
+
+def end_points(rows, theta: np.ndarray) -> np.ndarray:
+    """O_n for a batch of configurations (N, n) by explicit 4x4 products: (N, 3)."""
+    pose = np.broadcast_to(np.eye(4), (len(theta), 4, 4))
+    for k, (alpha, a, d) in enumerate(rows):
+        pose = pose @ dh_matrices(theta[:, k], d, a, alpha)
+    return pose[:, :3, 3]
+
+
+def newton_multistart(rows, center, theta1: float, starts: int, rng) -> np.ndarray:
+    """All solutions (theta2, theta3, theta4) of O_4 = S at fixed theta1 found by damped
+    Gauss-Newton from random starts, deduplicated: shape (k, 4) with theta1 first."""
+    x = rng.uniform(-np.pi, np.pi, size=(starts, 3))
+    h = 1e-7
+    for _ in range(40):
+        full = np.column_stack([np.full(starts, theta1), x])
+        f = end_points(rows, full) - center
+        jac = np.empty((starts, 3, 3))
+        for j in range(3):
+            shifted = full.copy()
+            shifted[:, j + 1] += h
+            jac[:, :, j] = (end_points(rows, shifted) - center - f) / h
+        jt = np.transpose(jac, (0, 2, 1))
+        lhs = jt @ jac + 1e-12 * np.eye(3)
+        dx = np.linalg.solve(lhs, -(jt @ f[..., None]))[..., 0]
+        norm = np.linalg.norm(dx, axis=1, keepdims=True)
+        x = x + dx * np.minimum(1.0, 0.5 / np.maximum(norm, 1e-300))
+    full = np.column_stack([np.full(starts, theta1), x])
+    residual = np.linalg.norm(end_points(rows, full) - center, axis=1)
+    good = full[residual < 1e-11]
+    good = np.angle(np.exp(1j * good))
+    distinct: list[np.ndarray] = []
+    for q in good:
+        if all(np.abs(np.angle(np.exp(1j * (q - p)))).max() > 1e-5 for p in distinct):
+            distinct.append(q)
+    return np.array(distinct).reshape(-1, 4)

@@ -98,10 +98,25 @@ def find_vanishing(mechanism: Mechanism) -> VanishingSet:
     -------
     VanishingSet
     """
-    polys, algebraic = exact_qme_polynomials(mechanism)
-    if algebraic:
-        return _exact(mechanism, polys)
-    return _numeric(mechanism, polys)
+    if radical_values(mechanism):
+        polys, algebraic = exact_qme_polynomials(mechanism)
+        if algebraic:
+            return _exact(mechanism, polys)
+    return _numeric(mechanism)
+
+
+def radical_values(mechanism: Mechanism) -> bool:
+    """True if every value the QME uses is a rational or built from rationals by radicals.
+
+    Only then are the exact gcd and factorisation cheap and certain; a value such as
+    cos(37 pi / 180) or cos(7/10) sends the computation to the numeric route.
+    """
+    values = chain_values(mechanism, exact=True)
+    numbers = [*values.a, *values.d, *values.p, *values.q, *values.center]
+    transcendental = (sp.sin, sp.cos, sp.tan, sp.asin, sp.acos, sp.atan, sp.exp, sp.log)
+    return all(
+        sp.sympify(x).is_algebraic and not sp.sympify(x).has(*transcendental) for x in numbers
+    )
 
 
 def _exact(mechanism: Mechanism, polys: list[sp.Poly]) -> VanishingSet:
@@ -155,28 +170,36 @@ def _as_pi_multiple(u_root: sp.Expr, value: float) -> str | None:
     return str(candidate) if is_zero else None
 
 
-def _numeric(mechanism: Mechanism, polys: list[sp.Poly]) -> VanishingSet:
-    """Common real roots found numerically, checked on the float coefficients."""
+def _numeric(mechanism: Mechanism) -> VanishingSet:
+    """Common real roots found numerically.
+
+    Each phi_i is a trigonometric polynomial of degree 4 in theta_1: nine equispaced
+    samples give its Fourier coefficients exactly, and the roots on the unit circle of
+    z^4 phi_i(z) are its real zeros. Candidates from every nonzero phi_i are kept where
+    all coefficients vanish to `NUMERIC_TOLERANCE` relative to their largest value.
+    """
     values = chain_values(mechanism)
+    samples = 2 * np.pi * np.arange(9) / 9
+    phi_samples = coefficients_at(values, np.cos(samples), np.sin(samples))  # (9, 5)
     grid = np.linspace(-np.pi, np.pi, 721)
     scale = np.abs(coefficients_at(values, np.cos(grid), np.sin(grid))).max()
     if scale == 0:
         return VanishingSet(points=(), everywhere=True, method="numeric")
+    fourier = np.fft.fft(phi_samples, axis=0) / 9  # c_k for k = 0..4, -4..-1
     candidates = []
-    for poly in polys:
-        coeffs = [complex(sp.N(c)) for c in poly.all_coeffs()]
-        if len(coeffs) > 1:
-            candidates.extend(r.real for r in np.roots(coeffs) if abs(r.imag) < 1e-6)
-    points = []
-    for u in candidates:
-        theta = float(wrap_angle(2 * np.arctan(u)))
+    for i in range(5):
+        coeffs = np.concatenate([fourier[5:, i], fourier[:5, i]])  # c_-4 .. c_4
+        if np.abs(coeffs).max() <= NUMERIC_TOLERANCE * scale:
+            continue
+        roots = np.roots(coeffs[::-1])  # z^4 phi(z), highest power first
+        candidates.extend(np.angle(roots[np.abs(np.abs(roots) - 1) < 1e-6]))
+    points: list[VanishingPoint] = []
+    for theta in candidates:
+        theta = float(wrap_angle(theta))
         phi = coefficients_at(values, np.cos(theta), np.sin(theta))
         if np.abs(phi).max() <= NUMERIC_TOLERANCE * scale and all(
             abs(wrap_angle(theta - p.theta1)) > 1e-6 for p in points
         ):
             points.append(VanishingPoint(theta, None, None, 0))
-    phi_pi = coefficients_at(values, -1.0, 0.0)
-    if np.abs(phi_pi).max() <= NUMERIC_TOLERANCE * scale:
-        points.append(VanishingPoint(float(np.pi), None, None, 0))
     points.sort(key=lambda p: p.theta1)
     return VanishingSet(points=tuple(points), everywhere=False, method="numeric")
