@@ -12,7 +12,7 @@ from loopmodes.kinematics import loop_residual
 from loopmodes.mechanism import Mechanism
 from loopmodes.mechfile import load, preset_names
 from loopmodes.qme import qme_coefficients
-from loopmodes.solve import Solutions, solve
+from loopmodes.solver import Solutions, solve
 from loopmodes.vanishing import find_vanishing
 
 __all__ = [

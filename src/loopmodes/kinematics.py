@@ -106,19 +106,35 @@ def end_position_cs(dh: DHTable, cos_theta: np.ndarray, sin_theta: np.ndarray) -
     -------
     numpy.ndarray, shape (..., 3)
     """
-    shape = cos_theta.shape[:-1]
-    x = np.zeros(shape)
-    y = np.zeros(shape)
-    z = np.zeros(shape)
+    joints = range(dh.n)
+    x, y, z = end_position_joints(
+        dh, [cos_theta[..., i] for i in joints], [sin_theta[..., i] for i in joints]
+    )
+    return np.stack(np.broadcast_arrays(x, y, z), axis=-1)
+
+
+def end_position_joints(dh: DHTable, cosines, sines) -> tuple:
+    """`end_position` from per-joint sequences of cosines and sines.
+
+    Parameters
+    ----------
+    dh : DHTable
+    cosines, sines : sequence of n arrays, mutually broadcastable
+
+    Returns
+    -------
+    x, y, z : numpy.ndarray
+        Coordinates of O_n in the base frame, with the broadcast shape.
+    """
+    x = y = z = 0.0
     for i in range(dh.n - 1, -1, -1):
         p, q = dh.cos_alpha[i], dh.sin_alpha[i]
         # Rx(alpha) then translate by (a, 0, d), then Rz(theta).
-        y, z = p * y - q * z, q * y + p * z
+        y, z = p * y - q * z, q * y + p * z + dh.d[i]
         x = x + dh.a[i]
-        z = z + dh.d[i]
-        c, s = cos_theta[..., i], sin_theta[..., i]
+        c, s = cosines[i], sines[i]
         x, y = c * x - s * y, s * x + c * y
-    return np.stack([x, y, z], axis=-1)
+    return x, y, z
 
 
 def loop_residual(mechanism: Mechanism | DHTable, theta: np.ndarray) -> np.ndarray:

@@ -16,7 +16,7 @@ import numpy as np
 import sympy as sp
 
 from loopmodes.mechanism import Mechanism
-from loopmodes.qme import chain_values, coefficients_at, exact_qme_polynomials
+from loopmodes.qme import U, chain_values, coefficients_at, exact_qme_polynomials
 
 NUMERIC_TOLERANCE = 1e-9
 
@@ -35,12 +35,15 @@ class VanishingPoint:
         Exact u = tan(theta_1 / 2) (``"oo"`` for theta_1 = pi), None if numeric.
     multiplicity : int
         Order of the common root (how fast the coefficients vanish); 0 if unknown.
+    factor : str or None
+        The irreducible factor of the gcd (polynomial in u) that vanishes here.
     """
 
     theta1: float
     exact: str | None
     u_exact: str | None
     multiplicity: int
+    factor: str | None = None
 
 
 @dataclass(frozen=True)
@@ -131,11 +134,11 @@ def _exact(mechanism: Mechanism, polys: list[sp.Poly]) -> VanishingSet:
         _, factors = sp.factor_list(gcd)
         for factor, power in factors:
             for root in _real_roots(factor):
-                points.append(_point_from_u(root, power))
+                points.append(_point_from_u(root, power, factor))
     # theta_1 = pi corresponds to u = infinity: every polynomial loses degree 8.
     if all(p.degree() < 8 for p in nonzero):
         order = min(8 - p.degree() for p in nonzero)
-        points.append(VanishingPoint(float(np.pi), "pi", "oo", order))
+        points.append(VanishingPoint(float(np.pi), "pi", "oo", order, None))
     points.sort(key=lambda p: p.theta1)
     return VanishingSet(
         points=tuple(points), everywhere=False, method="exact", gcd=str(gcd.as_expr())
@@ -149,11 +152,13 @@ def _real_roots(factor: sp.Poly) -> list[sp.Expr]:
     return [r for r in sp.real_roots(factor)]
 
 
-def _point_from_u(u_root: sp.Expr, multiplicity: int) -> VanishingPoint:
+def _point_from_u(u_root: sp.Expr, multiplicity: int, factor: sp.Poly) -> VanishingPoint:
     theta = 2 * sp.atan(u_root)
     value = float(sp.N(theta, 30))
     exact = _as_pi_multiple(u_root, value) or str(sp.simplify(theta))
-    return VanishingPoint(float(wrap_angle(value)), exact, str(u_root), multiplicity)
+    return VanishingPoint(
+        float(wrap_angle(value)), exact, str(u_root), multiplicity, str(factor.as_expr())
+    )
 
 
 def _as_pi_multiple(u_root: sp.Expr, value: float) -> str | None:
@@ -203,3 +208,58 @@ def _numeric(mechanism: Mechanism) -> VanishingSet:
             points.append(VanishingPoint(theta, None, None, 0))
     points.sort(key=lambda p: p.theta1)
     return VanishingSet(points=tuple(points), everywhere=False, method="numeric")
+
+
+def limit_quartics(mechanism: Mechanism, vanishing: VanishingSet) -> np.ndarray:
+    """The QME in the limit theta_1 -> theta_1* at each vanishing point.
+
+    With phi_i(u) = f(u)^m psi_i(u), where f is the irreducible factor of the gcd that
+    vanishes at u* and m its multiplicity, the roots T of sum psi_i(u) T^i depend
+    continuously on u and give, at u*, the limits of the theta_2 branches that reach the
+    vanishing point. Exact division on the exact route; on the numeric route the
+    normalised coefficients just beside theta_1* (error about 1e-5).
+
+    Returns
+    -------
+    numpy.ndarray, shape (len(vanishing.points), 5)
+        psi_0..psi_4 at each point, scaled to unit maximum; zeros if unknown.
+    """
+    out = np.zeros((len(vanishing.points), 5))
+    if vanishing.method == "exact":
+        polys, _ = exact_qme_polynomials(mechanism)
+        for k, point in enumerate(vanishing.points):
+            out[k] = _exact_limit(polys, point)
+    else:
+        values = chain_values(mechanism)
+        for k, point in enumerate(vanishing.points):
+            for side in (1e-5, -1e-5):
+                t = point.theta1 + side
+                phi = coefficients_at(values, np.cos(t), np.sin(t))
+                phi = phi / np.abs(phi).max()
+                out[k] += phi * np.sign(phi[np.argmax(np.abs(phi))])
+            out[k] /= 2
+    norms = np.abs(out).max(axis=1, keepdims=True)
+    return np.divide(out, norms, out=np.zeros_like(out), where=norms > 0)
+
+
+def _exact_limit(polys: list[sp.Poly], point: VanishingPoint) -> np.ndarray:
+    domain = next((p.domain for p in polys if not p.is_zero), sp.QQ)
+    if point.u_exact == "oo":
+        # u = oo: use v = 1/u, P~(v) = v^8 P(1/v), and the point v = 0.
+        polys = [p if p.is_zero else _reciprocal(p) for p in polys]
+        factor, u_star = sp.Poly(U, U, domain=domain), sp.Integer(0)
+    else:
+        u_star = sp.sympify(point.u_exact)
+        factor = sp.Poly(sp.sympify(point.factor, locals={"u": U}), U, domain=domain)
+    reduced = list(polys)
+    while all(p.is_zero or p.rem(factor).is_zero for p in reduced):
+        reduced = [p if p.is_zero else p.quo(factor) for p in reduced]
+    values = [0.0 if p.is_zero else float(sp.N(p.as_expr().subs(U, u_star), 30)) for p in reduced]
+    return np.array(values)
+
+
+def _reciprocal(p: sp.Poly) -> sp.Poly:
+    """u^8 p(1/u) for a polynomial of degree at most 8."""
+    coeffs = p.all_coeffs()
+    full = [0] * (9 - len(coeffs)) + coeffs
+    return sp.Poly(list(reversed(full)), U, domain=p.domain)

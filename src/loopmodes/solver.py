@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from loopmodes.kinematics import end_position_cs
+from loopmodes.kinematics import end_position_joints
 from loopmodes.mechanism import DHTable, Mechanism
 from loopmodes.qme import (
     ChainValues,
@@ -230,75 +230,174 @@ def _concatenate(chunks, theta1, tolerance, length_scale) -> Solutions:
 
 
 # ----- one chunk ----------------------------------------------------------------------
-def _solve_chunk(setup: _Setup, theta1: np.ndarray) -> Solutions:
+# Candidate-major layout: every per-candidate array has shape (4, n) for n input angles.
+
+
+def complete(
+    mechanism: Mechanism,
+    theta1,
+    theta2,
+    *,
+    tolerance: float = TOLERANCE,
+) -> Solutions:
+    """Complete given (theta_1, theta_2) pairs to configurations, without the QME.
+
+    theta_4 and theta_3 follow in closed form as in `solve` (two elbow solutions when
+    a_3 = 0 or sin(alpha_3) = 0); a pair that does not close the loop gives none. Used at
+    input angles where every theta_2 closes the loop (`Solutions.theta2_free`).
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    theta1, theta2 : array_like, shape (N,)
+        Radians.
+
+    Returns
+    -------
+    Solutions
+        ``theta2_free`` is False throughout; configurations are verified as in `solve`.
+    """
+    theta1 = np.atleast_1d(np.asarray(theta1, dtype=float)).ravel()
+    theta2 = np.broadcast_to(np.asarray(theta2, dtype=float), theta1.shape)
+    empty = VanishingSet(points=(), everywhere=False, method="none")
+    setup = _setup(mechanism, tolerance, empty)
+    return _solve_chunk(setup, theta1, theta2)
+
+
+def _solve_chunk(setup: _Setup, theta1: np.ndarray, theta2: np.ndarray | None = None) -> Solutions:
     v = setup.values
+    n = len(theta1)
     c1, s1 = np.cos(theta1), np.sin(theta1)
-    forms = ReducedForms(*np.broadcast_arrays(*vars(reduced_forms(v, c1, s1)).values(), c1)[:-1])
-    trig = trig_coefficients(v, forms)
-    phi = np.stack(np.broadcast_arrays(*quartic_from_trig(*trig)), axis=-1)
+    raw = reduced_forms(v, c1, s1)
+    forms = ReducedForms(*(np.broadcast_to(x, (n,)) for x in vars(raw).values()))
+    trig = [np.broadcast_to(x, (n,)) for x in trig_coefficients(v, forms)]
+    phi = [np.broadcast_to(x, (n,)) for x in quartic_from_trig(*trig)]
     free = setup.vanishing.contains(theta1)
 
-    if setup.case == "quartic":
-        c2, s2, valid = _theta2_from_quartic(trig, len(theta1))
+    if theta2 is not None:
+        c2 = np.broadcast_to(np.cos(theta2), (4, n))
+        s2 = np.broadcast_to(np.sin(theta2), (4, n))
+        if setup.case == "quartic":
+            c4, s4 = _theta4_from_forms(v, forms, c2, s2)
+            valid = np.zeros((4, n), dtype=bool)
+            valid[0] = True
+        else:
+            c4, s4, valid = _theta4_planar(v, forms, setup.case, c2, s2)
+            valid[2:] = False
+    elif setup.case == "quartic":
+        c2, s2, valid = _theta2_from_quartic(trig, phi)
         c4, s4 = _theta4_from_forms(v, forms, c2, s2)
     else:
-        c2, s2, c4, s4, valid = _theta2_theta4_planar(v, forms, setup.case, len(theta1))
-    valid &= ~free[:, None]
+        c2, s2, c4, s4, valid = _theta2_theta4_planar(v, forms, setup.case)
+    valid &= ~free
 
     xt, yt, zt = s_in_frame1(v, c1, s1)
-    c3, s3, folded = _theta3(
-        v, xt[:, None], yt[:, None], zt[:, None], c2, s2, c4, s4, setup.length_scale
-    )
+    c3, s3, folded = _theta3(v, xt, yt, zt, c2, s2, c4, s4, setup.length_scale)
 
-    cos_all = np.stack([np.broadcast_to(c1[:, None], c2.shape), c2, c3, c4], axis=-1)
-    sin_all = np.stack([np.broadcast_to(s1[:, None], s2.shape), s2, s3, s4], axis=-1)
-    position = end_position_cs(setup.dh, cos_all, sin_all)
-    residual = np.sqrt(((position - setup.dh.center) ** 2).sum(axis=-1))
+    cosines = (c1, c2, c3, c4)
+    sines = (s1, s2, s3, s4)
+    position = end_position_joints(setup.dh, cosines, sines)
+    residual = np.sqrt(sum((position[k] - setup.dh.center[k]) ** 2 for k in range(3)))
     valid &= residual <= setup.tolerance * setup.length_scale
-
-    theta = wrap_angle(np.arctan2(sin_all, cos_all))
-    valid = _drop_duplicates(theta, valid)
-    return _pack(theta1, theta, residual, valid, free, folded, phi, setup)
+    return _pack(theta1, cosines, sines, residual, valid, free, folded, phi, setup)
 
 
-def _theta2_from_quartic(trig, n: int):
-    """Candidate (cos, sin) of theta_2 from the QME, shape (n, 4) each, and validity."""
-    zeta, b0, b1, b2, b3, b4 = np.broadcast_arrays(*trig)
-    # Harmonic form g = h0 + h1c cos + h1s sin + h2c cos 2t + h2s sin 2t.
-    h0 = zeta + (b0 + b1) / 2
-    h1c, h1s = b4, b3
-    h2c, h2s = (b1 - b0) / 2, b2 / 2
-    # Rotate theta_2 = theta' + delta so that the leading coefficient g(pi + delta) of the
-    # quartic in T' = tan(theta'/2) is the largest of five equispaced candidates.
+def _theta2_from_quartic(trig, phi: np.ndarray):
+    """Candidate (cos, sin) of theta_2 from the QME, shape (4, n) each, and validity.
+
+    Roots are sorted; a cluster of close roots (a multiple root) is replaced by its mean
+    and kept once.
+    """
+    n = len(trig[0])
+    lead = phi[4]
+    scale = np.maximum.reduce([np.abs(x) for x in phi])
+    cd = np.ones(n)
+    sd = np.zeros(n)
+    coeffs = phi
+    # Where the leading coefficient g(pi) is small (a root near theta_2 = pi, or T = oo),
+    # rotate theta_2 = theta' + delta so that it is not.
+    weak = np.abs(lead) < 0.1 * scale
+    if weak.any():
+        idx = np.flatnonzero(weak)
+        h = _harmonics(*(x[idx] for x in trig))
+        delta = _best_rotation(h)
+        cd[idx], sd[idx] = np.cos(delta), np.sin(delta)
+        coeffs = [x.copy() for x in phi]
+        for column, rotated in zip(coeffs, quartic_from_harmonics(*_rotate(h, delta)), strict=True):
+            column[idx] = rotated
+        lead = coeffs[4]
+    solvable = np.abs(lead) > 1e-14 * scale
+    inv = 1.0 / np.where(solvable, lead, 1.0)
+    re, im = quartic_roots_monic(coeffs[3] * inv, coeffs[2] * inv, coeffs[1] * inv, coeffs[0] * inv)
+    near_real = 2 * im <= _NEAR_REAL * (1 + re * re)
+    # Roots that are far from real are moved out of the way (distinct large sentinels),
+    # then the four values are sorted by a sorting network.
+    far = np.array([1e20, 2e20, 3e20, 4e20])[:, None]
+    r = [np.where(near_real[k], re[k], far[k]) for k in range(4)]
+    for i, j in ((0, 1), (2, 3), (0, 2), (1, 3), (1, 2)):
+        r[i], r[j] = np.minimum(r[i], r[j]), np.maximum(r[i], r[j])
+    r, keep = _merge_sorted(r)
+    keep &= solvable
+    t = np.stack(r)
+    t = np.where(keep, t, 0.0)
+    t2 = t * t
+    denom = 1.0 / (1 + t2)
+    cp, sp_ = (1 - t2) * denom, 2 * t * denom
+    return cp * cd - sp_ * sd, sp_ * cd + cp * sd, keep
+
+
+def _merge_sorted(r: list[np.ndarray]):
+    """Merge clusters of close sorted roots into their mean; keep one per cluster.
+
+    Ferrari's formulas give an m-fold root as m roots spread by about eps^(1/m) around
+    it; their mean is accurate (for m = 4 it is -b/4 exactly).
+    """
+    width = [_MERGE * (1 + np.minimum(x * x, 1e12)) / 2 for x in r]
+    close = [(r[k + 1] - r[k]) <= width[k] for k in range(3)]
+    # prefix sums within clusters, then totals propagated back from each cluster's end
+    total = [r[0]]
+    count = [np.ones_like(r[0])]
+    for k in range(1, 4):
+        total.append(r[k] + np.where(close[k - 1], total[k - 1], 0.0))
+        count.append(1.0 + np.where(close[k - 1], count[k - 1], 0.0))
+    for k in range(2, -1, -1):
+        total[k] = np.where(close[k], total[k + 1], total[k])
+        count[k] = np.where(close[k], count[k + 1], count[k])
+    merged = [total[k] / count[k] for k in range(4)]
+    keep = np.stack([r[0] < 1e19] + [(r[k] < 1e19) & ~close[k - 1] for k in range(1, 4)])
+    return merged, keep
+
+
+def _harmonics(zeta, b0, b1, b2, b3, b4):
+    """Harmonic form ``(h0, h1c, h1s, h2c, h2s)`` of Equation (9)."""
+    return zeta + (b0 + b1) / 2, b4, b3, (b1 - b0) / 2, b2 / 2
+
+
+def _best_rotation(h) -> np.ndarray:
+    """Among five equispaced delta, the one with the largest |g(pi + delta)|."""
+    h0, h1c, h1s, h2c, h2s = (x[:, None] for x in h)
     deltas = 2 * np.pi * np.arange(5) / 5
     lead = (
-        h0[:, None]
-        - h1c[:, None] * np.cos(deltas)
-        - h1s[:, None] * np.sin(deltas)
-        + h2c[:, None] * np.cos(2 * deltas)
-        + h2s[:, None] * np.sin(2 * deltas)
+        h0
+        - h1c * np.cos(deltas)
+        - h1s * np.sin(deltas)
+        + h2c * np.cos(2 * deltas)
+        + h2s * np.sin(2 * deltas)
     )
-    lead0_ok = np.abs(lead[:, 0]) >= 0.25 * np.abs(lead).max(axis=1)
-    pick = np.where(lead0_ok, 0, np.argmax(np.abs(lead), axis=1))
-    delta = deltas[pick]
-    cd, sd = np.cos(delta), np.sin(delta)
-    c2d, s2d = np.cos(2 * delta), np.sin(2 * delta)
-    g1c, g1s = h1c * cd + h1s * sd, h1s * cd - h1c * sd
-    g2c, g2s = h2c * c2d + h2s * s2d, h2s * c2d - h2c * s2d
-    phi = quartic_from_harmonics(h0, g1c, g1s, g2c, g2s)
-    lead4 = phi[4]
-    scale = np.maximum.reduce([np.abs(p) for p in phi])
-    solvable = np.abs(lead4) > 1e-14 * scale
-    safe = np.where(solvable, lead4, 1.0)
-    re, im = quartic_roots_monic(phi[3] / safe, phi[2] / safe, phi[1] / safe, phi[0] / safe)
-    near_real = 2 * im / (1 + re * re) <= _NEAR_REAL
-    re = _merge_clusters(re, near_real)
-    # theta' = 2 atan(T'): cos and sin by the half-angle formulas, then rotate by delta.
-    t2 = re * re
-    cp, sp_ = (1 - t2) / (1 + t2), 2 * re / (1 + t2)
-    c2 = cp * cd[:, None] - sp_ * sd[:, None]
-    s2 = sp_ * cd[:, None] + cp * sd[:, None]
-    return c2, s2, near_real & solvable[:, None]
+    return deltas[np.argmax(np.abs(lead), axis=1)]
+
+
+def _rotate(h, delta: np.ndarray):
+    """Harmonic coefficients of g(theta' + delta) as a function of theta'."""
+    h0, h1c, h1s, h2c, h2s = h
+    cd, sd, c2d, s2d = np.cos(delta), np.sin(delta), np.cos(2 * delta), np.sin(2 * delta)
+    return (
+        h0,
+        h1c * cd + h1s * sd,
+        h1s * cd - h1c * sd,
+        h2c * c2d + h2s * s2d,
+        h2s * c2d - h2c * s2d,
+    )
 
 
 def quartic_from_harmonics(h0, h1c, h1s, h2c, h2s):
@@ -313,72 +412,60 @@ def quartic_from_harmonics(h0, h1c, h1s, h2c, h2s):
     )
 
 
-def _merge_clusters(re: np.ndarray, near_real: np.ndarray) -> np.ndarray:
-    """Replace roots that lie close together by their mean (multiple roots).
-
-    Ferrari's formulas give an m-fold root as m roots spread by about eps^(1/m); their
-    mean is accurate. Complex pairs already share their real part.
-    """
-    order = np.argsort(re, axis=1)
-    sorted_re = np.take_along_axis(re, order, axis=1)
-    sorted_ok = np.take_along_axis(near_real, order, axis=1)
-    width = _MERGE * (1 + sorted_re * sorted_re) / 2
-    close = (np.diff(sorted_re, axis=1) <= width[:, 1:]) & sorted_ok[:, 1:] & sorted_ok[:, :-1]
-    if not close.any():
-        return re
-    label = np.concatenate([np.zeros((len(re), 1), dtype=int), np.cumsum(~close, axis=1)], axis=1)
-    merged = sorted_re.copy()
-    for k in range(4):
-        members = label == label[:, k : k + 1]
-        merged[:, k] = (sorted_re * members).sum(axis=1) / members.sum(axis=1)
-    out = np.empty_like(re)
-    np.put_along_axis(out, order, merged, axis=1)
-    return out
-
-
 def _theta4_from_forms(v: ChainValues, forms: ReducedForms, c2, s2):
     """cos and sin of theta_4 from K1 = a4 q3 s4 and K2 = a3 a4 c4 (generic case)."""
     a3, a4, q3 = v.a[2], v.a[3], v.q[2]
-    k1 = forms.k1_0[:, None] + forms.k1_c[:, None] * c2 + forms.k1_s[:, None] * s2
-    k2 = forms.k2_0[:, None] + forms.k2_c[:, None] * c2 + forms.k2_s[:, None] * s2
-    s4 = k1 / (q3 * a4)
-    c4 = k2 / (a3 * a4)
-    norm = np.sqrt(s4 * s4 + c4 * c4)
-    norm = np.where(norm > 0, norm, 1.0)
-    return c4 / norm, s4 / norm
+    s4 = (forms.k1_0 + forms.k1_c * c2 + forms.k1_s * s2) * (1 / (q3 * a4))
+    c4 = (forms.k2_0 + forms.k2_c * c2 + forms.k2_s * s2) * (1 / (a3 * a4))
+    inv = 1 / np.sqrt(s4 * s4 + c4 * c4 + 1e-300)
+    return c4 * inv, s4 * inv
 
 
-def _theta2_theta4_planar(v: ChainValues, forms: ReducedForms, case: str, n: int):
+def _theta2_theta4_planar(v: ChainValues, forms: ReducedForms, case: str):
     """Degenerate cases: the QME is the square of a linear trigonometric equation.
 
     ``parallel34`` (sin alpha_3 = 0): K1(theta_2) = 0 gives theta_2; cos theta_4 = K2/(a3 a4)
     with two elbow signs of sin theta_4. ``a3zero``: K2(theta_2) = 0 gives theta_2;
-    sin theta_4 = K1/(a4 q3) with two signs of cos theta_4.
+    sin theta_4 = K1/(a4 q3) with two signs of cos theta_4. Candidates 0, 1 share the first
+    theta_2 and candidates 2, 3 the second.
     """
-    a3, a4, q3 = v.a[2], v.a[3], v.q[2]
     if case == "parallel34":
         k0, kc, ks = forms.k1_0, forms.k1_c, forms.k1_s
-        other = (forms.k2_0, forms.k2_c, forms.k2_s, a3 * a4)
     else:
         k0, kc, ks = forms.k2_0, forms.k2_c, forms.k2_s
-        other = (forms.k1_0, forms.k1_c, forms.k1_s, q3 * a4)
     radius = np.hypot(kc, ks)
-    ratio = np.where(radius > 0, -k0 / np.where(radius > 0, radius, 1.0), np.inf)
+    ratio = np.divide(-k0, radius, out=np.full_like(radius, np.inf), where=radius > 0)
     reachable = np.abs(ratio) <= 1 + 1e-12
     spread = np.arccos(np.clip(ratio, -1.0, 1.0))
     base = np.arctan2(ks, kc)
-    t2 = np.stack([base + spread, base - spread], axis=1)  # (n, 2)
-    c2 = np.repeat(np.cos(t2), 2, axis=1)
-    s2 = np.repeat(np.sin(t2), 2, axis=1)
-    o0, oc, os_, divisor = other
-    known = (o0[:, None] + oc[:, None] * c2 + os_[:, None] * s2) / divisor
+    t2 = np.stack([base + spread, base + spread, base - spread, base - spread])
+    c2, s2 = np.cos(t2), np.sin(t2)
+    c4, s4, keep = _theta4_planar(v, forms, case, c2, s2)
+    # Keep one of coinciding candidates: equal theta_2 at a tangency.
+    tangent = spread <= 1e-7
+    keep[2:] &= ~tangent
+    keep &= reachable
+    return c2, s2, c4, s4, keep
+
+
+def _theta4_planar(v: ChainValues, forms: ReducedForms, case: str, c2, s2):
+    """theta_4 for candidate theta_2 in the degenerate cases: two elbows, slots (0, 1) and
+    (2, 3) for the theta_2 of slots 0 and 2; a repeated elbow (straight 2R) is kept once."""
+    a3, a4, q3 = v.a[2], v.a[3], v.q[2]
+    if case == "parallel34":
+        o0, oc, os_, divisor = forms.k2_0, forms.k2_c, forms.k2_s, a3 * a4
+    else:
+        o0, oc, os_, divisor = forms.k1_0, forms.k1_c, forms.k1_s, q3 * a4
+    known = (o0 + oc * c2 + os_ * s2) / divisor
     fits = np.abs(known) <= 1 + 1e-9
     known = np.clip(known, -1.0, 1.0)
-    elbow = np.sqrt(1 - known * known) * np.array([1.0, -1.0, 1.0, -1.0])
-    valid = np.repeat(reachable[:, None], 4, axis=1) & fits
+    elbow = np.sqrt(1 - known * known) * np.array([1.0, -1.0, 1.0, -1.0])[:, None]
+    keep = fits.copy()
+    keep[1] &= np.abs(elbow[0]) > 1e-7
+    keep[3] &= np.abs(elbow[2]) > 1e-7
     if case == "parallel34":
-        return c2, s2, known, elbow, valid
-    return c2, s2, elbow, known, valid
+        return known, elbow, keep
+    return elbow, known, keep
 
 
 def _theta3(v: ChainValues, xt, yt, zt, c2, s2, c4, s4, length_scale: float):
@@ -391,41 +478,41 @@ def _theta3(v: ChainValues, xt, yt, zt, c2, s2, c4, s4, length_scale: float):
     w2 = p3 * a4 * s4 - q3 * d4
     cross = w1 * l2 - w2 * l1
     dot = w1 * l1 + w2 * l2
-    norm = np.hypot(cross, dot)
+    norm = np.sqrt(cross * cross + dot * dot)
     folded = norm <= (1e-9 * length_scale) ** 2
-    safe = np.where(folded, 1.0, norm)
-    return np.where(folded, 1.0, dot / safe), np.where(folded, 0.0, cross / safe), folded
+    inv = 1.0 / np.where(folded, 1.0, norm)
+    return np.where(folded, 1.0, dot * inv), np.where(folded, 0.0, cross * inv), folded
 
 
-def _drop_duplicates(theta: np.ndarray, valid: np.ndarray, tol: float = 1e-7) -> np.ndarray:
-    """Keep the first of candidates that give the same configuration (within ``tol`` rad)."""
-    valid = valid.copy()
-    k = theta.shape[1]
-    for i in range(k):
-        for j in range(i + 1, k):
-            diff = np.abs(wrap_angle(theta[:, i] - theta[:, j])).max(axis=-1)
-            valid[:, j] &= ~(valid[:, i] & (diff <= tol))
-    return valid
-
-
-def _pack(theta1, theta, residual, valid, free, folded, phi, setup: _Setup) -> Solutions:
-    # Order: valid first, then by theta_2.
-    key = np.where(valid, theta[..., 1], np.inf)
-    order = np.argsort(key, axis=1, kind="stable")
-    theta = np.take_along_axis(theta, order[..., None], axis=1)
-    residual = np.take_along_axis(residual, order, axis=1)
-    valid = np.take_along_axis(valid, order, axis=1)
-    folded = np.take_along_axis(folded, order, axis=1)
-    theta[..., 0] = wrap_angle(theta1)[:, None]
-    theta = np.where(valid[..., None], theta, np.nan)
+def _pack(theta1, cosines, sines, residual, valid, free, folded, phi, setup: _Setup):
+    """Angles from (cos, sin), valid candidates first; shape (n, 4, 4) padded with NaN."""
+    n = len(theta1)
+    # Per candidate: theta_2, theta_3, theta_4, residual, folded flag, validity.
+    fields = np.stack(
+        [np.arctan2(sines[k], cosines[k]) for k in range(1, 4)] + [residual, folded, valid],
+        axis=-1,
+    ).reshape(4 * n, 6)
+    # Sort the four candidates, valid first, by a sorting network on small integer keys.
+    key = [(~valid[k]) * 4 + k for k in range(4)]
+    for i, j in ((0, 1), (2, 3), (0, 2), (1, 3), (1, 2)):
+        key[i], key[j] = np.minimum(key[i], key[j]), np.maximum(key[i], key[j])
+    rows = np.arange(n)
+    source = np.stack([(key[j] & 3) * n + rows for j in range(4)], axis=1)  # (n, 4)
+    packed = np.take(fields, source, axis=0)  # (n, 4, 6)
+    ok = packed[:, :, 5] > 0
+    theta = np.empty((n, 4, 4))
+    theta[:, :, 0] = wrap_angle(theta1)[:, None]
+    theta[:, :, 1:] = packed[:, :, :3]
+    theta[theta == -np.pi] = np.pi  # atan2 gives -pi for (-1, -0.0); the range is (-pi, pi]
+    theta[~ok] = np.nan
     return Solutions(
         theta1=theta1,
         theta=theta,
-        residual=np.where(valid, residual, np.nan),
-        count=valid.sum(axis=1),
+        residual=np.where(ok, packed[:, :, 3], np.nan),
+        count=ok.sum(axis=1),
         theta2_free=free,
-        theta3_free=folded & valid,
-        coefficients=phi,
+        theta3_free=(packed[:, :, 4] > 0) & ok,
+        coefficients=np.stack(phi, axis=-1),
         tolerance=setup.tolerance,
         length_scale=setup.length_scale,
     )

@@ -1,0 +1,99 @@
+"""Full-solve throughput of `loopmodes.solve` against a per-sample numpy.roots loop.
+
+Both run in this process on the same input angles: the baseline solves each theta_1 on
+its own (coefficients, numpy.roots, completion, forward-kinematics residual), loopmodes
+solves the whole batch vectorized and chunked over the CPUs. Prints samples per second
+and the ratio. Usage: python benchmarks/bench_solve.py [--samples N] [--mechanism NAME]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+import numpy as np
+
+import loopmodes
+from loopmodes.kinematics import loop_residual
+from loopmodes.qme import chain_values, coefficients_at, reduced_forms, s_in_frame1
+
+
+def baseline_solve(mech, theta1: float) -> list[np.ndarray]:
+    """One theta_1, the straightforward way: numpy.roots on the QME, then completion."""
+    values = chain_values(mech)
+    c1, s1 = np.cos(theta1), np.sin(theta1)
+    phi = coefficients_at(values, c1, s1)
+    forms = reduced_forms(values, c1, s1)
+    xt, yt, zt = s_in_frame1(values, c1, s1)
+    a2, d2, p2, q2 = values.a[1], values.d[1], values.p[1], values.q[1]
+    a3, a4, d4, p3, q3 = values.a[2], values.a[3], values.d[3], values.p[2], values.q[2]
+    out = []
+    for root in np.roots(phi[::-1]):
+        if abs(root.imag) > 1e-6:
+            continue
+        theta2 = 2 * np.arctan(root.real)
+        c2, s2 = np.cos(theta2), np.sin(theta2)
+        k1 = forms.k1_0 + forms.k1_c * c2 + forms.k1_s * s2
+        k2 = forms.k2_0 + forms.k2_c * c2 + forms.k2_s * s2
+        theta4 = np.arctan2(k1 / (q3 * a4), k2 / (a3 * a4))
+        c4, s4 = np.cos(theta4), np.sin(theta4)
+        l1 = c2 * xt + s2 * yt - a2
+        l2 = p2 * (c2 * yt - s2 * xt) + q2 * (zt - d2)
+        w1, w2 = a3 + a4 * c4, p3 * a4 * s4 - q3 * d4
+        theta3 = np.arctan2(w1 * l2 - w2 * l1, w1 * l1 + w2 * l2)
+        config = np.array([theta1, theta2, theta3, theta4])
+        if loop_residual(mech, config) <= 1e-9 * mech.length_scale:
+            out.append(config)
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--samples", type=int, default=1_000_000)
+    parser.add_argument("--baseline-samples", type=int, default=5_000)
+    parser.add_argument("--mechanism", default="rrrrs-perpendicular")
+    parser.add_argument("--repeat", type=int, default=3)
+    args = parser.parse_args()
+
+    mech = loopmodes.load(args.mechanism)
+    vanishing = loopmodes.find_vanishing(mech)
+    theta1 = np.random.default_rng(0).uniform(-np.pi, np.pi, args.samples)
+
+    loopmodes.solve(mech, theta1[:1000], vanishing=vanishing)  # warm-up
+    best = np.inf
+    for _ in range(args.repeat):
+        start = time.perf_counter()
+        result = loopmodes.solve(mech, theta1, vanishing=vanishing)
+        best = min(best, time.perf_counter() - start)
+    rate = args.samples / best
+
+    subset = theta1[: args.baseline_samples]
+    start = time.perf_counter()
+    baseline_count = sum(len(baseline_solve(mech, t)) for t in subset)
+    base_time = time.perf_counter() - start
+    base_rate = len(subset) / base_time
+    vector_count = int(loopmodes.solve(mech, subset, vanishing=vanishing).count.sum())
+
+    print(f"mechanism          {args.mechanism}")
+    print(f"cpus               {os.cpu_count()}")
+    print(f"samples            {args.samples:,}")
+    print(f"loopmodes.solve    {best:.3f} s  ->  {rate:,.0f} samples/s (best of {args.repeat})")
+    print(
+        f"configurations     {int(result.count.sum()):,}, max residual "
+        f"{np.nanmax(result.residual):.1e} (tolerance {result.tolerance:g} x "
+        f"{result.length_scale:g})"
+    )
+    print(
+        f"baseline loop      {base_time:.3f} s on {len(subset):,} samples  ->  "
+        f"{base_rate:,.0f} samples/s (numpy.roots per sample)"
+    )
+    print(f"speed-up           {rate / base_rate:,.1f}x")
+    print(
+        f"same configurations on the baseline subset: loopmodes {vector_count}, "
+        f"baseline {baseline_count}"
+    )
+
+
+if __name__ == "__main__":
+    main()
