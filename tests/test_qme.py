@@ -20,7 +20,7 @@ def hand_qme(rows, center, theta1, theta2):
     """
     frame2 = chain_frames(rows, [theta1, theta2, 0.0, 0.0])[2]
     l_vec = frame2[:3, :3].T @ (np.asarray(center) - frame2[:3, 3])
-    (_, _, _), (_, _, d2), (alpha3, a3, d3), (_, a4, d4) = rows
+    (_, _, _), (_, _, _d2), (alpha3, a3, d3), (_, a4, d4) = rows
     p3, q3 = np.cos(alpha3), np.sin(alpha3)
     k1 = l_vec[2] - d3 - p3 * d4  # = a4 q3 s4
     k2 = (l_vec @ l_vec - 2 * d3 * l_vec[2] + d3**2 - a3**2 - a4**2 - d4**2) / 2  # = a3 a4 c4

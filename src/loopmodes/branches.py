@@ -27,6 +27,7 @@ from scipy.optimize import linear_sum_assignment
 
 from loopmodes.kinematics import loop_residual
 from loopmodes.mechanism import Mechanism
+from loopmodes.qme import chain_values, reduced_forms, trig_coefficients
 from loopmodes.solver import Solutions, _setup, _solve_chunk, complete
 from loopmodes.vanishing import VanishingSet, find_vanishing, limit_quartics, wrap_angle
 
@@ -49,11 +50,15 @@ class BranchEnd:
         ``"fold"``, ``"junction"`` or ``"vanishing"`` (see module docstring).
     residual : float
         Loop residual of ``theta`` (length units).
+    theta3_free : bool
+        theta_3 is arbitrary at this point (the sub-chain beyond joint 2 is folded onto
+        S); ``theta[2]`` is then the limit along the branch, as far as the grid shows it.
     """
 
     theta: np.ndarray
     kind: str
     residual: float
+    theta3_free: bool = False
 
     @property
     def theta1(self) -> float:
@@ -110,7 +115,7 @@ class BranchSet:
         out: list[BranchEnd] = []
         for branch in self.branches:
             for end in (branch.start, branch.stop):
-                if end is not None and not any(_same_point(end.theta, e.theta) for e in out):
+                if end is not None and not any(_same_end(end, e) for e in out):
                     out.append(end)
         return sorted(out, key=lambda e: (e.theta1, e.theta[1]))
 
@@ -143,11 +148,11 @@ def trace_branches(
     # are listed once); the vanishing angles are added as nodes of their own.
     step = 2 * np.pi / grid
     regular = -np.pi + step * (np.arange(grid) + _OFFSET)
-    nodes = np.union1d(regular, vanishing.theta1)
+    nodes = _refine_steep(setup, np.union1d(regular, vanishing.theta1))
     sol = _solve_chunk(setup, nodes)
-    nodes, configs, folded, free = _insert_event_nodes(setup, nodes, sol)
+    nodes, configs, folded, free, inserted = _insert_event_nodes(setup, nodes, sol)
     limits = _vanishing_limits(mechanism, vanishing)
-    chains = _link(nodes, configs, free, folded)
+    chains = _attach_to_events(_link(nodes, configs, free, folded), nodes, configs, inserted)
     pieces = [
         _piece(c, closed, nodes, configs, free, folded, limits, mechanism) for c, closed in chains
     ]
@@ -162,35 +167,76 @@ def trace_branches(
 
 
 # ----- events between grid nodes --------------------------------------------------------
-def _insert_event_nodes(setup, nodes: np.ndarray, sol: Solutions):
-    """Bisect every interval where the count changes; add nodes just either side."""
-    count = sol.count
-    free = sol.theta2_free
-    nxt = np.roll(np.arange(len(nodes)), -1)
-    changes = np.flatnonzero((count != count[nxt]) & ~free & ~free[nxt])
-    lo = nodes[changes].copy()
-    hi = nodes[nxt[changes]].copy()
-    hi = np.where(hi <= lo, hi + 2 * np.pi, hi)
-    left_count = count[changes]
-    for _ in range(60):
-        if len(lo) == 0 or np.all(hi - lo <= 1e-13):
+def _refine_steep(setup, nodes: np.ndarray, rounds: int = 4, parts: int = 8) -> np.ndarray:
+    """Subdivide grid steps across which a configuration moves more than half the link
+    limit (steep branches), so that consecutive nodes can be linked reliably."""
+    for _ in range(rounds):
+        sol = _solve_chunk(setup, nodes)
+        nxt = np.roll(np.arange(len(nodes)), -1)
+        steep = []
+        for k in range(len(nodes)):
+            a, b = sol.configurations(k), sol.configurations(nxt[k])
+            if len(a) != len(b) or not len(a) or sol.theta2_free[k] or sol.theta2_free[nxt[k]]:
+                continue
+            cost = np.abs(_angle_diff(a[:, None, 1:], b[None, :, 1:])).max(axis=-1)
+            rows, cols = linear_sum_assignment(cost)
+            if cost[rows, cols].max() > 0.5 * _LINK:
+                steep.append(k)
+        if not steep:
             break
-        mid = 0.5 * (lo + hi)
-        same = _solve_chunk(setup, wrap_angle(mid)).count == left_count
-        lo = np.where(same, mid, lo)
-        hi = np.where(same, hi, mid)
-    extra = wrap_angle(np.concatenate([lo, hi]))
-    all_nodes = np.concatenate([nodes, extra])
-    order = np.argsort(all_nodes, kind="stable")
-    all_nodes = all_nodes[order]
-    extra_sol = _solve_chunk(setup, extra) if len(extra) else None
+        width = np.mod(nodes[nxt[steep]] - nodes[steep], 2 * np.pi)
+        fractions = np.arange(1, parts) / parts
+        extra = wrap_angle(nodes[steep][:, None] + width[:, None] * fractions[None, :])
+        nodes = np.union1d(nodes, extra.ravel())
+    return nodes
+
+
+def _insert_event_nodes(setup, nodes: np.ndarray, sol: Solutions):
+    """Bisect every interval where the count changes; add nodes just either side.
+
+    Repeated until every count change lies between two nodes less than 1e-12 rad
+    apart, so that several events in one grid step are each bracketed.
+
+    Returns
+    -------
+    nodes, configs, folded, free, inserted
+        Sorted node angles; per node the configurations (k, 4), their theta3-free flags
+        and whether theta2 is free there; and which nodes were inserted at events.
+    """
     configs = [sol.configurations(k) for k in range(len(nodes))]
     folded = [sol.theta3_free[k, : sol.count[k]] for k in range(len(nodes))]
-    if extra_sol is not None:
+    free = sol.theta2_free.copy()
+    count = sol.count.copy()
+    inserted = np.zeros(len(nodes), dtype=bool)
+    for _ in range(6):
+        nxt = np.roll(np.arange(len(nodes)), -1)
+        width = np.mod(nodes[nxt] - nodes, 2 * np.pi)
+        changes = np.flatnonzero((count != count[nxt]) & ~free & ~free[nxt] & (width > 1e-9))
+        if not len(changes):
+            break
+        lo = nodes[changes].copy()
+        hi = lo + width[changes]
+        left_count = count[changes]
+        for _ in range(60):
+            if np.all(hi - lo <= 1e-13):
+                break
+            mid = 0.5 * (lo + hi)
+            same = _solve_chunk(setup, wrap_angle(mid)).count == left_count
+            lo = np.where(same, mid, lo)
+            hi = np.where(same, hi, mid)
+        extra = wrap_angle(np.concatenate([lo, hi]))
+        extra_sol = _solve_chunk(setup, extra)
         configs += [extra_sol.configurations(k) for k in range(len(extra))]
         folded += [extra_sol.theta3_free[k, : extra_sol.count[k]] for k in range(len(extra))]
         free = np.concatenate([free, extra_sol.theta2_free])
-    return all_nodes, [configs[k] for k in order], [folded[k] for k in order], free[order]
+        count = np.concatenate([count, extra_sol.count])
+        inserted = np.concatenate([inserted, np.ones(len(extra), dtype=bool)])
+        nodes = np.concatenate([nodes, extra])
+        order = np.argsort(nodes, kind="stable")
+        nodes, free, count, inserted = nodes[order], free[order], count[order], inserted[order]
+        configs = [configs[k] for k in order]
+        folded = [folded[k] for k in order]
+    return nodes, configs, folded, free, inserted
 
 
 # ----- linking ------------------------------------------------------------------------
@@ -211,6 +257,7 @@ def _link(nodes: np.ndarray, configs: list[np.ndarray], free: np.ndarray, folded
     joint 2 is folded onto S).
     """
     n = len(nodes)
+    typical = 2 * np.pi / max(n, 1)
     successor: dict[tuple[int, int], tuple[int, int]] = {}
     predecessor: dict[tuple[int, int], tuple[int, int]] = {}
     for k in range(n):
@@ -219,22 +266,26 @@ def _link(nodes: np.ndarray, configs: list[np.ndarray], free: np.ndarray, folded
         if free[k] or free[j] or not len(a) or not len(b):
             continue
         predicted = a.copy()
+        gap_now = _gap(nodes[k], nodes[j])
+        regular = gap_now >= 0.5 * typical
         for i in range(len(a)):
             prev = predecessor.get((k, i))
-            if prev is not None:
+            if prev is not None and regular:
+                gap_before = _gap(nodes[prev[0]], nodes[k])
+                if gap_before < 0.5 * typical:
+                    continue  # just after an event node: no reliable slope
                 step = _angle_diff(a[i], configs[prev[0]][prev[1]])
                 if folded[k][i] or folded[prev[0]][prev[1]]:
                     step[2] = 0.0  # theta_3 is arbitrary at one of the two points
-                gap_before = _gap(nodes[prev[0]], nodes[k])
-                if gap_before > 0:
-                    predicted[i] = a[i] + step * min(_gap(nodes[k], nodes[j]) / gap_before, 4.0)
+                predicted[i] = a[i] + step * min(gap_now / gap_before, 2.0)
         diff = np.abs(_angle_diff(predicted[:, None, 1:], b[None, :, 1:]))
         ignore3 = folded[k][:, None] | folded[j][None, :]
         diff[..., 1] = np.where(ignore3, 0.0, diff[..., 1])
         cost = diff.max(axis=-1)
         rows, cols = linear_sum_assignment(cost)
+        limit = _LINK if regular else 2 * _LINK  # into an event node: sqrt-fast motion
         for r, c in zip(rows, cols, strict=True):
-            if cost[r, c] <= _LINK:
+            if cost[r, c] <= limit:
                 successor[(k, r)] = (j, c)
                 predecessor[(j, c)] = (k, r)
     chains = []
@@ -248,6 +299,33 @@ def _link(nodes: np.ndarray, configs: list[np.ndarray], free: np.ndarray, folded
             if (k, i) not in seen:
                 chains.append((_follow((k, i), successor, seen), True))
     return chains
+
+
+def _attach_to_events(chains, nodes, configs, inserted) -> list:
+    """Let chains that start just after (or stop just before) an event node share its
+    configuration: at a fold the two roots are one there and are listed once, so only
+    one chain was linked to it."""
+    n = len(nodes)
+    out = []
+    for chain, closed in chains:
+        if closed:
+            out.append((chain, closed))
+            continue
+        chain = list(chain)
+        for at_start in (True, False):
+            k, i = chain[0] if at_start else chain[-1]
+            other = (k - 1) % n if at_start else (k + 1) % n
+            if not inserted[other] or not len(configs[other]) or len(chain) < 1:
+                continue
+            gap = np.abs(_angle_diff(configs[other][:, 1:], configs[k][i, 1:])).max(axis=1)
+            best = int(np.argmin(gap))
+            if gap[best] <= 2 * _LINK and (other, best) not in chain:
+                if at_start:
+                    chain.insert(0, (other, best))
+                else:
+                    chain.append((other, best))
+        out.append((chain, closed))
+    return out
 
 
 def _follow(start, successor, seen) -> list:
@@ -340,15 +418,13 @@ def real_theta2_roots(coeffs: np.ndarray) -> np.ndarray:
         return np.zeros(0)
     trimmed = np.trim_zeros(np.where(np.abs(coeffs) > 1e-12 * scale, coeffs, 0.0), "b")
     roots = np.roots(trimmed[::-1]) if len(trimmed) > 1 else np.zeros(0)
-    real = roots[np.abs(roots.imag) <= 1e-6 * (1 + np.abs(roots))].real
-    out = list(2 * np.arctan(real))
+    real = np.sort(roots[np.abs(roots.imag) <= 1e-6 * (1 + np.abs(roots))].real)
+    # a multiple root comes out as a cluster spread by rounding: use the cluster's mean
+    clusters = np.split(real, np.flatnonzero(np.diff(real) > 1e-5 * (1 + np.abs(real[1:]))) + 1)
+    out = [2 * np.arctan(c.mean()) for c in clusters if len(c)]
     if len(trimmed) < 5:
         out.append(np.pi)
-    distinct: list[float] = []
-    for value in out:
-        if all(abs(_angle_diff(value, d)) > 1e-6 for d in distinct):
-            distinct.append(float(value))
-    return np.array(sorted(distinct))
+    return np.array(sorted(out))
 
 
 # ----- joining and typing ends ---------------------------------------------------------
@@ -381,7 +457,7 @@ def _join_crossings(pieces: list[_Piece]) -> list[_Piece]:
                     continue
                 gap = b.theta[0, 0] - a.theta[-1, 0]
                 gap = (gap + np.pi) % (2 * np.pi) - np.pi
-                if abs(gap) > 1e-6 or not _same_point(a.theta[-1], b.theta[0]):
+                if not -1e-12 <= gap <= 1e-6 or not _same_point(a.theta[-1], b.theta[0]):
                     continue
                 da, db = _direction(a.theta, True), _direction(b.theta, False)
                 angle = float(np.arccos(np.clip(da @ db, -1, 1)))
@@ -435,12 +511,66 @@ def _finalize(pieces: list[_Piece], mechanism: Mechanism) -> list[Branch]:
                 else:
                     partners = [q for q in loose if q is not point and _near(point, q)]
                     kind = "fold" if partners else "end"
+                    if kind == "fold":
+                        point = _polish_fold(mechanism, point)
+                        theta[index] = point
             residual = float(loop_residual(mechanism, wrap_angle(point)))
             typed.append(
-                BranchEnd(theta=_readonly(wrap_angle(point)), kind=kind, residual=residual)
+                BranchEnd(
+                    theta=_readonly(wrap_angle(point)),
+                    kind=kind,
+                    residual=residual,
+                    theta3_free=bool(complete(mechanism, [point[0]], [point[1]]).theta3_free[0, 0])
+                    if kind == "vanishing"
+                    else False,
+                )
             )
         branches.append(Branch(theta=_readonly(theta), start=typed[0], stop=typed[1]))
     return sorted(branches, key=lambda b: (b.theta[0, 0], b.theta[0, 1]))
+
+
+def _polish_fold(mechanism: Mechanism, point: np.ndarray) -> np.ndarray:
+    """Newton steps on g(theta1, theta2) = dg/dtheta2 = 0 (a double root of the QME),
+    where g is the QME in trigonometric form; returns the completed configuration, or the
+    point unchanged if the steps do not converge to one that closes the loop."""
+    values = chain_values(mechanism)
+    t1, t2 = float(point[0]), float(point[1])
+    h = 1e-6
+    for _ in range(4):
+        g, g2, g22 = _trig_value(values, t1, t2)
+        gp, g2p, _ = _trig_value(values, t1 + h, t2)
+        gm, g2m, _ = _trig_value(values, t1 - h, t2)
+        jac = np.array([[(gp - gm) / (2 * h), g2], [(g2p - g2m) / (2 * h), g22]])
+        try:
+            step = np.linalg.solve(jac, [g, g2])
+        except np.linalg.LinAlgError:
+            return point
+        if not np.all(np.isfinite(step)) or np.abs(step).max() > 1e-4:
+            return point
+        t1, t2 = t1 - step[0], t2 - step[1]
+    done = complete(mechanism, [t1], [t2])
+    candidates = done.configurations(0)
+    if not len(candidates):
+        return point
+    best = candidates[np.argmin(np.abs(_angle_diff(candidates[:, 1:], point[1:])).max(axis=1))]
+    if np.abs(_angle_diff(best[1:], point[1:])).max() > _NEAR:
+        return point
+    out = point.copy()
+    out[0] = point[0] + float(_angle_diff(t1, point[0]))
+    out[1:] = best[1:]
+    return out
+
+
+def _trig_value(values, theta1: float, theta2: float):
+    """g, dg/dtheta2 and d2g/dtheta2^2 of the QME's trigonometric form (Equation (9))."""
+    zeta, b0, b1, b2, b3, b4 = trig_coefficients(
+        values, reduced_forms(values, np.cos(theta1), np.sin(theta1))
+    )
+    c, s = np.cos(theta2), np.sin(theta2)
+    g = b0 * s * s + b1 * c * c + b2 * c * s + b3 * s + b4 * c + zeta
+    g2 = 2 * (b0 - b1) * s * c + b2 * (c * c - s * s) + b3 * c - b4 * s
+    g22 = 2 * (b0 - b1) * (c * c - s * s) - 4 * b2 * s * c - b3 * s - b4 * c
+    return float(g), float(g2), float(g22)
 
 
 def _onto_other_branch(theta, stop: bool, piece: _Piece, pieces: list[_Piece]):
@@ -450,10 +580,14 @@ def _onto_other_branch(theta, stop: bool, piece: _Piece, pieces: list[_Piece]):
     for other in pieces:
         if other is piece:
             continue
+        if not other.closed:
+            # the other branch must go on through the point, on both sides
+            before = float(_angle_diff(end[0], other.theta[0, 0]))
+            after = float(_angle_diff(other.theta[-1, 0], end[0]))
+            if before < 1e-7 or after < 1e-7:
+                continue
         at = np.flatnonzero(np.abs(_angle_diff(other.theta[:, 0], end[0])) < 1e-12)
         for k in at:
-            if other.closed is False and k in (0, len(other.theta) - 1):
-                continue  # the other branch must go on through the point
             candidate = other.theta[k]
             gap = np.abs(_angle_diff(candidate[1:], end[1:])).max()
             if gap > _NEAR:
@@ -491,6 +625,12 @@ def _on_branch(point: np.ndarray, theta: np.ndarray) -> bool:
         return False
     d = np.abs(_angle_diff(theta, point)).max(axis=1)
     return bool(d.min() <= _SAME)
+
+
+def _same_end(a: BranchEnd, b: BranchEnd) -> bool:
+    """Same configuration, ignoring theta_3 where it is arbitrary."""
+    joints = [0, 1, 3] if (a.theta3_free or b.theta3_free) else [0, 1, 2, 3]
+    return bool(np.abs(_angle_diff(a.theta[joints], b.theta[joints])).max() <= _SAME)
 
 
 def _same_point(a: np.ndarray, b: np.ndarray) -> bool:

@@ -42,7 +42,7 @@ TOLERANCE = 1e-9
 
 MAX_SOLUTIONS = 4
 CHUNK = 16384
-_MERGE = 1e-3  # rad: roots closer than this are tried as one (multiple root)
+_MERGE_MAX = 1e-2  # largest spread (in T) ever merged into one multiple root
 _NEAR_REAL = 1e-3  # rad: imaginary part up to which a root is tried as real
 
 
@@ -109,6 +109,7 @@ class _Setup:
     """What the chunk solver needs, computed once per call."""
 
     values: ChainValues
+    phi_scale: float  # largest |phi_i| over the theta_1 circle
     dh: DHTable
     case: str  # "quartic", "parallel34" (q3 = 0) or "a3zero"
     vanishing: VanishingSet
@@ -190,8 +191,14 @@ def _setup(mechanism: Mechanism, tolerance: float, vanishing: VanishingSet | Non
         case = "a3zero"
     else:
         case = "quartic"
+    grid = np.linspace(-np.pi, np.pi, 65)
+    phi = quartic_from_trig(
+        *trig_coefficients(values, reduced_forms(values, np.cos(grid), np.sin(grid)))
+    )
+    phi_scale = float(max(np.max(np.abs(x)) for x in phi)) or 1.0
     return _Setup(
         values=values,
+        phi_scale=phi_scale,
         dh=dh,
         case=case,
         vanishing=vanishing if vanishing is not None else find_vanishing(mechanism),
@@ -285,28 +292,37 @@ def _solve_chunk(setup: _Setup, theta1: np.ndarray, theta2: np.ndarray | None = 
             c4, s4, valid = _theta4_planar(v, forms, setup.case, c2, s2)
             valid[2:] = False
     elif setup.case == "quartic":
-        c2, s2, valid = _theta2_from_quartic(trig, phi)
+        c2, s2, valid = _theta2_from_quartic(trig, phi, setup.phi_scale)
         c4, s4 = _theta4_from_forms(v, forms, c2, s2)
     else:
         c2, s2, c4, s4, valid = _theta2_theta4_planar(v, forms, setup.case)
     valid &= ~free
-
-    xt, yt, zt = s_in_frame1(v, c1, s1)
-    c3, s3, folded = _theta3(v, xt, yt, zt, c2, s2, c4, s4, setup.length_scale)
-
-    cosines = (c1, c2, c3, c4)
-    sines = (s1, s2, s3, s4)
-    position = end_position_joints(setup.dh, cosines, sines)
-    residual = np.sqrt(sum((position[k] - setup.dh.center[k]) ** 2 for k in range(3)))
-    valid &= residual <= setup.tolerance * setup.length_scale
+    cosines, sines, residual, valid, folded = _complete_candidates(
+        setup, c1, s1, c2, s2, c4, s4, valid
+    )
     return _pack(theta1, cosines, sines, residual, valid, free, folded, phi, setup)
 
 
-def _theta2_from_quartic(trig, phi: np.ndarray):
+def _complete_candidates(setup: _Setup, c1, s1, c2, s2, c4, s4, valid):
+    """theta_3 for every candidate, and the forward-kinematics check; arrays (4, n)."""
+    v = setup.values
+    xt, yt, zt = s_in_frame1(v, c1, s1)
+    c3, s3, folded = _theta3(v, xt, yt, zt, c2, s2, c4, s4, setup.length_scale)
+    cosines = [c1, np.array(c2), c3, np.array(c4)]
+    sines = [s1, np.array(s2), s3, np.array(s4)]
+    position = end_position_joints(setup.dh, cosines, sines)
+    residual = np.sqrt(sum((position[k] - setup.dh.center[k]) ** 2 for k in range(3)))
+    valid = valid & (residual <= setup.tolerance * setup.length_scale)
+    return [cosines, sines, residual, valid, folded]
+
+
+def _theta2_from_quartic(trig, phi, phi_scale: float):
     """Candidate (cos, sin) of theta_2 from the QME, shape (4, n) each, and validity.
 
-    Roots are sorted; a cluster of close roots (a multiple root) is replaced by its mean
-    and kept once.
+    Roots are sorted; roots that the rounding of the coefficients cannot tell apart (a
+    multiple root, spread by rounding) are replaced by their mean and kept once. Roots
+    farther apart stay apart, even near a fold, so that the branches keep their count up
+    to where the roots turn complex.
     """
     n = len(trig[0])
     lead = phi[4]
@@ -336,24 +352,62 @@ def _theta2_from_quartic(trig, phi: np.ndarray):
     r = [np.where(near_real[k], re[k], far[k]) for k in range(4)]
     for i, j in ((0, 1), (2, 3), (0, 2), (1, 3), (1, 2)):
         r[i], r[j] = np.minimum(r[i], r[j]), np.maximum(r[i], r[j])
-    r, keep = _merge_sorted(r)
-    keep &= solvable
-    t = np.stack(r)
-    t = np.where(keep, t, 0.0)
+    monic = [coeffs[k] * inv for k in range(4)]
+    noise = np.finfo(float).eps * phi_scale * np.abs(inv)  # absolute error of monic coeffs
+    merged, keep = _merge_sorted(r, monic, noise)
+    c2, s2 = _half_angle(np.where(keep, np.stack(merged), 0.0), cd, sd)
+    return c2, s2, keep & solvable
+
+
+def _half_angle(t, cd, sd):
+    """cos and sin of theta_2 = 2 atan(t) + delta."""
     t2 = t * t
     denom = 1.0 / (1 + t2)
     cp, sp_ = (1 - t2) * denom, 2 * t * denom
-    return cp * cd - sp_ * sd, sp_ * cd + cp * sd, keep
+    return cp * cd - sp_ * sd, sp_ * cd + cp * sd
 
 
-def _merge_sorted(r: list[np.ndarray]):
-    """Merge clusters of close sorted roots into their mean; keep one per cluster.
+def _merge_sorted(r: list[np.ndarray], monic: list[np.ndarray], noise: np.ndarray):
+    """Merge clusters of sorted roots that rounding cannot separate; keep one per cluster.
 
-    Ferrari's formulas give an m-fold root as m roots spread by about eps^(1/m) around
-    it; their mean is accurate (for m = 4 it is -b/4 exactly).
+    Two neighbouring roots belong to one multiple root when their distance is within
+    what the coefficients' rounding error moves a multiple root: at their midpoint x,
+    with E = noise * sum |x|^k, the smallest of sqrt(2E/|Q2|), cbrt(6E/|Q3|) and E^(1/4)
+    where Qm is the m-th derivative (times 10 for safety, at least 1e-10 relative).
+    Ferrari's formulas give an m-fold root as m roots spread about it; their mean is
+    accurate (for m = 4, -b/4 exactly).
+
+    Parameters
+    ----------
+    r : list of 4 arrays, sorted (non-real roots replaced by sentinels >= 1e20)
+    monic : list of 4 arrays
+        Coefficients e, d, c, b of ``x^4 + b x^3 + c x^2 + d x + e``.
+    noise : numpy.ndarray
+        Absolute rounding error of those coefficients.
+
+    Returns
+    -------
+    merged : list of 4 arrays
+    keep : numpy.ndarray of bool, shape (4, n)
+        First member of each cluster of real roots.
     """
-    width = [_MERGE * (1 + np.minimum(x * x, 1e12)) / 2 for x in r]
-    close = [(r[k + 1] - r[k]) <= width[k] for k in range(3)]
+    _e, _d, c, b = monic
+    close = []
+    for k in range(3):
+        x = 0.5 * (r[k] + r[k + 1])
+        x = np.minimum(np.abs(x), 1e6) * np.sign(x)
+        ax = np.abs(x)
+        error = noise * (1 + ax + ax * ax + ax * ax * ax + ax * ax * ax * ax)
+        # an m-fold root is spread by (m! error / |Q^(m)|)^(1/m); the smallest bound counts
+        second = np.abs(12 * x * x + 6 * b * x + 2 * c)
+        third = np.abs(24 * x + 6 * b)
+        bound = np.minimum(
+            np.sqrt(2 * error / np.maximum(second, 1e-300)),
+            np.cbrt(6 * error / np.maximum(third, 1e-300)),
+        )
+        bound = np.minimum(bound, np.sqrt(np.sqrt(error)))
+        width = np.maximum(np.minimum(10 * bound, _MERGE_MAX), 1e-10 * (1 + ax))
+        close.append((r[k + 1] - r[k]) <= width)
     # prefix sums within clusters, then totals propagated back from each cluster's end
     total = [r[0]]
     count = [np.ones_like(r[0])]
@@ -516,3 +570,19 @@ def _pack(theta1, cosines, sines, residual, valid, free, folded, phi, setup: _Se
         tolerance=setup.tolerance,
         length_scale=setup.length_scale,
     )
+
+
+def closes_somewhere(mechanism: Mechanism, samples: int = 4096) -> bool:
+    """True if the loop closes for some theta_1 (on a fine grid, or at a vanishing angle).
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    samples : int, optional
+        Grid nodes on the theta_1 circle.
+    """
+    vanishing = find_vanishing(mechanism)
+    if vanishing.everywhere or vanishing.points:
+        return True
+    grid = -np.pi + 2 * np.pi * (np.arange(samples) + 0.5) / samples
+    return bool(solve(mechanism, grid, vanishing=vanishing).count.any())

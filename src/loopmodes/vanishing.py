@@ -84,9 +84,10 @@ class VanishingSet:
 
 
 def wrap_angle(theta: np.ndarray) -> np.ndarray:
-    """Wrap angles into (-pi, pi]."""
+    """Wrap angles into (-pi, pi]; values already in range are returned unchanged."""
     theta = np.asarray(theta, dtype=float)
-    return np.pi - np.mod(np.pi - theta, 2 * np.pi)
+    inside = (theta > -np.pi) & (theta <= np.pi)
+    return np.where(inside, theta, np.pi - np.mod(np.pi - theta, 2 * np.pi))
 
 
 def find_vanishing(mechanism: Mechanism) -> VanishingSet:

@@ -1,0 +1,290 @@
+"""Command-line interface: a thin shell over the Python API.
+
+Exit codes: 0 success, 1 the analysis failed, 2 bad input (file, field, value).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from loopmodes.analysis import analyze
+from loopmodes.errors import AnalysisError, InputError
+from loopmodes.json_output import analysis_json, solutions_json
+from loopmodes.mechanism import Mechanism
+from loopmodes.mechfile import load, parse_mechanism, preset_names, preset_text
+from loopmodes.plot import write_figures
+from loopmodes.solver import closes_somewhere, solve
+from loopmodes.text_output import analysis_text, solutions_text
+
+PAPER_PRESETS = ("rrrrs-perpendicular", "rrrrs-parallel")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``loopmodes`` console script."""
+    parser = _parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args)
+    except InputError as exc:
+        print(f"loopmodes: error: {exc}", file=sys.stderr)
+        return 2
+    except AnalysisError as exc:
+        print(f"loopmodes: analysis failed: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("loopmodes: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:  # e.g. piped into head: stop quietly
+        sys.stdout = open(os.devnull, "w")
+        return 0
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="loopmodes",
+        description=(
+            "Reconfiguration analysis of single-loop mechanisms. MECH is a preset name "
+            "(see 'loopmodes presets') or the path of a TOML mechanism file."
+        ),
+        epilog="Angles on the command line are in degrees; JSON output is in radians.",
+    )
+    sub = parser.add_subparsers(title="commands", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("presets", help="list the mechanisms shipped with loopmodes")
+    p.add_argument("--show", metavar="NAME", help="print the TOML file of one preset")
+    p.set_defaults(run=_presets)
+
+    p = sub.add_parser(
+        "solve",
+        help="every configuration at given theta1 (the paper's QME, completed and verified)",
+        description=(
+            "Solve the quartic motion equation at each theta1, complete every real theta2 to "
+            "theta3 and theta4 in closed form and verify each configuration by forward "
+            "kinematics."
+        ),
+    )
+    _mechanism_arguments(p)
+    p.add_argument(
+        "--theta1",
+        nargs="+",
+        required=True,
+        metavar="DEG",
+        type=_finite_float,
+        help="input angle(s) theta1 in degrees",
+    )
+    p.add_argument("--json", action="store_true", help="print JSON (radians) to stdout")
+    p.set_defaults(run=_solve)
+
+    p = sub.add_parser(
+        "analyze",
+        help="QME summary, exact vanishing configurations, branches and figures",
+        description=(
+            "The paper's analysis of an RRRRS: QME coefficients over theta1, the theta1 where "
+            "all coefficients vanish (exactly), theta2(theta1) as continuous branches with "
+            "refined ends, and figures (PNG, SVG)."
+        ),
+    )
+    _mechanism_arguments(p)
+    p.add_argument("--out", type=Path, metavar="DIR", help="write figures, JSON and CSV here")
+    p.add_argument("--json", action="store_true", help="print JSON (radians) to stdout")
+    p.add_argument(
+        "--grid",
+        type=_grid,
+        default=1440,
+        metavar="N",
+        help="grid nodes on the theta1 circle (default 1440)",
+    )
+    p.set_defaults(run=_analyze)
+
+    p = sub.add_parser(
+        "paper",
+        help="analyze the paper's two architectures (what 'make demo' runs)",
+        description="Run 'analyze' on rrrrs-perpendicular and rrrrs-parallel into DIR/<preset>/.",
+    )
+    p.add_argument(
+        "--out", type=Path, default=Path("out"), metavar="DIR", help="output folder (default: out)"
+    )
+    p.set_defaults(run=_paper)
+    return parser
+
+
+def _mechanism_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("mechanism", metavar="MECH", help="preset name or TOML file")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="set a parameter (number or expression), e.g. --set r=2.5; repeatable",
+    )
+
+
+def _finite_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of degrees, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number of degrees, got {text!r}")
+    return value
+
+
+def _grid(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if not 64 <= value <= 100_000:
+        raise argparse.ArgumentTypeError(f"expected 64 <= N <= 100000, got {value}")
+    return value
+
+
+def _load(args) -> Mechanism:
+    overrides = {}
+    for item in args.set:
+        name, sep, value = item.partition("=")
+        if not sep or not name.strip():
+            raise InputError(f"expected NAME=VALUE, got {item!r}", source="--set")
+        overrides[name.strip()] = value.strip()
+    return load(args.mechanism, **overrides)
+
+
+def _progress(name: str):
+    def say(message: str) -> None:
+        print(f"loopmodes: {name}: {message} ...", file=sys.stderr, flush=True)
+
+    return say
+
+
+# ----- commands -----------------------------------------------------------------------
+def _presets(args) -> int:
+    if args.show:
+        if args.show not in preset_names():
+            load(args.show)  # raises the helpful "no such preset" error
+        print(preset_text(args.show), end="")
+        return 0
+    for name in preset_names():
+        mech = parse_mechanism(preset_text(name), source=f"preset:{name}")
+        flag = "  [reconstructed table]" if mech.reconstruction else ""
+        print(f"{name:<22} {mech.title}{flag}")
+        if mech.reference:
+            print(f"{'':<22} {mech.reference}")
+    return 0
+
+
+def _solve(args) -> int:
+    mech = _load(args)
+    theta1 = np.radians(np.asarray(args.theta1, dtype=float))
+    result = solve(mech, theta1)
+    _require_assembly(mech, result)
+    if args.json:
+        print(json.dumps(solutions_json(mech, result), indent=1))
+    else:
+        print(solutions_text(mech, result))
+    return 0
+
+
+def _require_assembly(mech: Mechanism, result) -> None:
+    if result.count.sum() or result.theta2_free.any():
+        return
+    if not closes_somewhere(mech):
+        raise InputError(
+            "the loop closes for no theta_1: the spherical joint centre is out of reach of "
+            "the chain (expected a centre the chain can reach)",
+            source=mech.source,
+            field="closure.center",
+        )
+
+
+def _analyze(args) -> int:
+    mech = _load(args)
+    analysis = analyze(mech, grid=args.grid, progress=_progress(mech.name))
+    figures = _write_outputs(analysis, args.out, mech.name) if args.out else None
+    if args.json:
+        print(json.dumps(analysis_json(analysis, figures), indent=1))
+    else:
+        print(analysis_text(analysis, figures))
+    return 0
+
+
+def _paper(args) -> int:
+    summaries = []
+    for name in PAPER_PRESETS:
+        mech = load(name)
+        analysis = analyze(mech, progress=_progress(name))
+        folder = args.out / name
+        figures = _write_outputs(analysis, folder, name)
+        text = analysis_text(analysis, figures)
+        print(text)
+        print()
+        summaries.append((name, mech, analysis))
+    _write_index(args.out, summaries)
+    print(f"Index of results: {args.out / 'index.md'}")
+    return 0
+
+
+# ----- files --------------------------------------------------------------------------
+def _write_outputs(analysis, folder: Path, name: str) -> dict:
+    """Figures, analysis.json, branches.csv and summary.txt; every file written whole."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"cannot create the output folder: {exc}", source=str(folder)) from None
+    _progress(name)(f"figures into {folder}")
+    figures = write_figures(analysis, folder)
+    _write_text(folder / "analysis.json", json.dumps(analysis_json(analysis, figures), indent=1))
+    _write_text(folder / "summary.txt", analysis_text(analysis, figures) + "\n")
+    _write_branches_csv(analysis, folder / "branches.csv")
+    return figures
+
+
+def _write_branches_csv(analysis, path: Path) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    with tmp.open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["branch", "theta1_rad", "theta2_rad", "theta3_rad", "theta4_rad"])
+        for k, branch in enumerate(analysis.branches.branches, start=1):
+            wrapped = np.pi - np.mod(np.pi - branch.theta, 2 * np.pi)
+            for row in wrapped:
+                writer.writerow([k, *(f"{v:.15g}" for v in row)])
+    tmp.replace(path)
+
+
+def _write_text(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text, encoding="utf-8")
+    tmp.replace(path)
+
+
+def _write_index(out: Path, summaries) -> None:
+    lines = ["# loopmodes: the paper's two architectures", ""]
+    lines.append(
+        "Ruggiu & Kong (2018), Reconfiguration Analysis of an RRRRS Single-Loop Mechanism. "
+        "Each folder holds `summary.txt`, `analysis.json`, `branches.csv` and the figures."
+    )
+    for name, mech, analysis in summaries:
+        lines += ["", f"## {mech.title}", ""]
+        if mech.reconstruction:
+            lines.append("**The D-H table is a reconstruction** (the paper's Table 2 is lost).")
+            lines.append("")
+        points = ", ".join(
+            p.exact or f"{math.degrees(p.theta1):.6g} deg" for p in analysis.vanishing.points
+        )
+        lines.append(f"- all QME coefficients vanish at theta1 = {points}")
+        lines.append(f"- {len(analysis.branches.branches)} branches of theta2(theta1)")
+        lines.append("")
+        for figure in ("coefficients", "theta2", "joints"):
+            lines.append(f"![{figure}]({name}/{figure}.png)")
+    _write_text(out / "index.md", "\n".join(lines) + "\n")
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
