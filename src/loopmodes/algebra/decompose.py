@@ -1,0 +1,264 @@
+"""Irreducible components of an ideal's zero set: minimal associated primes (Singular).
+
+`minimal_primes` runs ``minAssGTZ`` from ``primdec.lib`` (Gianni-Trager-Zacharias) and
+returns one `Component` per minimal prime. For a `LoopIdeal` a component is a motion mode
+(possibly without real points): its dimension, as a complex variety in the 2n variables
+``c_i, s_i`` (the circle equations are in every prime), is the mode's number of degrees of
+freedom; its generators are the mode's equations.
+
+Primes are prime over the coefficient field of the ring (Q or Q(w)); a component may split
+further over the complex numbers (absolute irreducibility is not tested here).
+
+Singular prints each prime in a line-oriented form that does not depend on its display
+settings::
+
+    @@BEGIN <number of primes>
+    @@COMPONENT
+    @@DIM <dim(std(P))>
+    <one generator per line, string(P[j]) with short=0>
+    ...
+    @@END
+
+Each prime is given by its reduced Gröbner basis (``option(redSB)``), so the output is
+canonical for a given ring.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+import sympy as sp
+
+from loopmodes.algebra.evaluate import NumericPolynomial, numeric_polynomial
+from loopmodes.algebra.parse import PolynomialSyntaxError
+from loopmodes.algebra.polynomials import trig_point, trig_variables
+from loopmodes.algebra.ring import Ideal, Ring
+from loopmodes.algebra.singular import DEFAULT_TIMEOUT, SingularFailed, run_singular
+
+MEMBERSHIP_TOLERANCE = 1e-7
+"""Default relative residual below which a point is taken to lie on a component."""
+
+_BEGIN, _COMPONENT, _DIM, _END = "@@BEGIN", "@@COMPONENT", "@@DIM", "@@END"
+
+
+@dataclass(frozen=True)
+class Component:
+    """One irreducible component (minimal prime) of an ideal's zero set.
+
+    Attributes
+    ----------
+    dimension : int
+        Krull dimension of the prime, i.e. the complex dimension of the component in the
+        ring's variables (for a loop ideal: the mode's degrees of freedom; -1 if the prime
+        is the whole ring, which minAssGTZ never returns).
+    generators : tuple of str
+        Reduced Gröbner basis (degree reverse lexicographic order) in Singular syntax.
+    ring : Ring
+        The ring the generators live in.
+    """
+
+    dimension: int
+    generators: tuple[str, ...]
+    ring: Ring
+
+    def sympy(self) -> tuple[sp.Expr, ...]:
+        """The generators as SymPy expressions (the parameter w kept as a symbol)."""
+        return tuple(self.ring.to_sympy(g) for g in self.generators)
+
+    @cached_property
+    def numeric(self) -> tuple[NumericPolynomial, ...]:
+        """The generators with w replaced by its real value, for numerical evaluation."""
+        return tuple(numeric_polynomial(g, self.ring) for g in self.generators)
+
+    def involves(self, variable: str) -> bool:
+        """True if some generator contains ``variable``."""
+        symbol = sp.Symbol(variable)
+        return any(symbol in expr.free_symbols for expr in self.sympy())
+
+    def residuals(self, theta) -> np.ndarray:
+        """Relative residual of every generator at joint angles theta.
+
+        Parameters
+        ----------
+        theta : array_like, shape (..., n)
+            Joint angles, radians; the ring's variables must be ``c1, s1, ..., cn, sn``.
+
+        Returns
+        -------
+        numpy.ndarray, shape (..., m)
+            For each of the m generators, |g(x)| at x = (cos theta_1, sin theta_1, ...)
+            over the sum of the absolute values of g's coefficients; see
+            `NumericPolynomial.normalized`.
+        """
+        n = len(self.ring.variables) // 2
+        if self.ring.variables != trig_variables(n):
+            raise ValueError(
+                f"joint angles need a ring in c1, s1, ..., cn, sn; this ring has "
+                f"variables {', '.join(self.ring.variables)}"
+            )
+        theta = np.asarray(theta, dtype=float)
+        if theta.ndim == 0 or theta.shape[-1] != n:
+            raise ValueError(f"expected joint angles of shape (..., {n}), got shape {theta.shape}")
+        point = trig_point(theta)
+        return np.stack([p.normalized(point) for p in self.numeric], axis=-1)
+
+    def contains(self, theta, tolerance: float = MEMBERSHIP_TOLERANCE) -> np.ndarray:
+        """Whether configurations lie on the component, to a relative tolerance.
+
+        Parameters
+        ----------
+        theta : array_like, shape (..., n)
+            Joint angles, radians.
+        tolerance : float, optional
+            Largest relative residual (see `residuals`) accepted for every generator.
+
+        Returns
+        -------
+        numpy.ndarray of bool, shape (...)
+        """
+        return np.all(self.residuals(theta) <= tolerance, axis=-1)
+
+    def __str__(self) -> str:
+        body = ", ".join(self.generators)
+        return f"dim {self.dimension}: <{body}>"
+
+
+def decomposition_script(ideal: Ideal) -> str:
+    """The Singular script that computes and prints the minimal primes of ``ideal``."""
+    return "\n".join(
+        [
+            'LIB "primdec.lib";',
+            ideal.ring.declaration("R"),
+            "short=0;",
+            "option(redSB);",
+            ideal.singular_definition("I"),
+            "list L=minAssGTZ(I);",
+            "int i; int j; ideal P;",
+            f'print("{_BEGIN} "+string(size(L)));',
+            "for (i=1; i<=size(L); i++) {",
+            "  P=std(L[i]);",
+            f'  print("{_COMPONENT}");',
+            f'  print("{_DIM} "+string(dim(P)));',
+            "  for (j=1; j<=ncols(P); j++) {",
+            "    if (P[j]!=0) { print(string(P[j])); }",
+            "  }",
+            "}",
+            f'print("{_END}");',
+        ]
+    )
+
+
+def minimal_primes(
+    ideal: Ideal,
+    *,
+    timeout: float = DEFAULT_TIMEOUT,
+    binary=None,
+) -> tuple[Component, ...]:
+    """Irreducible components of the zero set of an ideal, by Singular's ``minAssGTZ``.
+
+    Parameters
+    ----------
+    ideal : Ideal
+        E.g. a `LoopIdeal` from `loop_ideal`.
+    timeout : float, optional
+        Wall-time limit of the Singular run, seconds.
+    binary : str or path-like, optional
+        Singular binary to use instead of the installed one.
+
+    Returns
+    -------
+    tuple of Component
+        Sorted by decreasing dimension, then by generators.
+
+    Raises
+    ------
+    SingularNotFound, SingularTimeout, SingularFailed
+        See `loopmodes.algebra.singular.run_singular`; SingularFailed also if the output
+        cannot be read.
+    """
+    run = run_singular(decomposition_script(ideal), timeout=timeout, binary=binary)
+    return parse_components(run.output, ideal.ring)
+
+
+def parse_components(output: str, ring: Ring) -> tuple[Component, ...]:
+    """Read the components printed by `decomposition_script`.
+
+    Parameters
+    ----------
+    output : str
+        Singular's standard output.
+    ring : Ring
+        The ring of the ideal.
+
+    Returns
+    -------
+    tuple of Component
+        Sorted by decreasing dimension, then by generators.
+
+    Raises
+    ------
+    SingularFailed
+        If the output is incomplete or malformed.
+    """
+    lines = [line.strip() for line in output.splitlines()]
+    try:
+        begin = next(i for i, line in enumerate(lines) if line.startswith(_BEGIN))
+        end = next(i for i in range(len(lines) - 1, -1, -1) if lines[i] == _END)
+    except StopIteration:
+        raise SingularFailed(
+            "Singular output is incomplete (no result markers)", output=output
+        ) from None
+    try:
+        expected = int(lines[begin][len(_BEGIN) :])
+    except ValueError:
+        raise SingularFailed(f"cannot read {lines[begin]!r}", output=output) from None
+
+    blocks: list[tuple[int, list[str]]] = []
+    for line in lines[begin + 1 : end]:
+        if not line:
+            continue
+        if line == _COMPONENT:
+            blocks.append((-2, []))
+        elif line.startswith(_DIM) and blocks and blocks[-1][0] == -2:
+            try:
+                blocks[-1] = (int(line[len(_DIM) :]), blocks[-1][1])
+            except ValueError:
+                raise SingularFailed(f"cannot read {line!r}", output=output) from None
+        elif blocks and blocks[-1][0] != -2:
+            blocks[-1][1].append(line)
+        else:
+            raise SingularFailed(f"unexpected line in Singular output: {line!r}", output=output)
+    if len(blocks) != expected:
+        raise SingularFailed(
+            f"Singular announced {expected} components but printed {len(blocks)}", output=output
+        )
+    components = []
+    for dimension, generators in blocks:
+        for text in generators:
+            try:
+                ring.to_sympy(text)
+            except PolynomialSyntaxError as exc:
+                raise SingularFailed(f"cannot read a generator: {exc}", output=output) from None
+        components.append(Component(dimension=dimension, generators=tuple(generators), ring=ring))
+    return tuple(sorted(components, key=lambda c: (-c.dimension, c.generators)))
+
+
+def on_component(
+    component: Component, theta, tolerance: float = MEMBERSHIP_TOLERANCE
+) -> np.ndarray:
+    """Whether configurations lie on a component; see `Component.contains`.
+
+    Parameters
+    ----------
+    component : Component
+    theta : array_like, shape (..., n)
+        Joint angles, radians.
+    tolerance : float, optional
+
+    Returns
+    -------
+    numpy.ndarray of bool, shape (...)
+    """
+    return component.contains(theta, tolerance)

@@ -1,0 +1,402 @@
+"""The loop equations of a spherically closed chain as polynomials with exact coefficients.
+
+Joint i contributes the variables ``c_i = cos(theta_i)`` and ``s_i = sin(theta_i)`` and
+the circle equation ``c_i^2 + s_i^2 - 1``. With standard D-H transforms
+``T_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)`` the loop closes when O_n, the origin
+of the last frame, is the centre S of the spherical joint. Two equivalent forms:
+
+``"direct"``
+    the three coordinates of ``O_n(theta) - S`` in the base frame (degree n);
+``"split"`` (default)
+    the chain cut after joint k = n // 2: the position of S in frame k,
+    ``(T_1 ... T_k)^-1 S``, minus the position of O_n in frame k,
+    ``T_{k+1} ... T_n (0, 0, 0, 1)``, with every inverse rotation written as a transpose
+    and ``R_i^T t_i`` as ``Rx(alpha_i)^T (a_i, 0, d_i)``, which does not depend on theta_i
+    (degree k on one side, n - k on the other: 2 for the RRRRS).
+
+Modulo the circle equations a rotation matrix times its transpose is the identity, so both
+forms generate the same ideal together with the circle equations; the split form has lower
+degree and is what Gröbner bases prefer.
+
+Coefficients are exact: the numbers that enter (cos and sin of alpha_1..alpha_{n-1}, a_i,
+d_i and the coordinates of S; alpha_n orients the last frame only) must be algebraic.
+They are written in one primitive element w of the number field they generate, whose
+minimal polynomial Singular takes as ``minpoly``; over the rationals no parameter is used.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import sympy as sp
+from sympy.polys.polyerrors import NotAlgebraic, PolynomialError
+
+from loopmodes.algebra.ring import Ideal, Ring
+from loopmodes.errors import AnalysisError
+from loopmodes.mechanism import Mechanism
+
+PARAMETER = "w"
+"""Name of the primitive element of the coefficient field in Singular scripts."""
+
+FORMS = ("split", "direct")
+
+_CONSISTENCY = 1e-9  # relative agreement of w-representations with the float values
+
+
+class NotAlgebraicError(AnalysisError):
+    """A mechanism value is not an algebraic number, so the exact route cannot be used."""
+
+
+@dataclass(frozen=True)
+class LoopIdeal(Ideal):
+    """The loop ideal of a mechanism: closure equations and circle equations.
+
+    Attributes
+    ----------
+    ring : Ring
+        Variables ``c1, s1, ..., cn, sn``; over Q or Q(w).
+    generators : tuple of str
+        Three closure equations, then the n circle equations ``ci^2+si^2-1``, in
+        Singular syntax.
+    mechanism : str
+        Name of the mechanism the ideal comes from.
+    form : str
+        ``"split"`` or ``"direct"`` (see the module docstring).
+    values : tuple of (str, sympy.Expr)
+        The exact numbers that enter the equations, by label (``"cos(alpha_1)"``, ``"a_2"``,
+        ``"S_x"``, ...), before they are written in w.
+    """
+
+    mechanism: str = ""
+    form: str = "split"
+    values: tuple[tuple[str, sp.Expr], ...] = ()
+
+    @property
+    def n_joints(self) -> int:
+        """Number of revolute joints (half the number of variables)."""
+        return len(self.ring.variables) // 2
+
+    @property
+    def closure_generators(self) -> tuple[str, ...]:
+        """The three closure equations (without the circle equations)."""
+        return self.generators[:3]
+
+
+def trig_variables(n: int) -> tuple[str, ...]:
+    """Variable names ``("c1", "s1", ..., "cn", "sn")`` for n revolute joints."""
+    return tuple(name for i in range(1, n + 1) for name in (f"c{i}", f"s{i}"))
+
+
+def trig_point(theta) -> np.ndarray:
+    """Values of the variables `trig_variables` at joint angles theta.
+
+    Parameters
+    ----------
+    theta : array_like, shape (..., n)
+        Joint angles, radians.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 2 n)
+        ``cos(theta_1), sin(theta_1), ..., cos(theta_n), sin(theta_n)``.
+    """
+    theta = np.asarray(theta, dtype=float)
+    out = np.empty((*theta.shape[:-1], 2 * theta.shape[-1]))
+    out[..., 0::2] = np.cos(theta)
+    out[..., 1::2] = np.sin(theta)
+    return out
+
+
+def mechanism_values(mechanism: Mechanism) -> tuple[tuple[str, sp.Expr], ...]:
+    """The exact numbers that enter the loop equations, with labels.
+
+    Returns
+    -------
+    tuple of (str, sympy.Expr)
+        ``cos(alpha_i)``, ``sin(alpha_i)`` for i < n, ``a_i``, ``d_i`` for every joint and
+        ``S_x``, ``S_y``, ``S_z``.
+    """
+    rows = mechanism.exact_joints()
+    n = len(rows)
+    out: list[tuple[str, sp.Expr]] = []
+    for i, row in enumerate(rows, start=1):
+        if i < n:
+            out.append((f"cos(alpha_{i})", sp.cos(row.alpha)))
+            out.append((f"sin(alpha_{i})", sp.sin(row.alpha)))
+        out.append((f"a_{i}", sp.sympify(row.a)))
+        out.append((f"d_{i}", sp.sympify(row.d)))
+    for axis, value in zip("xyz", mechanism.exact_center(), strict=True):
+        out.append((f"S_{axis}", sp.sympify(value)))
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class NumberField:
+    """Q(w) for one primitive element w, with every value written as a polynomial in w.
+
+    Attributes
+    ----------
+    minpoly : sympy.Poly or None
+        Minimal polynomial of w with coprime integer coefficients; None if every value is
+        rational.
+    root : sympy.Expr or None
+        The exact w (e.g. ``sqrt(2)``).
+    root_value : float or None
+        The real root of ``minpoly`` equal to ``root``.
+    representation : dict of sympy.Expr to sympy.Expr
+        Each value mapped to a polynomial in the symbol w with rational coefficients.
+    """
+
+    minpoly: sp.Poly | None
+    root: sp.Expr | None
+    root_value: float | None
+    representation: dict
+
+
+def number_field(values, *, source: str = "<mechanism>") -> NumberField:
+    """Find one primitive element for a set of algebraic numbers.
+
+    Parameters
+    ----------
+    values : sequence of (str, sympy.Expr)
+        Labelled exact numbers (labels are used in messages).
+    source : str
+        Where the numbers come from, for messages.
+
+    Returns
+    -------
+    NumberField
+
+    Raises
+    ------
+    NotAlgebraicError
+        If a value is not (recognisably) an algebraic number.
+    """
+    w = sp.Symbol(PARAMETER)
+    rational: dict[sp.Expr, sp.Expr] = {}
+    irrational: dict[sp.Expr, sp.Poly] = {}
+    for label, value in values:
+        value = sp.sympify(value)
+        if value.is_Rational:
+            rational[value] = value
+            continue
+        poly = _minimal_polynomial(label, value, source)
+        if poly.degree() == 1:
+            coefficients = poly.all_coeffs()
+            rational[value] = sp.Rational(-coefficients[1], coefficients[0])
+        else:
+            irrational[value] = poly
+    if not irrational:
+        return NumberField(minpoly=None, root=None, root_value=None, representation=rational)
+
+    # Q(q0 + q1 * core) = Q(core): build the field from the cores, which gives nicer
+    # primitive elements (sqrt(2) rather than sqrt(2)/2).
+    cores: dict[sp.Expr, int] = {}
+    affine: dict[sp.Expr, tuple[sp.Expr, sp.Expr, sp.Expr]] = {}
+    for value, poly in irrational.items():
+        offset, rest = value.as_coeff_Add()
+        scale, core = rest.as_coeff_Mul()
+        cores.setdefault(core, poly.degree())
+        affine[value] = (offset, scale, core)
+    generators = sorted(cores, key=lambda c: (cores[c], sp.default_sort_key(c)))
+    try:
+        minpoly_expr, weights, digits = sp.primitive_element(generators, w, ex=True)
+    except (NotAlgebraic, NotImplementedError, PolynomialError) as exc:
+        raise NotAlgebraicError(
+            f"{source}: no primitive element found for {', '.join(map(str, generators))} ({exc})"
+        ) from None
+    root = sp.Add(*(sp.Integer(k) * g for k, g in zip(weights, generators, strict=True)))
+    minpoly = sp.Poly(minpoly_expr, w)
+    minpoly = sp.Poly(minpoly.clear_denoms()[1], w, domain=sp.ZZ).primitive()[1]
+    root_value = _real_root(minpoly, root, source)
+
+    in_w = {
+        g: sp.Poly([sp.Rational(c) for c in rep] or [0], w).as_expr()
+        for g, rep in zip(generators, digits, strict=True)
+    }
+    representation = dict(rational)
+    for value, (offset, scale, core) in affine.items():
+        representation[value] = sp.expand(offset + scale * in_w[core])
+    for label, value in values:
+        value = sp.sympify(value)
+        written = float(sp.N(representation[value].subs(w, root_value), 30))
+        expected = float(sp.N(value, 30))
+        if abs(written - expected) > _CONSISTENCY * max(1.0, abs(expected)):
+            raise AnalysisError(
+                f"{source}: internal error: {label} = {value} written as "
+                f"{representation[value]} in w = {root} does not match its value"
+            )
+    return NumberField(
+        minpoly=minpoly, root=root, root_value=float(root_value), representation=representation
+    )
+
+
+def _minimal_polynomial(label: str, value: sp.Expr, source: str) -> sp.Poly:
+    x = sp.Symbol("x")
+    hint = (
+        "the exact decomposition needs algebraic values (rationals, square roots, cos and "
+        "sin of rational multiples of pi); use the numerical route, or give e.g. "
+        "alpha = 'pi/3' or 'acos(3/5)'"
+    )
+    try:
+        poly = sp.minimal_polynomial(value, x, polys=True)
+    except NotAlgebraic:
+        raise NotAlgebraicError(
+            f"{source}: {label} = {value} is not an algebraic number; {hint}"
+        ) from None
+    except (NotImplementedError, PolynomialError, ValueError) as exc:
+        raise NotAlgebraicError(
+            f"{source}: {label} = {value} could not be identified as an algebraic number "
+            f"({exc}); {hint}"
+        ) from None
+    return poly
+
+
+def _real_root(minpoly: sp.Poly, root: sp.Expr, source: str) -> sp.Float:
+    """The real root of ``minpoly`` nearest to ``root``, to 30 digits."""
+    target = complex(sp.N(root, 30))
+    real = [r for r in minpoly.nroots(n=30, maxsteps=200) if r.is_real]
+    if abs(target.imag) > 1e-12 or not real:
+        raise AnalysisError(f"{source}: internal error: primitive element {root} is not real")
+    return min(real, key=lambda r: abs(float(r) - target.real))
+
+
+def loop_ideal(mechanism: Mechanism, *, form: str = "split") -> LoopIdeal:
+    """The loop ideal of a spherically closed chain of revolute joints.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+        n revolute joints and a spherical closure.
+    form : {"split", "direct"}
+        How the closure equations are written (see the module docstring); both give the
+        same ideal.
+
+    Returns
+    -------
+    LoopIdeal
+        In the variables ``c1, s1, ..., cn, sn``; over Q(w) if a value is irrational.
+
+    Raises
+    ------
+    NotAlgebraicError
+        If a value entering the equations is not an algebraic number.
+    ValueError
+        If ``form`` is unknown.
+    """
+    if form not in FORMS:
+        raise ValueError(f"form must be one of {', '.join(FORMS)}, got {form!r}")
+    values = mechanism_values(mechanism)
+    field = number_field(values, source=mechanism.source)
+    w = sp.Symbol(PARAMETER)
+
+    def exact(label: str) -> sp.Expr:
+        return field.representation[sp.sympify(dict(values)[label])]
+
+    rows = mechanism.exact_joints()
+    n = len(rows)
+    names = trig_variables(n)
+    symbols = [sp.Symbol(v) for v in names]
+    rotations, translations, offsets = [], [], []
+    for i in range(1, n + 1):
+        c, s = symbols[2 * i - 2], symbols[2 * i - 1]
+        if i < n:
+            p, q = exact(f"cos(alpha_{i})"), exact(f"sin(alpha_{i})")
+        else:
+            p, q = sp.Integer(1), sp.Integer(0)  # alpha_n enters no position equation
+        a, d = exact(f"a_{i}"), exact(f"d_{i}")
+        rotations.append(sp.Matrix([[c, -s * p, s * q], [s, c * p, -c * q], [0, q, p]]))
+        translations.append(sp.Matrix([a * c, a * s, d]))
+        # R_i^T t_i = Rx(alpha_i)^T (a_i, 0, d_i) modulo c_i^2 + s_i^2 - 1: no theta_i.
+        offsets.append(sp.Matrix([a, q * d, p * d]))
+    center = sp.Matrix([exact("S_x"), exact("S_y"), exact("S_z")])
+
+    if form == "direct":
+        closure = _chain_point(rotations, translations, sp.zeros(3, 1)) - center
+    else:
+        k = n // 2
+        left = center
+        for rotation, offset in zip(rotations[:k], offsets[:k], strict=True):
+            left = rotation.T * left - offset
+        right = _chain_point(rotations[k:], translations[k:], sp.zeros(3, 1))
+        closure = left - right
+
+    minpoly = field.minpoly
+    generators = [_singular_text(e, symbols, w, minpoly) for e in closure]
+    generators += [f"{names[2 * i]}^2+{names[2 * i + 1]}^2-1" for i in range(n)]
+    if minpoly is None:
+        ring = Ring(variables=names)
+    else:
+        ring = Ring(
+            variables=names,
+            minpoly=_singular_text(minpoly.as_expr(), [w], None, None),
+            parameter=PARAMETER,
+            parameter_value=field.root_value,
+            parameter_expr=field.root,
+        )
+    return LoopIdeal(
+        ring=ring,
+        generators=tuple(generators),
+        mechanism=mechanism.name,
+        form=form,
+        values=values,
+    )
+
+
+def _chain_point(rotations, translations, point: sp.Matrix) -> sp.Matrix:
+    """``T_1 ... T_m`` applied to a point given in the last frame."""
+    for rotation, translation in zip(reversed(rotations), reversed(translations), strict=True):
+        point = rotation * point + translation
+    return point
+
+
+def _singular_text(expr: sp.Expr, symbols, w: sp.Symbol | None, minpoly: sp.Poly | None) -> str:
+    """Write a polynomial with coefficients in Q[w] / (minpoly) in Singular syntax."""
+    poly = sp.Poly(sp.expand(expr), *symbols, domain=sp.QQ[w] if w is not None else sp.QQ)
+    terms: list[tuple[tuple[int, ...], str]] = []
+    for monomial, coefficient in poly.terms():
+        if w is not None:
+            reduced = sp.Poly(coefficient.as_expr(), w, domain=sp.QQ)
+            if minpoly is not None:
+                reduced = reduced.rem(sp.Poly(minpoly, w, domain=sp.QQ))
+            if reduced.is_zero:
+                continue
+            coefficient_text = _coefficient_text(reduced)
+        else:
+            coefficient_text = _rational_text(sp.Rational(coefficient))
+        terms.append((monomial, coefficient_text))
+    if not terms:
+        return "0"
+    pieces = []
+    for monomial, coefficient_text in terms:
+        factors = [
+            name if power == 1 else f"{name}^{power}"
+            for name, power in zip((str(s) for s in symbols), monomial, strict=True)
+            if power
+        ]
+        if not factors:
+            pieces.append(coefficient_text)
+        elif coefficient_text == "1":
+            pieces.append("*".join(factors))
+        elif coefficient_text == "-1":
+            pieces.append("-" + "*".join(factors))
+        else:
+            pieces.append(coefficient_text + "*" + "*".join(factors))
+    text = pieces[0]
+    for piece in pieces[1:]:
+        text += piece if piece.startswith("-") else "+" + piece
+    return text
+
+
+def _coefficient_text(poly: sp.Poly) -> str:
+    """A polynomial in w as a coefficient: a bare rational, or ``(...)`` around a sum."""
+    if poly.degree() <= 0:
+        return _rational_text(sp.Rational(poly.LC()))
+    w = poly.gens[0]
+    inner = _singular_text(poly.as_expr(), [w], None, None)
+    return f"({inner})"
+
+
+def _rational_text(value: sp.Rational) -> str:
+    return str(value.p) if value.q == 1 else f"{value.p}/{value.q}"
