@@ -1,0 +1,164 @@
+"""The solid model: closed meshes placed by forward kinematics computed here by hand."""
+
+import numpy as np
+import pytest
+
+from loopmodes.mechfile import load
+from loopmodes.solid import SolidStyle, solid_model, solid_scale
+
+from independent import chain_frames, random_rrrrs
+
+GENERAL = np.radians([60.0, 50.11445777, -129.88554223, 60.0])
+FOLDED = np.array([0.0, -np.pi / 2, np.pi / 2, np.pi / 2])
+
+
+def rows_of(mech):
+    dh = mech.dh
+    return list(zip(dh.alpha, dh.a, dh.d, strict=True))
+
+
+def assert_closed(mesh):
+    """Every directed edge once, its reverse once: a closed, consistently oriented surface."""
+    v, f = mesh.vertices, mesh.faces
+    assert v.ndim == 2 and v.shape[1] == 3 and np.all(np.isfinite(v))
+    assert f.ndim == 2 and f.shape[1] == 3 and np.issubdtype(f.dtype, np.integer)
+    assert f.min() >= 0 and f.max() < len(v)
+    assert np.all((f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (f[:, 2] != f[:, 0]))
+    edges = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
+    directed = {tuple(e) for e in edges.tolist()}
+    assert len(directed) == len(edges), f"{mesh.name}: an edge is used twice in one direction"
+    assert all((b, a) in directed for a, b in directed), f"{mesh.name}: open or flipped"
+    # Outward orientation: the enclosed volume (divergence theorem) is positive.
+    volume = np.einsum("ij,ij->i", v[f[:, 0]], np.cross(v[f[:, 1]], v[f[:, 2]])).sum() / 6
+    assert volume > 0, mesh.name
+
+
+def principal_axis(points):
+    centred = points - points.mean(axis=0)
+    _, _, vt = np.linalg.svd(centred, full_matrices=False)
+    return vt[0]
+
+
+def distance_to_segment(points, p, q):
+    d = q - p
+    if d @ d == 0.0:
+        return np.linalg.norm(points - p, axis=1)
+    t = np.clip((points - p) @ d / (d @ d), 0.0, 1.0)
+    return np.linalg.norm(points - (p + t[:, None] * d), axis=1)
+
+
+@pytest.mark.parametrize("theta", [GENERAL, FOLDED], ids=["general", "folded"])
+def test_meshes_closed_and_named(theta):
+    mech = load("rrrrs-perpendicular")
+    meshes = solid_model(mech, theta, frames=True)
+    names = [m.name for m in meshes]
+    for required in ["ground", "spherical"] + [f"joint{i}" for i in range(1, 5)]:
+        assert required in names
+    assert [m.name for m in meshes if m.kind == "link"] == ["link1", "link2", "link3", "link4"]
+    assert sum(m.kind == "frame" for m in meshes) == 15  # 5 frames x 3 arrows
+    for mesh in meshes:
+        assert_closed(mesh)
+        assert len(mesh.color) == 4 and all(0.0 <= c <= 1.0 for c in mesh.color)
+    link_colors = {m.color for m in meshes if m.kind == "link"}
+    assert len(link_colors) == 4
+    ground = next(m for m in meshes if m.kind == "ground")
+    assert ground.color not in link_colors
+
+
+def check_placement(mech, theta, style):
+    """Joint cylinders on Z_{i-1} at O_{i-1}; links along the D-H common normals."""
+    scale = solid_scale(mech)
+    rows = rows_of(mech)
+    frames = chain_frames(rows, theta)
+    meshes = {m.name: m for m in solid_model(mech, theta, style)}
+    n = len(rows)
+    for i in range(1, n + 1):
+        o, z = frames[i - 1][:3, 3], frames[i - 1][:3, 2]
+        joint = meshes[f"joint{i}"].vertices
+        np.testing.assert_allclose(joint.mean(axis=0), o, atol=1e-12 * scale)
+        assert abs(abs(principal_axis(joint) @ z) - 1.0) < 1e-12
+        along = (joint - o) @ z
+        np.testing.assert_allclose(np.ptp(along), 2 * style.joint_half_length * scale, rtol=1e-12)
+        radial = np.linalg.norm((joint - o) - along[:, None] * z, axis=1)
+        assert radial.max() == pytest.approx(style.joint_radius * scale, rel=1e-12)
+
+    for i in range(1, n + 1):
+        _, a, d = rows[i - 1]
+        o_prev, z_prev = frames[i - 1][:3, 3], frames[i - 1][:3, 2]
+        o_i = frames[i][:3, 3]
+        h_prev = o_prev + d * z_prev  # H_{i-1}: O_{i-1} moved d_i along Z_{i-1}
+        np.testing.assert_allclose(h_prev + a * frames[i][:3, 0], o_i, atol=1e-12)
+        link = meshes[f"link{i}"].vertices
+        rod = style.link_radius * scale * (1 + style.link_taper * n / 2)  # > every taper
+        dist = np.minimum(
+            distance_to_segment(link, o_prev, h_prev), distance_to_segment(link, h_prev, o_i)
+        )
+        assert dist.max() < rod
+        # The link reaches both of its joint axes.
+        for end in (o_prev, o_i):
+            assert np.linalg.norm(link - end, axis=1).min() < rod
+
+    ball = meshes["spherical"].vertices
+    s = frames[-1][:3, 3]
+    np.testing.assert_allclose(
+        np.linalg.norm(ball - s, axis=1), style.ball_radius * scale, rtol=1e-12
+    )
+
+
+@pytest.mark.parametrize("theta", [GENERAL, FOLDED, np.array([np.pi / 4, 0.3, -1.2, np.pi / 4])])
+def test_placement_perpendicular(theta):
+    check_placement(load("rrrrs-perpendicular"), theta, SolidStyle())
+
+
+def test_placement_random_architectures(rng):
+    for _ in range(3):
+        mech, _rows, pose = random_rrrrs(rng)
+        check_placement(mech, pose, SolidStyle(segments=12))
+        for mesh in solid_model(mech, pose, SolidStyle(segments=12), frames=True):
+            assert_closed(mesh)
+
+
+def test_zero_length_segments_skipped():
+    # Perpendicular: link 1 has d_1 = 0, link 2 has a_2 = 0, link 3 has both, link 4 d_4 = 0.
+    seg = 16
+    meshes = {
+        m.name: m
+        for m in solid_model(load("rrrrs-perpendicular"), GENERAL, SolidStyle(segments=seg))
+    }
+    one_cylinder = 2 * seg + 2
+    assert len(meshes["link1"].vertices) == one_cylinder
+    assert len(meshes["link2"].vertices) == one_cylinder
+    assert len(meshes["link4"].vertices) == one_cylinder
+    assert len(meshes["link3"].vertices) > 2 * one_cylinder  # two rods and an elbow
+
+
+def test_frame_arrows_along_axes():
+    mech = load("rrrrs-perpendicular")
+    frames = chain_frames(rows_of(mech), GENERAL)
+    meshes = {m.name: m for m in solid_model(mech, GENERAL, frames=True)}
+    for i, pose in enumerate(frames):
+        for k, label in enumerate("xyz"):
+            arrow = meshes[f"frame{i}.{label}"].vertices
+            axis = principal_axis(arrow)
+            assert abs(abs(axis @ pose[:3, k]) - 1.0) < 1e-9
+            tip = arrow[np.argmax((arrow - pose[:3, 3]) @ pose[:3, k])]
+            assert (tip - pose[:3, 3]) @ pose[:3, k] > 0
+
+
+def test_proportions_follow_the_length_scale():
+    small = solid_model(load("rrrrs-perpendicular"), GENERAL)
+    large = solid_model(load("rrrrs-perpendicular", r=2.5), GENERAL)
+    assert [m.name for m in small] == [m.name for m in large]
+    for a, b in zip(small, large, strict=True):
+        np.testing.assert_array_equal(a.faces, b.faces)
+        np.testing.assert_allclose(b.vertices, 2.5 * a.vertices, atol=1e-12)
+
+
+def test_solid_scale_is_the_median_length():
+    # Perpendicular: |a| = |d| = r/sqrt(2) four times, |a_4| = |S| = r.
+    assert solid_scale(load("rrrrs-perpendicular", r=3)) == pytest.approx(3 / np.sqrt(2))
+
+
+def test_rejects_a_batch_of_configurations():
+    with pytest.raises(ValueError, match=r"expected one configuration of shape \(4,\)"):
+        solid_model(load("rrrrs-perpendicular"), np.zeros((2, 4)))
