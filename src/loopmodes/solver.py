@@ -308,8 +308,8 @@ def _complete_candidates(setup: _Setup, c1, s1, c2, s2, c4, s4, valid):
     v = setup.values
     xt, yt, zt = s_in_frame1(v, c1, s1)
     c3, s3, folded = _theta3(v, xt, yt, zt, c2, s2, c4, s4, setup.length_scale)
-    cosines = [c1, np.array(c2), c3, np.array(c4)]
-    sines = [s1, np.array(s2), s3, np.array(s4)]
+    cosines = [c1, c2, c3, c4]
+    sines = [s1, s2, s3, s4]
     position = end_position_joints(setup.dh, cosines, sines)
     residual = np.sqrt(sum((position[k] - setup.dh.center[k]) ** 2 for k in range(3)))
     valid = valid & (residual <= setup.tolerance * setup.length_scale)
@@ -355,7 +355,7 @@ def _theta2_from_quartic(trig, phi, phi_scale: float):
     monic = [coeffs[k] * inv for k in range(4)]
     noise = np.finfo(float).eps * phi_scale * np.abs(inv)  # absolute error of monic coeffs
     merged, keep = _merge_sorted(r, monic, noise)
-    c2, s2 = _half_angle(np.where(keep, np.stack(merged), 0.0), cd, sd)
+    c2, s2 = _half_angle(np.stack(merged) * keep, cd, sd)  # sentinels * 0 = 0
     return c2, s2, keep & solvable
 
 
@@ -391,34 +391,39 @@ def _merge_sorted(r: list[np.ndarray], monic: list[np.ndarray], noise: np.ndarra
     keep : numpy.ndarray of bool, shape (4, n)
         First member of each cluster of real roots.
     """
-    _e, _d, c, b = monic
+    c, b = monic[2], monic[3]
     close = []
     for k in range(3):
-        x = 0.5 * (r[k] + r[k + 1])
-        x = np.minimum(np.abs(x), 1e6) * np.sign(x)
-        ax = np.abs(x)
-        error = noise * (1 + ax + ax * ax + ax * ax * ax + ax * ax * ax * ax)
-        # an m-fold root is spread by (m! error / |Q^(m)|)^(1/m); the smallest bound counts
-        second = np.abs(12 * x * x + 6 * b * x + 2 * c)
-        third = np.abs(24 * x + 6 * b)
-        bound = np.minimum(
-            np.sqrt(2 * error / np.maximum(second, 1e-300)),
-            np.cbrt(6 * error / np.maximum(third, 1e-300)),
-        )
-        bound = np.minimum(bound, np.sqrt(np.sqrt(error)))
-        width = np.maximum(np.minimum(10 * bound, _MERGE_MAX), 1e-10 * (1 + ax))
-        close.append((r[k + 1] - r[k]) <= width)
+        gap = r[k + 1] - r[k]
+        near = np.flatnonzero(gap <= _MERGE_MAX * (1 + np.minimum(r[k] * r[k], 1e12)))
+        flag = np.zeros(len(gap))
+        if len(near):
+            x = 0.5 * (r[k][near] + r[k + 1][near])
+            ax = np.abs(x)
+            error = noise[near] * (1 + ax + ax * ax + ax * ax * ax + ax * ax * ax * ax)
+            # an m-fold root is spread by (m! error / |Q^(m)|)^(1/m): the smallest bound
+            second = np.abs(12 * x * x + 6 * b[near] * x + 2 * c[near])
+            third = np.abs(24 * x + 6 * b[near])
+            bound = np.minimum(
+                np.sqrt(2 * error / np.maximum(second, 1e-300)),
+                np.cbrt(6 * error / np.maximum(third, 1e-300)),
+            )
+            bound = np.minimum(bound, np.sqrt(np.sqrt(error)))
+            width = np.maximum(np.minimum(10 * bound, _MERGE_MAX * (1 + ax * ax)), 1e-10 * (1 + ax))
+            flag[near] = gap[near] <= width
+        close.append(flag)
     # prefix sums within clusters, then totals propagated back from each cluster's end
+    # (blends rather than np.where, which is slow on unpredictable masks)
     total = [r[0]]
     count = [np.ones_like(r[0])]
     for k in range(1, 4):
-        total.append(r[k] + np.where(close[k - 1], total[k - 1], 0.0))
-        count.append(1.0 + np.where(close[k - 1], count[k - 1], 0.0))
+        total.append(r[k] + close[k - 1] * total[k - 1])
+        count.append(1.0 + close[k - 1] * count[k - 1])
     for k in range(2, -1, -1):
-        total[k] = np.where(close[k], total[k + 1], total[k])
-        count[k] = np.where(close[k], count[k + 1], count[k])
+        total[k] = total[k] + close[k] * (total[k + 1] - total[k])
+        count[k] = count[k] + close[k] * (count[k + 1] - count[k])
     merged = [total[k] / count[k] for k in range(4)]
-    keep = np.stack([r[0] < 1e19] + [(r[k] < 1e19) & ~close[k - 1] for k in range(1, 4)])
+    keep = np.stack([r[0] < 1e19] + [(r[k] < 1e19) & (close[k - 1] == 0) for k in range(1, 4)])
     return merged, keep
 
 
@@ -534,55 +539,43 @@ def _theta3(v: ChainValues, xt, yt, zt, c2, s2, c4, s4, length_scale: float):
     dot = w1 * l1 + w2 * l2
     norm = np.sqrt(cross * cross + dot * dot)
     folded = norm <= (1e-9 * length_scale) ** 2
-    inv = 1.0 / np.where(folded, 1.0, norm)
-    return np.where(folded, 1.0, dot * inv), np.where(folded, 0.0, cross * inv), folded
+    # folded: cross and dot are ~0, so this gives cos = 1, sin = 0 (theta_3 arbitrary)
+    inv = 1.0 / (norm + folded)
+    return dot * inv + folded, cross * inv, folded
 
 
 def _pack(theta1, cosines, sines, residual, valid, free, folded, phi, setup: _Setup):
     """Angles from (cos, sin), valid candidates first; shape (n, 4, 4) padded with NaN."""
     n = len(theta1)
-    # Per candidate: theta_2, theta_3, theta_4, residual, folded flag, validity.
-    fields = np.stack(
-        [np.arctan2(sines[k], cosines[k]) for k in range(1, 4)] + [residual, folded, valid],
-        axis=-1,
-    ).reshape(4 * n, 6)
     # Sort the four candidates, valid first, by a sorting network on small integer keys.
     key = [(~valid[k]) * 4 + k for k in range(4)]
     for i, j in ((0, 1), (2, 3), (0, 2), (1, 3), (1, 2)):
         key[i], key[j] = np.minimum(key[i], key[j]), np.maximum(key[i], key[j])
-    rows = np.arange(n)
-    source = np.stack([(key[j] & 3) * n + rows for j in range(4)], axis=1)  # (n, 4)
-    packed = np.take(fields, source, axis=0)  # (n, 4, 6)
-    ok = packed[:, :, 5] > 0
-    theta = np.empty((n, 4, 4))
-    theta[:, :, 0] = wrap_angle(theta1)[:, None]
-    theta[:, :, 1:] = packed[:, :, :3]
-    theta[theta == -np.pi] = np.pi  # atan2 gives -pi for (-1, -0.0); the range is (-pi, pi]
+    source = np.stack(key, axis=1) & 3  # (n, 4): candidate shown in each slot
+    flat = source * n + np.arange(n)[:, None]
+    ok = np.take(valid.ravel(), flat)
+    columns = [np.broadcast_to(_in_range(theta1)[:, None], (n, 4))]
+    for k in range(1, 4):
+        angle = np.take(np.arctan2(sines[k], cosines[k]).ravel(), flat)
+        angle[angle == -np.pi] = np.pi  # atan2 gives -pi for (-1, -0.0); range is (-pi, pi]
+        columns.append(angle)
+    theta = np.stack(columns, axis=-1)
     theta[~ok] = np.nan
     return Solutions(
         theta1=theta1,
         theta=theta,
-        residual=np.where(ok, packed[:, :, 3], np.nan),
+        residual=np.where(ok, np.take(residual.ravel(), flat), np.nan),
         count=ok.sum(axis=1),
         theta2_free=free,
-        theta3_free=(packed[:, :, 4] > 0) & ok,
+        theta3_free=np.take(np.broadcast_to(folded, valid.shape).ravel(), flat) & ok,
         coefficients=np.stack(phi, axis=-1),
         tolerance=setup.tolerance,
         length_scale=setup.length_scale,
     )
 
 
-def closes_somewhere(mechanism: Mechanism, samples: int = 4096) -> bool:
-    """True if the loop closes for some theta_1 (on a fine grid, or at a vanishing angle).
-
-    Parameters
-    ----------
-    mechanism : Mechanism
-    samples : int, optional
-        Grid nodes on the theta_1 circle.
-    """
-    vanishing = find_vanishing(mechanism)
-    if vanishing.everywhere or vanishing.points:
-        return True
-    grid = -np.pi + 2 * np.pi * (np.arange(samples) + 0.5) / samples
-    return bool(solve(mechanism, grid, vanishing=vanishing).count.any())
+def _in_range(theta1: np.ndarray) -> np.ndarray:
+    """theta1 in (-pi, pi]; unchanged (no copy) when it already is."""
+    if np.all((theta1 > -np.pi) & (theta1 <= np.pi)):
+        return theta1
+    return wrap_angle(theta1)
