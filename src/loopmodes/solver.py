@@ -579,3 +579,19 @@ def _in_range(theta1: np.ndarray) -> np.ndarray:
     if np.all((theta1 > -np.pi) & (theta1 <= np.pi)):
         return theta1
     return wrap_angle(theta1)
+
+
+def closes_somewhere(mechanism: Mechanism, samples: int = 4096) -> bool:
+    """True if the loop closes for some theta_1 (on a fine grid, or at a vanishing angle).
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    samples : int, optional
+        Grid nodes on the theta_1 circle.
+    """
+    vanishing = find_vanishing(mechanism)
+    if vanishing.everywhere or vanishing.points:
+        return True
+    grid = -np.pi + 2 * np.pi * (np.arange(samples) + 0.5) / samples
+    return bool(solve(mechanism, grid, vanishing=vanishing).count.any())
