@@ -129,8 +129,14 @@ def end_position_joints(dh: DHTable, cosines, sines) -> tuple:
     x = y = z = 0.0
     for i in range(dh.n - 1, -1, -1):
         p, q = dh.cos_alpha[i], dh.sin_alpha[i]
-        # Rx(alpha) then translate by (a, 0, d), then Rz(theta).
-        y, z = p * y - q * z, q * y + p * z + dh.d[i]
+        # Rx(alpha) then translate by (a, 0, d), then Rz(theta); twists of 0 and +-pi/2
+        # (exact zeros in the D-H view) skip their multiplications.
+        if p == 0.0:
+            y, z = -q * z, q * y + dh.d[i]
+        elif q == 0.0:
+            y, z = p * y, p * z + dh.d[i]
+        else:
+            y, z = p * y - q * z, q * y + p * z + dh.d[i]
         x = x + dh.a[i]
         c, s = cosines[i], sines[i]
         x, y = c * x - s * y, s * x + c * y

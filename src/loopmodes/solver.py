@@ -145,10 +145,49 @@ def solve(
     Solutions
     """
     theta1 = np.atleast_1d(np.asarray(theta1, dtype=float)).ravel()
-    chunks = list(
-        solve_chunks(mechanism, theta1, tolerance=tolerance, vanishing=vanishing, workers=workers)
+    setup = _setup(mechanism, tolerance, vanishing)
+    n = len(theta1)
+    out = Solutions(
+        theta1=theta1,
+        theta=np.empty((n, MAX_SOLUTIONS, 4)),
+        residual=np.empty((n, MAX_SOLUTIONS)),
+        count=np.empty(n, dtype=np.int64),
+        theta2_free=np.empty(n, dtype=bool),
+        theta3_free=np.empty((n, MAX_SOLUTIONS), dtype=bool),
+        coefficients=np.empty((n, 5)),
+        tolerance=setup.tolerance,
+        length_scale=setup.length_scale,
     )
-    return _concatenate(chunks, theta1, tolerance, mechanism.length_scale)
+
+    def run(start: int) -> None:
+        stop = start + CHUNK
+        _solve_chunk(setup, theta1[start:stop], out=_slice(out, start, stop))
+
+    starts = range(0, n, CHUNK)
+    workers = workers or os.cpu_count() or 1
+    if workers == 1 or n <= CHUNK:
+        for start in starts:
+            run(start)
+    else:
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            for future in [pool.submit(run, start) for start in starts]:
+                future.result()
+    return out
+
+
+def _slice(solutions: Solutions, start: int, stop: int) -> Solutions:
+    """A view of rows start:stop of every array (for chunk workers to write into)."""
+    return Solutions(
+        theta1=solutions.theta1[start:stop],
+        theta=solutions.theta[start:stop],
+        residual=solutions.residual[start:stop],
+        count=solutions.count[start:stop],
+        theta2_free=solutions.theta2_free[start:stop],
+        theta3_free=solutions.theta3_free[start:stop],
+        coefficients=solutions.coefficients[start:stop],
+        tolerance=solutions.tolerance,
+        length_scale=solutions.length_scale,
+    )
 
 
 def solve_chunks(
@@ -207,35 +246,6 @@ def _setup(mechanism: Mechanism, tolerance: float, vanishing: VanishingSet | Non
     )
 
 
-def _concatenate(chunks, theta1, tolerance, length_scale) -> Solutions:
-    if not chunks:
-        empty = np.zeros((0,))
-        return Solutions(
-            theta1=empty,
-            theta=np.zeros((0, MAX_SOLUTIONS, 4)),
-            residual=np.zeros((0, MAX_SOLUTIONS)),
-            count=np.zeros(0, dtype=int),
-            theta2_free=np.zeros(0, dtype=bool),
-            theta3_free=np.zeros((0, MAX_SOLUTIONS), dtype=bool),
-            coefficients=np.zeros((0, 5)),
-            tolerance=tolerance,
-            length_scale=length_scale,
-        )
-    if len(chunks) == 1:
-        return chunks[0]
-    return Solutions(
-        theta1=theta1,
-        theta=np.concatenate([c.theta for c in chunks]),
-        residual=np.concatenate([c.residual for c in chunks]),
-        count=np.concatenate([c.count for c in chunks]),
-        theta2_free=np.concatenate([c.theta2_free for c in chunks]),
-        theta3_free=np.concatenate([c.theta3_free for c in chunks]),
-        coefficients=np.concatenate([c.coefficients for c in chunks]),
-        tolerance=tolerance,
-        length_scale=length_scale,
-    )
-
-
 # ----- one chunk ----------------------------------------------------------------------
 # Candidate-major layout: every per-candidate array has shape (4, n) for n input angles.
 
@@ -271,7 +281,12 @@ def complete(
     return _solve_chunk(setup, theta1, theta2)
 
 
-def _solve_chunk(setup: _Setup, theta1: np.ndarray, theta2: np.ndarray | None = None) -> Solutions:
+def _solve_chunk(
+    setup: _Setup,
+    theta1: np.ndarray,
+    theta2: np.ndarray | None = None,
+    out: Solutions | None = None,
+) -> Solutions:
     v = setup.values
     n = len(theta1)
     c1, s1 = np.cos(theta1), np.sin(theta1)
@@ -300,7 +315,7 @@ def _solve_chunk(setup: _Setup, theta1: np.ndarray, theta2: np.ndarray | None = 
     cosines, sines, residual, valid, folded = _complete_candidates(
         setup, c1, s1, c2, s2, c4, s4, valid
     )
-    return _pack(theta1, cosines, sines, residual, valid, free, folded, phi, setup)
+    return _pack(theta1, cosines, sines, residual, valid, free, folded, phi, setup, out)
 
 
 def _complete_candidates(setup: _Setup, c1, s1, c2, s2, c4, s4, valid):
@@ -355,15 +370,17 @@ def _theta2_from_quartic(trig, phi, phi_scale: float):
     monic = [coeffs[k] * inv for k in range(4)]
     noise = np.finfo(float).eps * phi_scale * np.abs(inv)  # absolute error of monic coeffs
     merged, keep = _merge_sorted(r, monic, noise)
-    c2, s2 = _half_angle(np.stack(merged) * keep, cd, sd)  # sentinels * 0 = 0
+    c2, s2 = _half_angle(np.stack(merged) * keep, cd, sd, weak.any())  # sentinels * 0 = 0
     return c2, s2, keep & solvable
 
 
-def _half_angle(t, cd, sd):
-    """cos and sin of theta_2 = 2 atan(t) + delta."""
+def _half_angle(t, cd, sd, rotated: bool = True):
+    """cos and sin of theta_2 = 2 atan(t) + delta (delta = 0 if not ``rotated``)."""
     t2 = t * t
     denom = 1.0 / (1 + t2)
     cp, sp_ = (1 - t2) * denom, 2 * t * denom
+    if not rotated:
+        return cp, sp_
     return cp * cd - sp_ * sd, sp_ * cd + cp * sd
 
 
@@ -544,9 +561,24 @@ def _theta3(v: ChainValues, xt, yt, zt, c2, s2, c4, s4, length_scale: float):
     return dot * inv + folded, cross * inv, folded
 
 
-def _pack(theta1, cosines, sines, residual, valid, free, folded, phi, setup: _Setup):
-    """Angles from (cos, sin), valid candidates first; shape (n, 4, 4) padded with NaN."""
+def _pack(theta1, cosines, sines, residual, valid, free, folded, phi, setup: _Setup, out=None):
+    """Angles from (cos, sin), valid candidates first; shape (n, 4, 4) padded with NaN.
+
+    With ``out`` (a `Solutions` of preallocated arrays) the results are written there.
+    """
     n = len(theta1)
+    if out is None:
+        out = Solutions(
+            theta1=theta1,
+            theta=np.empty((n, MAX_SOLUTIONS, 4)),
+            residual=np.empty((n, MAX_SOLUTIONS)),
+            count=np.empty(n, dtype=np.int64),
+            theta2_free=np.empty(n, dtype=bool),
+            theta3_free=np.empty((n, MAX_SOLUTIONS), dtype=bool),
+            coefficients=np.empty((n, 5)),
+            tolerance=setup.tolerance,
+            length_scale=setup.length_scale,
+        )
     # Sort the four candidates, valid first, by a sorting network on small integer keys.
     key = [(~valid[k]) * 4 + k for k in range(4)]
     for i, j in ((0, 1), (2, 3), (0, 2), (1, 3), (1, 2)):
@@ -554,24 +586,21 @@ def _pack(theta1, cosines, sines, residual, valid, free, folded, phi, setup: _Se
     source = np.stack(key, axis=1) & 3  # (n, 4): candidate shown in each slot
     flat = source * n + np.arange(n)[:, None]
     ok = np.take(valid.ravel(), flat)
-    columns = [np.broadcast_to(_in_range(theta1)[:, None], (n, 4))]
+    padding = np.where(ok, 0.0, np.nan)  # added to every value: NaN in unused slots
+    columns = [_in_range(theta1)[:, None] + padding]
     for k in range(1, 4):
         angle = np.take(np.arctan2(sines[k], cosines[k]).ravel(), flat)
         angle[angle == -np.pi] = np.pi  # atan2 gives -pi for (-1, -0.0); range is (-pi, pi]
-        columns.append(angle)
-    theta = np.stack(columns, axis=-1)
-    theta[~ok] = np.nan
-    return Solutions(
-        theta1=theta1,
-        theta=theta,
-        residual=np.where(ok, np.take(residual.ravel(), flat), np.nan),
-        count=ok.sum(axis=1),
-        theta2_free=free,
-        theta3_free=np.take(np.broadcast_to(folded, valid.shape).ravel(), flat) & ok,
-        coefficients=np.stack(phi, axis=-1),
-        tolerance=setup.tolerance,
-        length_scale=setup.length_scale,
+        columns.append(angle + padding)
+    np.stack(columns, axis=-1, out=out.theta)
+    np.add(np.take(residual.ravel(), flat), padding, out=out.residual)
+    np.sum(ok, axis=1, out=out.count)
+    out.theta2_free[:] = free
+    np.logical_and(
+        np.take(np.broadcast_to(folded, valid.shape).ravel(), flat), ok, out=out.theta3_free
     )
+    np.stack(phi, axis=-1, out=out.coefficients)
+    return out
 
 
 def _in_range(theta1: np.ndarray) -> np.ndarray:

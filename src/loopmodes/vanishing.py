@@ -79,7 +79,7 @@ class VanishingSet:
             return np.ones(theta1.shape, dtype=bool)
         mask = np.zeros(theta1.shape, dtype=bool)
         for value in self.theta1:
-            mask |= np.abs(wrap_angle(theta1 - value)) <= tolerance
+            mask |= np.abs(np.remainder(theta1 - value + np.pi, 2 * np.pi) - np.pi) <= tolerance
         return mask
 
 
