@@ -43,7 +43,8 @@ def baseline_solve(mech, theta1: float) -> list[np.ndarray]:
         w1, w2 = a3 + a4 * c4, p3 * a4 * s4 - q3 * d4
         theta3 = np.arctan2(w1 * l2 - w2 * l1, w1 * l1 + w2 * l2)
         config = np.array([theta1, theta2, theta3, theta4])
-        if loop_residual(mech, config) <= 1e-9 * mech.length_scale:
+        duplicate = any(np.abs(np.angle(np.exp(1j * (config - q)))).max() < 1e-5 for q in out)
+        if loop_residual(mech, config) <= 1e-9 * mech.length_scale and not duplicate:
             out.append(config)
     return out
 
@@ -67,6 +68,11 @@ def main() -> None:
         result = loopmodes.solve(mech, theta1, vanishing=vanishing)
         best = min(best, time.perf_counter() - start)
     rate = args.samples / best
+    cpu = np.inf
+    for _ in range(args.repeat):
+        start = time.process_time()
+        loopmodes.solve(mech, theta1, vanishing=vanishing, workers=1)
+        cpu = min(cpu, time.process_time() - start)
 
     subset = theta1[: args.baseline_samples]
     start = time.perf_counter()
@@ -80,6 +86,10 @@ def main() -> None:
     print(f"samples            {args.samples:,}")
     print(f"loopmodes.solve    {best:.3f} s  ->  {rate:,.0f} samples/s (best of {args.repeat})")
     print(
+        f"one thread, CPU    {cpu / args.samples * 1e9:.0f} ns of CPU time per sample "
+        f"(not affected by other load) -> {args.samples / cpu:,.0f} samples per CPU-second"
+    )
+    print(
         f"configurations     {int(result.count.sum()):,}, max residual "
         f"{np.nanmax(result.residual):.1e} (tolerance {result.tolerance:g} x "
         f"{result.length_scale:g})"
@@ -90,8 +100,9 @@ def main() -> None:
     )
     print(f"speed-up           {rate / base_rate:,.1f}x")
     print(
-        f"same configurations on the baseline subset: loopmodes {vector_count}, "
-        f"baseline {baseline_count}"
+        f"configurations on the baseline subset: loopmodes {vector_count}, "
+        f"baseline {baseline_count} (the baseline lists some double roots twice and misses "
+        "roots numpy.roots returns with an imaginary part above 1e-6)"
     )
 
 
