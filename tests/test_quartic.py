@@ -19,7 +19,8 @@ def max_error(coeffs, re, im):
 
 
 def solve_batch(coeffs):
-    return quartic_roots_monic(coeffs[:, 3], coeffs[:, 2], coeffs[:, 1], coeffs[:, 0])
+    re, im = quartic_roots_monic(coeffs[:, 3], coeffs[:, 2], coeffs[:, 1], coeffs[:, 0])
+    return np.stack(re), np.stack(im)
 
 
 def from_roots(roots):

@@ -68,8 +68,8 @@ def quartic_roots_monic(b, c, d, e) -> tuple[np.ndarray, np.ndarray]:
 
     Returns
     -------
-    re, im : numpy.ndarray, shape (4, ...)
-        Real parts and imaginary magnitudes, root index first (complex roots come in
+    re, im : tuple of 4 numpy.ndarray, each of shape (...)
+        Real parts and imaginary magnitudes of the four roots (complex roots come in
         conjugate pairs; both members carry the same magnitude).
     """
     b, c, d, e = (np.asarray(v, dtype=float) for v in (b, c, d, e))
@@ -92,6 +92,4 @@ def quartic_roots_monic(b, c, d, e) -> tuple[np.ndarray, np.ndarray]:
     # y^2 + m = +-(s y - t): y^2 - s y + (m + t) = 0 and y^2 + s y + (m - t) = 0.
     r1, r2, im12 = quadratic_roots(-s, m + t)
     r3, r4, im34 = quadratic_roots(s, m - t)
-    re = np.stack([r1, r2, r3, r4]) - shift
-    im = np.stack([im12, im12, im34, im34])
-    return re, im
+    return (r1 - shift, r2 - shift, r3 - shift, r4 - shift), (im12, im12, im34, im34)

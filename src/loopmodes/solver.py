@@ -360,11 +360,12 @@ def _theta2_from_quartic(trig, phi, phi_scale: float):
     solvable = np.abs(lead) > 1e-14 * scale
     inv = 1.0 / np.where(solvable, lead, 1.0)
     re, im = quartic_roots_monic(coeffs[3] * inv, coeffs[2] * inv, coeffs[1] * inv, coeffs[0] * inv)
-    near_real = 2 * im <= _NEAR_REAL * (1 + re * re)
     # Roots that are far from real are moved out of the way (distinct large sentinels),
     # then the four values are sorted by a sorting network.
-    far = np.array([1e20, 2e20, 3e20, 4e20])[:, None]
-    r = [np.where(near_real[k], re[k], far[k]) for k in range(4)]
+    r = [
+        np.where(2 * im[k] <= _NEAR_REAL * (1 + re[k] * re[k]), re[k], (k + 1) * 1e20)
+        for k in range(4)
+    ]
     for i, j in ((0, 1), (2, 3), (0, 2), (1, 3), (1, 2)):
         r[i], r[j] = np.minimum(r[i], r[j]), np.maximum(r[i], r[j])
     monic = [coeffs[k] * inv for k in range(4)]
