@@ -118,24 +118,19 @@ def test_theta2_equal_pi_is_found():
     assert circular_distance(result.configurations(0), pose).min() < 1e-9
 
 
-def test_a3_zero_case_agrees_with_multistart():
-    rng = np.random.default_rng(11)
-    rows = [(0.7, 0.9, 0.2), (-1.1, 0.6, 0.4), (1.3, 0.0, 0.5), (0.4, 0.8, -0.3)]
+@pytest.mark.parametrize(
+    ("rows", "seed"),
+    [
+        # a3 = 0: the QME is the square of K2 = 0; two elbows of cos(theta4)
+        ([(0.7, 0.9, 0.2), (-1.1, 0.6, 0.4), (1.3, 0.0, 0.5), (0.4, 0.8, -0.3)], 11),
+        # alpha3 = 0: joints 3, 4 parallel, the QME is the square of K1 = 0
+        ([(0.7, 0.9, 0.2), (-1.1, 0.6, 0.4), (0.0, 0.7, 0.5), (0.4, 0.8, -0.3)], 12),
+    ],
+)
+def test_degenerate_cases_agree_with_multistart(rows, seed):
     from independent import chain_frames
 
-    pose = np.array([0.3, -1.2, 2.0, 0.9])
-    center = chain_frames(rows, pose)[-1][:3, 3]
-    mech = parse_mechanism(rrrrs_toml(rows, [float(c) for c in center]))
-    for t1 in [0.3, 1.0, -2.0]:
-        found = solve(mech, [t1]).configurations(0)
-        assert_same_sets(found, newton_multistart(rows, center, t1, 200, rng))
-
-
-def test_parallel_axes_case_agrees_with_multistart():
-    rng = np.random.default_rng(12)
-    rows = [(0.7, 0.9, 0.2), (-1.1, 0.6, 0.4), (0.0, 0.7, 0.5), (0.4, 0.8, -0.3)]
-    from independent import chain_frames
-
+    rng = np.random.default_rng(seed)
     pose = np.array([0.3, -1.2, 2.0, 0.9])
     center = chain_frames(rows, pose)[-1][:3, 3]
     mech = parse_mechanism(rrrrs_toml(rows, [float(c) for c in center]))

@@ -147,17 +147,7 @@ def solve(
     theta1 = np.atleast_1d(np.asarray(theta1, dtype=float)).ravel()
     setup = _setup(mechanism, tolerance, vanishing)
     n = len(theta1)
-    out = Solutions(
-        theta1=theta1,
-        theta=np.empty((n, MAX_SOLUTIONS, 4)),
-        residual=np.empty((n, MAX_SOLUTIONS)),
-        count=np.empty(n, dtype=np.int64),
-        theta2_free=np.empty(n, dtype=bool),
-        theta3_free=np.empty((n, MAX_SOLUTIONS), dtype=bool),
-        coefficients=np.empty((n, 5)),
-        tolerance=setup.tolerance,
-        length_scale=setup.length_scale,
-    )
+    out = _allocate(theta1, setup)
 
     def run(start: int) -> None:
         stop = start + CHUNK
@@ -173,6 +163,22 @@ def solve(
             for future in [pool.submit(run, start) for start in starts]:
                 future.result()
     return out
+
+
+def _allocate(theta1: np.ndarray, setup: _Setup) -> Solutions:
+    """Uninitialised output arrays for the input angles ``theta1``, shape (n, ...)."""
+    n = len(theta1)
+    return Solutions(
+        theta1=theta1,
+        theta=np.empty((n, MAX_SOLUTIONS, 4)),
+        residual=np.empty((n, MAX_SOLUTIONS)),
+        count=np.empty(n, dtype=np.int64),
+        theta2_free=np.empty(n, dtype=bool),
+        theta3_free=np.empty((n, MAX_SOLUTIONS), dtype=bool),
+        coefficients=np.empty((n, 5)),
+        tolerance=setup.tolerance,
+        length_scale=setup.length_scale,
+    )
 
 
 def _slice(solutions: Solutions, start: int, stop: int) -> Solutions:
@@ -569,17 +575,7 @@ def _pack(theta1, cosines, sines, residual, valid, free, folded, phi, setup: _Se
     """
     n = len(theta1)
     if out is None:
-        out = Solutions(
-            theta1=theta1,
-            theta=np.empty((n, MAX_SOLUTIONS, 4)),
-            residual=np.empty((n, MAX_SOLUTIONS)),
-            count=np.empty(n, dtype=np.int64),
-            theta2_free=np.empty(n, dtype=bool),
-            theta3_free=np.empty((n, MAX_SOLUTIONS), dtype=bool),
-            coefficients=np.empty((n, 5)),
-            tolerance=setup.tolerance,
-            length_scale=setup.length_scale,
-        )
+        out = _allocate(theta1, setup)
     # Sort the four candidates, valid first, by a sorting network on small integer keys.
     key = [(~valid[k]) * 4 + k for k in range(4)]
     for i, j in ((0, 1), (2, 3), (0, 2), (1, 3), (1, 2)):
