@@ -387,7 +387,10 @@ def _fibre_paths(mech, branches, vanishing, approach, hold):
                 sweep = _shift_theta1(sweep, incoming[-1, 0])
                 outgoing = _shift_theta1(_inward(branches[kb].theta, False, approach), sweep[-1, 0])
                 deg = np.degrees([star, a2, b2])
-                fibre = f"θ1 = {deg[0]:.0f}° fixed, θ2 free: {deg[1]:.0f}° → {deg[2]:.0f}°"
+                free = "θ2 free"
+                if end_a.theta3_free or end_b.theta3_free:
+                    free = "θ2 and θ3 free (2-DOF)"
+                fibre = f"θ1 = {deg[0]:.0f}° fixed, {free}: θ2 {deg[1]:.0f}° → {deg[2]:.0f}°"
                 theta, segments = _assemble(
                     [
                         (incoming, "branch", f"along branch {ka + 1}"),

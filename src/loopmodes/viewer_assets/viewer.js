@@ -1,0 +1,465 @@
+/* loopmodes offline viewer: a software z-buffer renderer on a 2D canvas (no WebGL, no
+ * network), driven by the configurations embedded by loopmodes.viewer. */
+(function () {
+  "use strict";
+
+  const DATA = JSON.parse(document.getElementById("loopmodes-data").textContent);
+  const SS = 2; // supersampling per axis
+
+  function bytes(b64) {
+    const bin = atob(b64);
+    const out = new Uint8Array(bin.length);
+    for (let i = 0; i < bin.length; i++) out[i] = bin.charCodeAt(i);
+    return out.buffer;
+  }
+
+  // ----- the solid model, triangles in their body frames ------------------------------
+  const parts = DATA.mesh.parts;
+  let total = 0;
+  for (const p of parts) {
+    p.tri = new Uint32Array(bytes(p.faces));
+    total += p.tri.length / 3;
+  }
+  const triBody = new Int32Array(total);
+  const triPart = new Int32Array(total);
+  const triLocal = new Float64Array(total * 9);
+  const triNormal = new Float64Array(total * 3);
+  const triColor = new Float64Array(total * 3);
+  (function build() {
+    let t = 0;
+    parts.forEach(function (p, k) {
+      const v = new Float32Array(bytes(p.vertices));
+      for (let f = 0; f < p.tri.length; f += 3, t++) {
+        triBody[t] = p.body;
+        triPart[t] = k;
+        for (let j = 0; j < 3; j++) {
+          const i = p.tri[f + j];
+          triLocal[9 * t + 3 * j] = v[3 * i];
+          triLocal[9 * t + 3 * j + 1] = v[3 * i + 1];
+          triLocal[9 * t + 3 * j + 2] = v[3 * i + 2];
+        }
+        const o = 9 * t;
+        const ux = triLocal[o + 3] - triLocal[o], uy = triLocal[o + 4] - triLocal[o + 1];
+        const uz = triLocal[o + 5] - triLocal[o + 2];
+        const wx = triLocal[o + 6] - triLocal[o], wy = triLocal[o + 7] - triLocal[o + 1];
+        const wz = triLocal[o + 8] - triLocal[o + 2];
+        let nx = uy * wz - uz * wy, ny = uz * wx - ux * wz, nz = ux * wy - uy * wx;
+        const len = Math.hypot(nx, ny, nz) || 1;
+        triNormal[3 * t] = nx / len;
+        triNormal[3 * t + 1] = ny / len;
+        triNormal[3 * t + 2] = nz / len;
+        triColor[3 * t] = p.color[0];
+        triColor[3 * t + 1] = p.color[1];
+        triColor[3 * t + 2] = p.color[2];
+      }
+    });
+  })();
+
+  // ----- kinematics (standard D-H: Rz(theta) Tz(d) Tx(a) Rx(alpha)) ---------------------
+  const dh = DATA.mechanism.dh;
+  function bodyPoses(theta) {
+    // poses[k] = [r00 r01 r02 r10 r11 r12 r20 r21 r22 tx ty tz] of frame k in frame 0
+    const poses = [[1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0]];
+    for (let i = 0; i < dh.a.length; i++) {
+      const c = Math.cos(theta[i]), s = Math.sin(theta[i]);
+      const p = dh.cos_alpha[i], q = dh.sin_alpha[i];
+      const L = [c, -s * p, s * q, s, c * p, -c * q, 0, q, p, dh.a[i] * c, dh.a[i] * s, dh.d[i]];
+      const P = poses[i];
+      const R = [];
+      for (let r = 0; r < 3; r++)
+        for (let col = 0; col < 3; col++)
+          R.push(P[3 * r] * L[col] + P[3 * r + 1] * L[3 + col] + P[3 * r + 2] * L[6 + col]);
+      const tx = P[0] * L[9] + P[1] * L[10] + P[2] * L[11] + P[9];
+      const ty = P[3] * L[9] + P[4] * L[10] + P[5] * L[11] + P[10];
+      const tz = P[6] * L[9] + P[7] * L[10] + P[8] * L[11] + P[11];
+      poses.push(R.concat([tx, ty, tz]));
+    }
+    return poses;
+  }
+  function loopResidual(theta) {
+    const P = bodyPoses(theta)[dh.a.length];
+    const S = DATA.mechanism.center;
+    return Math.hypot(P[9] - S[0], P[10] - S[1], P[11] - S[2]);
+  }
+
+  // ----- camera ---------------------------------------------------------------------------
+  const view = { elev: DATA.view.elev, azim: DATA.view.azim, zoom: 1.0 };
+  function basis() {
+    const e = (view.elev * Math.PI) / 180, a = (view.azim * Math.PI) / 180;
+    const toward = [Math.cos(e) * Math.cos(a), Math.cos(e) * Math.sin(a), Math.sin(e)];
+    const right = [-Math.sin(a), Math.cos(a), 0];
+    const up = [
+      toward[1] * right[2] - toward[2] * right[1],
+      toward[2] * right[0] - toward[0] * right[2],
+      toward[0] * right[1] - toward[1] * right[0],
+    ];
+    return { right: right, up: up, toward: toward };
+  }
+
+  // ----- rendering ------------------------------------------------------------------------
+  const canvas = document.getElementById("model");
+  const ctx = canvas.getContext("2d");
+  const W = canvas.width * SS, H = canvas.height * SS;
+  const off = document.createElement("canvas");
+  off.width = W;
+  off.height = H;
+  const offCtx = off.getContext("2d");
+  const image = offCtx.createImageData(W, H);
+  const depth = new Float64Array(W * H);
+  const owner = new Int32Array(W * H);
+  const shade = new Uint8ClampedArray(total * 3);
+  const px = new Float64Array(3), py = new Float64Array(3), pz = new Float64Array(3);
+  let renders = 0;
+
+  function render(theta) {
+    const B = basis();
+    const poses = bodyPoses(theta);
+    const fit = paths[state.path].view;
+    const scale = fit.pixels_per_unit * view.zoom * SS;
+    const T = fit.target;
+    const cx = W / 2, cy = H / 2;
+    const key = [
+      B.toward[0] + 0.9 * B.up[0] - 0.6 * B.right[0],
+      B.toward[1] + 0.9 * B.up[1] - 0.6 * B.right[1],
+      B.toward[2] + 0.9 * B.up[2] - 0.6 * B.right[2],
+    ];
+    const kl = Math.hypot(key[0], key[1], key[2]);
+    depth.fill(-Infinity);
+    owner.fill(-1);
+    for (let t = 0; t < total; t++) {
+      const P = poses[triBody[t]];
+      const n0 = triNormal[3 * t], n1 = triNormal[3 * t + 1], n2 = triNormal[3 * t + 2];
+      const nx = P[0] * n0 + P[1] * n1 + P[2] * n2;
+      const ny = P[3] * n0 + P[4] * n1 + P[5] * n2;
+      const nz = P[6] * n0 + P[7] * n1 + P[8] * n2;
+      const facing = nx * B.toward[0] + ny * B.toward[1] + nz * B.toward[2];
+      if (facing <= 1e-9) continue;
+      for (let j = 0; j < 3; j++) {
+        const o = 9 * t + 3 * j;
+        const x = triLocal[o], y = triLocal[o + 1], z = triLocal[o + 2];
+        const wx = P[0] * x + P[1] * y + P[2] * z + P[9] - T[0];
+        const wy = P[3] * x + P[4] * y + P[5] * z + P[10] - T[1];
+        const wz = P[6] * x + P[7] * y + P[8] * z + P[11] - T[2];
+        px[j] = cx + scale * (wx * B.right[0] + wy * B.right[1] + wz * B.right[2]);
+        py[j] = cy - scale * (wx * B.up[0] + wy * B.up[1] + wz * B.up[2]);
+        pz[j] = wx * B.toward[0] + wy * B.toward[1] + wz * B.toward[2];
+      }
+      const diffuse = Math.max(0, (nx * key[0] + ny * key[1] + nz * key[2]) / kl);
+      const light = Math.min(1, 0.34 + 0.52 * diffuse + 0.22 * facing);
+      shade[3 * t] = 255 * triColor[3 * t] * light;
+      shade[3 * t + 1] = 255 * triColor[3 * t + 1] * light;
+      shade[3 * t + 2] = 255 * triColor[3 * t + 2] * light;
+      rasterize(t);
+    }
+    compose();
+    ctx.clearRect(0, 0, canvas.width, canvas.height);
+    ctx.imageSmoothingEnabled = true;
+    ctx.imageSmoothingQuality = "high";
+    ctx.drawImage(off, 0, 0, canvas.width, canvas.height);
+    renders++;
+  }
+
+  function rasterize(t) {
+    const e1x = px[1] - px[0], e1y = py[1] - py[0], e1z = pz[1] - pz[0];
+    const e2x = px[2] - px[0], e2y = py[2] - py[0], e2z = pz[2] - pz[0];
+    const det = e1x * e2y - e2x * e1y;
+    if (Math.abs(det) < 1e-12) return;
+    const a = (e1z * e2y - e2z * e1y) / det;
+    const b = (e2z * e1x - e1z * e2x) / det;
+    const c = pz[0] - a * px[0] - b * py[0];
+    const ymin = Math.min(py[0], py[1], py[2]), ymax = Math.max(py[0], py[1], py[2]);
+    const r0 = Math.max(0, Math.ceil(ymin - 0.5)), r1 = Math.min(H, Math.ceil(ymax - 0.5));
+    for (let r = r0; r < r1; r++) {
+      const yc = r + 0.5;
+      let lo = Infinity, hi = -Infinity;
+      for (let i = 0; i < 3; i++) {
+        const j = (i + 1) % 3;
+        const ya = py[i], yb = py[j];
+        if (ya === yb) continue;
+        if (yc < Math.min(ya, yb) || yc > Math.max(ya, yb)) continue;
+        const xs = px[i] + ((yc - ya) * (px[j] - px[i])) / (yb - ya);
+        if (xs < lo) lo = xs;
+        if (xs > hi) hi = xs;
+      }
+      if (!(lo <= hi)) continue;
+      const c0 = Math.max(0, Math.ceil(lo - 0.5)), c1 = Math.min(W, Math.ceil(hi - 0.5));
+      let z = a * (c0 + 0.5) + b * yc + c;
+      for (let col = c0, k = r * W + c0; col < c1; col++, k++, z += a) {
+        if (z > depth[k]) {
+          depth[k] = z;
+          owner[k] = t;
+        }
+      }
+    }
+  }
+
+  function compose() {
+    const d = image.data;
+    for (let k = 0, q = 0; k < W * H; k++, q += 4) {
+      const t = owner[k];
+      if (t < 0) {
+        d[q] = 255;
+        d[q + 1] = 255;
+        d[q + 2] = 255;
+      } else {
+        d[q] = shade[3 * t];
+        d[q + 1] = shade[3 * t + 1];
+        d[q + 2] = shade[3 * t + 2];
+      }
+      d[q + 3] = 255;
+    }
+    // outlines where the part changes
+    for (let r = 0; r < H; r++) {
+      for (let col = 0; col < W; col++) {
+        const k = r * W + col;
+        const me = owner[k] < 0 ? -1 : triPart[owner[k]];
+        let edge = false;
+        for (let s = 1; s <= SS && !edge; s++) {
+          if (col + s < W) edge = (owner[k + s] < 0 ? -1 : triPart[owner[k + s]]) !== me;
+          if (!edge && r + s < H)
+            edge = (owner[k + s * W] < 0 ? -1 : triPart[owner[k + s * W]]) !== me;
+        }
+        if (edge) {
+          const q = 4 * k;
+          d[q] = 0.55 * d[q] + 14;
+          d[q + 1] = 0.55 * d[q + 1] + 14;
+          d[q + 2] = 0.55 * d[q + 2] + 16;
+        }
+      }
+    }
+    offCtx.putImageData(image, 0, 0);
+  }
+
+  // ----- the theta2(theta1) plot ------------------------------------------------------------
+  const plot = document.getElementById("plot");
+  const pctx = plot.getContext("2d");
+  const margin = { left: 44, right: 10, top: 10, bottom: 32 };
+  function toPlot(t1, t2) {
+    const w = plot.width - margin.left - margin.right;
+    const h = plot.height - margin.top - margin.bottom;
+    return [margin.left + ((t1 + 180) / 360) * w, margin.top + ((180 - t2) / 360) * h];
+  }
+  function wrapDeg(rad) {
+    let d = ((rad * 180) / Math.PI) % 360;
+    if (d > 180) d -= 360;
+    if (d <= -180) d += 360;
+    return d;
+  }
+  function strokeCurve(points, color, width) {
+    pctx.strokeStyle = color;
+    pctx.lineWidth = width;
+    pctx.beginPath();
+    let prev = null;
+    for (const p of points) {
+      const q = toPlot(p[0], p[1]);
+      if (prev === null || Math.abs(p[0] - prev[0]) > 180 || Math.abs(p[1] - prev[1]) > 180)
+        pctx.moveTo(q[0], q[1]);
+      else pctx.lineTo(q[0], q[1]);
+      prev = p;
+    }
+    pctx.stroke();
+  }
+  function drawPlot(path, k) {
+    pctx.clearRect(0, 0, plot.width, plot.height);
+    pctx.fillStyle = "#fff";
+    pctx.fillRect(0, 0, plot.width, plot.height);
+    pctx.font = "11px sans-serif";
+    pctx.fillStyle = "#444";
+    pctx.strokeStyle = "#e4e4e4";
+    pctx.lineWidth = 1;
+    for (let v = -180; v <= 180; v += 90) {
+      let a = toPlot(v, -180), b = toPlot(v, 180);
+      pctx.beginPath();
+      pctx.moveTo(a[0], a[1]);
+      pctx.lineTo(b[0], b[1]);
+      pctx.stroke();
+      pctx.textAlign = "center";
+      pctx.fillText(String(v), a[0], a[1] + 14);
+      a = toPlot(-180, v);
+      b = toPlot(180, v);
+      pctx.beginPath();
+      pctx.moveTo(a[0], a[1]);
+      pctx.lineTo(b[0], b[1]);
+      pctx.stroke();
+      pctx.textAlign = "right";
+      pctx.fillText(String(v), a[0] - 4, a[1] + 4);
+    }
+    pctx.textAlign = "center";
+    pctx.fillText("θ1 (deg)", plot.width / 2, plot.height - 3);
+    pctx.save();
+    pctx.translate(11, plot.height / 2);
+    pctx.rotate(-Math.PI / 2);
+    pctx.fillText("θ2 (deg)", 0, 0);
+    pctx.restore();
+    for (const v of DATA.plot.vanishing) {
+      const a = toPlot(v, -180), b = toPlot(v, 180);
+      pctx.strokeStyle = "rgba(240,180,0,0.55)";
+      pctx.lineWidth = 4;
+      pctx.beginPath();
+      pctx.moveTo(a[0], a[1]);
+      pctx.lineTo(b[0], b[1]);
+      pctx.stroke();
+    }
+    DATA.plot.branches.forEach(function (br) {
+      strokeCurve(br.points, br.color, 1.6);
+    });
+    const pts = path.theta.map(function (t) {
+      return [wrapDeg(t[0]), wrapDeg(t[1])];
+    });
+    strokeCurve(pts, "rgba(20,20,20,0.85)", 3);
+    const m = toPlot(pts[k][0], pts[k][1]);
+    pctx.fillStyle = "#fff";
+    pctx.strokeStyle = "#111";
+    pctx.lineWidth = 2.5;
+    pctx.beginPath();
+    pctx.arc(m[0], m[1], 6, 0, 2 * Math.PI);
+    pctx.fill();
+    pctx.stroke();
+  }
+
+  // ----- user interface ---------------------------------------------------------------------
+  const select = document.getElementById("path");
+  const slider = document.getElementById("slider");
+  const play = document.getElementById("play");
+  const speed = document.getElementById("speed");
+  const angles = document.getElementById("angles");
+  const label = document.getElementById("label");
+  const residualBox = document.getElementById("residual");
+  const paths = DATA.paths;
+  const groups = {};
+  paths.forEach(function (p, i) {
+    if (!groups[p.group]) {
+      groups[p.group] = document.createElement("optgroup");
+      groups[p.group].label = p.group;
+      select.appendChild(groups[p.group]);
+    }
+    const opt = document.createElement("option");
+    opt.value = String(i);
+    opt.textContent = p.title;
+    groups[p.group].appendChild(opt);
+  });
+  const state = { path: 0, frame: 0, playing: false, last: 0, carry: 0 };
+
+  function segmentAt(path, k) {
+    for (const s of path.segments) if (k >= s.start && k < s.stop) return s;
+    return path.segments[path.segments.length - 1];
+  }
+  function show() {
+    const path = paths[state.path];
+    const theta = path.theta[state.frame];
+    render(theta);
+    drawPlot(path, state.frame);
+    angles.innerHTML = theta
+      .map(function (v, i) {
+        return "θ" + (i + 1) + " = " + wrapDeg(v).toFixed(1) + "°";
+      })
+      .join("<br>");
+    const seg = segmentAt(path, state.frame);
+    label.textContent = seg.label;
+    label.className = "label " + seg.kind;
+    const res = loopResidual(theta);
+    residualBox.textContent =
+      "configuration " + (state.frame + 1) + "/" + path.theta.length +
+      " · loop residual |O" + dh.a.length + " − S| = " + res.toExponential(1);
+    api.frame = state.frame;
+    api.path = path.name;
+    api.residual = res;
+    api.renders = renders;
+  }
+  function selectPath(i) {
+    state.path = i;
+    state.frame = 0;
+    select.value = String(i);
+    slider.max = String(paths[i].theta.length - 1);
+    slider.value = "0";
+    show();
+  }
+  function setFrame(k) {
+    const n = paths[state.path].theta.length;
+    state.frame = Math.max(0, Math.min(n - 1, k));
+    slider.value = String(state.frame);
+    show();
+  }
+  select.addEventListener("change", function () {
+    selectPath(Number(select.value));
+  });
+  slider.addEventListener("input", function () {
+    setFrame(Number(slider.value));
+  });
+  function tick(now) {
+    if (!state.playing) return;
+    const fps = 25 * Number(speed.value);
+    state.carry += ((now - state.last) / 1000) * fps;
+    state.last = now;
+    const steps = Math.floor(state.carry);
+    if (steps > 0) {
+      state.carry -= steps;
+      const n = paths[state.path].theta.length;
+      setFrame((state.frame + steps) % n);
+    }
+    requestAnimationFrame(tick);
+  }
+  function setPlaying(on) {
+    state.playing = on;
+    play.textContent = on ? "❚❚ Pause" : "▶ Play";
+    api.playing = on;
+    if (on) {
+      state.last = performance.now();
+      state.carry = 0;
+      requestAnimationFrame(tick);
+    }
+  }
+  play.addEventListener("click", function () {
+    setPlaying(!state.playing);
+  });
+
+  // orbit with the mouse, zoom with the wheel
+  let drag = null;
+  canvas.addEventListener("pointerdown", function (ev) {
+    drag = { x: ev.clientX, y: ev.clientY, elev: view.elev, azim: view.azim };
+    canvas.setPointerCapture(ev.pointerId);
+  });
+  canvas.addEventListener("pointermove", function (ev) {
+    if (!drag) return;
+    view.azim = drag.azim - (ev.clientX - drag.x) * 0.4;
+    view.elev = Math.max(-89, Math.min(89, drag.elev + (ev.clientY - drag.y) * 0.4));
+    show();
+  });
+  canvas.addEventListener("pointerup", function () {
+    drag = null;
+  });
+  canvas.addEventListener(
+    "wheel",
+    function (ev) {
+      ev.preventDefault();
+      view.zoom = Math.max(0.3, Math.min(4, view.zoom * Math.exp(-ev.deltaY * 0.001)));
+      show();
+    },
+    { passive: false }
+  );
+  document.getElementById("reset").addEventListener("click", function () {
+    view.elev = DATA.view.elev;
+    view.azim = DATA.view.azim;
+    view.zoom = 1.0;
+    show();
+  });
+
+  const api = {
+    ready: false,
+    frame: 0,
+    path: "",
+    residual: NaN,
+    renders: 0,
+    playing: false,
+    paths: paths.map(function (p) {
+      return p.name;
+    }),
+    setFrame: setFrame,
+    selectPath: selectPath,
+    setPlaying: setPlaying,
+    loopResidual: loopResidual,
+  };
+  window.loopmodesViewer = api;
+  selectPath(0);
+  api.ready = true;
+})();
