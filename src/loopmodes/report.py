@@ -229,6 +229,7 @@ def write_report(
     modes=None,
     *,
     animations: bool = True,
+    animation_frames: int = ANIMATION_FRAMES,
     svg: bool = False,
     progress: Callable[[str], None] | None = None,
 ) -> Report:
@@ -243,6 +244,8 @@ def write_report(
         A motion-modes result; adds a section (see `modes_section`).
     animations : bool
         Write and show the animations (the slowest part).
+    animation_frames : int
+        Frames of each animation.
     svg : bool
         Also write SVG pictures of the solid model (large files).
     progress : callable, optional
@@ -292,7 +295,7 @@ def write_report(
                 analysis,
                 p,
                 folder / "animations" / f"{p.name}.gif",
-                frames=ANIMATION_FRAMES,
+                frames=animation_frames,
                 style=ANIMATION_STYLE,
             )
             movies.append((p, result))
@@ -302,7 +305,7 @@ def write_report(
     lap("viewer")
     say("report")
     doc = _Document(folder)
-    _contents(doc, analysis, figures, pictures, movies, viewer, modes)
+    _contents(doc, analysis, figures, pictures, movies, viewer, modes, animation_frames)
     md_path = _write(folder / "report.md", doc.markdown())
     html_path = _write(folder / "report.html", doc.html(f"{mech.title}: loopmodes report"))
     lap("report")
@@ -353,7 +356,7 @@ def modes_section(modes) -> tuple[list[str], list[list[str]] | None, str | None]
 
 
 # ----- contents ---------------------------------------------------------------------------
-def _contents(doc, analysis, figures, pictures, movies, viewer, modes) -> None:
+def _contents(doc, analysis, figures, pictures, movies, viewer, modes, frames) -> None:
     mech = analysis.mechanism
     doc.heading(1, mech.title)
     doc.paragraph(f"Mechanism `{mech.name}` ({mech.source}). Reference: {mech.reference}")
@@ -476,7 +479,7 @@ def _contents(doc, analysis, figures, pictures, movies, viewer, modes) -> None:
         doc.heading(2, "Animations")
         doc.paragraph(
             "Each frame's configuration closes the loop (residual shown on the frame); "
-            f"{ANIMATION_FRAMES} frames at {1000 // ANIMATION_STYLE.frame_ms} frames per second."
+            f"{frames} frames at {1000 // ANIMATION_STYLE.frame_ms} frames per second."
         )
         for p, result in movies:
             gif = result.paths["gif"]
