@@ -74,7 +74,7 @@ def test_report_holds_the_key_numbers(perpendicular):
         assert "-45°" in text and "45°" in text
         assert f"{len(analysis.branches.branches)} branches" in text
         assert "junction" in text and "vanishing" in text
-        assert "sqrt(2)/2" in text  # the D-H table, exact
+        assert "sqrt(2)*r/2" in text and "r = 1" in text  # the D-H table, exact
         assert "Figure 2" in text and "Figure 5" in text and "Figure 6" in text
         assert "RECONSTRUCTION" not in text
     md = report.markdown.read_text("utf-8")

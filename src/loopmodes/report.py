@@ -171,13 +171,14 @@ def characteristic_configurations(analysis: QMEAnalysis) -> list[Configuration]:
         (seg,) = [s for s in p.segments if s.kind == "fibre"]
         theta = p.theta[seg.start + (seg.stop - seg.start) // 3]
         t1 = np.degrees(_wrap(theta[0]))
-        out.append(
-            Configuration(
-                "two-dof",
-                f"At θ1 = {t1:.0f}°, where every QME coefficient vanishes: θ2 free ({seg.label})",
-                theta,
+        if "θ3 free" in seg.label:
+            caption = (
+                f"2-DOF configuration at θ1 = {t1:.0f}°: every QME coefficient vanishes, θ2 and "
+                "θ3 are free (the sub-chain beyond joint 2 folds onto S)"
             )
-        )
+        else:
+            caption = f"θ1 = {t1:.0f}°, where every QME coefficient vanishes: θ2 is free"
+        out.append(Configuration("two-dof", caption, theta))
     if constant and not varying and analysis.vanishing.points:
         star = analysis.vanishing.points[-1].theta1
         seen = set()
@@ -372,11 +373,14 @@ def _contents(doc, analysis, figures, pictures, movies, viewer, modes, frames) -
     doc.heading(2, "D-H table")
     doc.paragraph("Standard Denavit-Hartenberg convention: T_i = Rz(θi) Tz(di) Tx(ai) Rx(αi).")
     rows = [["i", "αi", "ai", "di"]]
-    for i, row in enumerate(mech.exact_joints(), start=1):
+    for i, row in enumerate(mech.joints, start=1):
         rows.append([str(i), str(row.alpha), str(row.a), str(row.d)])
     doc.table(rows)
-    center = ", ".join(str(c) for c in mech.exact_center())
+    center = ", ".join(str(c) for c in mech.closure.center)
     doc.paragraph(f"Spherical joint centre S = ({center}) in the base frame.")
+    if mech.parameters:
+        values = ", ".join(f"{k} = {v}" for k, v in mech.parameters.items())
+        doc.paragraph(f"Parameters: {values}.")
 
     doc.heading(2, "Quartic motion equation")
     curves = analysis.coefficients
@@ -592,7 +596,7 @@ h1 { font-size: 24px; } h2 { font-size: 19px; margin-top: 34px; border-bottom: 1
 table { border-collapse: collapse; margin: 10px 0; font-size: 13.5px; }
 th, td { border: 1px solid #d6d6d6; padding: 3px 8px; text-align: left; }
 th { background: #f0f0ee; }
-figure { margin: 14px 0; } figure img { max-width: 100%; border: 1px solid #e4e4e4; }
+figure { margin: 14px 0; } figure img { max-width: min(100%, 760px); border: 1px solid #e4e4e4; }
 figcaption { color: #555; font-size: 13px; }
 .notice { border-left: 5px solid #c0392b; background: #fbeeee; color: #7a1d14; padding: 6px 10px; }
 .viewer a { font-weight: bold; }
