@@ -349,7 +349,8 @@ class _Panel:
         draw = ImageDraw.Draw(self.background)
         y = round(10 * h)
         mech = analysis.mechanism
-        title = mech.title + (" (reconstructed table)" if mech.reconstruction else "")
+        flag = mech.reconstruction and "reconstruct" not in mech.title.lower()
+        title = mech.title + (" (reconstructed table)" if flag else "")
         for line in textwrap.wrap(title, 44)[:2]:
             draw.text((10, y), line, font=self.fonts["title"], fill=_INK)
             y += round(19 * h)
