@@ -36,12 +36,15 @@ class NumericPolynomial:
         Parameters
         ----------
         point : array_like, shape (..., k)
+            Real or complex.
 
         Returns
         -------
         numpy.ndarray, shape (..., m)
         """
-        point = np.asarray(point, dtype=float)
+        point = np.asarray(point)
+        if not np.iscomplexobj(point):
+            point = point.astype(float)
         if point.shape[-1] != self.exponents.shape[1]:
             raise ValueError(
                 f"expected points of shape (..., {self.exponents.shape[1]}), "
@@ -69,6 +72,24 @@ class NumericPolynomial:
         size = float(np.abs(self.coefficients).sum())
         value = np.abs(self(point))
         return value / size if size > 0 else value
+
+    def relative(self, point) -> np.ndarray:
+        """|p(x)| over ``sum_i |c_i| prod_j max(1, |x_j|)^e_ij`` (a bound on the terms).
+
+        Equal to `normalized` where every variable has modulus at most 1, and scale-free
+        at complex points too, where cosines and sines can exceed 1 in modulus. At a zero
+        of p it is about the relative rounding error.
+
+        Returns
+        -------
+        numpy.ndarray, shape (...)
+        """
+        point = np.asarray(point)
+        bound = np.maximum(1.0, np.abs(point))
+        size = (np.abs(self.coefficients) * np.prod(bound[..., None, :] ** self.exponents,
+                                                    axis=-1)).sum(axis=-1)  # fmt: skip
+        value = np.abs(self(point))
+        return np.divide(value, size, out=np.zeros_like(value), where=size > 0)
 
 
 def numeric_polynomial(text: str, ring: Ring) -> NumericPolynomial:
