@@ -146,3 +146,14 @@ def test_chunked_threads_equal_single():
     two = solve(mech, theta1, workers=2)
     np.testing.assert_array_equal(one.count, two.count)
     np.testing.assert_array_equal(np.isnan(one.theta), np.isnan(two.theta))
+
+
+def test_solve_chunks_bounded_and_equal():
+    from loopmodes.solver import solve_chunks
+
+    mech = load("rrrrs-perpendicular")
+    theta1 = np.random.default_rng(5).uniform(-np.pi, np.pi, 50000)
+    whole = solve(mech, theta1)
+    parts = list(solve_chunks(mech, theta1, chunk=8192))
+    assert max(len(p) for p in parts) == 8192
+    np.testing.assert_array_equal(np.concatenate([p.count for p in parts]), whole.count)

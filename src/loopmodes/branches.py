@@ -618,15 +618,6 @@ def _readonly(a: np.ndarray) -> np.ndarray:
     return a
 
 
-def _on_branch(point: np.ndarray, theta: np.ndarray) -> bool:
-    """True if ``point`` lies on the interior of a branch's samples (within _SAME)."""
-    theta = theta[1:-1]
-    if not len(theta):
-        return False
-    d = np.abs(_angle_diff(theta, point)).max(axis=1)
-    return bool(d.min() <= _SAME)
-
-
 def _same_end(a: BranchEnd, b: BranchEnd) -> bool:
     """Same configuration, ignoring theta_3 where it is arbitrary."""
     joints = [0, 1, 3] if (a.theta3_free or b.theta3_free) else [0, 1, 2, 3]
