@@ -327,17 +327,18 @@ def lift_cs(values: ChainValues, case: str, sheet: Sheet | None, theta1, theta2,
         c4, s4 = k2 / (a3 * a4), k1 / (q3 * a4)
     elif case == "parallel34":
         c4 = k2 / (a3 * a4)
-        s4 = _other(sheet, 1 - c4 * c4, theta1, theta2, arith)
+        s4 = sheet_value(sheet, 1 - c4 * c4, theta1, theta2, arith)
     else:
         s4 = k1 / (q3 * a4)
-        c4 = _other(sheet, 1 - s4 * s4, theta1, theta2, arith)
+        c4 = sheet_value(sheet, 1 - s4 * s4, theta1, theta2, arith)
     target = frame2_point(values, c1, s1, c2, s2)
     w = subchain_point(values, c4, s4)
     c3, s3 = theta3_from(target, w)
     return c3, s3, c4, s4
 
 
-def _other(sheet: Sheet | None, square, theta1, theta2, arith):
+def sheet_value(sheet: Sheet | None, square, theta1, theta2, arith):
+    """The square-root coordinate of theta_4 on a sheet (principal root for ``both``)."""
     if sheet is None or sheet.kind == "both":
         return arith.sqrt(square)
     if sheet.kind == "zero":
