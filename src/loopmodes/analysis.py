@@ -1,4 +1,6 @@
-"""The paper's analysis of one RRRRS: QME summary, vanishing angles, branches.
+"""The analysis of one RRRRS: the paper's method (QME summary, vanishing angles,
+branches) and the complete answer (every motion mode and transition, `loopmodes.modes`),
+compared with the paper's claims (`loopmodes.claims`).
 
 `analyze` runs the engines once and returns an immutable `QMEAnalysis`; views (text,
 JSON, figures, CSV) read from it and never recompute kinematics.
@@ -11,8 +13,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from loopmodes.branches import BranchEnd, BranchSet, trace_branches
-from loopmodes.errors import InputError
+from loopmodes.claims import Claim, paper_claims
+from loopmodes.errors import AnalysisError, InputError
 from loopmodes.mechanism import Mechanism
+from loopmodes.modes import ModeAnalysis, find_modes, start_singular
 from loopmodes.qme import chain_values, coefficients_at
 from loopmodes.solver import TOLERANCE, _setup
 from loopmodes.vanishing import VanishingSet, find_vanishing
@@ -64,6 +68,12 @@ class QMEAnalysis:
     tolerance : float
         Closure tolerance relative to ``length_scale``.
     length_scale : float
+    modes : ModeAnalysis or None
+        Every motion mode and transition (None if not computed or not computable).
+    modes_error : str or None
+        Why the modes could not be computed.
+    paper : tuple of Claim
+        The paper's claims beside the findings (its two architectures only).
     """
 
     mechanism: Mechanism
@@ -73,6 +83,9 @@ class QMEAnalysis:
     branches: BranchSet
     tolerance: float
     length_scale: float
+    modes: ModeAnalysis | None = None
+    modes_error: str | None = None
+    paper: tuple[Claim, ...] = ()
 
     def ends(self) -> list[BranchEnd]:
         """Distinct branch ends."""
@@ -80,16 +93,26 @@ class QMEAnalysis:
 
     def __repr__(self) -> str:
         points = ", ".join(p.exact or f"{p.theta1:.6f}" for p in self.vanishing.points)
+        modes = f", {self.modes!r}" if self.modes is not None else ""
         return (
             f"QMEAnalysis({self.mechanism.name}: {self.case} QME, "
             f"vanishing at theta1 = [{points}] ({self.vanishing.method}), "
             f"{len(self.branches.branches)} branches, {len(self.ends())} branch ends, "
-            f"tolerance {self.tolerance:g} x {self.length_scale:g})"
+            f"tolerance {self.tolerance:g} x {self.length_scale:g}{modes})"
         )
 
 
-def analyze(mechanism: Mechanism, *, grid: int = 1440, progress=None) -> QMEAnalysis:
-    """Run the paper's method on an RRRRS: coefficients, vanishing angles, branches.
+def analyze(
+    mechanism: Mechanism,
+    *,
+    grid: int = 1440,
+    progress=None,
+    modes: bool = True,
+    engine: str = "auto",
+    timeout: float = 60.0,
+    binary=None,
+) -> QMEAnalysis:
+    """Analyse an RRRRS: the paper's method, then every motion mode and transition.
 
     Parameters
     ----------
@@ -98,10 +121,21 @@ def analyze(mechanism: Mechanism, *, grid: int = 1440, progress=None) -> QMEAnal
         Grid nodes on the theta_1 circle for the branches.
     progress : callable, optional
         Called with a short message before each stage (the CLI prints them on stderr).
+    modes : bool, optional
+        Also find the motion modes and transitions (`loopmodes.modes.find_modes`).
+    engine : {"auto", "structured", "singular"}, optional
+        Route for the components (see `find_modes`); Singular runs in the background
+        while the paper's method runs.
+    timeout : float, optional
+        Time limit of the Singular run, seconds.
+    binary : path-like, optional
+        Singular binary.
 
     Returns
     -------
     QMEAnalysis
+        ``modes`` is None and ``modes_error`` says why if the modes cannot be computed
+        (e.g. values that are not algebraic numbers).
 
     Raises
     ------
@@ -109,6 +143,10 @@ def analyze(mechanism: Mechanism, *, grid: int = 1440, progress=None) -> QMEAnal
         If the mechanism is not an RRRRS, or if its loop closes for no theta_1.
     """
     say = progress or (lambda message: None)
+    singular = None
+    if modes and engine == "singular":
+        say(f"Singular started in the background (limit {timeout:g} s)")
+        singular = start_singular(mechanism, timeout=timeout, binary=binary)
     say("coefficients")
     curves = coefficient_curves(mechanism)
     say("vanishing configurations (exact)")
@@ -123,6 +161,15 @@ def analyze(mechanism: Mechanism, *, grid: int = 1440, progress=None) -> QMEAnal
             field="closure.center",
         )
     setup = _setup(mechanism, TOLERANCE, vanishing)
+    found, error, claims = None, None, ()
+    if modes:
+        try:
+            found = find_modes(
+                mechanism, engine=engine, branches=branches, singular=singular, progress=say
+            )
+            claims = paper_claims(found)
+        except AnalysisError as exc:
+            error = str(exc)
     return QMEAnalysis(
         mechanism=mechanism,
         case=setup.case,
@@ -131,6 +178,9 @@ def analyze(mechanism: Mechanism, *, grid: int = 1440, progress=None) -> QMEAnal
         branches=branches,
         tolerance=setup.tolerance,
         length_scale=setup.length_scale,
+        modes=found,
+        modes_error=error,
+        paper=claims,
     )
 
 

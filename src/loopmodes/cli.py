@@ -17,12 +17,12 @@ import numpy as np
 
 from loopmodes.analysis import analyze
 from loopmodes.errors import AnalysisError, InputError
-from loopmodes.json_output import analysis_json, solutions_json
+from loopmodes.json_output import analysis_json, local_json, solutions_json
 from loopmodes.mechanism import Mechanism
 from loopmodes.mechfile import load, parse_mechanism, preset_names, preset_text
-from loopmodes.plot import write_figures
+from loopmodes.modes import ENGINES
 from loopmodes.solver import closes_somewhere, solve
-from loopmodes.text_output import analysis_text, solutions_text
+from loopmodes.text_output import analysis_text, local_text, solutions_text
 
 PAPER_PRESETS = ("rrrrs-perpendicular", "rrrrs-parallel")
 
@@ -85,11 +85,16 @@ def _parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser(
         "analyze",
-        help="QME summary, exact vanishing configurations, branches and figures",
+        help="every motion mode and transition, the paper's QME summary, branches, figures",
         description=(
-            "The paper's analysis of an RRRRS: QME coefficients over theta1, the theta1 where "
-            "all coefficients vanish (exactly), theta2(theta1) as continuous branches with "
-            "refined ends, and figures (PNG, SVG)."
+            "Analyse an RRRRS. The paper's method: QME coefficients over theta1, the theta1 "
+            "where all coefficients vanish (exactly), theta2(theta1) as continuous branches. "
+            "Then the complete answer: every motion mode (an irreducible component of the "
+            "configuration set with real points) with its DOF, equations, locked and free "
+            "joints, joint ranges and sample configurations checked by forward kinematics "
+            "and by local mobility; every transition where modes meet; components without "
+            "real points; and, for the paper's two architectures, its claims beside the "
+            "findings."
         ),
     )
     _mechanism_arguments(p)
@@ -102,7 +107,49 @@ def _parser() -> argparse.ArgumentParser:
         metavar="N",
         help="grid nodes on the theta1 circle (default 1440)",
     )
+    p.add_argument(
+        "--engine",
+        choices=ENGINES,
+        default="auto",
+        help=(
+            "route to the components: 'structured' (factor the QME exactly, milliseconds; "
+            "'auto' uses it for an RRRRS) or 'singular' (minimal primes of the loop ideal, "
+            "checked against the structured route; falls back to it if Singular is missing "
+            "or times out)"
+        ),
+    )
+    p.add_argument(
+        "--timeout",
+        type=_seconds,
+        default=60.0,
+        metavar="S",
+        help="time limit of the Singular run in seconds (default 60)",
+    )
     p.set_defaults(run=_analyze)
+
+    p = sub.add_parser(
+        "local",
+        help="local mobility at one configuration (first order and higher order)",
+        description=(
+            "Local mobility at a configuration: the first-order result (rank of the 3x4 loop "
+            "Jacobian, instantaneous DOF) and a higher-order test (points of the "
+            "configuration set on a small sphere about the configuration, grouped into "
+            "branches) giving the local DOF and a classification: regular, singular (one "
+            "branch, first-order DOF above the local DOF), transition (two or more branches "
+            "meet) or isolated."
+        ),
+    )
+    _mechanism_arguments(p)
+    p.add_argument(
+        "--theta",
+        nargs=4,
+        required=True,
+        metavar=("T1", "T2", "T3", "T4"),
+        type=_finite_float,
+        help="the configuration: theta1..theta4 in degrees",
+    )
+    p.add_argument("--json", action="store_true", help="print JSON (radians) to stdout")
+    p.set_defaults(run=_local)
 
     p = sub.add_parser(
         "paper",
@@ -134,6 +181,16 @@ def _finite_float(text: str) -> float:
         raise argparse.ArgumentTypeError(f"expected a number of degrees, got {text!r}") from None
     if not math.isfinite(value):
         raise argparse.ArgumentTypeError(f"expected a finite number of degrees, got {text!r}")
+    return value
+
+
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
+    if not (math.isfinite(value) and 0 < value <= 86400):
+        raise argparse.ArgumentTypeError(f"expected 0 < S <= 86400 seconds, got {text!r}")
     return value
 
 
@@ -206,12 +263,32 @@ def _require_assembly(mech: Mechanism, result) -> None:
 
 def _analyze(args) -> int:
     mech = _load(args)
-    analysis = analyze(mech, grid=args.grid, progress=_progress(mech.name))
+    say = _progress(mech.name)
+    analysis = analyze(mech, grid=args.grid, progress=say, engine=args.engine, timeout=args.timeout)
+    if analysis.modes_error:
+        print(f"loopmodes: {mech.name}: modes not computed: {analysis.modes_error}",
+              file=sys.stderr)  # fmt: skip
+    elif analysis.modes is not None:
+        for note in analysis.modes.engine_notes:
+            print(f"loopmodes: {mech.name}: {note}", file=sys.stderr)
     figures = _write_outputs(analysis, args.out, mech.name) if args.out else None
     if args.json:
         print(json.dumps(analysis_json(analysis, figures), indent=1))
     else:
         print(analysis_text(analysis, figures))
+    return 0
+
+
+def _local(args) -> int:
+    from loopmodes.local import local_mobility
+
+    mech = _load(args)
+    theta = np.radians(np.asarray(args.theta, dtype=float))
+    result = local_mobility(mech, theta)
+    if args.json:
+        print(json.dumps(local_json(mech, result), indent=1))
+    else:
+        print(local_text(mech, result))
     return 0
 
 
@@ -238,6 +315,8 @@ def _write_outputs(analysis, folder: Path, name: str) -> dict:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InputError(f"cannot create the output folder: {exc}", source=str(folder)) from None
+    from loopmodes.plot import write_figures  # matplotlib only when figures are written
+
     _progress(name)(f"figures into {folder}")
     figures = write_figures(analysis, folder)
     _write_text(folder / "analysis.json", json.dumps(analysis_json(analysis, figures), indent=1))

@@ -11,6 +11,7 @@ import numpy as np
 
 from loopmodes.analysis import QMEAnalysis
 from loopmodes.branches import BranchEnd
+from loopmodes.local import LocalMobility
 from loopmodes.mechanism import Mechanism
 from loopmodes.solver import Solutions
 
@@ -78,7 +79,12 @@ def mechanism_json(mechanism: Mechanism) -> dict:
 
 
 def analysis_json(analysis: QMEAnalysis, figures: dict | None = None) -> dict:
-    """The ``loopmodes analyze --json`` document."""
+    """The ``loopmodes analyze --json`` document.
+
+    Keys ``engine``, ``modes``, ``transitions``, ``complex_components`` and ``paper`` are
+    the modes contract (see `loopmodes.modes.ModeAnalysis.to_json`, whose other keys are
+    under ``modes_analysis``); the rest is the paper's method.
+    """
     curves = analysis.coefficients
     branches = []
     for k, branch in enumerate(analysis.branches.branches, start=1):
@@ -121,7 +127,35 @@ def analysis_json(analysis: QMEAnalysis, figures: dict | None = None) -> dict:
         "branches": branches,
         "branch_ends": [_end(e) for e in analysis.ends()],
         "figures": {k: [str(p) for p in v] for k, v in (figures or {}).items()},
+        **modes_json(analysis),
     }
+
+
+def modes_json(analysis: QMEAnalysis) -> dict:
+    """The modes keys of the ``analyze --json`` document."""
+    if analysis.modes is None:
+        return {
+            "engine": None,
+            "modes": [],
+            "transitions": [],
+            "complex_components": [],
+            "paper": [c.to_json() for c in analysis.paper],
+            "modes_error": analysis.modes_error,
+        }
+    doc = analysis.modes.to_json()
+    contract = {key: doc.pop(key) for key in ("engine", "modes", "transitions",
+                                               "complex_components")}  # fmt: skip
+    return {
+        **contract,
+        "paper": [c.to_json() for c in analysis.paper],
+        "modes_analysis": doc,
+        "modes_error": None,
+    }
+
+
+def local_json(mechanism: Mechanism, result: LocalMobility) -> dict:
+    """The ``loopmodes local --json`` document."""
+    return {"mechanism": mechanism.name, **result.to_json()}
 
 
 def _end(end: BranchEnd | None) -> dict | None:

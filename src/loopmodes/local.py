@@ -159,11 +159,17 @@ def jacobian(mechanism: Mechanism, theta) -> np.ndarray:
         Column i is z_{i-1} x (O_n - O_{i-1}) (length units per radian).
     """
     f = frames(mechanism.dh, theta)
-    tip = f[..., -1, :3, 3]
-    columns = [
-        np.cross(f[..., i, :3, 2], tip - f[..., i, :3, 3]) for i in range(mechanism.n_joints)
-    ]
-    return np.stack(columns, axis=-1)
+    z = f[..., :-1, :3, 2]  # (..., n, 3): axes z_0 .. z_{n-1}
+    r = f[..., -1:, :3, 3] - f[..., :-1, :3, 3]  # O_n - O_{i-1}
+    cross = np.stack(
+        [
+            z[..., 1] * r[..., 2] - z[..., 2] * r[..., 1],
+            z[..., 2] * r[..., 0] - z[..., 0] * r[..., 2],
+            z[..., 0] * r[..., 1] - z[..., 1] * r[..., 0],
+        ],
+        axis=-1,
+    )  # (..., n, 3)
+    return np.swapaxes(cross, -1, -2)
 
 
 def first_order_dof(mechanism: Mechanism, theta) -> np.ndarray:
@@ -373,20 +379,15 @@ def _minors(mechanism: Mechanism, x: np.ndarray):
     gradient : numpy.ndarray, shape (B, n, n)
     """
     n = x.shape[-1]
-
-    def minors(points):
-        jac = jacobian(mechanism, points)
-        cols = [[c for c in range(n) if c != k] for k in range(n)]
-        return np.stack([np.linalg.det(jac[..., :, c]) for c in cols], axis=-1)
-
-    values = minors(x)
     h = 1e-6
-    grads = []
-    for k in range(n):
-        e = np.zeros(n)
-        e[k] = h
-        grads.append((minors(x + e) - minors(x - e)) / (2 * h))
-    return values, np.stack(grads, axis=-1)
+    steps = np.concatenate([np.zeros((1, n)), h * np.eye(n), -h * np.eye(n)])  # (2n+1, n)
+    points = x[:, None, :] + steps[None, :, :]
+    jac = jacobian(mechanism, points)  # (B, 2n+1, 3, n)
+    cols = [[c for c in range(n) if c != k] for k in range(n)]
+    minors = np.stack([np.linalg.det(jac[..., :, c]) for c in cols], axis=-1)  # (B, 2n+1, n)
+    values = minors[:, 0]
+    grads = (minors[:, 1 : n + 1] - minors[:, n + 1 :]) / (2 * h)  # (B, k, minor)
+    return values, np.swapaxes(grads, -1, -2)
 
 
 def _solve(mechanism: Mechanism, x0: np.ndarray, extra, iterations: int = _ITERATIONS):

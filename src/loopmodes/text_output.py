@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import textwrap
+
 import numpy as np
 
 from loopmodes.analysis import QMEAnalysis
+from loopmodes.local import LocalMobility
 from loopmodes.mechanism import Mechanism
+from loopmodes.modes import ModeAnalysis
 from loopmodes.solver import Solutions
 
 CASES = {
@@ -111,9 +115,132 @@ def analysis_text(analysis: QMEAnalysis, figures: dict | None = None) -> str:
             lines.append(
                 f"  {end.kind:<10} theta = {deg(end.theta)}  residual {end.residual:.1e}{note}"
             )
+    lines += modes_text(analysis)
     if figures:
         lines.append("")
         lines.append("Figures:")
         for name, paths in figures.items():
             lines.append(f"  {name:<13} " + "  ".join(str(p) for p in paths))
+    return "\n".join(lines)
+
+
+def _arcs(arcs) -> str:
+    if len(arcs) == 1 and arcs[0][1] - arcs[0][0] >= 2 * np.pi - 1e-6:
+        return "full circle"
+    parts = []
+    for lo, hi in arcs:
+        if abs(hi - lo) < 1e-12:
+            parts.append(f"{np.degrees(lo):.4g}")
+        else:
+            parts.append(f"[{np.degrees(lo):.4g}, {np.degrees(hi):.4g}]")
+    return " u ".join(parts)
+
+
+def modes_text(analysis: QMEAnalysis) -> list[str]:
+    """The modes, transitions, complex components and paper comparison sections."""
+    lines = [""]
+    if analysis.modes is None:
+        if analysis.modes_error:
+            lines.append(f"Motion modes: not computed ({analysis.modes_error})")
+        return lines
+    m: ModeAnalysis = analysis.modes
+    lines.append(
+        f"Motion modes: {len(m.modes)} (components with real points; {m.engine} route, "
+        f"exact over {m.field})"
+    )
+    for note in m.engine_notes:
+        lines += textwrap.wrap(note, 92, initial_indent="  ", subsequent_indent="    ")
+    lines.append("  mode  DOF  1st-order  equations")
+    for mode in m.modes:
+        flag = "  singular" if mode.singular else ""
+        text = "; ".join(mode.equations)
+        wrapped = textwrap.wrap(text, 70) or [""]
+        lines.append(f"  {mode.id:4d}  {mode.dof:3d}  {mode.first_order_dof:9d}  {wrapped[0]}")
+        for extra in wrapped[1:]:
+            lines.append(" " * 26 + extra)
+        if flag:
+            lines.append(
+                " " * 26 + f"SINGULAR: first-order DOF {mode.first_order_dof} > DOF {mode.dof} "
+                "all along it"
+            )
+    lines.append("")
+    lines.append("  Locked and free joints, real ranges (deg):")
+    for mode in m.modes:
+        locked = ", ".join(f"{k} = {v}" for k, v in mode.locked_exact.items()) or "none"
+        ranges = "; ".join(f"{k} {_arcs(mode.ranges[k])}" for k in mode.free)
+        lines.append(f"  {mode.id:4d}  locked: {locked}")
+        lines.append(f"        free: {ranges}")
+    lines.append("")
+    lines.append(
+        f"  Sample configurations (deg); each closes the loop (|O_4 - S| <= {m.tolerance:g} x "
+        f"{m.length_scale:g}), local DOF by the higher-order test (radius {m.local_radius:g} rad):"
+    )
+    for mode in m.modes:
+        for s in mode.samples:
+            lines.append(
+                f"  {mode.id:4d}  theta = {deg(s.theta)}  residual {s.residual:.1e}  local DOF "
+                f"{s.local_dof}, first-order {s.first_order_dof}, {s.classification}"
+            )
+    lines.append("")
+    if m.transitions:
+        lines.append(f"Transitions ({len(m.transitions)}): configurations where modes meet")
+        lines.append("     #  modes     theta (deg)                                     residual")
+        for t in m.transitions:
+            modes = ", ".join(str(x) for x in t.modes)
+            lines.append(f"  {t.id:4d}  {modes:<8}  {deg(t.theta)}  {t.residual:.1e}")
+    else:
+        lines.append("Transitions: none (no two modes meet)")
+    lines.append("")
+    if m.complex_components:
+        lines.append("Components without real points:")
+        for c in m.complex_components:
+            eq = "; ".join(c.equations)
+            lines.append(f"  component {c.component} (dimension {c.dimension}, {c.kind}): {eq}")
+            lines.append(f"      {c.reason}")
+    else:
+        lines.append("Components without real points: none")
+    if analysis.paper:
+        lines.append("")
+        lines.append("Compared with the paper (Ruggiu & Kong 2018):")
+        for claim in analysis.paper:
+            state = "agrees" if claim.agrees else "DIFFERS"
+            lines += textwrap.wrap(
+                f"[{state}] paper: {claim.claim}", 92, initial_indent="  ",
+                subsequent_indent="      ",
+            )  # fmt: skip
+            lines += textwrap.wrap(
+                f"loopmodes: {claim.finding}", 92, initial_indent="      ",
+                subsequent_indent="      ",
+            )  # fmt: skip
+            if claim.evidence:
+                ev = claim.evidence
+                lines += textwrap.wrap(
+                    f"check: theta = {deg(ev['theta'])} deg: {ev['check']}", 92,
+                    initial_indent="      ", subsequent_indent="        ",
+                )  # fmt: skip
+    return lines
+
+
+def local_text(mechanism: Mechanism, result: LocalMobility) -> str:
+    """The ``loopmodes local`` report."""
+    lines = [f"{mechanism.title}  ({mechanism.name})"]
+    lines.append(f"theta = {deg(result.theta)} deg, loop residual {result.residual:.1e}")
+    sv = ", ".join(f"{x:.3g}" for x in result.singular_values)
+    lines.append(
+        f"First order: rank of the 3x4 loop Jacobian {result.rank} (singular values {sv}): "
+        f"instantaneous DOF {result.first_order_dof}"
+    )
+    lines.append(
+        f"Higher order: local DOF {result.local_dof} (configuration set probed on a sphere of "
+        f"radius {result.radius:g} rad, {result.probes} points found)"
+    )
+    lines.append(f"Classification: {result.classification}")
+    if result.branches:
+        lines.append(f"Branches meeting here: {len(result.branches)}")
+        for b in result.branches:
+            kind = {2: "passes through", 1: "ends here (one direction)"}.get(b.half_branches, "")
+            directions = "; ".join(
+                "(" + ", ".join(f"{x:+.4f}" for x in row) + ")" for row in b.tangent
+            )
+            lines.append(f"  dimension {b.dimension}: tangent {directions} {kind}".rstrip())
     return "\n".join(lines)

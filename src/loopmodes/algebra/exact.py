@@ -24,6 +24,9 @@ class ExactChain:
 
     Attributes
     ----------
+    exact : ChainValues
+        The same values as SymPy numbers (decimals read exactly, see
+        `loopmodes.algebra.polynomials.mechanism_values`).
     domain : sympy domain
         ``QQ`` or ``QQ<w>``.
     values : ChainValues
@@ -32,12 +35,16 @@ class ExactChain:
         K[c1, s1, c2, s2].
     half : PolyRing
         K[u, T].
+    notes : tuple of str
+        Twists replaced by nearby algebraic ones.
     """
 
+    exact: ChainValues
     domain: object
     values: ChainValues
     trig: PolyRing
     half: PolyRing
+    notes: tuple[str, ...] = ()
 
     def to_sympy(self, element) -> sp.Expr:
         """A field element as a SymPy number."""
@@ -58,9 +65,17 @@ def exact_chain(mechanism: Mechanism) -> ExactChain:
     InputError
         If the mechanism is not an RRRRS.
     """
-    exact = chain_values(mechanism, exact=True)
-    labelled = mechanism_values(mechanism)
+    chain_values(mechanism, exact=True)  # validates the RRRRS shape
+    labelled = mechanism_values(mechanism, approximate=True)
+    written = dict(mechanism_values(mechanism))
+    notes = tuple(
+        f"{label} = {written[label]} is not algebraic; the exact route uses {value} (the "
+        "twist with the nearest rational tan(alpha/2), within 1e-15 rad)"
+        for label, value in labelled
+        if label.startswith("cos") and value != written[label]
+    )
     nf = number_field(labelled, source=mechanism.source)
+    by_label = dict(labelled)
     if nf.root is None:
         domain = sp.QQ
         w = None
@@ -80,15 +95,22 @@ def exact_chain(mechanism: Mechanism) -> ExactChain:
         return out
 
     values = ChainValues(
-        a=tuple(convert(x) for x in exact.a),
-        d=tuple(convert(x) for x in exact.d),
-        p=(*(convert(x) for x in exact.p[:3]), domain.zero),
-        q=(*(convert(x) for x in exact.q[:3]), domain.zero),
-        center=tuple(convert(x) for x in exact.center),
+        a=tuple(convert(by_label[f"a_{i}"]) for i in range(1, 5)),
+        d=tuple(convert(by_label[f"d_{i}"]) for i in range(1, 5)),
+        p=(*(convert(by_label[f"cos(alpha_{i})"]) for i in range(1, 4)), domain.zero),
+        q=(*(convert(by_label[f"sin(alpha_{i})"]) for i in range(1, 4)), domain.zero),
+        center=tuple(convert(by_label[f"S_{axis}"]) for axis in "xyz"),
     )
     trig = sp.ring("c1,s1,c2,s2", domain)[0]
     half = sp.ring("u,T", domain)[0]
-    return ExactChain(domain=domain, values=values, trig=trig, half=half)
+    exact = ChainValues(
+        a=tuple(by_label[f"a_{i}"] for i in range(1, 5)),
+        d=tuple(by_label[f"d_{i}"] for i in range(1, 5)),
+        p=(*(by_label[f"cos(alpha_{i})"] for i in range(1, 4)), sp.Integer(1)),
+        q=(*(by_label[f"sin(alpha_{i})"] for i in range(1, 4)), sp.Integer(0)),
+        center=tuple(by_label[f"S_{axis}"] for axis in "xyz"),
+    )
+    return ExactChain(exact=exact, domain=domain, values=values, trig=trig, half=half, notes=notes)
 
 
 def values_in(values: ChainValues, ring: PolyRing) -> ChainValues:

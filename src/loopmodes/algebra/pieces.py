@@ -106,16 +106,21 @@ class Sheet:
     ----------
     coordinate : {"s4", "c4"}
         The coordinate given by the square root (s4 when sin alpha_3 = 0, c4 when a_3 = 0).
-    kind : {"both", "split", "zero"}
+    kind : {"both", "split", "implicit", "zero"}
         ``both``: the two roots belong to one irreducible piece; ``split``: the piece is
-        ``coordinate = sign * sqrt(lambda) * G / E`` (forms in `parameter`); ``zero``: the
-        coordinate vanishes identically.
+        ``coordinate = sign * sqrt(lambda) * G / E`` (forms in `parameter`); ``implicit``:
+        the piece is the root for which the polynomial `implicit` in (parameter, coordinate)
+        vanishes; ``zero``: the coordinate vanishes identically.
     parameter : {"theta1", "theta2"} or None
         Angle the forms G and E are written in.
     numerator, denominator : BinaryForm or None
     scale : complex
         sign * sqrt(lambda).
     scale_mp : mpmath.mpc
+    implicit : numpy.ndarray or None, shape (dx + 1, dy + 1)
+        Coefficients a_jk of x^j Y^k (x the parameter's half-angle tangent, read as a form
+        of degree dx; Y the coordinate).
+    implicit_mp : tuple of tuples of mpmath.mpc
     text : str
         Exact description, e.g. ``"s4 = -(sqrt(2)/2)*(1 - T^2)/(1 + T^2)"``.
     """
@@ -127,7 +132,21 @@ class Sheet:
     denominator: BinaryForm | None = None
     scale: complex = 1.0
     scale_mp: object = field(default=None, repr=False, compare=False)
+    implicit: np.ndarray | None = field(default=None, repr=False, compare=False)
+    implicit_mp: tuple = field(default=(), repr=False, compare=False)
     text: str = ""
+
+    def implicit_value(self, angle, y, arith):
+        """The polynomial `implicit` at (half-angles of the parameter, coordinate y)."""
+        u0, u1 = arith.cos(angle / 2), arith.sin(angle / 2)
+        coeffs = self.implicit_mp if arith.high else self.implicit
+        dx = len(coeffs) - 1
+        total = 0
+        for j, row in enumerate(coeffs):
+            for k, a in enumerate(row):
+                if a != 0:
+                    total = total + a * u1**j * u0 ** (dx - j) * y**k
+        return total
 
 
 @dataclass(frozen=True)
@@ -344,6 +363,13 @@ def sheet_value(sheet: Sheet | None, square, theta1, theta2, arith):
     if sheet.kind == "zero":
         return 0 * square
     angle = theta1 if sheet.parameter == "theta1" else theta2
+    if sheet.kind == "implicit":
+        root = arith.sqrt(square)
+        plus = abs(sheet.implicit_value(angle, root, arith))
+        minus = abs(sheet.implicit_value(angle, -root, arith))
+        if arith.high:
+            return root if plus <= minus else -root
+        return np.where(plus <= minus, root, -root)
     scale = sheet.scale_mp if arith.high else sheet.scale
     return scale * sheet.numerator.value(angle, arith) / sheet.denominator.value(angle, arith)
 
@@ -357,6 +383,9 @@ def sheet_residual(values: ChainValues, case: str, sheet: Sheet, theta) -> np.nd
     if sheet.kind == "zero":
         return np.abs(coordinate)
     angle = theta[..., 0] if sheet.parameter == "theta1" else theta[..., 1]
+    if sheet.kind == "implicit":
+        size = float(np.abs(sheet.implicit).sum()) or 1.0
+        return np.abs(sheet.implicit_value(angle, coordinate, NUMPY)) / size
     with np.errstate(divide="ignore", invalid="ignore"):
         value = sheet.scale * sheet.numerator.value(angle, NUMPY)
         value = value / sheet.denominator.value(angle, NUMPY)

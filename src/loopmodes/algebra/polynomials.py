@@ -108,8 +108,16 @@ def trig_point(theta) -> np.ndarray:
     return out
 
 
-def mechanism_values(mechanism: Mechanism) -> tuple[tuple[str, sp.Expr], ...]:
+def mechanism_values(
+    mechanism: Mechanism, *, approximate: bool = False
+) -> tuple[tuple[str, sp.Expr], ...]:
     """The exact numbers that enter the loop equations, with labels.
+
+    Floats are read as the exact decimals they print as. With ``approximate``, a twist
+    whose cosine is not algebraic (e.g. alpha = 1.2 rad: the cosine of a nonzero rational
+    is transcendental) is replaced by the angle with the rational half-angle tangent
+    nearest to it in double precision, so that cos^2 + sin^2 = 1 holds exactly (a change
+    below 1e-15 rad); without it such a value stays as it is and `number_field` refuses it.
 
     Returns
     -------
@@ -122,13 +130,36 @@ def mechanism_values(mechanism: Mechanism) -> tuple[tuple[str, sp.Expr], ...]:
     out: list[tuple[str, sp.Expr]] = []
     for i, row in enumerate(rows, start=1):
         if i < n:
-            out.append((f"cos(alpha_{i})", sp.cos(row.alpha)))
-            out.append((f"sin(alpha_{i})", sp.sin(row.alpha)))
-        out.append((f"a_{i}", sp.sympify(row.a)))
-        out.append((f"d_{i}", sp.sympify(row.d)))
+            cos, sin = _cos_sin(row.alpha) if approximate else (sp.cos(row.alpha),
+                                                                 sp.sin(row.alpha))  # fmt: skip
+            out.append((f"cos(alpha_{i})", cos))
+            out.append((f"sin(alpha_{i})", sin))
+        out.append((f"a_{i}", _exact_number(row.a)))
+        out.append((f"d_{i}", _exact_number(row.d)))
     for axis, value in zip("xyz", mechanism.exact_center(), strict=True):
-        out.append((f"S_{axis}", sp.sympify(value)))
+        out.append((f"S_{axis}", _exact_number(value)))
     return tuple(out)
+
+
+def _exact_number(value) -> sp.Expr:
+    value = sp.sympify(value)
+    if value.has(sp.Float):
+        return value.xreplace({f: sp.Rational(str(f)) for f in value.atoms(sp.Float)})
+    return value
+
+
+def _cos_sin(alpha) -> tuple[sp.Expr, sp.Expr]:
+    alpha = sp.sympify(alpha)
+    cos, sin = sp.cos(alpha), sp.sin(alpha)
+    if (alpha / sp.pi).is_rational or not (
+        cos.has(sp.Float, sp.cos, sp.sin) or sin.has(sp.Float, sp.cos, sp.sin)
+    ):
+        return cos, sin
+    t = sp.Rational(repr(float(np.tan(float(alpha) / 2)))) if abs(float(alpha)) < 3.1 else None
+    if t is None:  # near pi: write it as pi minus a small angle
+        t = sp.Rational(repr(float(1 / np.tan(float(alpha) / 2))))
+        return -(1 - t * t) / (1 + t * t), 2 * t / (1 + t * t)
+    return (1 - t * t) / (1 + t * t), 2 * t / (1 + t * t)
 
 
 @dataclass(frozen=True)

@@ -120,6 +120,8 @@ class StructuredDecomposition:
         The same at `PRECISION` digits.
     elapsed : float
         Seconds.
+    notes : tuple of str
+        Values replaced by nearby algebraic ones (see `loopmodes.algebra.exact`).
     """
 
     mechanism: Mechanism
@@ -130,6 +132,7 @@ class StructuredDecomposition:
     values: ChainValues = field(repr=False)
     values_mp: ChainValues = field(repr=False)
     elapsed: float = 0.0
+    notes: tuple[str, ...] = ()
 
     @property
     def pieces(self) -> tuple[Piece, ...]:
@@ -176,11 +179,11 @@ def structured_decomposition(mechanism: Mechanism) -> StructuredDecomposition:
         treat (the message says which); the Singular engine may still work.
     """
     start = time.perf_counter()
-    exact = chain_values(mechanism, exact=True)  # validates the RRRRS shape
     try:
-        chain = exact_chain(mechanism)
+        chain = exact_chain(mechanism)  # validates the RRRRS shape
     except NotAlgebraicError as exc:
         raise StructuredUnsupported(str(exc)) from None
+    exact = chain.exact
     dh = mechanism.dh
     case = "parallel34" if dh.sin_alpha[2] == 0 else "a3zero" if dh.a[2] == 0 else "quartic"
     with mpmath.workdps(PRECISION):
@@ -196,6 +199,7 @@ def structured_decomposition(mechanism: Mechanism) -> StructuredDecomposition:
         values=chain_values(mechanism),
         values_mp=values_mp,
         elapsed=time.perf_counter() - start,
+        notes=chain.notes,
     )
 
 
@@ -299,19 +303,17 @@ class _Builder:
             )
             self.components.append(Component(-1, 1, "fibre", pieces, (label, "theta2 free"), power))
             return
-        if len(angles) > 1 or angles[0].field is None:
-            raise StructuredUnsupported(
-                "a fibre at an input angle outside the coefficient field, with sin(alpha3) = 0 "
-                "or a3 = 0, is not treated by the structured route"
-            )
-        angle = angles[0]
-        c, s = angle.field
-        ground = self.ring_x.ground_new
-        constant = (ground(c), ground(s), self.ring_x.one)
-        for sheets in self.sheets("theta2", constant):
+        if len(angles) == 1 and angles[0].field is not None:
+            c, s = angles[0].field
+            ground = self.ring_x.ground_new
+            groups = self.sheets("theta2", (ground(c), ground(s), self.ring_x.one))
+        else:
+            groups = self.implicit_sheets(factor, "fibre")
+        for sheets in groups:
             pieces = tuple(
-                Piece(kind="fibre", dimension=1, component=-1, theta1=angle, sheet=sh,
+                Piece(kind="fibre", dimension=1, component=-1, theta1=a, sheet=sh,
                       description=text)
+                for a in angles
                 for sh in sheets
             )  # fmt: skip
             equations = (label, "theta2 free", *(sheets[0].text,) * (len(sheets) == 1))
@@ -346,16 +348,15 @@ class _Builder:
             return
         # 2:1 projection: the radicand on the base curve, which must be rational.
         x = self.ring_x.gens[0]
-        if fixed is not None:
-            if len(fixed) > 1 or fixed[0].field is None:
-                raise StructuredUnsupported(
-                    "a theta2-constant base outside the coefficient field, with sin(alpha3) = 0 "
-                    "or a3 = 0, is not treated by the structured route"
-                )
+        theta2s = [None]
+        if fixed is not None and len(fixed) == 1 and fixed[0].field is not None:
             c, s = fixed[0].field
             ground = self.ring_x.ground_new
             groups = self.sheets("theta1", (ground(c), ground(s), self.ring_x.one))
-            theta2 = fixed[0]
+            theta2s = fixed
+        elif fixed is not None:
+            groups = self.implicit_sheets(factor, "curve")
+            theta2s = fixed
         elif factor.degree(1) == 1 or factor.degree(0) == 1:
             param = "theta1" if factor.degree(1) == 1 else "theta2"
             solve_for = 1 if param == "theta1" else 0
@@ -369,16 +370,13 @@ class _Builder:
                     f0 += term
             # t = -f0 / f1: cos = (f1^2 - f0^2) / (f1^2 + f0^2), sin = -2 f0 f1 / (...)
             groups = self.sheets(param, (f1 * f1 - f0 * f0, -2 * f0 * f1, f1 * f1 + f0 * f0))
-            theta2 = None
         else:
-            raise StructuredUnsupported(
-                "with sin(alpha3) = 0 or a3 = 0 the structured route needs base curves of "
-                f"degree 1 in u or in T; found {_text(factor)} = 0"
-            )
+            groups = self.implicit_sheets(factor, "curve")
         for sheets in groups:
             pieces = tuple(
                 Piece(kind="curve", dimension=1, component=-1, curve=base, theta2=theta2,
                       sheet=sh, description=base.text)
+                for theta2 in theta2s
                 for sh in sheets
             )  # fmt: skip
             equations = (base.text, *(sheets[0].text,) * (len(sheets) == 1))
@@ -443,6 +441,76 @@ class _Builder:
         if in_field:
             return [(sheets[0],), (sheets[1],)]
         return [tuple(sheets)]
+
+    def implicit_sheets(self, factor, kind: str) -> list[tuple[Sheet, ...]]:
+        """Sheets over any base, as factors of the projection of the lift.
+
+        The lift over the base {F = 0} is {F = 0, Q^2 Y^2 = Q^2 - P^2}, where
+        Y is the square-root coordinate of theta_4 and P / Q the known one. Eliminating the
+        dependent base variable (T on a curve, u on a fibre) by a resultant gives its
+        image in (parameter, Y); the image of each component of the lift is one
+        irreducible factor involving Y, so the factors over the field are the sheets.
+        """
+        v, K = self.v, self.K
+        a3, a4, q3 = v.a[2], v.a[3], v.q[2]
+        if self.case == "parallel34":
+            known, coordinate = self.k2 * (K.one / (a3 * a4)), "s4"
+        else:
+            known, coordinate = self.k1 * (K.one / (q3 * a4)), "c4"
+        e1 = max((m[0] + m[1] for m in known.monoms()), default=0)
+        e2 = max((m[2] + m[3] for m in known.monoms()), default=0)
+        p_ut = halfangle(known, [(0, 1, 0, e1), (2, 3, 1, e2)], self.chain.half)
+        eliminate = "T" if kind == "curve" else "u"
+        keep = "u" if kind == "curve" else "T"
+        ring, z, x, y = sp.ring(f"{eliminate},{keep},Y", K)
+        u, t = (x, z) if kind == "curve" else (z, x)
+
+        def lift(poly):
+            out = ring.zero
+            for (j, k), c in poly.terms():
+                out += ring.ground_new(c) * u**j * t**k
+            return out
+
+        p = lift(p_ut)
+        q = _pow(1 + u * u, e1) * _pow(1 + t * t, e2)
+        phi = q * q * y * y - (q * q - p * p)
+        base = lift(factor) if kind == "curve" else _univariate_into(factor, ring, z)
+        image = base.resultant(phi)
+        factors = [f for f, _ in image.factor_list()[1] if f.degree(f.ring.gens[1]) > 0]
+        parameter = "theta1" if kind == "curve" else "theta2"
+        if not factors:
+            return [(Sheet(coordinate=coordinate, kind="zero", text=f"{coordinate} = 0"),)]
+        if len(factors) == 1:
+            return [(Sheet(coordinate=coordinate, kind="both"),)]
+        out = []
+        name = "u" if kind == "curve" else "T"
+        for f in factors:
+            dx, dy = f.degree(f.ring.gens[0]), f.degree(f.ring.gens[1])
+            coeffs = np.zeros((dx + 1, dy + 1), dtype=complex)
+            mp = [[mpmath.mpc(0)] * (dy + 1) for _ in range(dx + 1)]
+            for (j, k), c in f.terms():
+                value = K.to_sympy(c)
+                coeffs[j, k] = complex(sp.N(value, 20))
+                mp[j][k] = mpmath.mpc(sp.N(value, PRECISION + 10))
+            coeffs.setflags(write=False)
+            expr = f.as_expr()
+            text = (
+                f"{coordinate} with {str(expr).replace('**', '^').replace('Y', coordinate)} "
+                f"= 0 ({name} = tan({parameter}/2))"
+            )
+            out.append(
+                (
+                    Sheet(
+                        coordinate=coordinate,
+                        kind="implicit",
+                        parameter=parameter,
+                        implicit=coeffs,
+                        implicit_mp=tuple(tuple(r) for r in mp),
+                        text=text,
+                    ),
+                )
+            )
+        return out
 
     def on_base(self, known, parameter: str, other: tuple):
         """A polynomial in (c1, s1, c2, s2) on a rational base, as numerator / denominator
@@ -697,6 +765,14 @@ def _numeric_angle(cm, sm, exact=None) -> Angle:
         text = f"{value.real:.12g}{value.imag:+.12g}j"
     return Angle(value=value, cos=exact[0] if exact else None,
                  sin=exact[1] if exact else None, text=text, mp=(cm, sm))  # fmt: skip
+
+
+def _univariate_into(poly, ring, gen):
+    """A univariate ring element as a polynomial in ``gen`` of another ring."""
+    out = ring.zero
+    for (j,), c in poly.terms():
+        out += ring.ground_new(c) * _pow(gen, j)
+    return out
 
 
 def _pow(p, k: int):
