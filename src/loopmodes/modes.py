@@ -664,7 +664,7 @@ def _mode(decomposition, mode_id, piece, component, samples, runs, picked, local
         if not (_constant(z_real[:, j], _RELATION_REAL) and _constant(z_complex[:, j])):
             continue
         value = float(np.angle(np.mean(z_complex[:, j])))
-        value = math.pi if value <= -math.pi + 1e-12 else value
+        value = math.pi if value <= -math.pi + 1e-9 else value
         text = (
             fixed[j].text if j in fixed else (pi_multiple(value, tolerance=1e-9) or f"{value:.12g}")
         )
@@ -683,6 +683,7 @@ def _mode(decomposition, mode_id, piece, component, samples, runs, picked, local
             if np.linalg.matrix_rank(np.array([*rows, row])) == len(rows):
                 continue
             constant = float(np.angle(np.mean(zc)))  # exact lift: accurate to ~1e-14
+            constant = math.pi if constant <= -math.pi + 1e-9 else constant
             rows.append(row)
             equations.append(_relation_text(i, j, sign, constant))
     notes: list[str] = []

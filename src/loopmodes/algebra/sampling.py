@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from loopmodes.algebra.chain import subchain_point
-from loopmodes.algebra.pieces import NUMPY, Piece, configuration_cs, sheet_residual
+from loopmodes.algebra.chain import frame2_point, subchain_point, theta3_from
+from loopmodes.algebra.pieces import NUMPY, Piece, configuration_cs, lift_cs, sheet_residual
 from loopmodes.algebra.structured import StructuredDecomposition
 from loopmodes.branches import BranchSet
 from loopmodes.kinematics import loop_residual
@@ -67,9 +67,11 @@ def piece_keys(decomposition: StructuredDecomposition) -> list[tuple[tuple[int, 
 def piece_residual(decomposition: StructuredDecomposition, piece: Piece, theta) -> np.ndarray:
     """How far real configurations are from a piece (0 on it), shape (...).
 
-    The configurations are assumed to close the loop; the residual checks the defining
-    data of the piece: the base curve (bihomogeneous, scale-free), the fixed angles (as
-    |e^(i theta) - e^(i theta*)|) and the sheet.
+    The residual checks the defining data of the piece: the base curve (bihomogeneous,
+    scale-free), the fixed angles (as |e^(i theta) - e^(i theta*)|), the sheet, and for
+    curves and fibres the lift: theta_4 and theta_3 as they follow from (theta_1,
+    theta_2); where the sub-chain is folded there, theta_3 is compared with its limits
+    along the piece (`loopmodes.algebra.transitions.closure`).
 
     Parameters
     ----------
@@ -86,7 +88,102 @@ def piece_residual(decomposition: StructuredDecomposition, piece: Piece, theta) 
         out = out + np.abs(np.exp(1j * theta[..., index]) - np.exp(1j * complex(angle.value)))
     if piece.sheet is not None:
         out = out + sheet_residual(decomposition.values, decomposition.case, piece.sheet, theta)
+    if piece.kind in ("curve", "fibre"):
+        out = out + _lift_residual(decomposition, piece, theta, out <= MEMBERSHIP)
     return out
+
+
+def _lift_residual(decomposition, piece: Piece, theta: np.ndarray, on_base: np.ndarray):
+    """|e^(i theta_k) - lift| for k = 3, 4 at points on the base (0 elsewhere)."""
+    out = np.zeros(theta.shape[:-1])
+    flat = theta.reshape(-1, 4)
+    index = np.flatnonzero(on_base.reshape(-1))
+    if not len(index):
+        return out
+    pts = flat[index]
+    values, case = decomposition.values, decomposition.case
+    t1, t2 = pts[:, 0].astype(complex), pts[:, 1].astype(complex)
+    z3, z4 = np.exp(1j * pts[:, 2]), np.exp(1j * pts[:, 3])
+    signs = (1, -1) if piece.sheet is not None and piece.sheet.kind == "both" else (1,)
+    best = np.full(len(pts), np.inf)
+    folded_any = np.zeros(len(pts), dtype=bool)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for sign in signs:
+            c3, s3, c4, s4 = lift_cs(values, case, piece.sheet, t1, t2, NUMPY)
+            if sign < 0:
+                if piece.sheet.coordinate == "s4":
+                    s4 = -s4
+                else:
+                    c4 = -c4
+                target = frame2_point(values, np.cos(t1), np.sin(t1), np.cos(t2), np.sin(t2))
+                w = subchain_point(values, c4, s4)
+                c3, s3 = theta3_from(target, w)
+            w = subchain_point(values, c4, s4)
+            scale = decomposition.mechanism.length_scale
+            arm = np.sqrt(np.abs(w[0]) ** 2 + np.abs(w[1]) ** 2)
+            folded = arm < 1e-7 * scale
+            r4 = np.abs(z4 - (c4 + 1j * s4))
+            # theta_3 error weighted by the arm it turns (its effect on O_4): theta_3 is
+            # ill-conditioned next to a fold, and free at it
+            r3 = np.where(folded, 0.0, np.abs(z3 - (c3 + 1j * s3)) * np.minimum(1.0, arm / scale))
+            r = np.where(np.isfinite(r4 + r3), r4 + r3, np.inf)
+            folded_any |= folded & (r4 <= MEMBERSHIP)
+            best = np.minimum(best, r)
+    for k in np.flatnonzero(folded_any):
+        best[k] = _closure_distance(decomposition, piece, pts[k])
+    flat_out = out.reshape(-1)
+    flat_out[index] = best
+    return flat_out.reshape(out.shape)
+
+
+def _snap(decomposition, piece: Piece, theta: np.ndarray):
+    """The exact (high-precision) folded base point next to a configuration.
+
+    Folded base points are those of the theta_3-free pieces: (theta_1*, theta_2*) of a
+    point piece, or theta_1* of a surface with theta_2 on the curve. Limits computed a
+    rounding error away from them would be meaningless.
+    """
+    import mpmath
+
+    from loopmodes.algebra.transitions import mp_angle, near_theta2
+
+    t1, t2 = mpmath.mpf(theta[0]), mpmath.mpf(theta[1])
+    for other in decomposition.pieces:
+        if other.kind not in ("point", "surface") or not other.theta1.is_real:
+            continue
+        a1 = mp_angle(other.theta1)
+        if abs(complex(mpmath.exp(1j * a1) - mpmath.exp(1j * t1))) > 1e-9:
+            continue
+        if other.kind == "point":
+            a2 = mp_angle(other.theta2)
+            if abs(complex(mpmath.exp(1j * a2) - mpmath.exp(1j * t2))) < 1e-9:
+                return a1, a2
+        elif piece.kind == "fibre":
+            return a1, t2
+        else:
+            roots = near_theta2(piece, a1, t2)
+            if roots:
+                return a1, mpmath.re(min(roots, key=lambda r: abs(r - t2)))
+    if piece.theta2 is not None:
+        t2 = mp_angle(piece.theta2)
+    if piece.theta1 is not None:
+        t1 = mp_angle(piece.theta1)
+    return t1, t2
+
+
+def _closure_distance(decomposition, piece: Piece, theta: np.ndarray) -> float:
+    """Distance of a configuration over a folded base point from the piece's closure."""
+    import mpmath
+
+    from loopmodes.algebra.transitions import DPS, closure
+
+    with mpmath.workdps(DPS):
+        theta1, theta2 = _snap(decomposition, piece, theta)
+        points = closure(decomposition, piece, theta1, theta2, folded=1e-14)
+    if not points:
+        return float("inf")
+    z = np.exp(1j * theta)
+    return float(min(np.abs(z - np.exp(1j * np.asarray(p))).max() for p in points))
 
 
 def assign_branch_samples(
@@ -157,6 +254,11 @@ def grid_samples(
     Fibres: theta_2 over the circle (both square roots for a non-split sheet); points:
     theta_3 over the circle; surfaces: a grid of (theta_2, theta_3), one run per theta_2.
     """
+    with np.errstate(divide="ignore", invalid="ignore"):  # folded points give NaN: dropped
+        return _grid_samples(decomposition, piece, count)
+
+
+def _grid_samples(decomposition, piece: Piece, count: int) -> list[np.ndarray]:
     values, case = decomposition.values, decomposition.case
     grid = np.linspace(-np.pi, np.pi, count)
     if piece.kind == "fibre":

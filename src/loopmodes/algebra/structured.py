@@ -190,7 +190,7 @@ def structured_decomposition(mechanism: Mechanism) -> StructuredDecomposition:
         values_mp = mp_values(exact)
         builder = _Builder(chain, case, values_mp)
         components = builder.run()
-    return StructuredDecomposition(
+    draft = StructuredDecomposition(
         mechanism=mechanism,
         case=case,
         field=str(chain.domain),
@@ -198,9 +198,57 @@ def structured_decomposition(mechanism: Mechanism) -> StructuredDecomposition:
         components=components,
         values=chain_values(mechanism),
         values_mp=values_mp,
-        elapsed=time.perf_counter() - start,
         notes=chain.notes,
     )
+    components, dropped = _verified(draft)
+    return StructuredDecomposition(
+        mechanism=mechanism,
+        case=case,
+        field=draft.field,
+        base=draft.base,
+        components=components,
+        values=draft.values,
+        values_mp=values_mp,
+        elapsed=time.perf_counter() - start,
+        notes=chain.notes + dropped,
+    )
+
+
+VERIFY_SAMPLES = 4
+"""Random complex points per piece at which each piece is checked to close the loop."""
+
+
+def _verified(draft: StructuredDecomposition) -> tuple[tuple[Component, ...], tuple[str, ...]]:
+    """Keep the pieces whose random complex points close the loop (forward kinematics).
+
+    A base point can satisfy the necessary conditions while its lift is empty over the
+    complex numbers: where S seen from frame 2 is at O_2 and the sub-chain would need an
+    isotropic vector (w_x^2 + w_y^2 = 0, w != 0) to reach it. Such pieces are dropped.
+    """
+    rng = np.random.default_rng(20181)
+    limit = 1e-6 * draft.mechanism.length_scale
+    kept, notes = [], []
+    for component in draft.components:
+        pieces = []
+        for piece in component.pieces:
+            with np.errstate(all="ignore"):
+                residual = closure_residual(
+                    draft.mechanism, draft.sample(piece, rng, VERIFY_SAMPLES)
+                )
+            if np.all(np.isfinite(residual)) and residual.max() <= limit:
+                pieces.append(piece)
+        if len(pieces) == len(component.pieces):
+            kept.append(component)
+        elif pieces:
+            raise AnalysisError(
+                "internal error: conjugate pieces of one component differ in closing the loop"
+            )
+        else:
+            notes.append(
+                f"dropped {component}: its base points satisfy the necessary conditions but "
+                "no configuration lies over them (checked at random complex points)"
+            )
+    return tuple(_reindex(c, k) for k, c in enumerate(kept)), tuple(notes)
 
 
 class _Builder:
@@ -881,8 +929,14 @@ def sample_piece(
     decomposition: StructuredDecomposition, piece: Piece, rng: np.random.Generator, count: int
 ) -> np.ndarray:
     """Random complex points of a piece, trigonometric coordinates, shape (count, 8)."""
+    with np.errstate(divide="ignore", invalid="ignore"):  # a folded point gives NaN
+        return _sample_piece(decomposition, piece, rng, count)
+
+
+def _sample_piece(decomposition, piece: Piece, rng, count: int) -> np.ndarray:
     values, case = decomposition.values, decomposition.case
-    z = rng.normal(size=(count, 2)) + 1j * rng.normal(size=(count, 2))
+    # imaginary parts of moderate size keep |cos|, |sin| (and rounding errors) small
+    z = rng.normal(size=(count, 2)) + 0.5j * rng.normal(size=(count, 2))
     if piece.kind == "curve":
         rows = []
         for t1 in z[:, 0]:

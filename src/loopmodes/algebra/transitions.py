@@ -120,13 +120,13 @@ def _candidate_bases(decomposition, pieces: dict) -> list[tuple]:
     fixed1 = [p.theta1 for p in pieces.values() if p.theta1 is not None and p.theta1.is_real]
     for p in curve_list:
         for angle in fixed1:
-            t1 = _mp(angle)
+            t1 = mp_angle(angle)
             for t2 in _curve_theta2(p, t1):
                 out.append((t1, t2))
     # theta_3-free points
     for p in pieces.values():
         if p.kind == "point":
-            out.append((_mp(p.theta1), _mp(p.theta2)))
+            out.append((mp_angle(p.theta1), mp_angle(p.theta2)))
     # zeros of split sheets
     for p in pieces.values():
         out += _sheet_zeros(p)
@@ -142,7 +142,7 @@ def _unique_bases(points) -> list[tuple]:
     return out
 
 
-def _mp(angle) -> mpmath.mpf:
+def mp_angle(angle) -> mpmath.mpf:
     """A real fixed angle at high precision, from its high-precision cosine and sine."""
     c, s = angle.mp
     return mpmath.atan2(mpmath.re(s), mpmath.re(c))
@@ -173,7 +173,7 @@ def _form_roots(coeffs) -> list:
 
 def _curve_theta2(piece: Piece, theta1) -> list:
     if piece.theta2 is not None:
-        return [_mp(piece.theta2)] if piece.theta2.is_real else []
+        return [mp_angle(piece.theta2)] if piece.theta2.is_real else []
     return _form_roots(piece.curve.theta2_polynomial(theta1, MPMATH))
 
 
@@ -267,7 +267,7 @@ def _sheet_zeros(piece: Piece) -> list[tuple]:
     for phi in _form_roots(sheet.numerator.mp):
         if sheet.parameter == "theta2":
             if piece.kind == "fibre":
-                out.append((_mp(piece.theta1), phi))
+                out.append((mp_angle(piece.theta1), phi))
             else:
                 for t1 in _form_roots(piece.curve.theta1_polynomial(phi, MPMATH)):
                     out.append((t1, phi))
@@ -280,26 +280,48 @@ def _sheet_zeros(piece: Piece) -> list[tuple]:
 # ----- pieces through a base point and their closure -------------------------------------
 def _through(decomposition, piece: Piece, theta1, theta2) -> bool:
     if piece.kind in ("fibre", "surface"):
-        return _same(_mp(piece.theta1), theta1)
+        return _same(mp_angle(piece.theta1), theta1)
     if piece.kind == "point":
-        return _same(_mp(piece.theta1), theta1) and _same(_mp(piece.theta2), theta2)
-    if piece.theta2 is not None and not _same(_mp(piece.theta2), theta2):
+        return _same(mp_angle(piece.theta1), theta1) and _same(mp_angle(piece.theta2), theta2)
+    if piece.theta2 is not None and not _same(mp_angle(piece.theta2), theta2):
         return False
     size = sum(abs(x) for row in piece.curve.mp for x in row)
     return abs(piece.curve.value(theta1, theta2, MPMATH)) <= mpmath.mpf("1e-15") * size
 
 
-def _closure(decomposition, piece: Piece, theta1, theta2) -> list:
+def closure(decomposition, piece: Piece, theta1, theta2, *, folded: float | None = None) -> list:
+    """Configurations in the closure of a curve or fibre piece over a real base point.
+
+    Parameters
+    ----------
+    theta1, theta2 : mpmath.mpf
+        The base point (radians), at `DPS` digits.
+    folded : float, optional
+        |w_xy|^2 below which the sub-chain counts as folded there (default 1e-30, for base
+        points known to `DPS` digits; about 1e-14 for points known in double precision).
+
+    Returns
+    -------
+    list of 4-tuples of float
+        The lift; where the sub-chain is folded, one configuration per limit of theta_3
+        along the local branches of the piece.
+    """
+    if piece.kind not in ("curve", "fibre"):
+        raise ValueError("closure is defined for curve and fibre pieces")
+    return _closure(decomposition, piece, theta1, theta2, folded)
+
+
+def _closure(decomposition, piece: Piece, theta1, theta2, folded=None) -> list:
     """Configurations of the piece's closure over (theta1, theta2): list of 4-tuples, or
     [("free", theta4)] for a theta_3-free piece."""
     if piece.kind in ("point", "surface"):
-        return [("free", _mp(piece.theta4))]
+        return [("free", mp_angle(piece.theta4))]
     vm, case = decomposition.values_mp, decomposition.case
     signs = (1, -1) if piece.sheet is not None and piece.sheet.kind == "both" else (1,)
     out = []
     for sign in signs:
-        c3, s3, c4, s4, folded = _lift(vm, case, piece, theta1, theta2, sign)
-        if not folded:
+        c3, s3, c4, s4, is_folded = _lift(vm, case, piece, theta1, theta2, sign, folded)
+        if not is_folded:
             out.append(_config(theta1, theta2, c3, s3, c4, s4))
             continue
         for c3, s3, c4, s4 in _limits(vm, case, piece, theta1, theta2, sign):
@@ -307,10 +329,10 @@ def _closure(decomposition, piece: Piece, theta1, theta2) -> list:
     return [c for c in out if c is not None]
 
 
-def _lift(vm, case, piece: Piece, theta1, theta2, sign):
+def _lift(vm, case, piece: Piece, theta1, theta2, sign, folded=None):
     """(c3, s3, c4, s4, folded) over a base point; c3, s3 are None where folded."""
     c4, s4 = _theta4(vm, case, piece, theta1, theta2, sign)
-    rotation = _rotation(vm, theta1, theta2, c4, s4)
+    rotation = _rotation(vm, theta1, theta2, c4, s4, tiny=folded)
     if rotation is None:
         return None, None, c4, s4, True
     return (*rotation, c4, s4, False)
@@ -355,7 +377,7 @@ def _limits(vm, case, piece: Piece, theta1, theta2, sign) -> list:
     else:
         for direction in (1, -1, 1j, -1j):
             t1 = theta1 + eps * direction
-            for t2 in _near_theta2(piece, t1, theta2):
+            for t2 in near_theta2(piece, t1, theta2):
                 nearby.append((t1, t2))
     out = []
     for t1, t2 in nearby:
@@ -369,8 +391,8 @@ def _limits(vm, case, piece: Piece, theta1, theta2, sign) -> list:
     return out
 
 
-def _near_theta2(piece: Piece, theta1, theta2) -> list:
-    """theta_2 of the base curve near ``theta2`` at a (complex) ``theta1``."""
+def near_theta2(piece: Piece, theta1, theta2) -> list:
+    """theta_2 of a curve piece's base near ``theta2`` at a (complex) ``theta1``."""
     if piece.theta2 is not None:
         return [theta2]
     coeffs = piece.curve.theta2_polynomial(theta1, MPMATH)
@@ -404,7 +426,7 @@ def _polymul(a: list, b: list) -> list:
 
 def _config(theta1, theta2, c3, s3, c4, s4):
     values = [c3, s3, c4, s4]
-    if any(abs(mpmath.im(mpmath.mpc(v))) > 1e-9 for v in values):
+    if any(abs(mpmath.im(mpmath.mpc(v))) > 1e-7 for v in values):
         return None
     c3, s3, c4, s4 = (float(mpmath.re(mpmath.mpc(v))) for v in values)
     return (
