@@ -5,12 +5,16 @@ Public API (stable names)::
     mech = loopmodes.load("rrrrs-perpendicular", r=2)   # preset name or TOML path
     phi = loopmodes.qme_coefficients(mech, theta1)       # (..., 5): phi_0..phi_4
     sol = loopmodes.solve(mech, theta1)                  # Solutions, (N, 4, 4) angles
+    found = loopmodes.find_modes(mech)                   # ModeAnalysis: modes, transitions
+    local = loopmodes.local_mobility(mech, theta)        # LocalMobility at one configuration
 """
 
 from loopmodes.errors import AnalysisError, InputError, LoopmodesError
 from loopmodes.kinematics import loop_residual
+from loopmodes.local import LocalMobility, local_mobility
 from loopmodes.mechanism import Mechanism
 from loopmodes.mechfile import load, preset_names
+from loopmodes.modes import ModeAnalysis, find_modes
 from loopmodes.qme import qme_coefficients
 from loopmodes.solver import Solutions, solve
 from loopmodes.vanishing import find_vanishing
@@ -18,11 +22,15 @@ from loopmodes.vanishing import find_vanishing
 __all__ = [
     "AnalysisError",
     "InputError",
+    "LocalMobility",
     "LoopmodesError",
     "Mechanism",
+    "ModeAnalysis",
     "Solutions",
+    "find_modes",
     "find_vanishing",
     "load",
+    "local_mobility",
     "loop_residual",
     "preset_names",
     "qme_coefficients",

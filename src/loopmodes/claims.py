@@ -60,8 +60,7 @@ def paper_claims(analysis: ModeAnalysis) -> tuple[Claim, ...]:
             _smooth(analysis),
         )
     if analysis.mechanism == PARALLEL:
-        return (_theta2_zero_or_pi(analysis), _two_dof_at(analysis, "Section 4.2, Table 2 "
-                "reconstructed"))  # fmt: skip
+        return (_theta2_zero_or_pi(analysis), _two_dof_at(analysis, "Section 4.2"))  # fmt: skip
     return ()
 
 

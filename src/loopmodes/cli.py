@@ -359,6 +359,15 @@ def _write_index(out: Path, summaries) -> None:
         )
         lines.append(f"- all QME coefficients vanish at theta1 = {points}")
         lines.append(f"- {len(analysis.branches.branches)} branches of theta2(theta1)")
+        if analysis.modes is not None:
+            m = analysis.modes
+            dofs = ", ".join(str(x.dof) for x in m.modes)
+            differ = sum(not c.agrees for c in analysis.paper)
+            lines.append(
+                f"- {len(m.modes)} motion modes (DOF {dofs}), {len(m.transitions)} transitions; "
+                f"{differ} of the paper's {len(analysis.paper)} claims checked differ "
+                "(see summary.txt)"
+            )
         lines.append("")
         for figure in ("coefficients", "theta2", "joints"):
             lines.append(f"![{figure}]({name}/{figure}.png)")

@@ -22,6 +22,7 @@ from collections.abc import Mapping
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from types import MappingProxyType
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -34,16 +35,18 @@ from loopmodes.algebra.structured import (
     structured_decomposition,
 )
 from loopmodes.algebra.transitions import find_meetings
-from loopmodes.branches import BranchSet, trace_branches
 from loopmodes.errors import AnalysisError
 from loopmodes.local import RADIUS, local_mobilities
 from loopmodes.mechanism import Mechanism
+
+if TYPE_CHECKING:  # pragma: no cover
+    from loopmodes.branches import BranchSet
 
 ENGINES = ("auto", "structured", "singular")
 JOINTS = ("theta1", "theta2", "theta3", "theta4")
 SAMPLES = 3
 """Sample configurations reported per mode."""
-STARTS = 48
+STARTS = 32
 """Random starts of the local test at each mode sample (it needs the local DOF only)."""
 TOLERANCE = 1e-9
 """Closure tolerance of reported configurations, relative to the length scale."""
@@ -484,6 +487,8 @@ def find_modes(
     notes += list(decomposition.notes)
     used = "structured"
     if branches is None:
+        from loopmodes.branches import trace_branches  # scipy: only when needed
+
         say("real branches of theta2(theta1)")
         t = time.perf_counter()
         branches = trace_branches(mechanism)

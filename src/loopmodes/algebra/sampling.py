@@ -13,14 +13,17 @@ that the joint ranges can be read as the arcs swept between consecutive samples.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from loopmodes.algebra.chain import frame2_point, subchain_point, theta3_from
 from loopmodes.algebra.pieces import NUMPY, Piece, configuration_cs, lift_cs, sheet_residual
 from loopmodes.algebra.structured import StructuredDecomposition
-from loopmodes.branches import BranchSet
 from loopmodes.kinematics import loop_residual
+
+if TYPE_CHECKING:  # pragma: no cover
+    from loopmodes.branches import BranchSet
 
 MEMBERSHIP = 1e-7
 """Largest residual (see `piece_residual`) of a real point counted as on a piece."""
