@@ -295,7 +295,7 @@ class _Builder:
         if 2 * k1deg - degree_u > 0:
             fibres.append((None, 2 * k1deg - degree_u))
         if degree_t > 0:
-            for factor, power in primitive.factor_list()[1]:
+            for factor, power in _factor(primitive, self.ring_u):
                 if factor.degree(1) > 0 and not _is_circle(factor):
                     curves.append((factor, power))
         if 2 * k2deg - degree_t > 0:
@@ -813,6 +813,78 @@ def _numeric_angle(cm, sm, exact=None) -> Angle:
         text = f"{value.real:.12g}{value.imag:+.12g}j"
     return Angle(value=value, cos=exact[0] if exact else None,
                  sin=exact[1] if exact else None, text=text, mp=(cm, sm))  # fmt: skip
+
+
+def _factor(primitive, ring_u) -> list:
+    """Irreducible factors of the primitive part of B(u, T), with multiplicities.
+
+    Generic mechanisms give an irreducible primitive part, and factoring a bivariate
+    polynomial over a number field is slow; irreducibility is first tested cheaply. A
+    factorization f = g h specializes to f(u0, T) = g(u0, T) h(u0, T), and reduces modulo
+    a prime ideal (p, w - r) of the field to one over GF(p), with the T-degrees kept when
+    the leading coefficient survives; so if f(u0, T) reduced mod (p, w - r) is
+    irreducible of full degree, f is irreducible (f has no factor in u alone: that is the
+    content, removed before). Only otherwise is f factored as a bivariate polynomial.
+    """
+    degree = primitive.degree(1)
+    domain = primitive.ring.domain
+    for u0 in (sp.Rational(3, 7), sp.Rational(-5, 11), sp.Rational(2, 13)):
+        value = domain.convert(u0)
+        coeffs = [domain.zero] * (degree + 1)
+        for (j, k), c in primitive.terms():
+            coeffs[k] += c * value**j
+        if _irreducible_modulo_primes(coeffs, domain):
+            return [(primitive, 1)]
+    return primitive.factor_list()[1]
+
+
+def _irreducible_modulo_primes(coeffs: list, domain, tries: int = 25) -> bool:
+    """True if the polynomial sum coeffs[k] T^k over the field is shown irreducible by
+    its reduction modulo some prime ideal (p, w - r) (irreducible of the same degree)."""
+    if domain.is_QQ or domain.is_ZZ:
+        modulus, reps = [1, 0], [[domain.to_sympy(c)] for c in coeffs]  # w unused
+    else:
+        modulus = [sp.Rational(x) for x in domain.mod.to_list()]
+        reps = [[sp.Rational(x) for x in c.to_list()] for c in coeffs]
+    count = 0
+    for p in sp.primerange(1009, 20000):
+        root = _root_mod(modulus, p) if len(modulus) > 2 else 0
+        if root is None:
+            continue
+        reduced = [_reduce(rep, root, p) for rep in reps]
+        if any(r is None for r in reduced) or reduced[-1] % p == 0:
+            continue
+        poly = sp.Poly(list(reversed(reduced)), sp.Symbol("T"), modulus=p)
+        if poly.degree() == len(coeffs) - 1 and poly.is_irreducible:
+            return True
+        count += 1
+        if count >= tries:
+            return False
+    return False
+
+
+def _root_mod(modulus: list, p: int) -> int | None:
+    """A root mod p of the minimal polynomial (coefficients, highest first), if any."""
+    if any(sp.Rational(c).q % p == 0 for c in modulus):
+        return None
+    ints = [int(sp.Rational(c).p * pow(sp.Rational(c).q, -1, p)) % p for c in modulus]
+    poly = sp.Poly(ints, sp.Symbol("w"), modulus=p)
+    for factor, _ in poly.factor_list()[1]:
+        if factor.degree() == 1:
+            a, b = (int(x) % p for x in factor.all_coeffs())
+            return (-b * pow(a, -1, p)) % p
+    return None
+
+
+def _reduce(rep: list, root: int, p: int) -> int | None:
+    """A field element (coefficients in w, highest first) at w = root, mod p."""
+    total = 0
+    for c in rep:
+        c = sp.Rational(c)
+        if c.q % p == 0:
+            return None
+        total = (total * root + int(c.p) * pow(int(c.q), -1, p)) % p
+    return total
 
 
 def _univariate_into(poly, ring, gen):
