@@ -217,7 +217,8 @@ def assign_branch_samples(
         # estimate of the limit: such samples are left out
         unfolded = ~_folded(decomposition, theta)
         for key, piece in curves:
-            on = (piece_residual(decomposition, piece, theta) <= MEMBERSHIP) & unfolded
+            on = np.zeros(len(theta), dtype=bool)
+            on[unfolded] = piece_residual(decomposition, piece, theta[unfolded]) <= MEMBERSHIP
             for run in _runs(theta, on):
                 runs[key].append(run)
     return runs

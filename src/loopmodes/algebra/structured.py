@@ -828,17 +828,23 @@ def _factor(primitive, ring_u) -> list:
     """
     degree = primitive.degree(1)
     domain = primitive.ring.domain
-    for u0 in (sp.Rational(3, 7), sp.Rational(-5, 11), sp.Rational(2, 13)):
+    t_ring, t = sp.ring("T", domain)
+    for u0 in (sp.Rational(3, 7), sp.Rational(-5, 11)):
         value = domain.convert(u0)
         coeffs = [domain.zero] * (degree + 1)
         for (j, k), c in primitive.terms():
             coeffs[k] += c * value**j
+        special = t_ring.zero
+        for k, c in enumerate(coeffs):
+            special += t_ring.ground_new(c) * _pow(t, k)
+        if not special.is_squarefree:
+            break  # a repeated factor (e.g. the folded mode): factor properly
         if _irreducible_modulo_primes(coeffs, domain):
             return [(primitive, 1)]
     return primitive.factor_list()[1]
 
 
-def _irreducible_modulo_primes(coeffs: list, domain, tries: int = 25) -> bool:
+def _irreducible_modulo_primes(coeffs: list, domain, tries: int = 12) -> bool:
     """True if the polynomial sum coeffs[k] T^k over the field is shown irreducible by
     its reduction modulo some prime ideal (p, w - r) (irreducible of the same degree)."""
     if domain.is_QQ or domain.is_ZZ:
