@@ -216,3 +216,14 @@ def test_decimal_twist_is_replaced_with_a_note(rng):
     assert d.notes and "not algebraic" in d.notes[0]
     for piece in d.pieces:
         assert complex_closure(rows, mech.dh.center, d.sample(piece, rng, 4)).max() < 1e-8
+
+
+def test_transcendental_length_is_replaced_with_a_note(rng):
+    """S_y = cos(1)/10 is transcendental; the route uses its double-precision rational."""
+    mech = variant("rrrrs-perpendicular", 'center = ["r", 0, 0]', 'center = ["r", "cos(1)/10", 0]')
+    d = structured_decomposition(mech)
+    assert any("S_y = cos(1)/10 is not algebraic" in note for note in d.notes)
+    rows = [(float(a), float(x), float(y)) for a, x, y in
+            zip(mech.dh.alpha, mech.dh.a, mech.dh.d, strict=True)]  # fmt: skip
+    for piece in d.pieces:
+        assert complex_closure(rows, mech.dh.center, d.sample(piece, rng, 4)).max() < 1e-8

@@ -482,7 +482,9 @@ def find_modes(
     try:
         decomposition = structured_decomposition(mechanism)
     except StructuredUnsupported as exc:
-        raise AnalysisError(f"{mechanism.source}: {exc}") from None
+        text = str(exc)
+        prefix = f"{mechanism.source}: "
+        raise AnalysisError(text if text.startswith(prefix) else prefix + text) from None
     timings["structured"] = time.perf_counter() - start
     notes += list(decomposition.notes)
     used = "structured"

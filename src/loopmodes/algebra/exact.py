@@ -69,10 +69,14 @@ def exact_chain(mechanism: Mechanism) -> ExactChain:
     labelled = mechanism_values(mechanism, approximate=True)
     written = dict(mechanism_values(mechanism))
     notes = tuple(
-        f"{label} = {written[label]} is not algebraic; the exact route uses {value} (the "
-        "twist with the nearest rational tan(alpha/2), within 1e-15 rad)"
+        f"{label} = {written[label]} is not algebraic; the exact route uses {value} ("
+        + (
+            "the twist with the nearest rational tan(alpha/2), within 1e-15 rad)"
+            if label.startswith("cos")
+            else "its double-precision value as an exact rational)"
+        )
         for label, value in labelled
-        if label.startswith("cos") and value != written[label]
+        if value != written[label] and not label.startswith("sin")
     )
     nf = number_field(labelled, source=mechanism.source)
     by_label = dict(labelled)

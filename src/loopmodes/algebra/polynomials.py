@@ -134,18 +134,39 @@ def mechanism_values(
                                                                  sp.sin(row.alpha))  # fmt: skip
             out.append((f"cos(alpha_{i})", cos))
             out.append((f"sin(alpha_{i})", sin))
-        out.append((f"a_{i}", _exact_number(row.a)))
-        out.append((f"d_{i}", _exact_number(row.d)))
+        out.append((f"a_{i}", _exact_number(row.a, approximate)))
+        out.append((f"d_{i}", _exact_number(row.d, approximate)))
     for axis, value in zip("xyz", mechanism.exact_center(), strict=True):
-        out.append((f"S_{axis}", _exact_number(value)))
+        out.append((f"S_{axis}", _exact_number(value, approximate)))
     return tuple(out)
 
 
-def _exact_number(value) -> sp.Expr:
+_TRANSCENDENTAL = (sp.sin, sp.cos, sp.tan, sp.exp, sp.log, sp.asin, sp.acos, sp.atan)
+
+
+def _exact_number(value, approximate: bool = False) -> sp.Expr:
     value = sp.sympify(value)
     if value.has(sp.Float):
-        return value.xreplace({f: sp.Rational(str(f)) for f in value.atoms(sp.Float)})
+        value = value.xreplace({f: sp.Rational(str(f)) for f in value.atoms(sp.Float)})
+    if approximate and _maybe_transcendental(value):
+        return sp.Rational(repr(float(value)))
     return value
+
+
+def _maybe_transcendental(value: sp.Expr) -> bool:
+    """True if value contains a function that is algebraic only at special arguments,
+    at an argument where it is not (e.g. cos(1)); cos(pi/5) or acos(3/5) inside cos are
+    fine (SymPy simplifies them or minimal_polynomial handles them)."""
+    for f in value.atoms(*_TRANSCENDENTAL):
+        argument = f.args[0]
+        if isinstance(f, (sp.sin, sp.cos, sp.tan)) and (argument / sp.pi).is_rational:
+            continue
+        if isinstance(f, (sp.asin, sp.acos, sp.atan)) and argument.is_algebraic:
+            if not value.has(sp.sin, sp.cos, sp.tan):
+                return True  # an angle itself (e.g. acos(1/3)) is transcendental
+            continue
+        return True
+    return bool(value.has(sp.E))
 
 
 def _cos_sin(alpha) -> tuple[sp.Expr, sp.Expr]:
