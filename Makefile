@@ -34,6 +34,7 @@ lint: $(VENV)/.test-installed
 
 bench: $(VENV)/.demo-installed
 	$(BIN)/python benchmarks/bench_solve.py
+	$(BIN)/python benchmarks/bench_modes.py
 
 clean:
 	rm -rf $(VENV) $(OUT) build src/*.egg-info .pytest_cache .ruff_cache

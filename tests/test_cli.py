@@ -72,15 +72,21 @@ def test_analyze_writes_outputs(tmp_path, capsys):
     assert [p["exact"] for p in doc["vanishing"]["points"]] == ["-pi/4", "pi/4"]
     assert doc["mechanism"]["reconstruction"] is True
     for name in (
-        "coefficients.png",
-        "coefficients.svg",
-        "theta2.png",
-        "theta2.svg",
+        "figures/coefficients.png",
+        "figures/coefficients.svg",
+        "figures/theta2.png",
+        "figures/theta2.svg",
         "analysis.json",
         "branches.csv",
         "summary.txt",
+        "report.html",
+        "report.md",
+        "viewer.html",
     ):
-        assert (tmp_path / name).stat().st_size > 0
+        assert (tmp_path / name).stat().st_size > 0, name
+    html = (tmp_path / "report.html").read_text()
+    assert "pi/4" in html and "Motion modes" in html and "Compared with the paper" in html
+    assert "http://" not in html and "https://" not in html
     assert "branches" in err  # progress on stderr
     assert not list(tmp_path.glob(".*.tmp"))
 
@@ -150,3 +156,41 @@ def test_help_explains():
     )
     assert proc.returncode == 0
     assert "degrees" in proc.stdout and "--json" in proc.stdout
+
+
+def test_export_mjcf_loads_and_closes(tmp_path, capsys):
+    import mujoco
+
+    path = tmp_path / "perp.xml"
+    code, out, _ = run("export", "rrrrs-perpendicular", str(path), "--theta1", "60", capsys=capsys)
+    assert code == 0 and "3 keyframe(s)" in out
+    model = mujoco.MjModel.from_xml_path(str(path))
+    assert model.nkey == 3 and model.neq == 1
+    rows = [
+        (-np.pi / 2, 1 / np.sqrt(2), 0),
+        (np.pi / 2, 0, -1 / np.sqrt(2)),
+        (np.pi / 2, 1 / np.sqrt(2), 1 / np.sqrt(2)),
+        (np.pi / 2, -1, 0),
+    ]
+    for k in range(model.nkey):
+        qpos = model.key_qpos[k]
+        assert np.degrees(qpos[0]) == pytest.approx(60)
+        assert np.linalg.norm(end_points(rows, qpos[None, :]) - [1, 0, 0]) < 1e-6
+
+
+def test_export_rejects_open_configuration_and_unknown_format(tmp_path, capsys):
+    code, _, err = run(
+        "export",
+        "rrrrs-perpendicular",
+        str(tmp_path / "a.glb"),
+        "--theta",
+        "0",
+        "0",
+        "0",
+        "0",
+        capsys=capsys,
+    )
+    assert code == 2 and "does not close the loop" in err
+    code, _, err = run("export", "rrrrs-perpendicular", str(tmp_path / "a.obj"), capsys=capsys)
+    assert code == 2 and "unknown output format" in err
+    assert not list(tmp_path.iterdir())

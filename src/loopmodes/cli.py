@@ -18,6 +18,7 @@ import numpy as np
 from loopmodes.analysis import analyze
 from loopmodes.errors import AnalysisError, InputError
 from loopmodes.json_output import analysis_json, local_json, solutions_json
+from loopmodes.kinematics import loop_residual
 from loopmodes.mechanism import Mechanism
 from loopmodes.mechfile import load, parse_mechanism, preset_names, preset_text
 from loopmodes.modes import ENGINES
@@ -98,7 +99,12 @@ def _parser() -> argparse.ArgumentParser:
         ),
     )
     _mechanism_arguments(p)
-    p.add_argument("--out", type=Path, metavar="DIR", help="write figures, JSON and CSV here")
+    p.add_argument(
+        "--out",
+        type=Path,
+        metavar="DIR",
+        help="write the report (HTML, Markdown), viewer, figures, animations, JSON and CSV here",
+    )
     p.add_argument("--json", action="store_true", help="print JSON (radians) to stdout")
     p.add_argument(
         "--grid",
@@ -150,6 +156,35 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--json", action="store_true", help="print JSON (radians) to stdout")
     p.set_defaults(run=_local)
+
+    p = sub.add_parser(
+        "export",
+        help="write the mechanism for other tools: MuJoCo MJCF (.xml) or glTF (.glb/.gltf)",
+        description=(
+            "MJCF: a chain of hinge joints closed by an equality/connect at the centre of S, "
+            "with one keyframe per configuration found at each --theta1 (or the --theta "
+            "given). glTF: the solid model at one configuration (--theta, or the first "
+            "configuration found at the first --theta1)."
+        ),
+    )
+    _mechanism_arguments(p)
+    p.add_argument("output", type=Path, metavar="FILE", help="output .xml, .glb or .gltf")
+    group = p.add_mutually_exclusive_group()
+    group.add_argument(
+        "--theta",
+        nargs=4,
+        metavar=("T1", "T2", "T3", "T4"),
+        type=_finite_float,
+        help="a closing configuration, degrees",
+    )
+    group.add_argument(
+        "--theta1",
+        nargs="+",
+        metavar="DEG",
+        type=_finite_float,
+        help="input angle(s) in degrees; every configuration there is exported",
+    )
+    p.set_defaults(run=_export)
 
     p = sub.add_parser(
         "paper",
@@ -292,6 +327,59 @@ def _local(args) -> int:
     return 0
 
 
+def _export(args) -> int:
+    from loopmodes.export import mjcf_string, write_gltf
+
+    mech = _load(args)
+    out = args.output
+    suffix = out.suffix.lower()
+    if suffix not in (".xml", ".mjcf", ".glb", ".gltf"):
+        raise InputError(
+            f"unknown output format {suffix or '(none)'!r}: expected .xml (MJCF), .glb or .gltf",
+            source=str(out),
+        )
+    configs = _export_configurations(mech, args)
+    tmp = out.with_name(f".{out.stem}.tmp{out.suffix}")
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        if suffix in (".xml", ".mjcf"):
+            names = [f"config{k + 1}" for k in range(len(configs))]
+            text = mjcf_string(mech, dict(zip(names, configs, strict=True)))
+            tmp.write_text(text, encoding="utf-8")
+        else:
+            write_gltf(mech, configs[0], tmp)
+        tmp.replace(out)
+    except OSError as exc:
+        raise InputError(f"cannot write: {exc}", source=str(out)) from None
+    what = f"{len(configs)} keyframe(s)" if suffix in (".xml", ".mjcf") else "1 configuration"
+    print(f"{out}: {what}, {out.stat().st_size:,} bytes")
+    return 0
+
+
+def _export_configurations(mech: Mechanism, args) -> list[np.ndarray]:
+    """Closing configurations to export, radians; InputError if none closes the loop."""
+    if args.theta is not None:
+        theta = np.radians(np.asarray(args.theta, dtype=float))
+        residual = float(loop_residual(mech, theta))
+        if residual > 1e-6 * mech.length_scale:
+            raise InputError(
+                f"this configuration does not close the loop (|O_4 - S| = {residual:.3g}; "
+                "expected a configuration from 'loopmodes solve')",
+                source="--theta",
+            )
+        return [theta]
+    theta1 = np.radians(np.asarray(args.theta1 if args.theta1 else [0.0], dtype=float))
+    result = solve(mech, theta1)
+    configs = list(result.all_configurations())
+    if not configs:
+        raise InputError(
+            "no configuration closes the loop at these theta1 (try 'loopmodes analyze' to "
+            "see where it closes)",
+            source="--theta1",
+        )
+    return configs
+
+
 def _paper(args) -> int:
     summaries = []
     for name in PAPER_PRESETS:
@@ -310,15 +398,21 @@ def _paper(args) -> int:
 
 # ----- files --------------------------------------------------------------------------
 def _write_outputs(analysis, folder: Path, name: str) -> dict:
-    """Figures, analysis.json, branches.csv and summary.txt; every file written whole."""
+    """The report (HTML, Markdown, figures, pictures, animations, viewer), analysis.json,
+    branches.csv and summary.txt; every file written whole."""
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InputError(f"cannot create the output folder: {exc}", source=str(folder)) from None
-    from loopmodes.plot import write_figures  # matplotlib only when figures are written
+    from loopmodes.report import write_report  # matplotlib only when files are written
 
-    _progress(name)(f"figures into {folder}")
-    figures = write_figures(analysis, folder)
+    say = _progress(name)
+    report = write_report(analysis, folder, modes=analysis.modes, progress=say)
+    figures = {"report": [report.html, report.markdown], "viewer": [report.viewer]}
+    for path in report.figures:
+        figures.setdefault(path.stem, []).append(path)
+    figures["pictures"] = list(report.pictures)
+    figures["animations"] = list(report.animations)
     _write_text(folder / "analysis.json", json.dumps(analysis_json(analysis, figures), indent=1))
     _write_text(folder / "summary.txt", analysis_text(analysis, figures) + "\n")
     _write_branches_csv(analysis, folder / "branches.csv")
@@ -347,7 +441,9 @@ def _write_index(out: Path, summaries) -> None:
     lines = ["# loopmodes: the paper's two architectures", ""]
     lines.append(
         "Ruggiu & Kong (2018), Reconfiguration Analysis of an RRRRS Single-Loop Mechanism. "
-        "Each folder holds `summary.txt`, `analysis.json`, `branches.csv` and the figures."
+        "Each folder holds `report.html` (open it in a browser; it works offline), "
+        "`report.md`, `viewer.html` (interactive 3D), `summary.txt`, `analysis.json`, "
+        "`branches.csv`, and the figures, pictures and animations."
     )
     for name, mech, analysis in summaries:
         lines += ["", f"## {mech.title}", ""]
@@ -368,9 +464,13 @@ def _write_index(out: Path, summaries) -> None:
                 f"{differ} of the paper's {len(analysis.paper)} claims checked differ "
                 "(see summary.txt)"
             )
+        lines.append(
+            f"- report: [{name}/report.html]({name}/report.html), "
+            f"viewer: [{name}/viewer.html]({name}/viewer.html)"
+        )
         lines.append("")
         for figure in ("coefficients", "theta2", "joints"):
-            lines.append(f"![{figure}]({name}/{figure}.png)")
+            lines.append(f"![{figure}]({name}/figures/{figure}.png)")
     _write_text(out / "index.md", "\n".join(lines) + "\n")
 
 

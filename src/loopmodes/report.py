@@ -456,16 +456,34 @@ def _contents(doc, analysis, figures, pictures, movies, viewer, modes, frames) -
 
     if modes is not None:
         doc.heading(2, "Motion modes")
-        paragraphs, table, text = modes_section(modes)
-        for p in paragraphs:
-            doc.paragraph(p)
-        if table:
-            doc.table(table)
-        if text:
-            doc.preformatted(text)
+        if hasattr(modes, "transitions") and all(hasattr(m, "equations") for m in modes.modes):
+            _modes_tables(doc, modes)
+        else:
+            paragraphs, table, text = modes_section(modes)
+            for p in paragraphs:
+                doc.paragraph(p)
+            if table:
+                doc.table(table)
+            if text:
+                doc.preformatted(text)
 
+    comparison = getattr(analysis, "paper", ())
     claims = PAPER.get(mech.name, {}).get("claims")
-    if claims:
+    if comparison:
+        doc.heading(2, "Compared with the paper")
+        doc.paragraph(
+            "Each claim of the paper beside what loopmodes finds, with a configuration "
+            "anyone can check where they differ."
+        )
+        rows = [["paper's claim", "loopmodes finds", "agrees"]]
+        for c in comparison:
+            finding = c.finding
+            if c.evidence and "theta_deg" in c.evidence:
+                angles = ", ".join(f"{x:.2f}" for x in c.evidence["theta_deg"])
+                finding += f" (check at θ = ({angles})°: {c.evidence.get('check', '')})"
+            rows.append([c.claim, finding, "yes" if c.agrees else "**no**"])
+        doc.table(rows)
+    elif claims:
         doc.heading(2, "What the paper states")
         doc.paragraph(
             "The paper's statements, to compare with the tables above (found here "
@@ -491,6 +509,37 @@ def _contents(doc, analysis, figures, pictures, movies, viewer, modes, frames) -
             if "mp4" in result.paths:
                 extra = f" MP4: {result.paths['mp4'].relative_to(doc.folder)}."
             doc.image(gif, f"{p.title}. Largest residual {result.residual.max():.0e}.{extra}")
+
+
+def _modes_tables(doc, modes) -> None:
+    """Modes and transitions of a `loopmodes.modes.ModeAnalysis` as two tables."""
+    doc.paragraph(
+        f"{len(modes.modes)} motion modes: the irreducible components of the configuration "
+        f"set that have real points ({modes.engine} route). Singular: the first-order DOF "
+        "exceeds the true DOF all along the mode."
+    )
+    rows = [["mode", "DOF", "singular", "equations", "free joints"]]
+    for m in modes.modes:
+        rows.append(
+            [
+                str(m.id),
+                str(m.dof),
+                "yes" if m.singular else "no",
+                "; ".join(m.equations),
+                ", ".join(m.free),
+            ]
+        )
+    doc.table(rows)
+    if modes.transitions:
+        rows = [["transition", "modes", "θ (deg)"]]
+        for t in modes.transitions:
+            deg = ", ".join(f"{x:.4f}" for x in np.degrees(t.theta))
+            rows.append([str(t.id), ", ".join(map(str, t.modes)), deg])
+        doc.table(rows)
+    else:
+        doc.paragraph("No transitions: no two modes meet.")
+    if modes.complex_components:
+        doc.paragraph(f"{len(modes.complex_components)} component(s) without real points.")
 
 
 # ----- a tiny two-format document ---------------------------------------------------------
