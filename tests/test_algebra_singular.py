@@ -33,15 +33,6 @@ from loopmodes.mechfile import parse_mechanism
 
 from independent import chain_frames
 
-
-@pytest.fixture(scope="module")
-def singular():
-    try:
-        return find_singular()
-    except SingularNotFound as exc:
-        pytest.skip(f"Singular is not installed: {exc}")
-
-
 PI = np.pi
 R2 = np.sqrt(2.0)
 TABLES = {

@@ -16,7 +16,7 @@ from test_algebra_singular import TABLES, closure_error, generic_mechanism
 
 import loopmodes
 from loopmodes import algebra
-from loopmodes.algebra.singular import SingularNotFound, find_singular
+from loopmodes.algebra.singular import SingularNotFound
 from loopmodes.branches import trace_branches
 from loopmodes.claims import paper_claims
 from loopmodes.cli import main
@@ -192,14 +192,6 @@ def test_json_round_trip(modes):
             assert key in mode
     with pytest.raises(ValueError, match="missing key 'modes'"):
         ModeAnalysis.from_json({"mechanism": "x"})
-
-
-@pytest.fixture(scope="module")
-def singular():
-    try:
-        return find_singular()
-    except SingularNotFound as exc:
-        pytest.skip(f"Singular is not installed: {exc}")
 
 
 def test_engine_singular_agrees(singular):

@@ -27,7 +27,6 @@ from loopmodes.algebra.agreement import compare_routes
 from loopmodes.algebra.decompose import minimal_primes
 from loopmodes.algebra.polynomials import loop_ideal
 from loopmodes.algebra.sampling import piece_residual
-from loopmodes.algebra.singular import SingularNotFound, find_singular
 from loopmodes.algebra.structured import structured_decomposition
 from loopmodes.mechfile import parse_mechanism, preset_text
 
@@ -109,14 +108,6 @@ def test_perpendicular_exact_definitions(decompositions):
     assert ("theta1 = 3*pi/4", "theta2 = -pi/2", "theta4 = -pi/4", "theta3 free") in equations
     assert ("theta2 = -pi/2",) in equations
     assert d.field == "QQ<sqrt(2)>" and d.case == "quartic"
-
-
-@pytest.fixture(scope="module")
-def singular():
-    try:
-        return find_singular()
-    except SingularNotFound as exc:
-        pytest.skip(f"Singular is not installed: {exc}")
 
 
 SCALED = [("rrrrs-perpendicular", "1"), ("rrrrs-parallel", "1"), ("rrrrs-perpendicular", "3"),

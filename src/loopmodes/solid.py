@@ -272,6 +272,16 @@ class Part:
     color: RGBA
     primitives: tuple[Primitive, ...]
 
+    def mesh(self, segments: int) -> tuple[np.ndarray, np.ndarray]:
+        """All primitives as one mesh: vertices (V, 3) and faces (F, 3), part frame."""
+        verts, faces, offset = [], [], 0
+        for prim in self.primitives:
+            v, f = prim.mesh(segments)
+            verts.append(v)
+            faces.append(f + offset)
+            offset += len(v)
+        return np.vstack(verts), np.vstack(faces)
+
 
 @dataclass(frozen=True)
 class Mesh:
@@ -420,20 +430,15 @@ def solid_model(
     style = style or SolidStyle()
     out = []
     for part in placed_parts(mechanism, theta, style, frames=frames):
-        verts, faces, offset = [], [], 0
-        for prim in part.primitives:
-            v, f = prim.mesh(style.segments)
-            verts.append(v)
-            faces.append(f + offset)
-            offset += len(v)
+        vertices, faces = part.mesh(style.segments)
         out.append(
             Mesh(
                 name=part.name,
                 kind=part.kind,
                 body=part.body,
                 color=part.color,
-                vertices=np.vstack(verts),
-                faces=np.vstack(faces).astype(np.int64),
+                vertices=vertices,
+                faces=faces.astype(np.int64),
             )
         )
     return out

@@ -89,20 +89,15 @@ def viewer_data(
     style = SolidStyle(segments=segments)
     parts = []
     for part in solid_parts(mech, style):
-        verts, faces, offset = [], [], 0
-        for prim in part.primitives:
-            v, f = prim.mesh(style.segments)
-            verts.append(v)
-            faces.append(f + offset)
-            offset += len(v)
+        verts, faces = part.mesh(style.segments)
         parts.append(
             {
                 "name": part.name,
                 "kind": part.kind,
                 "body": part.body,
                 "color": [round(float(c), 4) for c in part.color[:3]],
-                "vertices": _b64(np.vstack(verts), "<f4"),
-                "faces": _b64(np.vstack(faces), "<u4"),
+                "vertices": _b64(verts, "<f4"),
+                "faces": _b64(faces, "<u4"),
             }
         )
     scene = RasterScene.build(mech, style, segments=12, max_edge=10.0)
