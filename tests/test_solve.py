@@ -157,3 +157,15 @@ def test_solve_chunks_bounded_and_equal():
     parts = list(solve_chunks(mech, theta1, chunk=8192))
     assert max(len(p) for p in parts) == 8192
     np.testing.assert_array_equal(np.concatenate([p.count for p in parts]), whole.count)
+
+
+def test_forked_processes_equal_single_thread():
+    from loopmodes.solver import PROCESS_MIN
+
+    mech = load("rrrrs-perpendicular")
+    theta1 = np.random.default_rng(9).uniform(-np.pi, np.pi, PROCESS_MIN + 1000)
+    one = solve(mech, theta1, workers=1)
+    forked = solve(mech, theta1, workers=2)  # large enough for the process path
+    np.testing.assert_array_equal(one.count, forked.count)
+    np.testing.assert_array_equal(one.theta, forked.theta)
+    np.testing.assert_array_equal(one.theta2_free, forked.theta2_free)

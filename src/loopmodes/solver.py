@@ -16,13 +16,18 @@ bounded and both cores are used.
 
 from __future__ import annotations
 
+import itertools
+import mmap
+import multiprocessing
 import os
+import sys
 from collections.abc import Iterator
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
 
+from loopmodes.errors import AnalysisError
 from loopmodes.kinematics import end_position_joints
 from loopmodes.mechanism import DHTable, Mechanism
 from loopmodes.qme import (
@@ -42,6 +47,8 @@ TOLERANCE = 1e-9
 
 MAX_SOLUTIONS = 4
 CHUNK = 16384
+PROCESS_MIN = 1 << 18
+"""From this many input angles on, `solve` uses forked processes instead of threads."""
 _MERGE_MAX = 1e-2  # largest spread (in T) ever merged into one multiple root
 _NEAR_REAL = 1e-3  # rad: imaginary part up to which a root is tried as real
 
@@ -158,6 +165,11 @@ def solve(
     if workers == 1 or n <= CHUNK:
         for start in starts:
             run(start)
+    elif n >= PROCESS_MIN and sys.platform == "linux":
+        # Large batches: forked workers write into shared memory. Threads scale poorly
+        # here (much of the work holds the GIL), processes nearly linearly.
+        out = _allocate(theta1, setup, shared=True)
+        _fill_forked(setup, theta1, out, workers)
     else:
         with ThreadPoolExecutor(max_workers=workers) as pool:
             for future in [pool.submit(run, start) for start in starts]:
@@ -165,19 +177,61 @@ def solve(
     return out
 
 
-def _allocate(theta1: np.ndarray, setup: _Setup) -> Solutions:
-    """Uninitialised output arrays for the input angles ``theta1``, shape (n, ...)."""
+def _fill_forked(setup: _Setup, theta1: np.ndarray, out: Solutions, workers: int) -> None:
+    """Solve contiguous parts of ``theta1`` in forked processes writing into ``out``."""
+    bounds = np.linspace(0, len(theta1), workers + 1).astype(int)
+    context = multiprocessing.get_context("fork")
+    children = [
+        context.Process(target=_fill_range, args=(setup, theta1, out, lo, hi), daemon=True)
+        for lo, hi in itertools.pairwise(bounds[1:])
+    ]
+    for child in children:
+        child.start()
+    try:
+        _fill_range(setup, theta1, out, bounds[0], bounds[1])
+    finally:
+        for child in children:
+            child.join()
+    failed = [c.exitcode for c in children if c.exitcode != 0]
+    if failed:
+        raise AnalysisError(f"a solver worker process failed (exit codes {failed})")
+
+
+def _fill_range(setup: _Setup, theta1: np.ndarray, out: Solutions, lo: int, hi: int) -> None:
+    for start in range(lo, hi, CHUNK):
+        stop = min(start + CHUNK, hi)
+        _solve_chunk(setup, theta1[start:stop], out=_slice(out, start, stop))
+
+
+def _allocate(theta1: np.ndarray, setup: _Setup, shared: bool = False) -> Solutions:
+    """Uninitialised output arrays for the input angles ``theta1``, shape (n, ...).
+
+    With ``shared`` they live in one anonymous shared mapping, so that forked worker
+    processes can write into them; the arrays keep the mapping alive.
+    """
     n = len(theta1)
+    layout = (
+        ("theta", (n, MAX_SOLUTIONS, 4), np.float64),
+        ("residual", (n, MAX_SOLUTIONS), np.float64),
+        ("count", (n,), np.int64),
+        ("theta2_free", (n,), np.bool_),
+        ("theta3_free", (n, MAX_SOLUTIONS), np.bool_),
+        ("coefficients", (n, 5), np.float64),
+    )
+    arrays = {}
+    if shared:
+        sizes = [int(np.prod(shape)) * np.dtype(dtype).itemsize for _, shape, dtype in layout]
+        padded = [(size + 63) // 64 * 64 for size in sizes]
+        buffer = mmap.mmap(-1, max(sum(padded), 1))
+        offset = 0
+        for (name, shape, dtype), size in zip(layout, padded, strict=True):
+            count = int(np.prod(shape))
+            arrays[name] = np.frombuffer(buffer, dtype, count, offset).reshape(shape)
+            offset += size
+    else:
+        arrays = {name: np.empty(shape, dtype) for name, shape, dtype in layout}
     return Solutions(
-        theta1=theta1,
-        theta=np.empty((n, MAX_SOLUTIONS, 4)),
-        residual=np.empty((n, MAX_SOLUTIONS)),
-        count=np.empty(n, dtype=np.int64),
-        theta2_free=np.empty(n, dtype=bool),
-        theta3_free=np.empty((n, MAX_SOLUTIONS), dtype=bool),
-        coefficients=np.empty((n, 5)),
-        tolerance=setup.tolerance,
-        length_scale=setup.length_scale,
+        theta1=theta1, tolerance=setup.tolerance, length_scale=setup.length_scale, **arrays
     )
 
 
