@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from loopmodes.modes import Mode, ModeAnalysis
+from loopmodes.modes import Mode, ModeAnalysis, equations_text
 
 PERPENDICULAR = "rrrrs-perpendicular"
 PARALLEL = "rrrrs-parallel"
@@ -79,7 +79,7 @@ def _locked(mode: Mode, joint: str, value: float) -> bool:
 
 def _describe(mode: Mode) -> str:
     flag = ", singular: first-order DOF " + str(mode.first_order_dof) if mode.singular else ""
-    return f"mode {mode.id} ({mode.dof} DOF{flag}: {'; '.join(mode.equations)})"
+    return f"mode {mode.id} ({mode.dof} DOF{flag}: {equations_text(mode.equations)})"
 
 
 def _sample(mode: Mode, check: str) -> dict:

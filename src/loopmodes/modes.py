@@ -666,3 +666,17 @@ def _complex_components(decomposition: StructuredDecomposition, samples) -> tupl
             reason = f"{len(keys) - len(real)} of its {len(keys)} conjugate pieces are not real"
         out.append(ComplexComponent(c.index, c.dimension, c.kind, c.equations, reason))
     return tuple(out)
+
+
+EQUATION_LIMIT = 240
+"""Characters of one equation shown in text and reports; JSON always has it whole."""
+
+
+def equations_text(equations, limit: int = EQUATION_LIMIT) -> str:
+    """Equations joined by "; ", each cut to ``limit`` characters with a pointer to JSON."""
+    shown = []
+    for eq in equations:
+        if len(eq) > limit:
+            eq = f"{eq[:limit].rstrip()} ... ({len(eq):,} characters; whole in --json)"
+        shown.append(eq)
+    return "; ".join(shown)

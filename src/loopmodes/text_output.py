@@ -9,7 +9,7 @@ import numpy as np
 from loopmodes.analysis import QMEAnalysis
 from loopmodes.local import LocalMobility
 from loopmodes.mechanism import Mechanism
-from loopmodes.modes import ModeAnalysis
+from loopmodes.modes import ModeAnalysis, equations_text
 from loopmodes.solver import Solutions
 
 CASES = {
@@ -153,7 +153,7 @@ def modes_text(analysis: QMEAnalysis) -> list[str]:
     lines.append("  mode  DOF  1st-order  equations")
     for mode in m.modes:
         flag = "  singular" if mode.singular else ""
-        text = "; ".join(mode.equations)
+        text = equations_text(mode.equations)
         wrapped = textwrap.wrap(text, 70) or [""]
         lines.append(f"  {mode.id:4d}  {mode.dof:3d}  {mode.first_order_dof:9d}  {wrapped[0]}")
         for extra in wrapped[1:]:
@@ -194,7 +194,7 @@ def modes_text(analysis: QMEAnalysis) -> list[str]:
     if m.complex_components:
         lines.append("Components without real points:")
         for c in m.complex_components:
-            eq = "; ".join(c.equations)
+            eq = equations_text(c.equations)
             lines.append(f"  component {c.component} (dimension {c.dimension}, {c.kind}): {eq}")
             lines.append(f"      {c.reason}")
     else:
