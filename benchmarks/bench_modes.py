@@ -16,40 +16,18 @@ from __future__ import annotations
 import argparse
 import subprocess
 import sys
-import tempfile
 import time
-from fractions import Fraction
-from pathlib import Path
 
 import loopmodes
 from loopmodes.algebra.decompose import minimal_primes
 from loopmodes.algebra.polynomials import loop_ideal
 from loopmodes.algebra.singular import SingularError
 from loopmodes.algebra.structured import structured_decomposition
-from loopmodes.mechfile import parse_mechanism
 from loopmodes.modes import find_modes
 
 PRESETS = ("rrrrs-perpendicular", "rrrrs-parallel")
-COS = [Fraction(3, 5), Fraction(5, 13), Fraction(8, 17), Fraction(-7, 25)]
-SIN = [Fraction(4, 5), Fraction(12, 13), Fraction(15, 17), Fraction(24, 25)]
-
-
-def generic_toml() -> str:
-    """A generic RRRRS with rational values; S placed at O_4 of a rational pose."""
-    a = [Fraction(1), Fraction(3, 2), Fraction(4, 5), Fraction(6, 5)]
-    d = [Fraction(1, 2), Fraction(-1, 3), Fraction(2, 3), Fraction(0)]
-    c = [Fraction(3, 5), Fraction(5, 13), Fraction(-8, 17), Fraction(7, 25)]
-    s = [Fraction(4, 5), Fraction(12, 13), Fraction(15, 17), Fraction(-24, 25)]
-    x = y = z = Fraction(0)
-    for i in range(3, -1, -1):
-        y, z = COS[i] * y - SIN[i] * z, SIN[i] * y + COS[i] * z
-        x, z = x + a[i], z + d[i]
-        x, y = c[i] * x - s[i] * y, s[i] * x + c[i] * y
-    lines = ['name = "generic-rational"', 'angle_unit = "rad"', ""]
-    for i in range(4):
-        lines += ["[[joints]]", f'alpha = "acos({COS[i]})"', f'a = "{a[i]}"', f'd = "{d[i]}"', ""]
-    lines += ["[closure]", 'type = "spherical"', f'center = ["{x}", "{y}", "{z}"]']
-    return "\n".join(lines) + "\n"
+GENERIC = "rrrrs-generic-rational"
+"""The preset with rational twists (cosines 3/5, 5/13, 8/17, -7/25) and lengths."""
 
 
 def cli_seconds(*args: str) -> float:
@@ -77,18 +55,14 @@ def main() -> None:
         flag = "ok" if total <= 2.0 else "OVER the 2 s target"
         print(f"{name:<22} {total:6.2f} s ({flag}){'':<13} {alone:6.3f} s")
 
-    text = generic_toml()
-    mech = parse_mechanism(text, source="generic-rational.toml")
+    mech = loopmodes.load(GENERIC)
     start = time.perf_counter()
     decomposition = structured_decomposition(mech)
     structured = time.perf_counter() - start
     start = time.perf_counter()
     found = find_modes(mech)
     modes = time.perf_counter() - start
-    with tempfile.TemporaryDirectory() as folder:
-        path = Path(folder) / "generic-rational.toml"
-        path.write_text(text, encoding="utf-8")
-        total = cli_seconds("analyze", str(path), "--json")
+    total = cli_seconds("analyze", GENERIC, "--json")
     print()
     print("generic rational RRRRS (twist cosines 3/5, 5/13, 8/17, -7/25)")
     print(f"  structured route                    {structured:7.3f} s  {decomposition!r}")

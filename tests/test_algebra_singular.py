@@ -431,3 +431,11 @@ def test_truncated_output_is_reported():
         parse_components("@@BEGIN 2\n@@COMPONENT\n@@DIM 0\nx\n@@END\n", ring)
     with pytest.raises(SingularFailed, match="cannot read a generator"):
         parse_components("@@BEGIN 1\n@@COMPONENT\n@@DIM 0\nx+q\n@@END\n", ring)
+
+
+def test_generic_preset_is_the_construction():
+    # The shipped preset rrrrs-generic-rational is this file's hand construction.
+    preset = loopmodes.load("rrrrs-generic-rational")
+    built = generic_mechanism()
+    assert preset.exact_joints() == built.exact_joints()
+    assert preset.exact_center() == built.exact_center()
