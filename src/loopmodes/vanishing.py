@@ -9,7 +9,7 @@ the common roots are found numerically instead and the result says so.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from fractions import Fraction
 
 import numpy as np
@@ -60,12 +60,15 @@ class VanishingSet:
         ``"exact"`` (polynomial gcd over a number field) or ``"numeric"``.
     gcd : str or None
         The gcd polynomial in u (exact method), for reports.
+    polynomials : tuple of sympy.Poly or None
+        The exact QME polynomials the exact method used, kept for `limit_quartics`.
     """
 
     points: tuple[VanishingPoint, ...]
     everywhere: bool
     method: str
     gcd: str | None = None
+    polynomials: tuple | None = field(default=None, repr=False, compare=False)
 
     @property
     def theta1(self) -> np.ndarray:
@@ -142,7 +145,11 @@ def _exact(mechanism: Mechanism, polys: list[sp.Poly]) -> VanishingSet:
         points.append(VanishingPoint(float(np.pi), "pi", "oo", order, None))
     points.sort(key=lambda p: p.theta1)
     return VanishingSet(
-        points=tuple(points), everywhere=False, method="exact", gcd=str(gcd.as_expr())
+        points=tuple(points),
+        everywhere=False,
+        method="exact",
+        gcd=str(gcd.as_expr()),
+        polynomials=tuple(polys),
     )
 
 
@@ -227,7 +234,7 @@ def limit_quartics(mechanism: Mechanism, vanishing: VanishingSet) -> np.ndarray:
     """
     out = np.zeros((len(vanishing.points), 5))
     if vanishing.method == "exact":
-        polys, _ = exact_qme_polynomials(mechanism)
+        polys = vanishing.polynomials or exact_qme_polynomials(mechanism)[0]
         for k, point in enumerate(vanishing.points):
             out[k] = _exact_limit(polys, point)
     else:
