@@ -331,7 +331,8 @@ def test_a_moving_7r_is_never_reported_as_rigid(tmp_path, capsys, singular):
         return np.concatenate([(end[:3, :3] - np.eye(3))[[2, 0, 1], [1, 2, 0]], end[:3, 3]])
 
     rng = np.random.default_rng(3)
-    best = min((least_squares(residual, rng.uniform(-PI, PI, 7)) for _ in range(40)),
+    tight = {"xtol": 1e-15, "ftol": 1e-15, "gtol": 1e-15}
+    best = min((least_squares(residual, rng.uniform(-PI, PI, 7), **tight) for _ in range(40)),
                key=lambda r: r.cost)  # fmt: skip
     assert np.abs(residual(best.x)).max() < 1e-9
     step = 1e-6
