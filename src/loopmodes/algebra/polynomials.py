@@ -53,6 +53,7 @@ __all__ = [
     "FieldTooLargeError",
     "LoopIdeal",
     "NotAlgebraicError",
+    "field_number_text",
     "joint_variables",
     "loop_ideal",
     "mechanism_values",
@@ -84,6 +85,9 @@ class LoopIdeal(Ideal):
     values : tuple of (str, sympy.Expr)
         The exact numbers that enter the equations, by label (``"cos(alpha_1)"``, ``"a_2"``,
         ``"S_x"``, ...), before they are written in w.
+    in_field : tuple of (str, sympy.Expr)
+        The same values written as polynomials in w with rational coefficients (equal to
+        ``values`` over Q), by label.
     closure_count : int
         Number of closure equations at the start of ``generators``.
     kinds : tuple of str
@@ -93,7 +97,7 @@ class LoopIdeal(Ideal):
     mechanism: str = ""
     form: str = "split"
     values: tuple[tuple[str, sp.Expr], ...] = ()
-
+    in_field: tuple[tuple[str, sp.Expr], ...] = ()
     closure_count: int = 3
     kinds: tuple[str, ...] = ()
 
@@ -260,6 +264,7 @@ def loop_ideal(mechanism: Mechanism, *, form: str = "split", values=None) -> Loo
         mechanism=mechanism.name,
         form=form,
         values=tuple(values),
+        in_field=tuple((label, exact(label)) for label, _ in values),
         closure_count=closure_count,
         kinds=kinds,
     )
@@ -314,6 +319,24 @@ def _singular_text(expr: sp.Expr, symbols, w: sp.Symbol | None, minpoly: sp.Poly
     for piece in pieces[1:]:
         text += piece if piece.startswith("-") else "+" + piece
     return text
+
+
+def field_number_text(value: sp.Expr, parameter: str = PARAMETER) -> str:
+    """An element of Q(w), given as a polynomial in w with rational coefficients, as
+    Singular text that keeps its value: ``((3/5)+(-1/2)*w^2)``.
+
+    Unlike generators (scaled to integer coefficients, which keeps their zero set), a
+    number must not be scaled; every rational is in parentheses, so that Singular never
+    reads ``1/2*w^2`` as ``1/(2*w^2)``.
+    """
+    w = sp.Symbol(parameter)
+    poly = sp.Poly(sp.sympify(value), w, domain=sp.QQ)
+    pieces = []
+    for (exponent,), coefficient in poly.terms():
+        q = sp.Rational(coefficient)
+        number = f"({q.p}/{q.q})" if q.q != 1 else f"({q.p})"
+        pieces.append(number if not exponent else f"{number}*{parameter}^{exponent}")
+    return "(" + "+".join(pieces or ["(0)"]) + ")"
 
 
 def _coefficient_text(poly: sp.Poly) -> str:

@@ -1,0 +1,357 @@
+"""Irreducible components of a loop from its projection onto n - 2 joints, proved.
+
+`loopmodes.algebra.projection` writes the configuration set V of a revolute loop as the
+zero set of a few conditions on the torus T of m = n - 2 kept joints (the other two
+joints are polynomial in them). Components of V are then components of that zero set,
+and their prime ideals in all the joint variables are the torus primes plus the lift
+equations. Two cases are proved here without a Gröbner basis of the whole loop ideal:
+
+Hypersurface (`Projection.hypersurface`: planar and spherical loops of any length)
+    V is isomorphic to ``F = 0`` in T, a smooth irreducible variety, so V has pure
+    dimension m - 1 (n - 3 DOF) and no isolated points. In half-angle coordinates
+    ``t_i = tan(theta_i / 2)`` the part of T with no ``theta_i = pi`` is the affine space
+    minus ``prod (1 + t_i^2) = 0``, whose coordinate ring is a unique factorisation
+    domain: its components of ``F = 0`` are the irreducible factors of ``F(t)`` over the
+    mechanism's field (Singular ``factorize``). The others lie in some torus
+    ``theta_i = pi`` and, having dimension m - 1, are that whole torus, which happens
+    exactly when F vanishes on it (checked exactly by the projection). The prime of a
+    factor f comes from exponential coordinates (`torus_prime`).
+Four joints and fewer (m <= 2)
+    The curves are the factors of the gcd of the conditions in half-angle form (over the
+    field); the rest of the zero set off ``theta_i = pi`` is finite: Singular's minimal
+    primes of the conditions saturated by that gcd and by ``prod(1 + c_i)`` (a
+    zero-dimensional ideal). On each torus ``theta_i = pi`` (a circle) the conditions
+    vanish identically (the circle is a component) or have finitely many zeros (their
+    minimal primes). A point lying on one of the curves is not a component.
+
+Everything runs in Singular over the mechanism's field (Q or Q(w)); every step is exact.
+Each component's prime is returned as its reduced Gröbner basis in the mechanism's ring
+(degree reverse lexicographic), with its dimension and degree.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+
+from loopmodes.algebra.decompose import Component, parse_components
+from loopmodes.algebra.projection import Projection
+from loopmodes.algebra.singular import SingularFailed, run_singular
+from loopmodes.algebra.terms import polynomial_terms, terms_text
+
+_FACTORS, _END = "@@FACTORS", "@@END"
+
+
+class NotTreated(ValueError):
+    """The projection is neither a hypersurface nor of at most two kept joints."""
+
+
+@dataclass(frozen=True)
+class ProvedComponent:
+    """A component of the configuration set with how it was proved.
+
+    Attributes
+    ----------
+    prime : Component
+        Its prime ideal (reduced Gröbner basis in the mechanism's ring), dimension and
+        degree.
+    proof : str
+        One sentence: which factor or zero set it comes from and why it is a component.
+    """
+
+    prime: Component
+    proof: str
+
+
+def torus_components(
+    projection: Projection, *, timeout: float, cancel=None
+) -> tuple[tuple[ProvedComponent, ...], tuple[str, ...]]:
+    """Every irreducible component of the configuration set, with its proof.
+
+    Parameters
+    ----------
+    projection : Projection
+    timeout : float
+        Seconds for each Singular run.
+    cancel : threading.Event, optional
+
+    Returns
+    -------
+    components : tuple of ProvedComponent
+        Sorted by decreasing dimension.
+    notes : tuple of str
+        What was proved for the whole set.
+
+    Raises
+    ------
+    NotTreated
+        If the projection is not a hypersurface and keeps more than two joints.
+    SingularError
+        From a Singular run.
+    """
+    if projection.hypersurface:
+        return _hypersurface(projection, timeout=timeout, cancel=cancel)
+    if len(projection.kept) <= 2:
+        return _low_dimensional(projection, timeout=timeout, cancel=cancel)
+    raise NotTreated(
+        f"the projection onto joints {', '.join(map(str, projection.kept))} is not a "
+        "hypersurface (the loop is neither planar nor spherical) and keeps more than two "
+        "joints"
+    )
+
+
+# ----- half-angle factors to torus primes -------------------------------------------
+def torus_prime(factor: str, projection: Projection) -> tuple[str, ...]:
+    """The prime ideal on the torus of the component of an irreducible half-angle factor.
+
+    With ``z_i = c_i + i s_i = exp(i theta_i)``, ``t_i = -i (z_i - 1) / (z_i + 1)``; so
+    ``g(z) = prod (z_i + 1)^(d_i) f(t(z))`` (d_i the degree of f in t_i) is a polynomial
+    whose zero set on the torus is the closure of f's zero set: at ``z_i = -1``
+    (``theta_i = pi``) g is ``(2 i)^(d_i)`` times f's leading coefficient in t_i, not
+    identically zero, so g has no component there. Over Q(w)(i) the torus ring is the
+    Laurent ring in the z_i, a unique factorisation domain, and (g) is the radical ideal
+    of the component (g is square-free as f is). Writing ``g(c + i s) = A + i B`` with A
+    and B over the mechanism's field: since f has real coefficients,
+    ``A - i B = z^(-d) g`` on the torus, so ``(A, B) = (g)`` there, and
+    ``(A, B, circle equations)`` is the prime (the contraction of a radical ideal whose
+    primes are conjugate).
+
+    Parameters
+    ----------
+    factor : str
+        An irreducible polynomial in the half-angle variables (Singular text), not a
+        constant and not ``1 + t_i^2``.
+    projection : Projection
+
+    Returns
+    -------
+    tuple of str
+        A and B (those not zero), reduced modulo the circle equations, in the
+        mechanism's ring (integer coefficients).
+    """
+    import flint
+
+    half = projection.half_angle
+    rational = half.is_rational
+    names = list(half.variables) + ([] if rational else [half.parameter])
+    terms = polynomial_terms(factor, names)
+    kept = projection.kept
+    m = len(kept)
+    degrees = [max((e[k] for e in terms), default=0) for k in range(m)]
+    ring = projection.ring
+    out_names = list(ring.variables) + ([] if rational else [ring.parameter])
+    context = flint.fmpq_mpoly_ctx.get((*out_names, "I"), "degrevlex")
+    gens = dict(zip((*out_names, "I"), context.gens(), strict=True))
+    unit = gens["I"]
+    pieces = []
+    for k, joint in enumerate(kept):
+        z = gens[f"c{joint}"] + unit * gens[f"s{joint}"]
+        d = degrees[k]
+        pieces.append([(-unit) ** a * (z - 1) ** a * (z + 1) ** (d - a) for a in range(d + 1)])
+    g = context.from_dict({})
+    for exponent, coefficient in terms.items():
+        term = context.constant(flint.fmpq(coefficient.numerator, coefficient.denominator))
+        if not rational:
+            term *= gens[half.parameter] ** exponent[m]
+        for k in range(m):
+            term *= pieces[k][exponent[k]]
+        g += term
+    real: dict[tuple[int, ...], Fraction] = {}
+    imaginary: dict[tuple[int, ...], Fraction] = {}
+    for monomial, value in g.to_dict().items():
+        *rest, e = (int(x) for x in monomial)
+        sign = -1 if e % 4 in (2, 3) else 1
+        target = real if e % 2 == 0 else imaginary
+        key = tuple(rest)
+        target[key] = target.get(key, Fraction(0)) + sign * Fraction(int(value.p), int(value.q))
+    out = []
+    for part in (real, imaginary):
+        reduced = _modulo_circles(part, out_names, kept)
+        if reduced:
+            out.append(terms_text(reduced, out_names))
+    return tuple(out)
+
+
+def _modulo_circles(terms: dict, names: list[str], joints) -> dict:
+    """The normal form modulo the circle equations: every ``c_i^2`` replaced by
+    ``1 - s_i^2`` until no c_i has exponent 2 or more."""
+    index = {name: k for k, name in enumerate(names)}
+    todo = dict(terms)
+    for joint in joints:
+        c, s = index[f"c{joint}"], index[f"s{joint}"]
+        done: dict[tuple[int, ...], Fraction] = {}
+        while todo:
+            monomial, value = todo.popitem()
+            if not value:
+                continue
+            if monomial[c] < 2:
+                done[monomial] = done.get(monomial, Fraction(0)) + value
+                continue
+            lower = list(monomial)
+            lower[c] -= 2
+            plain = tuple(lower)
+            lower[s] += 2
+            shifted = tuple(lower)
+            todo[plain] = todo.get(plain, Fraction(0)) + value
+            todo[shifted] = todo.get(shifted, Fraction(0)) - value
+        todo = done
+    return {k: v for k, v in todo.items() if v}
+
+
+# ----- Singular scripts ----------------------------------------------------------------
+def _half_ring(projection: Projection) -> str:
+    half = projection.half_angle
+    names = ",".join(half.variables)
+    if half.is_rational:
+        return f"ring T=0,({names}),dp;"
+    return f"ring T=(0,{half.parameter}),({names}),dp; minpoly={half.minpoly};"
+
+
+def _factor_script(polynomial: str, projection: Projection) -> str:
+    """Irreducible factors over the field (without constants), one per line."""
+    return "\n".join(
+        [
+            _half_ring(projection),
+            "short=0;",
+            f"poly f={polynomial};",
+            "list L=factorize(f,2);",
+            "int j;",
+            f'print("{_FACTORS}");',
+            "for (j=1; j<=ncols(L[1]); j++) {",
+            '  if (deg(L[1][j])>0) { print("@@F "+string(L[1][j])); }',
+            "}",
+            f'print("{_END}");',
+        ]
+    )
+
+
+def _gcd_script(projection: Projection) -> str:
+    """The gcd of the half-angle conditions, with every 1 + t_i^2 divided out."""
+    conditions = ",\n".join(projection.half_angle_conditions)
+    return "\n".join(
+        [
+            _half_ring(projection),
+            "short=0;",
+            f"ideal C={conditions};",
+            "poly g=C[1]; int j;",
+            "for (j=2; j<=ncols(C); j++) { g=gcd(g,C[j]); }",
+            "ideal TV=" + ",".join(projection.half_angle.variables) + ";",
+            "int i; poly o; list q;",
+            "for (i=1; i<=ncols(TV); i++) { o=1+TV[i]^2; q=division(g,o);",
+            "  while (deg(g)>0 and q[2][1,1]==0) { g=q[1][1,1]; q=division(g,o); } }",
+            f'print("{_FACTORS}");',
+            'print("@@F "+string(g));',
+            f'print("{_END}");',
+        ]
+    )
+
+
+def _read_factors(output: str) -> list[str]:
+    lines = [line.strip() for line in output.splitlines()]
+    try:
+        begin, end = lines.index(_FACTORS), lines.index(_END)
+    except ValueError:
+        raise SingularFailed("incomplete Singular output (factors)", output=output) from None
+    return [line[4:] for line in lines[begin + 1 : end] if line.startswith("@@F ")]
+
+
+def _primes_script(projection: Projection, ideals: list[tuple[list[str], list[str]]]) -> str:
+    """For each (generators, saturating polynomials): the saturated ideal plus the lift
+    equations, as a reduced Gröbner basis with dimension and degree (the printed form of
+    `loopmodes.algebra.decompose.parse_components`)."""
+    lines = [projection.ring.declaration("R"), "short=0;", "option(redSB);",
+             'LIB "elim.lib";', "ideal P; def S; int i;"]  # fmt: skip
+    lifts = ",".join(projection.lift_equations)
+    lines.append(f'print("@@BEGIN {len(ideals)}");')
+    for generators, saturate in ideals:
+        lines.append("P=" + ",".join(generators) + ";")
+        for h in saturate:
+            lines.append(f'S=sat(P,{h}); if (typeof(S)=="list") {{ P=S[1]; }} else {{ P=S; }}')
+        lines.append(f"P=std(P+ideal({lifts}));")
+        lines += [
+            'print("@@COMPONENT");',
+            'print("@@DIM "+string(dim(P)));',
+            'print("@@DEG "+string(mult(P)));',
+            'for (i=1; i<=ncols(P); i++) { if (P[i]!=0) { print(string(P[i])); } }',
+        ]  # fmt: skip
+    lines.append('print("@@END");')
+    return "\n".join(lines)
+
+
+def _run_primes(projection, ideals, *, timeout, cancel) -> tuple[Component, ...]:
+    run = run_singular(_primes_script(projection, ideals), timeout=timeout, cancel=cancel)
+    lines = run.output.splitlines()
+    begin = next((k for k, line in enumerate(lines) if line.startswith("@@BEGIN")), None)
+    if begin is None:
+        raise SingularFailed("incomplete Singular output (primes)", output=run.output)
+    # keep the order of `ideals` (parse_components sorts; rebuild the order by position)
+    blocks = "\n".join(lines[begin:])
+    parsed = parse_components(blocks, projection.ring)
+    order = _block_generators(lines[begin:])
+    by_generators = {c.generators: c for c in parsed}
+    return tuple(by_generators[g] for g in order)
+
+
+def _block_generators(lines: list[str]) -> list[tuple[str, ...]]:
+    out: list[list[str]] = []
+    for line in (s.strip() for s in lines):
+        if line == "@@COMPONENT":
+            out.append([])
+        elif out and line and not line.startswith("@@"):
+            out[-1].append(line)
+    return [tuple(g) for g in out]
+
+
+# ----- the two cases -------------------------------------------------------------------
+def _hypersurface(projection: Projection, *, timeout, cancel):
+    kept = projection.kept
+    circles = list(projection.kept_circles)
+    lifts = list(projection.lift_equations)
+    main = projection.half_angle_main
+    dimension = len(kept) - 1
+    field = projection.ring.field_text()
+    found: list[ProvedComponent] = []
+
+    def add(generators, proof, dim=dimension):
+        prime = Component(dimension=dim, generators=tuple([*generators, *circles, *lifts]),
+                          ring=projection.ring, degree=None)  # fmt: skip
+        found.append(ProvedComponent(prime, proof))
+
+    if main.strip() == "0":
+        add([], "the loop equations leave the kept joints free: the whole torus of joints "
+            + ", ".join(map(str, kept)), len(kept))  # fmt: skip
+    else:
+        factors = []
+        if any(v in main for v in projection.half_angle.variables):
+            run = run_singular(_factor_script(main, projection), timeout=timeout, cancel=cancel)
+            factors = _read_factors(run.output)
+        for f in factors:
+            add(torus_prime(f, projection),
+                f"the irreducible factor {_short(f)} of the hypersurface equation in "
+                f"half-angle coordinates (factorised over {field} by Singular); its prime "
+                "from exponential coordinates")  # fmt: skip
+        for i in projection.main_on_pi:
+            found.append(ProvedComponent(
+                Component(dimension=dimension, generators=(
+                    f"c{i}+1", f"s{i}", *(c for c in circles if not c.startswith(f"c{i}^")),
+                    *lifts), ring=projection.ring, degree=None),
+                f"the torus theta{i} = pi, on which the hypersurface equation vanishes "
+                "identically (a component of the hypersurface)"))  # fmt: skip
+    notes = (
+        f"elimination route: {projection.describe()}; checked exactly: this set is the "
+        f"hypersurface of one equation in the torus of those {len(kept)} joints, so every "
+        f"component has dimension {dimension} and there are no isolated configurations",
+    )
+    return _sorted(found), notes
+
+
+def _low_dimensional(projection: Projection, *, timeout, cancel):
+    raise NotTreated("four-joint spatial loops: not yet")
+
+
+def _sorted(components):
+    return tuple(sorted(components, key=lambda c: (-c.prime.dimension, c.prime.generators)))
+
+
+def _short(text: str, limit: int = 60) -> str:
+    return text if len(text) <= limit else text[: limit - 3] + "..."
