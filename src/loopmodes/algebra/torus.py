@@ -34,7 +34,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from fractions import Fraction
 
-from loopmodes.algebra.decompose import Component, parse_components
+from loopmodes.algebra.decompose import Component
 from loopmodes.algebra.projection import Projection
 from loopmodes.algebra.singular import SingularFailed, run_singular
 from loopmodes.algebra.terms import polynomial_terms, terms_text
@@ -225,27 +225,6 @@ def _factor_script(polynomial: str, projection: Projection) -> str:
     )
 
 
-def _gcd_script(projection: Projection) -> str:
-    """The gcd of the half-angle conditions, with every 1 + t_i^2 divided out."""
-    conditions = ",\n".join(projection.half_angle_conditions)
-    return "\n".join(
-        [
-            _half_ring(projection),
-            "short=0;",
-            f"ideal C={conditions};",
-            "poly g=C[1]; int j;",
-            "for (j=2; j<=ncols(C); j++) { g=gcd(g,C[j]); }",
-            "ideal TV=" + ",".join(projection.half_angle.variables) + ";",
-            "int i; poly o; list q;",
-            "for (i=1; i<=ncols(TV); i++) { o=1+TV[i]^2; q=division(g,o);",
-            "  while (deg(g)>0 and q[2][1,1]==0) { g=q[1][1,1]; q=division(g,o); } }",
-            f'print("{_FACTORS}");',
-            'print("@@F "+string(g));',
-            f'print("{_END}");',
-        ]
-    )
-
-
 def _read_factors(output: str) -> list[str]:
     lines = [line.strip() for line in output.splitlines()]
     try:
@@ -255,51 +234,115 @@ def _read_factors(output: str) -> list[str]:
     return [line[4:] for line in lines[begin + 1 : end] if line.startswith("@@F ")]
 
 
-def _primes_script(projection: Projection, ideals: list[tuple[list[str], list[str]]]) -> str:
-    """For each (generators, saturating polynomials): the saturated ideal plus the lift
-    equations, as a reduced Gröbner basis with dimension and degree (the printed form of
-    `loopmodes.algebra.decompose.parse_components`)."""
-    lines = [projection.ring.declaration("R"), "short=0;", "option(redSB);",
-             'LIB "elim.lib";', "ideal P; def S; int i;"]  # fmt: skip
-    lifts = ",".join(projection.lift_equations)
-    lines.append(f'print("@@BEGIN {len(ideals)}");')
-    for generators, saturate in ideals:
-        lines.append("P=" + ",".join(generators) + ";")
-        for h in saturate:
-            lines.append(f'S=sat(P,{h}); if (typeof(S)=="list") {{ P=S[1]; }} else {{ P=S; }}')
-        lines.append(f"P=std(P+ideal({lifts}));")
+def _low_script(projection: Projection) -> str:
+    """Singular script of the case m <= 2 (see the module docstring): the charts
+    ``theta_i = pi``, the gcd of the half-angle conditions and its factors, and the
+    zero-dimensional rest off ``theta_i = pi`` and off the curves, as torus primes."""
+    ring = projection.ring
+    kept = projection.kept
+    circles = list(projection.kept_circles)
+    conditions = ",".join(projection.conditions) or "0"
+    lines = [ring.declaration("R"), "short=0;", "option(redSB);", 'LIB "primdec.lib";',
+             'LIB "elim.lib";', f"ideal C={conditions};", "ideal P; list L; int i; int j;",
+             "proc show(string tag, list L) { int i; int j; ideal P;"
+             " for (i=1; i<=size(L); i++) { P=std(L[i]); if (dim(P)>=0) {"
+             '  print("@@P "+tag+" "+string(dim(P)));'
+             '  for (j=1; j<=ncols(P); j++) { if (P[j]!=0) { print("@@G "+string(P[j])); } }'
+             '  print("@@E"); } } }']  # fmt: skip
+    lines.append(f'print("{_FACTORS}");')
+    if len(kept) == 1:
+        lines.append(f'L=minAssGTZ(C+ideal({circles[0]})); show("rest",L);')
+    else:
+        for i in kept:
+            others = [c for c in circles if not c.startswith(f"c{i}^")]
+            lines.append(
+                f"P=simplify(reduce(subst(subst(C,c{i},-1),s{i},0),std(ideal({others[0]}))),2);"
+            )
+            lines.append(
+                f'if (size(P)==0) {{ print("@@WHOLE {i}"); }} else {{'
+                f' L=minAssGTZ(P+ideal(c{i}+1,s{i},{others[0]})); show("pi{i}",L); }}'
+            )
+        t = projection.half_angle.variables
+        half = projection.half_angle
+        if half.is_rational:
+            lines.append(f"ring T=0,({','.join(t)}),dp;")
+        else:
+            lines.append(f"ring T=(0,{half.parameter}),({','.join(t)}),dp; minpoly={half.minpoly};")
         lines += [
-            'print("@@COMPONENT");',
-            'print("@@DIM "+string(dim(P)));',
-            'print("@@DEG "+string(mult(P)));',
-            'for (i=1; i<=ncols(P); i++) { if (P[i]!=0) { print(string(P[i])); } }',
-        ]  # fmt: skip
-    lines.append('print("@@END");')
+            "short=0;",
+            "ideal CT=" + ",".join(projection.half_angle_conditions) + ";",
+            "poly g=CT[1]; int j;",
+            "for (j=2; j<=ncols(CT); j++) { g=gcd(g,CT[j]); }",
+            "poly D=" + "*".join(f"(1+{v}^2)" for v in t) + ";",
+            "int i; poly o; list q;",
+            f"for (i=1; i<={len(t)}; i++) {{ o=1+var(i)^2; q=division(g,o);",
+            "  while (deg(g)>0 and q[2][1,1]==0) { g=q[1][1,1]; q=division(g,o); } }",
+            "if (deg(g)>0) { list F=factorize(g,2);"
+            "  for (j=1; j<=ncols(F[1]); j++) {"
+            '    if (deg(F[1][j])>0) { print("@@F "+string(F[1][j])); } } }',
+            "ideal Q; for (j=1; j<=ncols(CT); j++) { Q=Q,division(CT[j],g)[1][1,1]; }",
+            "def S=sat(simplify(Q,2),g*D);",
+            'ideal Z; if (typeof(S)=="list") { Z=S[1]; } else { Z=S; }',
+        ]
+        # the points off theta = pi and off the curves, to the torus by elimination
+        names = ",".join(t) + "," + ",".join(f"c{i},s{i}" for i in kept)
+        if half.is_rational:
+            lines.append(f"ring RT=0,({names}),(dp({len(t)}),dp({2 * len(kept)}));")
+        else:
+            lines.append(
+                f"ring RT=(0,{half.parameter}),({names}),(dp({len(t)}),dp({2 * len(kept)}));"
+                f" minpoly={half.minpoly};"
+            )
+        graph = ",".join(f"c{i}*(1+t{i}^2)-(1-t{i}^2),s{i}*(1+t{i}^2)-2*t{i}" for i in kept)
+        lines += [
+            "short=0;",
+            "ideal Z=imap(T,Z); list LZ; if (dim(std(Z))>=0) { LZ=minAssGTZ(Z); }",
+            "list M; ideal G;",
+            f"for (i=1; i<=size(LZ); i++) {{ G=LZ[i]+ideal({graph});"
+            " M=insert(M,eliminate(G," + "*".join(t) + "),size(M)); }",
+            'show("rest",M);',
+        ]
+    lines.append(f'print("{_END}");')
     return "\n".join(lines)
 
 
-def _run_primes(projection, ideals, *, timeout, cancel) -> tuple[Component, ...]:
-    run = run_singular(_primes_script(projection, ideals), timeout=timeout, cancel=cancel)
-    lines = run.output.splitlines()
-    begin = next((k for k, line in enumerate(lines) if line.startswith("@@BEGIN")), None)
-    if begin is None:
-        raise SingularFailed("incomplete Singular output (primes)", output=run.output)
-    # keep the order of `ideals` (parse_components sorts; rebuild the order by position)
-    blocks = "\n".join(lines[begin:])
-    parsed = parse_components(blocks, projection.ring)
-    order = _block_generators(lines[begin:])
-    by_generators = {c.generators: c for c in parsed}
-    return tuple(by_generators[g] for g in order)
+def _read_low(output: str):
+    """Factors, whole tori theta_i = pi, and zero-dimensional primes (tag, generators)."""
+    lines = [line.strip() for line in output.splitlines()]
+    try:
+        begin, end = lines.index(_FACTORS), lines.index(_END)
+    except ValueError:
+        raise SingularFailed("incomplete Singular output", output=output) from None
+    factors, whole, points = [], [], []
+    current = None
+    for line in lines[begin + 1 : end]:
+        tag, _, rest = line.partition(" ")
+        if tag == "@@F":
+            factors.append(rest)
+        elif tag == "@@WHOLE":
+            whole.append(int(rest))
+        elif tag == "@@P":
+            label, _, dim = rest.partition(" ")
+            current = (label, int(dim), [])
+        elif tag == "@@G" and current is not None:
+            current[2].append(rest)
+        elif tag == "@@E" and current is not None:
+            points.append(current)
+            current = None
+    return factors, whole, points
 
 
-def _block_generators(lines: list[str]) -> list[tuple[str, ...]]:
-    out: list[list[str]] = []
-    for line in (s.strip() for s in lines):
-        if line == "@@COMPONENT":
-            out.append([])
-        elif out and line and not line.startswith("@@"):
-            out[-1].append(line)
-    return [tuple(g) for g in out]
+def _containment_script(projection: Projection, curves, points) -> str:
+    """For each point set: the indices of the curves it lies on (``@@ON k j``)."""
+    lines = [projection.ring.declaration("R"), "short=0;", "ideal P; ideal Q;"]
+    for k, (_, _, generators) in enumerate(points):
+        lines.append("P=std(ideal(" + ",".join(generators) + "));")
+        for j, curve in enumerate(curves):
+            lines.append(
+                "Q=" + ",".join(curve) + f'; if (size(reduce(Q,P))==0) {{ print("@@ON {k} {j}"); }}'
+            )
+    lines.append('print("@@DONE");')
+    return "\n".join(lines)
 
 
 # ----- the two cases -------------------------------------------------------------------
@@ -346,7 +389,58 @@ def _hypersurface(projection: Projection, *, timeout, cancel):
 
 
 def _low_dimensional(projection: Projection, *, timeout, cancel):
-    raise NotTreated("four-joint spatial loops: not yet")
+    circles = list(projection.kept_circles)
+    lifts = list(projection.lift_equations)
+    field = projection.ring.field_text()
+    run = run_singular(_low_script(projection), timeout=timeout, cancel=cancel)
+    factors, whole, points = _read_low(run.output)
+    found: list[ProvedComponent] = []
+
+    def add(generators, dimension, proof):
+        prime = Component(dimension=dimension, generators=tuple([*generators, *lifts]),
+                          ring=projection.ring, degree=None)  # fmt: skip
+        found.append(ProvedComponent(prime, proof))
+
+    curves = []
+    for f in factors:
+        generators = [*torus_prime(f, projection), *circles]
+        curves.append(generators)
+        add(generators, 1,
+            f"the irreducible factor {_short(f)} of the gcd of the conditions in "
+            f"half-angle coordinates (factorised over {field} by Singular); its prime from "
+            "exponential coordinates")  # fmt: skip
+    for i in whole:
+        rest = [c for c in circles if not c.startswith(f"c{i}^")]
+        generators = [f"c{i}+1", f"s{i}", *rest]
+        curves.append(generators)
+        add(
+            generators,
+            1,
+            f"the circle theta{i} = pi, on which every condition vanishes identically",
+        )
+    if points:
+        check = run_singular(_containment_script(projection, curves, points),
+                             timeout=timeout, cancel=cancel)  # fmt: skip
+        on = {int(a) for a, _ in (line.split()[1:] for line in check.output.splitlines()
+                                   if line.startswith("@@ON"))}  # fmt: skip
+        seen: list[tuple[str, ...]] = []
+        for k, (label, dimension, generators) in enumerate(points):
+            key = tuple(sorted(generators))
+            if k in on or key in seen:
+                continue
+            seen.append(key)
+            where = ("off theta = pi and off every curve (the conditions saturated by the "
+                     "curves and by theta_i = pi, minimal primes by Singular)"
+                     if label == "rest" else
+                     f"on the circle theta{label[2:]} = pi (minimal primes of the conditions "
+                     "there), on no curve")  # fmt: skip
+            add(generators, dimension, f"a set of isolated configurations {where}")
+    notes = (
+        f"elimination route: {projection.describe()}; checked exactly: the curves are the "
+        "factors of the conditions' gcd, the isolated configurations the zero-dimensional "
+        "rest, both off and on theta_i = pi",
+    )
+    return _sorted(found), notes
 
 
 def _sorted(components):

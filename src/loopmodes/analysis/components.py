@@ -6,7 +6,9 @@ one): its dimension (the DOF of the motion mode it gives, if it has real points)
 generators as exact text in the ring of the ideal, its degree, and how it was obtained:
 
 ``route``
-    ``"singular"`` (minimal primes over Q or the number field), ``"modular"`` (minimal
+    ``"singular"`` (minimal primes over Q or the number field), ``"elimination"`` (the
+    factors of the loop's projection onto n - 2 joints, `loopmodes.analysis.engines`),
+    ``"modular"`` (minimal
     primes over a large prime field, lifted to Q where possible), ``"msolve"`` (the
     points of a zero-dimensional loop ideal, split by factoring the eliminant over Q),
     ``"witness"`` (the whole configuration set, when a witness slice finds a single
@@ -31,7 +33,7 @@ from functools import cached_property
 from loopmodes.algebra.evaluate import NumericPolynomial, numeric_polynomial
 from loopmodes.algebra.ring import Ring
 
-ROUTES = ("singular", "modular", "msolve", "witness", "structured", "numerical")
+ROUTES = ("singular", "elimination", "modular", "msolve", "witness", "structured", "numerical")
 
 
 @dataclass(frozen=True)

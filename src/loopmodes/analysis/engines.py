@@ -27,6 +27,11 @@ Engines:
     the whole configuration set (its equations are the loop equations), reported as a
     mode not certified (lower-dimensional components are not searched). Run alongside
     Singular, it answers when Singular does not finish.
+``elimination``
+    the loop projected exactly onto n - 2 joints (`loopmodes.algebra.projection`) and
+    decomposed there (`loopmodes.algebra.torus`): proved for planar and spherical loops
+    of any length (a hypersurface: the factors of one half-angle polynomial); declined
+    for other loops.
 ``structured``
     the RRRRS family's fast route; a slot that `default_engines` fills when an
     implementation is given (the integrator plugs `loopmodes.families.rrrrs` in: its
@@ -34,9 +39,10 @@ Engines:
     finished `ModeAnalysis` of `loopmodes.analysis.modes.find_modes`).
 
 `AUTO_ORDER` is the order of ``engine="auto"``: msolve's rigidity check, the structured
-route where it applies, then `race_exact`: Singular with `SINGULAR_SHARE` of the time
-left, and, if it has not finished after `WITNESS_AFTER` seconds, the witness slice beside
-it, and the modular outline (lifted to Q) if the witness slice cannot answer. Once one of
+route where it applies, the elimination route where it proves the answer, then
+`race_exact`: Singular with `SINGULAR_SHARE` of the time left, and, if it has not
+finished after `WITNESS_AFTER` seconds, the witness slice beside it, and the modular
+outline (lifted to Q) if the witness slice cannot answer. Once one of
 these has answered (a single top-dimensional component, or every modular component lifted
 and checked over Q), Singular is waited for only until `EXACT_WAIT` seconds after its
 start; the result then says that it is not certified and why. ``engine="singular"`` gives
@@ -56,15 +62,17 @@ import numpy as np
 from loopmodes.algebra.modular import lift_components, modular_primes
 from loopmodes.algebra.msolve import MsolveError, ring_real_solutions
 from loopmodes.algebra.polynomials import LoopIdeal
+from loopmodes.algebra.projection import NoProjection, project
 from loopmodes.algebra.realpoints import RealSampling, every_real_point
 from loopmodes.algebra.singular import SingularError, SingularTimeout
+from loopmodes.algebra.torus import NotTreated, torus_components
 from loopmodes.algebra.witness import witness_outline
 from loopmodes.analysis.components import Component
 from loopmodes.errors import AnalysisError
 from loopmodes.limits import Deadline, TimeLimitExceeded
 from loopmodes.model.mechanism import Mechanism
 
-AUTO_ORDER = ("msolve", "structured", "singular", "witness", "modular")
+AUTO_ORDER = ("msolve", "structured", "elimination", "singular", "witness", "modular")
 SINGULAR_SHARE = 0.4
 """Share of the time left that Singular gets before the modular outline takes over."""
 WITNESS_AFTER = 2.0
@@ -299,6 +307,60 @@ class SingularPrimes:
             f"({method}), dimensions {[c.dimension for c in components]}"
         )
         return Components(self.name, components, (note,), True, ideal.ring.field_text(), {})
+
+
+@dataclass(frozen=True)
+class EliminationRoute:
+    """Components from the exact projection onto n - 2 joints (see the module docstring)."""
+
+    name: str = "elimination"
+
+    def supports(self, mechanism: Mechanism, ideal: LoopIdeal | None) -> str | None:
+        if ideal is None:
+            return "the loop equations are not exact (not algebraic)"
+        if not mechanism.dh.all_revolute:
+            return "it treats loops of revolute joints only"
+        if mechanism.closure.type != "rigid":
+            return "it treats rigid closures only"
+        return SingularPrimes().supports(mechanism, ideal)
+
+    def run(
+        self, mechanism: Mechanism, ideal: LoopIdeal, deadline: Deadline, *, cancel=None
+    ) -> Components:
+        """See `Engine.run`; ``cancel`` (a `threading.Event`) stops Singular when set."""
+        try:
+            projection = project(ideal, timeout=_seconds(deadline), cancel=cancel)
+            proved, notes = torus_components(projection, timeout=_seconds(deadline), cancel=cancel)
+        except SingularTimeout:
+            raise TimeLimitExceeded("the elimination route", _seconds(deadline)) from None
+        except (NoProjection, NotTreated) as exc:
+            raise EngineDeclined(f"engine elimination not used: {exc}") from None
+        except SingularError as exc:
+            raise EngineDeclined(f"elimination route failed: {exc}") from None
+        if not proved:
+            raise LoopCannotClose(
+                "the loop equations have no solution, not even complex ones (elimination "
+                "route: " + "; ".join(notes) + ")"
+            )
+        components = tuple(
+            Component(
+                index=k,
+                dimension=c.prime.dimension,
+                generators=c.prime.generators,
+                ring=ideal.ring,
+                degree=c.prime.degree,
+                route="elimination",
+                certified=True,
+                notes=(f"elimination route, certified: {c.proof}",),
+            )
+            for k, c in enumerate(proved, start=1)
+        )
+        summary = (
+            f"elimination route (certified): {len(components)} component(s) over "
+            f"{ideal.ring.field_text()}, dimensions {[c.dimension for c in components]}"
+        )
+        return Components(self.name, components, (*notes, summary), True,
+                          ideal.ring.field_text(), {})  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -550,6 +612,7 @@ def default_engines(structured: Engine | None = None) -> dict[str, Engine]:
     """
     engines: dict[str, Engine] = {
         "msolve": MsolveRigidity(),
+        "elimination": EliminationRoute(),
         "singular": SingularPrimes(),
         "witness": WitnessSlice(),
         "modular": ModularOutlineEngine(),

@@ -66,7 +66,8 @@ from loopmodes.model.mechanism import Mechanism
 from loopmodes.tolerance import CLOSURE_TOLERANCE
 
 ENGINES = ("auto", *AUTO_ORDER)
-_SHARES = {"msolve": (0.25, 20.0), "structured": (0.5, None), "singular": (0.9, None),
+_SHARES = {"msolve": (0.25, 20.0), "structured": (0.5, None), "elimination": (0.5, None),
+           "singular": (0.9, None),
            "witness": (0.2, 20.0), "modular": (0.6, None)}  # fmt: skip
 _NUMERIC_STARTS = 400
 _MEMBERSHIP = 1e-7  # relative generator residual of a configuration on a component
@@ -119,7 +120,7 @@ def find_modes_general(
     ----------
     mechanism : Mechanism
         3 to 7 revolute or prismatic joints, spherical or rigid closure.
-    engine : {"auto", "msolve", "structured", "singular", "modular"}
+    engine : {"auto", "msolve", "structured", "elimination", "singular", "witness", "modular"}
         ``auto`` tries `AUTO_ORDER`; a named engine is used alone.
     deadline : Deadline, optional
         Time budget of the whole analysis (default `DEFAULT_TIMEOUT` seconds).
