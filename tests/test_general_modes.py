@@ -182,7 +182,7 @@ def test_json_round_trip_keeps_general_fields(analyses):
     a = analyses["bennett"]
     back = ModeAnalysis.from_json(a.to_json())
     assert back.variables == ("theta1", "theta2", "theta3", "theta4")
-    assert back.modes[0].route == "singular" and back.modes[0].certified
+    assert back.modes[0].route == a.modes[0].route == "elimination" and back.modes[0].certified
     assert len(back.modes[0].branches) == len(a.modes[0].branches)
     assert np.allclose(back.modes[0].branches[0].points, a.modes[0].branches[0].points)
     rigid = ModeAnalysis.from_json(analyses["general-6r"].to_json())

@@ -203,6 +203,41 @@ def minimal_primes(
     return parse_components(run.output, ideal.ring)
 
 
+def prime_degree(generators, ring: Ring, *, timeout: float, cancel=None) -> int:
+    """Degree of the zero set of an ideal (``mult`` of its standard basis, Singular).
+
+    Parameters
+    ----------
+    generators : sequence of str
+        Generators in Singular syntax over ``ring``.
+    timeout : float
+        Seconds.
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    SingularTimeout, SingularFailed
+    """
+    script = "\n".join(
+        [
+            ring.declaration("R"),
+            "ideal P=std(ideal(" + ",".join(generators) + "));",
+            'print("@@DEG "+string(mult(P)));',
+        ]
+    )
+    run = run_singular(script, timeout=timeout, cancel=cancel)
+    for line in run.output.splitlines():
+        if line.strip().startswith(_DEGREE):
+            try:
+                return int(line.strip()[len(_DEGREE) :])
+            except ValueError:
+                break
+    raise SingularFailed("cannot read the degree from Singular's output", output=run.output)
+
+
 def parse_components(output: str, ring: Ring) -> tuple[Component, ...]:
     """Read the components printed by `decomposition_script`.
 

@@ -337,6 +337,7 @@ class EliminationRoute:
             raise EngineDeclined(f"engine elimination not used: {exc}") from None
         except SingularError as exc:
             raise EngineDeclined(f"elimination route failed: {exc}") from None
+        degrees = _degrees(proved, ideal, deadline, cancel)
         if not proved:
             raise LoopCannotClose(
                 "the loop equations have no solution, not even complex ones (elimination "
@@ -348,7 +349,7 @@ class EliminationRoute:
                 dimension=c.prime.dimension,
                 generators=c.prime.generators,
                 ring=ideal.ring,
-                degree=c.prime.degree,
+                degree=degrees[k - 1],
                 route="elimination",
                 certified=True,
                 notes=(f"elimination route, certified: {c.proof}",),
@@ -357,10 +358,36 @@ class EliminationRoute:
         )
         summary = (
             f"elimination route (certified): {len(components)} component(s) over "
-            f"{ideal.ring.field_text()}, dimensions {[c.dimension for c in components]}"
+            f"{ideal.ring.field_text()}, dimensions {[c.dimension for c in components]}, "
+            f"degrees {[d if d is not None else 'not computed' for d in degrees]}"
         )
         return Components(self.name, components, (*notes, summary), True,
                           ideal.ring.field_text(), {})  # fmt: skip
+
+
+DEGREE_MAX_DIMENSION = 2
+"""Components of the elimination route up to this dimension get their degree (a standard
+basis of the whole prime in every joint variable; for higher dimensions it can take
+minutes, so it is not computed)."""
+
+
+def _degrees(proved, ideal: LoopIdeal, deadline: Deadline, cancel) -> list[int | None]:
+    """Degrees of the elimination route's components (None where not computed: above
+    `DEGREE_MAX_DIMENSION`, or Singular did not finish in the share of the time left)."""
+    from loopmodes.algebra.decompose import prime_degree
+
+    out: list[int | None] = []
+    for k, c in enumerate(proved):
+        if c.prime.dimension > DEGREE_MAX_DIMENSION:
+            out.append(None)
+            continue
+        share = deadline.share(min(0.3, 1.0 / (len(proved) - k + 2)))
+        try:
+            out.append(prime_degree(c.prime.generators, ideal.ring,
+                                    timeout=_seconds(share), cancel=cancel))  # fmt: skip
+        except SingularError:
+            out.append(None)
+    return out
 
 
 @dataclass(frozen=True)
