@@ -7,7 +7,7 @@ import time
 import pytest
 
 from loopmodes.errors import AnalysisError
-from loopmodes.limits import Deadline, TimeLimitExceeded, Watchdog, run_limited
+from loopmodes.limits import Deadline, ProcessClock, TimeLimitExceeded, Watchdog, run_limited
 
 
 def _spin_forever():
@@ -118,3 +118,38 @@ def _sleepers() -> set[int]:
             except OSError:
                 continue
     return found
+
+
+def _child(code: str):
+    import subprocess
+    import sys
+
+    return subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+
+
+def test_process_clock_counts_processor_time_not_waiting():
+    """A child that works until its own processor clock shows 0.4 s has used at least
+    that much (whatever the machine's load, however long that took on the wall clock);
+    one that sleeps for 0.6 s has used almost none."""
+    busy = _child(
+        "import time\nwhile time.process_time() < 0.4: pass\nprint('done', flush=True)\n"
+        "time.sleep(30)"
+    )
+    clock = ProcessClock()
+    assert clock.seconds() == 0.0  # not started yet
+    clock.start(busy.pid)
+    try:
+        assert busy.stdout.readline().strip() == "done"
+        assert clock.seconds() >= 0.35
+    finally:
+        busy.kill()
+        busy.wait()
+    idle = _child("import time\ntime.sleep(0.6)\nprint('done', flush=True)\ntime.sleep(30)")
+    clock = ProcessClock()
+    clock.start(idle.pid)
+    try:
+        assert idle.stdout.readline().strip() == "done"
+        assert clock.seconds() < 0.3  # interpreter start-up only
+    finally:
+        idle.kill()
+        idle.wait()

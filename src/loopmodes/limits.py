@@ -124,6 +124,41 @@ class Deadline:
         return self if self.at <= other.at else other
 
 
+class ProcessClock:
+    """The processor time a child process has used, for budgets that must not depend on
+    how busy the machine is (``time.monotonic`` runs on while the child waits for a core).
+
+    The process that runs the child sets `pid` once it has started it; `seconds` reads
+    user plus system time of the child and of its reaped children from ``/proc`` (Linux),
+    and falls back to the wall time since the start where ``/proc`` is not readable.
+    """
+
+    def __init__(self) -> None:
+        self.pid: int | None = None
+        self._started: float | None = None
+        self._last = 0.0
+
+    def start(self, pid: int) -> None:
+        """Record the child's process id (called by the runner right after the start)."""
+        self.pid = pid
+        self._started = time.monotonic()
+
+    def seconds(self) -> float:
+        """Processor seconds used so far (0.0 before the start; the last value read once
+        the child has ended)."""
+        if self.pid is None:
+            return 0.0
+        try:
+            with open(f"/proc/{self.pid}/stat", encoding="ascii") as handle:
+                fields = handle.read().rsplit(")", 1)[1].split()
+            ticks = sum(int(fields[k]) for k in (11, 12, 13, 14))
+            self._last = ticks / os.sysconf("SC_CLK_TCK")
+        except (OSError, ValueError, IndexError):
+            if self._last == 0.0 and self._started is not None and not os.path.isdir("/proc"):
+                return time.monotonic() - self._started
+        return self._last
+
+
 def run_limited(
     function: Callable[..., _T],
     *args: Any,

@@ -170,6 +170,7 @@ def minimal_primes(
     binary=None,
     method: str = "minAssGTZ",
     cancel=None,
+    clock=None,
 ) -> tuple[Component, ...]:
     """Irreducible components of the zero set of an ideal, by Singular's ``minAssGTZ``.
 
@@ -185,6 +186,8 @@ def minimal_primes(
         Singular's algorithm (`METHODS`).
     cancel : threading.Event, optional
         Stops the run when set (see `loopmodes.algebra.singular.run_singular`).
+    clock : loopmodes.limits.ProcessClock, optional
+        Reads the processor time of the run (see `run_singular`).
 
     Returns
     -------
@@ -198,8 +201,9 @@ def minimal_primes(
         cannot be read.
     """
     run = run_singular(
-        decomposition_script(ideal, method), timeout=timeout, binary=binary, cancel=cancel
-    )
+        decomposition_script(ideal, method), timeout=timeout, binary=binary, cancel=cancel,
+        clock=clock,
+    )  # fmt: skip
     return parse_components(run.output, ideal.ring)
 
 

@@ -181,6 +181,7 @@ def run_singular(
     timeout: float = DEFAULT_TIMEOUT,
     binary: str | os.PathLike | None = None,
     cancel: threading.Event | None = None,
+    clock=None,
 ) -> SingularRun:
     """Run a Singular script and return its output.
 
@@ -195,6 +196,9 @@ def run_singular(
     cancel : threading.Event, optional
         When set (e.g. by a faster route), the run is stopped and `SingularCancelled`
         raised.
+    clock : loopmodes.limits.ProcessClock, optional
+        Started with Singular's process id, so that the caller can read the processor
+        time it has used.
 
     Returns
     -------
@@ -224,6 +228,8 @@ def run_singular(
         )
     except OSError as exc:
         raise SingularFailed(f"cannot start Singular ({path}): {exc}") from None
+    if clock is not None:
+        clock.start(process.pid)
     try:
         output, errors = _communicate(process, script + "\nquit;\n", timeout, cancel)
     except _Cancelled:

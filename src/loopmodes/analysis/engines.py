@@ -40,13 +40,15 @@ Engines:
 
 `AUTO_ORDER` is the order of ``engine="auto"``: msolve's rigidity check, the structured
 route where it applies, the elimination route where it proves the answer, then
-`race_exact`: Singular with `SINGULAR_SHARE` of the time left, and, if it has not
-finished after `WITNESS_AFTER` seconds, the witness slice beside it, and the modular
-outline (lifted to Q) if the witness slice cannot answer. Once one of
+`race_exact`: Singular with `SINGULAR_SHARE` of the time left, and, once it has used
+`WITNESS_AFTER` seconds of processor time without finishing, the witness slice beside it,
+and the modular outline (lifted to Q) if the witness slice cannot answer. Once one of
 these has answered (a single top-dimensional component, or every modular component lifted
-and checked over Q), Singular is waited for only until `EXACT_WAIT` seconds after its
-start; the result then says that it is not certified and why. ``engine="singular"`` gives
-Singular the whole budget.
+and checked over Q), Singular is stopped when it has used `EXACT_WAIT` seconds of
+processor time; the result then says that it is not certified and why. Both waits count
+Singular's own processor time (`loopmodes.limits.ProcessClock`), not the wall clock, so
+whether Singular's exact answer is waited for does not depend on how busy the machine is.
+``engine="singular"`` gives Singular the whole budget.
 """
 
 from __future__ import annotations
@@ -69,19 +71,19 @@ from loopmodes.algebra.torus import NotTreated, torus_components
 from loopmodes.algebra.witness import witness_outline
 from loopmodes.analysis.components import Component
 from loopmodes.errors import AnalysisError
-from loopmodes.limits import Deadline, TimeLimitExceeded
+from loopmodes.limits import Deadline, ProcessClock, TimeLimitExceeded
 from loopmodes.model.mechanism import Mechanism
 
 AUTO_ORDER = ("msolve", "structured", "elimination", "singular", "witness", "modular")
 SINGULAR_SHARE = 0.4
 """Share of the time left that Singular gets before the modular outline takes over."""
 WITNESS_AFTER = 2.0
-"""Seconds Singular runs alone before the witness slice starts beside it."""
+"""Processor seconds Singular runs alone before the witness slice starts beside it."""
 EXACT_WAIT = 4.0
-"""Seconds from Singular's start after which it is stopped once a probabilistic route has
+"""Processor seconds of Singular after which it is stopped once a probabilistic route has
 answered (so that hard loops answer in seconds, not after the whole Singular share)."""
-BACKUP_SHARES = {"witness": (0.2, 20.0), "modular": (0.6, None)}
-"""Share of the time left (and cap, seconds) of the routes raced beside Singular."""
+BACKUP_SHARES = {"witness": 0.2, "modular": 0.6}
+"""Share of the time left of the routes raced beside Singular."""
 
 
 class EngineDeclined(AnalysisError):
@@ -207,9 +209,12 @@ class MsolveRigidity:
         )
 
 
-def race_minimal_primes(ideal: LoopIdeal, methods, *, timeout: float, cancel=None):
+def race_minimal_primes(ideal: LoopIdeal, methods, *, timeout: float, cancel=None,
+                        clocks=None):  # fmt: skip
     """Minimal primes by several Singular algorithms at once; the first to finish wins and
     the others are stopped (all of them when ``cancel``, a `threading.Event`, is set).
+    A `loopmodes.limits.ProcessClock` of each Singular run is appended to ``clocks`` (a
+    list) if given.
 
     Returns
     -------
@@ -224,16 +229,23 @@ def race_minimal_primes(ideal: LoopIdeal, methods, *, timeout: float, cancel=Non
     """
     from loopmodes.algebra.decompose import minimal_primes
 
+    timers = {m: ProcessClock() for m in methods}
+    if clocks is not None:
+        clocks.extend(timers.values())
     if len(methods) == 1:
-        return minimal_primes(ideal, timeout=timeout, method=methods[0], cancel=cancel), methods[0]
+        method = methods[0]
+        primes = minimal_primes(ideal, timeout=timeout, method=method, cancel=cancel,
+                                clock=timers[method])  # fmt: skip
+        return primes, method
     cancels = {m: threading.Event() for m in methods}
     if cancel is not None:
         threading.Thread(target=_relay, args=(cancel, cancels.values()), daemon=True).start()
     pool = ThreadPoolExecutor(max_workers=len(methods), thread_name_prefix="singular")
     futures = {
-        pool.submit(minimal_primes, ideal, timeout=timeout, method=m, cancel=cancels[m]): m
+        pool.submit(minimal_primes, ideal, timeout=timeout, method=m, cancel=cancels[m],
+                    clock=timers[m]): m
         for m in methods
-    }
+    }  # fmt: skip
     pool.shutdown(wait=False)
     failures: list[BaseException] = []
     try:
@@ -279,13 +291,21 @@ class SingularPrimes:
         return None
 
     def run(
-        self, mechanism: Mechanism, ideal: LoopIdeal, deadline: Deadline, *, cancel=None
+        self,
+        mechanism: Mechanism,
+        ideal: LoopIdeal,
+        deadline: Deadline,
+        *,
+        cancel=None,
+        clocks=None,
     ) -> Components:
-        """See `Engine.run`; ``cancel`` (a `threading.Event`) stops Singular when set."""
+        """See `Engine.run`; ``cancel`` (a `threading.Event`) stops Singular when set;
+        ``clocks`` (a list) receives a `loopmodes.limits.ProcessClock` per Singular run."""
         seconds = _seconds(deadline)
         methods = ("minAssGTZ", "minAssChar") if ideal.ring.is_rational else ("minAssGTZ",)
         try:
-            primes, method = race_minimal_primes(ideal, methods, timeout=seconds, cancel=cancel)
+            primes, method = race_minimal_primes(ideal, methods, timeout=seconds, cancel=cancel,
+                                                 clocks=clocks)  # fmt: skip
         except SingularTimeout:
             raise TimeLimitExceeded("Singular minimal primes", seconds) from None
         except SingularError as exc:
@@ -569,10 +589,10 @@ def race_exact(
             return
         say(f"components ({name})")
         if name == "singular":
-            share, options = deadline.share(SINGULAR_SHARE), {"cancel": stop_singular}
+            share = deadline.share(SINGULAR_SHARE)
+            options = {"cancel": stop_singular, "clocks": clocks}
         else:
-            fraction, cap = BACKUP_SHARES[name]
-            share = deadline.share(fraction, at_most=cap)
+            share = deadline.share(BACKUP_SHARES[name])
             options = {"cancel": stop_all} if name == "modular" else {}
         started[name] = time.monotonic()
         running[pool.submit(registry[name].run, mechanism, ideal, share, **options)] = name
@@ -590,10 +610,15 @@ def race_exact(
         if name == "witness" and name not in results:
             launch("modular")
 
+    clocks: list[ProcessClock] = []
+
+    def singular_seconds() -> float:
+        return max((c.seconds() for c in clocks), default=0.0)
+
     launch("singular")
     try:
         while running:
-            elapsed = time.monotonic() - started["singular"]
+            elapsed = singular_seconds()
             singular_running = "singular" in running.values()
             if "singular" in results:
                 break
@@ -606,8 +631,8 @@ def race_exact(
                     route = "witness slice" if "witness" in results else "modular outline"
                     notes.append(
                         f"Singular over {ideal.ring.field_text()} stopped after {elapsed:.1f} "
-                        f"s: the {route} had answered (not certified); engine singular gives "
-                        "Singular the whole time limit"
+                        f"s of processor time: the {route} had answered (not certified); "
+                        "engine singular gives Singular the whole time limit"
                     )
             waits = []
             if backups and backups[0] not in started:

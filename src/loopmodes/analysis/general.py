@@ -66,9 +66,10 @@ from loopmodes.model.mechanism import Mechanism
 from loopmodes.tolerance import CLOSURE_TOLERANCE
 
 ENGINES = ("auto", *AUTO_ORDER)
-_SHARES = {"msolve": (0.25, 20.0), "structured": (0.5, None), "elimination": (0.5, None),
-           "singular": (0.9, None),
-           "witness": (0.2, 20.0), "modular": (0.6, None)}  # fmt: skip
+_SHARES = {"msolve": 0.25, "structured": 0.5, "elimination": 0.5, "singular": 0.9,
+           "witness": 0.2, "modular": 0.6}  # fmt: skip
+"""Share of the time left that each engine gets when run alone (no fixed caps: a step's
+time comes from the command's budget, so the route does not depend on the load)."""
 _NUMERIC_STARTS = 400
 _MEMBERSHIP = 1e-7  # relative generator residual of a configuration on a component
 SLICING = {
@@ -177,8 +178,8 @@ def find_modes_general(
             if found is None:
                 continue
             break
-        fraction, cap = _SHARES.get(name, (0.5, None))
-        share = deadline.share(fraction, at_most=cap) if name != order[-1] else deadline.share(0.9)
+        fraction = _SHARES.get(name, 0.5)
+        share = deadline.share(fraction if name != order[-1] else 0.9)
         say(f"components ({name})")
         t = time.perf_counter()
         try:
@@ -321,7 +322,7 @@ def numerical_route(
     try:
         independent = independent_set(
             ring_system(ideal.generators, ideal.ring),
-            timeout=max(1.0, min(10.0, deadline.remaining())),
+            timeout=max(1.0, deadline.share(0.25).remaining()),
         )
     except (MsolveError, TimeLimitExceeded):
         return None
@@ -654,7 +655,7 @@ def _unanswered(mechanism, ideal, notes, deadline, timings, start, seed) -> Mode
         try:
             independent = independent_set(
                 ring_system(ideal.generators, ideal.ring),
-                timeout=max(1.0, min(10.0, deadline.remaining())),
+                timeout=max(1.0, deadline.share(0.25).remaining()),
             )
             if independent is not None:
                 outline.append(
@@ -663,7 +664,7 @@ def _unanswered(mechanism, ideal, notes, deadline, timings, start, seed) -> Mode
                 )
                 try:
                     sampled = sample_real_points(ideal.generators, ideal.ring, len(independent),
-                                                 mechanism, deadline=Deadline.after(5.0),
+                                                 mechanism, deadline=deadline.share(0.25),
                                                  seed=seed)  # fmt: skip
                     outline.append(f"real configurations of the whole set: {sampled.search}")
                 except (MsolveError, TimeLimitExceeded, ValueError) as exc:

@@ -29,8 +29,9 @@ from loopmodes.model.mechanism import Mechanism
 
 NUMERIC_TOLERANCE = 1e-9
 """Numeric route: all |phi_i| at most this times their largest value over theta_1."""
-EXACT_SECONDS = 10.0
-"""Largest time the exact route may take, seconds (less if the caller's deadline says so)."""
+EXACT_SHARE = 0.5
+"""Share of the caller's time left that the exact route may take (a share of the command's
+budget, not a fixed cap, so that a busy machine does not turn the answer numeric)."""
 
 
 @dataclass(frozen=True)
@@ -113,14 +114,14 @@ def find_vanishing(mechanism: Mechanism, *, deadline: Deadline | None = None) ->
     mechanism : Mechanism
         An RRRRS loop.
     deadline : Deadline, optional
-        The exact route gets the time left, at most `EXACT_SECONDS`; then the numeric
-        route answers and the result says so.
+        The exact route gets `EXACT_SHARE` of the time left; if it does not finish, the
+        numeric route answers and the result says so.
 
     Returns
     -------
     VanishingSet
     """
-    budget = (deadline or Deadline.none()).share(1.0, at_most=EXACT_SECONDS)
+    budget = (deadline or Deadline.none()).share(EXACT_SHARE)
     try:
         exact = run_limited(
             _exact_route, mechanism, deadline=budget, stage="exact vanishing angles"
