@@ -47,6 +47,14 @@ POINTS = 8
 WORKERS = min(2, os.cpu_count() or 1)
 """msolve runs at once (slices are independent; each msolve uses one thread)."""
 _DENOMINATOR = 64  # largest denominator of a random half-angle tangent
+SLICING = {
+    1: {"slices": 6, "minimum": 6, "points": 1},
+    2: {"slices": 8, "minimum": 8, "points": 1},
+    3: {"slices": 16, "minimum": 8, "points": 24},
+}
+"""Slices per component by dimension, for the analysis (1-DOF modes are then traced,
+2-DOF modes traced along fibres, so few slices are needed; stratified so they cover the
+circle); dimensions above 3 use the entry of 3."""
 
 
 @dataclass(frozen=True)

@@ -57,10 +57,17 @@ class ProvedComponent:
         degree.
     proof : str
         One sentence: which factor or zero set it comes from and why it is a component.
+    factor : str or None
+        The irreducible polynomial in the kept joints' half-angle variables whose zero set
+        is dense in the component (None for a torus ``theta_i = pi`` and for points).
+    locked : tuple of int
+        Kept joints held at pi on the component (a torus ``theta_i = pi``).
     """
 
     prime: Component
     proof: str
+    factor: str | None = None
+    locked: tuple[int, ...] = ()
 
 
 def torus_components(
@@ -214,11 +221,11 @@ def _factor_script(polynomial: str, projection: Projection) -> str:
             _half_ring(projection),
             "short=0;",
             f"poly f={polynomial};",
-            "list L=factorize(f,2);",
+            "list L=factorize(f);",
             "int j;",
             f'print("{_FACTORS}");',
             "for (j=1; j<=ncols(L[1]); j++) {",
-            '  if (deg(L[1][j])>0) { print("@@F "+string(L[1][j])); }',
+            '  if (deg(L[1][j])>0) { print("@@F "+string(L[2][j])+" "+string(L[1][j])); }',
             "}",
             f'print("{_END}");',
         ]
@@ -355,31 +362,39 @@ def _hypersurface(projection: Projection, *, timeout, cancel):
     field = projection.ring.field_text()
     found: list[ProvedComponent] = []
 
-    def add(generators, proof, dim=dimension):
+    def add(generators, proof, dim=dimension, factor=None, locked=()):
         prime = Component(dimension=dim, generators=tuple([*generators, *circles, *lifts]),
                           ring=projection.ring, degree=None)  # fmt: skip
-        found.append(ProvedComponent(prime, proof))
+        found.append(ProvedComponent(prime, proof, factor, locked))
 
     if main.strip() == "0":
         add([], "the loop equations leave the kept joints free: the whole torus of joints "
             + ", ".join(map(str, kept)), len(kept))  # fmt: skip
     else:
-        factors = []
+        factors: list[tuple[int, str]] = []
         if any(v in main for v in projection.half_angle.variables):
             run = run_singular(_factor_script(main, projection), timeout=timeout, cancel=cancel)
-            factors = _read_factors(run.output)
-        for f in factors:
-            add(torus_prime(f, projection),
-                f"the irreducible factor {_short(f)} of the hypersurface equation in "
-                f"half-angle coordinates (factorised over {field} by Singular); its prime "
-                "from exponential coordinates")  # fmt: skip
+            factors = [(int(k), f) for k, _, f in
+                       (line.partition(" ") for line in _read_factors(run.output))]  # fmt: skip
+        alone = len(factors) == 1 and factors[0][0] == 1 and not projection.main_on_pi
+        for _, f in factors:
+            proof = (f"the irreducible factor {_short(f)} of the hypersurface equation in "
+                     f"half-angle coordinates (factorised over {field} by Singular)")  # fmt: skip
+            if alone:
+                # F has no other factor and vanishes on no torus theta_i = pi: its zero set
+                # on the torus is this component, and (F, circles) its prime
+                add([projection.main], proof + "; the equation alone, with the circles, is "
+                    "its prime (no other factor, no torus theta = pi on it)", factor=f)  # fmt: skip
+            else:
+                add(torus_prime(f, projection), proof + "; its prime from exponential "
+                    "coordinates", factor=f)  # fmt: skip
         for i in projection.main_on_pi:
+            rest = [c for c in circles if not c.startswith(f"c{i}^")]
+            prime = Component(dimension=dimension, generators=(f"c{i}+1", f"s{i}", *rest, *lifts),
+                              ring=projection.ring, degree=None)  # fmt: skip
             found.append(ProvedComponent(
-                Component(dimension=dimension, generators=(
-                    f"c{i}+1", f"s{i}", *(c for c in circles if not c.startswith(f"c{i}^")),
-                    *lifts), ring=projection.ring, degree=None),
-                f"the torus theta{i} = pi, on which the hypersurface equation vanishes "
-                "identically (a component of the hypersurface)"))  # fmt: skip
+                prime, f"the torus theta{i} = pi, on which the hypersurface equation vanishes "
+                "identically (a component of the hypersurface)", None, (i,)))  # fmt: skip
     notes = (
         f"elimination route: {projection.describe()}; checked exactly: this set is the "
         f"hypersurface of one equation in the torus of those {len(kept)} joints, so every "
@@ -396,10 +411,10 @@ def _low_dimensional(projection: Projection, *, timeout, cancel):
     factors, whole, points = _read_low(run.output)
     found: list[ProvedComponent] = []
 
-    def add(generators, dimension, proof):
+    def add(generators, dimension, proof, factor=None, locked=()):
         prime = Component(dimension=dimension, generators=tuple([*generators, *lifts]),
                           ring=projection.ring, degree=None)  # fmt: skip
-        found.append(ProvedComponent(prime, proof))
+        found.append(ProvedComponent(prime, proof, factor, locked))
 
     curves = []
     for f in factors:
@@ -408,16 +423,14 @@ def _low_dimensional(projection: Projection, *, timeout, cancel):
         add(generators, 1,
             f"the irreducible factor {_short(f)} of the gcd of the conditions in "
             f"half-angle coordinates (factorised over {field} by Singular); its prime from "
-            "exponential coordinates")  # fmt: skip
+            "exponential coordinates", factor=f)  # fmt: skip
     for i in whole:
         rest = [c for c in circles if not c.startswith(f"c{i}^")]
         generators = [f"c{i}+1", f"s{i}", *rest]
         curves.append(generators)
-        add(
-            generators,
-            1,
+        add(generators, 1,
             f"the circle theta{i} = pi, on which every condition vanishes identically",
-        )
+            locked=(i,))  # fmt: skip
     if points:
         check = run_singular(_containment_script(projection, curves, points),
                              timeout=timeout, cancel=cancel)  # fmt: skip

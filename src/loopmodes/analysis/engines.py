@@ -38,8 +38,9 @@ Engines:
     ``supports`` says whether the mechanism is an RRRRS, its ``run`` may return the
     finished `ModeAnalysis` of `loopmodes.analysis.modes.find_modes`).
 
-`AUTO_ORDER` is the order of ``engine="auto"``: msolve's rigidity check, the structured
-route where it applies, the elimination route where it proves the answer, then
+`AUTO_ORDER` is the order of ``engine="auto"``: the elimination route where it proves the
+answer (it declines in a fraction of a second otherwise), msolve's rigidity check, the
+structured route where it applies, then
 `race_exact`: Singular with `SINGULAR_SHARE` of the time left, and, once it has used
 `WITNESS_AFTER` seconds of processor time without finishing, the witness slice beside it,
 and the modular outline (lifted to Q) if the witness slice cannot answer. Once one of
@@ -65,16 +66,17 @@ from loopmodes.algebra.modular import lift_components, modular_primes
 from loopmodes.algebra.msolve import MsolveError, ring_real_solutions
 from loopmodes.algebra.polynomials import LoopIdeal
 from loopmodes.algebra.projection import NoProjection, project
-from loopmodes.algebra.realpoints import RealSampling, every_real_point
+from loopmodes.algebra.realpoints import SLICING, RealSampling, every_real_point
 from loopmodes.algebra.singular import SingularError, SingularTimeout
 from loopmodes.algebra.torus import NotTreated, torus_components
+from loopmodes.algebra.torus_samples import sample_component
 from loopmodes.algebra.witness import witness_outline
 from loopmodes.analysis.components import Component
 from loopmodes.errors import AnalysisError
 from loopmodes.limits import Deadline, ProcessClock, TimeLimitExceeded
 from loopmodes.model.mechanism import Mechanism
 
-AUTO_ORDER = ("msolve", "structured", "elimination", "singular", "witness", "modular")
+AUTO_ORDER = ("elimination", "msolve", "structured", "singular", "witness", "modular")
 SINGULAR_SHARE = 0.4
 """Share of the time left that Singular gets before the modular outline takes over."""
 WITNESS_AFTER = 2.0
@@ -358,6 +360,12 @@ class EliminationRoute:
         except SingularError as exc:
             raise EngineDeclined(f"elimination route failed: {exc}") from None
         degrees = _degrees(proved, ideal, deadline, cancel)
+        real = {
+            k: sample_component(c, projection, mechanism, seed=k,
+                                **SLICING.get(c.prime.dimension, SLICING[3]))
+            for k, c in enumerate(proved, start=1)
+            if c.prime.dimension > 0
+        }  # fmt: skip
         if not proved:
             raise LoopCannotClose(
                 "the loop equations have no solution, not even complex ones (elimination "
@@ -382,7 +390,7 @@ class EliminationRoute:
             f"degrees {[d if d is not None else 'not computed' for d in degrees]}"
         )
         return Components(self.name, components, (*notes, summary), True,
-                          ideal.ring.field_text(), {})  # fmt: skip
+                          ideal.ring.field_text(), real)  # fmt: skip
 
 
 DEGREE_MAX_DIMENSION = 2

@@ -33,7 +33,7 @@ from loopmodes.algebra.polynomials import (
     loop_ideal,
     variable_point,
 )
-from loopmodes.algebra.realpoints import WORKERS, RealSampling, sample_real_points
+from loopmodes.algebra.realpoints import SLICING, WORKERS, RealSampling, sample_real_points
 from loopmodes.algebra.witness import on_positive_dimensional
 from loopmodes.analysis.assembly import (
     RigidPoints,
@@ -72,13 +72,6 @@ _SHARES = {"msolve": 0.25, "structured": 0.5, "elimination": 0.5, "singular": 0.
 time comes from the command's budget, so the route does not depend on the load)."""
 _NUMERIC_STARTS = 400
 _MEMBERSHIP = 1e-7  # relative generator residual of a configuration on a component
-SLICING = {
-    1: {"slices": 6, "minimum": 6, "points": 1},
-    2: {"slices": 8, "minimum": 8, "points": 1},
-    3: {"slices": 16, "minimum": 8, "points": 24},
-}
-"""Exact slices per component by dimension (1-DOF modes are then traced, 2-DOF modes
-traced along fibres, so few slices are needed; stratified so they cover the circle)."""
 
 
 def exact_loop_ideal(mechanism: Mechanism) -> tuple[LoopIdeal | None, list[str]]:

@@ -4,9 +4,9 @@
 (`loopmodes.families.rrrrs.modes`, milliseconds; with ``engine="singular"`` checked against
 Singular's components; the few architectures it does not treat go to the general core),
 for any other loop the general core
-(`loopmodes.analysis.general.find_modes_general`: msolve's rigidity check, Singular's
-minimal primes, a witness slice, the modular outline), with the structured engine in its
-registry. Both return the same `loopmodes.analysis.result.ModeAnalysis`.
+(`loopmodes.analysis.general.find_modes_general`: the elimination route, msolve's
+rigidity check, Singular's minimal primes, a witness slice, the modular outline), with the
+structured engine in its registry. Both return the same `loopmodes.analysis.result.ModeAnalysis`.
 """
 
 from __future__ import annotations
@@ -57,7 +57,8 @@ def find_modes(
         One of `ENGINES`. ``auto``: the structured route for an RRRRS, else the general
         core's order; ``structured``: the RRRRS route (RRRRS only); ``singular``: for an
         RRRRS the structured route checked against Singular, else Singular's minimal
-        primes; ``msolve``, ``witness``, ``modular``: that engine of the general core.
+        primes; ``elimination``, ``msolve``, ``witness``, ``modular``: that engine of the
+        general core.
     deadline : loopmodes.limits.Deadline, optional
         Budget of the whole analysis (default: `loopmodes.limits.DEFAULT_TIMEOUT` seconds
         from now).
