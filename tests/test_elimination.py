@@ -229,7 +229,7 @@ def test_lifted_joints_close_the_loop_exactly_on_the_projection(singular):
     for name in ("planar-4r-generic", "bennett"):
         ideal = loop_ideal(loopmodes.load(name))
         projection = project(ideal, timeout=60)
-        subst = "".join(f"subst(" for _ in projection.lifts)
+        subst = "".join("subst(" for _ in projection.lifts)
         script = [ideal.ring.declaration("R"), "ideal G=std(ideal(" + ",".join(
             [*projection.conditions, *projection.kept_circles]) + "));"]  # fmt: skip
         for g in ideal.generators:

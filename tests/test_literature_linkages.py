@@ -219,7 +219,7 @@ def test_bennett_with_the_wrong_ratio_is_rigid_with_two_assemblies(singular):
     # 5 / sin(pi/2) != 4 / sin(acos(5/13)): not a Bennett linkage; the 4R is rigid with the
     # two folded assemblies (pi, 0, pi, 0) and (0, pi, 0, pi) (research notes, section e).
     a = analysis("bennett-wrong-ratio")
-    assert a.modes == () and a.engine == "msolve" and a.certified
+    assert a.modes == () and a.engine == "elimination" and a.certified
     found = sorted(tuple(np.round(np.degrees(wrapped(c.theta))) % 360) for c in a.isolated)
     assert found == [(0, 180, 0, 180), (180, 0, 180, 0)]
     assert all(c.local_dof == 0 and c.dimension == 0 for c in a.isolated)

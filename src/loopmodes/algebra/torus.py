@@ -251,14 +251,14 @@ def _low_script(projection: Projection) -> str:
     conditions = ",".join(projection.conditions) or "0"
     lines = [ring.declaration("R"), "short=0;", "option(redSB);", 'LIB "primdec.lib";',
              'LIB "elim.lib";', f"ideal C={conditions};", "ideal P; list L; int i; int j;",
-             "proc show(string tag, list L) { int i; int j; ideal P;"
+             "proc show(string tag, list L, int free) { int i; int j; ideal P;"
              " for (i=1; i<=size(L); i++) { P=std(L[i]); if (dim(P)>=0) {"
-             '  print("@@P "+tag+" "+string(dim(P)));'
+             '  print("@@P "+tag+" "+string(dim(P)-free));'
              '  for (j=1; j<=ncols(P); j++) { if (P[j]!=0) { print("@@G "+string(P[j])); } }'
              '  print("@@E"); } } }']  # fmt: skip
     lines.append(f'print("{_FACTORS}");')
     if len(kept) == 1:
-        lines.append(f'L=minAssGTZ(C+ideal({circles[0]})); show("rest",L);')
+        lines.append(f'L=minAssGTZ(C+ideal({circles[0]})); show("rest",L,4);')
     else:
         for i in kept:
             others = [c for c in circles if not c.startswith(f"c{i}^")]
@@ -267,7 +267,7 @@ def _low_script(projection: Projection) -> str:
             )
             lines.append(
                 f'if (size(P)==0) {{ print("@@WHOLE {i}"); }} else {{'
-                f' L=minAssGTZ(P+ideal(c{i}+1,s{i},{others[0]})); show("pi{i}",L); }}'
+                f' L=minAssGTZ(P+ideal(c{i}+1,s{i},{others[0]})); show("pi{i}",L,4); }}'
             )
         t = projection.half_angle.variables
         half = projection.half_angle
@@ -307,7 +307,7 @@ def _low_script(projection: Projection) -> str:
             "list M; ideal G;",
             f"for (i=1; i<=size(LZ); i++) {{ G=LZ[i]+ideal({graph});"
             " M=insert(M,eliminate(G," + "*".join(t) + "),size(M)); }",
-            'show("rest",M);',
+            f'show("rest",M,{len(t)});',
         ]
     lines.append(f'print("{_END}");')
     return "\n".join(lines)
