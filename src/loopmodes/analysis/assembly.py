@@ -413,7 +413,9 @@ def mode_runs(
     return (), curves + singles, how
 
 
-def merge_transitions(mechanism: Mechanism, meetings, mode_of: dict[int, int]) -> tuple:
+def merge_transitions(
+    mechanism: Mechanism, meetings, mode_of: dict[int, int], certified=None
+) -> tuple:
     """Transitions from meetings: one per distinct real configuration where modes meet
     in isolated points, with every mode that meets there; one per pair of modes that
     meet in a set of positive dimension (``dimension`` > 0, its real samples kept).
@@ -423,8 +425,12 @@ def merge_transitions(mechanism: Mechanism, meetings, mode_of: dict[int, int]) -
     meetings : sequence of Meeting
     mode_of : dict of int to int
         Component index -> mode id (components with real points only).
+    certified : set of int, optional
+        Indices of the certified components (a transition is certified when both
+        components are and their meeting was computed exactly); default all.
     """
     found: list[tuple[np.ndarray, set[int]]] = []
+    exact: dict[tuple[int, ...], bool] = {}
     sets: list[tuple[tuple[int, ...], int, np.ndarray]] = []
     for m in meetings:
         if m.real is None or not m.real.count:
@@ -432,6 +438,8 @@ def merge_transitions(mechanism: Mechanism, meetings, mode_of: dict[int, int]) -
         if m.pair[0] not in mode_of or m.pair[1] not in mode_of:
             continue
         ids = {mode_of[m.pair[0]], mode_of[m.pair[1]]}
+        proved = certified is None or (m.pair[0] in certified and m.pair[1] in certified)
+        exact[tuple(sorted(ids))] = proved
         if m.dimension:
             sets.append((tuple(sorted(ids)), m.dimension, m.real.points))
             continue
@@ -444,6 +452,10 @@ def merge_transitions(mechanism: Mechanism, meetings, mode_of: dict[int, int]) -
                 found.append((theta, set(ids)))
     rows = [(tuple(sorted(modes)), 0, theta[None]) for theta, modes in found] + sets
     rows.sort(key=lambda item: (item[1], item[0], tuple(item[2][0])))
+
+    def proved(modes) -> bool:
+        return all(exact.get(pair, False) for pair in _pairs(modes))
+
     return tuple(
         Transition(
             id=k,
@@ -454,9 +466,30 @@ def merge_transitions(mechanism: Mechanism, meetings, mode_of: dict[int, int]) -
             samples=tuple(
                 tuple(float(x) for x in wrap_configuration(mechanism, p)) for p in points[1:]
             ),
+            certified=proved(modes),
+            certificate=_meeting_certificate(modes, dimension, proved(modes)),
         )
         for k, (modes, dimension, points) in enumerate(rows, start=1)
     )
+
+
+def _pairs(modes) -> list[tuple[int, int]]:
+    return [(a, b) for k, a in enumerate(modes) for b in modes[k + 1 :]]
+
+
+def _meeting_certificate(modes, dimension: int, proved: bool) -> str:
+    """How a transition was found (see `merge_transitions`)."""
+    names = ", ".join(str(m) for m in modes)
+    how = (
+        f"a real solution of the equations of modes {names} together (msolve: "
+        "zero-dimensional, certified isolation)"
+        if dimension == 0
+        else f"a sample of the {dimension}-dimensional set where modes {names} meet (their "
+        "equations together, msolve)"
+    )
+    if proved:
+        return how
+    return f"not certified: {how}, but some of these modes are not certified"
 
 
 def circuit_count(branches, revolute: np.ndarray, touch: float = 1e-3) -> int:
@@ -585,6 +618,7 @@ def build_modes(
                 branches=branches,
                 search=real.search,
                 circuits=circuits,
+                certificate=c.certificate,
             )
         )
     return tuple(modes), mode_of, notes
@@ -616,7 +650,7 @@ def isolated_configurations(mechanism: Mechanism, components, reals, extra=()) -
     components, the real points of components whose real part is only isolated points
     (`RealSampling.isolated`), and ``extra`` `RigidPoints` (isolated real points of
     components that move elsewhere)."""
-    points, owners, dimensions, how = [], [], [], []
+    points, owners, dimensions, how, proofs = [], [], [], [], []
     for c in components:
         real = reals.get(c.index)
         if real is not None and (c.dimension == 0 or real.isolated):
@@ -624,11 +658,16 @@ def isolated_configurations(mechanism: Mechanism, components, reals, extra=()) -
             owners += [c.index] * real.count
             dimensions += [c.dimension] * real.count
             how += [_placed(c.dimension, real.search)] * real.count
+            proofs += [_isolated_certificate(c, real.complete)] * real.count
     for rigid in extra:
         points += list(rigid.points)
         owners += [rigid.component] * len(rigid.points)
         dimensions += [rigid.dimension] * len(rigid.points)
         how += [_placed(rigid.dimension, rigid.how)] * len(rigid.points)
+        proofs += [(False, "not certified: found by a numerical search (verified by forward "
+                    "kinematics, rigid by the local test); other such points may exist")] * len(
+            rigid.points
+        )  # fmt: skip
     if not points:
         return ()
     checks = local_mobilities(mechanism, np.array(points), starts=LOCAL_STARTS)
@@ -643,10 +682,30 @@ def isolated_configurations(mechanism: Mechanism, components, reals, extra=()) -
             component=owner,
             dimension=dimension,
             note=text,
+            certified=proof[0],
+            certificate=proof[1],
         )
-        for k, (theta, owner, dimension, text, check) in enumerate(
-            zip(points, owners, dimensions, how, checks, strict=True), 1
+        for k, (theta, owner, dimension, text, proof, check) in enumerate(
+            zip(points, owners, dimensions, how, proofs, checks, strict=True), 1
         )
+    )
+
+
+def _isolated_certificate(component: Component, complete: bool) -> tuple[bool, str]:
+    """Whether the real points of a component listed as isolated are proved, and how."""
+    if component.dimension == 0 and component.certified and complete:
+        return True, (
+            f"a real point of a certified zero-dimensional component ({component.certificate}); "
+            "all its real points listed (msolve, certified isolation)"
+        )
+    if component.dimension == 0:
+        text = component.certificate or component.label
+        return False, text if text.startswith("not certified") else f"not certified: {text}"
+    return False, (
+        f"an isolated real point of component {component.index} (dimension "
+        f"{component.dimension}; {'certified' if component.certified else 'not certified'}),"
+        " found by a numerical search, verified by forward kinematics, rigid by the local "
+        "test; that there are no others is not proved"
     )
 
 
@@ -678,10 +737,35 @@ def without_real_points(components, reals) -> tuple[ComplexComponent, ...]:
         elif real.complete:
             reason = f"no real points (certified: {real.search})"
         else:
-            reason = f"no real point found: {real.search}"
+            reason = f"no real point found: {real.search} (a search, not a proof that none exists)"
         shown = tuple(g for g in c.generators if not _trivial(g, c)) if c.exact else c.generators
         out.append(ComplexComponent(c.index, c.dimension, general_kind(c.dimension),
                                     shown or c.generators, reason))  # fmt: skip
+    return tuple(out)
+
+
+def unproved_claims(components, reals, meetings, isolated) -> tuple[str, ...]:
+    """What a certified answer still rests on without proof: components without real
+    points found by a search (not a proof that they have none), meetings not decided in
+    time, and isolated real points found by a numerical search."""
+    out = []
+    for c in components:
+        real = reals.get(c.index)
+        if c.exact and c.dimension > 0 and real is not None and not real.count:
+            out.append(
+                f"component {c.index} (dimension {c.dimension}) has no real point on "
+                f"{real.slices} exact slice(s) and none in a numerical search; that it has "
+                "none is not proved"
+            )
+    for m in meetings:
+        if m.dimension is None:
+            out.append(f"whether components {m.pair[0]} and {m.pair[1]} meet was not decided")
+    numerical = [c.id for c in isolated if not c.certified and c.dimension]
+    if numerical:
+        out.append(
+            f"isolated configurations {numerical} (isolated real points of components that "
+            "move elsewhere over C) were found by a numerical search; others may exist"
+        )
     return tuple(out)
 
 

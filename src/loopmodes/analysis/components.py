@@ -59,6 +59,9 @@ class Component:
         Whether the engine's answer is exact.
     notes : tuple of str
         How it was obtained and checked.
+    certificate : str
+        One sentence: how the component is proved (route and check), or, if it is not,
+        what is missing.
     """
 
     index: int
@@ -69,6 +72,7 @@ class Component:
     route: str
     certified: bool
     notes: tuple[str, ...] = ()
+    certificate: str = ""
 
     def __post_init__(self) -> None:
         if self.route not in ROUTES:

@@ -198,6 +198,10 @@ class MsolveRigidity:
             route="msolve",
             certified=True,
             notes=tuple(notes),
+            certificate=(
+                "msolve: the loop ideal is zero-dimensional (a Groebner basis over Q, checked "
+                "by its rational parametrisation); every real point isolated in a certified box"
+            ),
         )
         real = every_real_point(solutions, ideal.ring, mechanism)
         return Components(
@@ -321,6 +325,10 @@ class SingularPrimes:
                 degree=p.degree,
                 route="singular",
                 certified=True,
+                certificate=(
+                    f"a minimal associated prime of the loop ideal over "
+                    f"{ideal.ring.field_text()} (Singular's {method}, exact)"
+                ),
             )
             for k, p in enumerate(primes, start=1)
         )
@@ -381,6 +389,7 @@ class EliminationRoute:
                 route="elimination",
                 certified=True,
                 notes=(f"elimination route, certified: {c.proof}",),
+                certificate=f"elimination route: {c.proof}",
             )
             for k, c in enumerate(proved, start=1)
         )
@@ -468,6 +477,15 @@ class ModularOutlineEngine:
                     route="modular",
                     certified=False,
                     notes=tuple(notes),
+                    certificate=(
+                        "not certified: a minimal prime modulo a large prime"
+                        + (
+                            ", lifted to Q and checked to contain the loop ideal; its primality "
+                            "and the completeness of the list are not proved"
+                            if ok
+                            else "; known modulo p only"
+                        )
+                    ),
                 )
             )
         note = (
@@ -515,6 +533,11 @@ class WitnessSlice:
             degree=outline.degrees[0],
             route="witness",
             certified=False,
+            certificate=(
+                "not certified: the only top-dimensional component seen by random witness "
+                "slices (probabilistic); its own prime ideal and the components of lower "
+                "dimension are not known"
+            ),
             notes=(
                 seen,
                 "the mode is the whole configuration set, written by the loop equations; "

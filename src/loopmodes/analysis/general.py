@@ -42,6 +42,7 @@ from loopmodes.analysis.assembly import (
     isolated_configurations,
     meeting_notes,
     merge_transitions,
+    unproved_claims,
     without_real_points,
 )
 from loopmodes.analysis.components import Component
@@ -258,8 +259,15 @@ def find_modes_general(
     t = time.perf_counter()
     modes, mode_of, more = build_modes(mechanism, components, reals, at, deadline)
     notes += more
-    transitions = merge_transitions(mechanism, meetings, mode_of)
+    proved = {c.index for c in components if c.certified}
+    transitions = merge_transitions(mechanism, meetings, mode_of, proved)
     isolated = isolated_configurations(mechanism, components, reals, rigid)
+    certified = (
+        found.certified
+        and all(t.certified for t in transitions)
+        and all(c.certified for c in isolated if c.dimension == 0)
+        and all(m.dimension is not None for m in meetings)
+    )
     timings["modes_local"] = time.perf_counter() - t
     timings["total"] = time.perf_counter() - start
     outline = route_outline(found, components)
@@ -279,9 +287,10 @@ def find_modes_general(
         timings=timings,
         isolated=isolated,
         variables=mechanism.variable_names,
-        certified=found.certified,
+        certified=certified,
         outline=tuple(outline),
         complex_count=found.complex_count,
+        unproved=unproved_claims(components, reals, meetings, isolated) if certified else (),
     )
 
 
@@ -348,6 +357,11 @@ def numerical_route(
         route="numerical",
         certified=False,
         notes=(seen, "the mode is every configuration found, written by the loop equations"),
+        certificate=(
+            "not certified: configurations found numerically where the loop moves with "
+            f"{dimension} DOF, traced; how many components they lie on and their equations "
+            "are not known"
+        ),
     )
     real = RealSampling(
         points=closed,
@@ -602,6 +616,10 @@ def _rigid_points(mechanism: Mechanism, ideal, found, components, reals, numeric
         degree=None,
         route=base.route,
         certified=False,
+        certificate=(
+            "not certified: rigid configurations found by a numerical search, off the "
+            "top-dimensional component; other lower-dimensional components may exist"
+        ),
         notes=(
             f"{len(alone)} rigid configuration(s) (local DOF 0) found by the {search}, off "
             "the top-dimensional component (isolated over C too, by complex probes): "

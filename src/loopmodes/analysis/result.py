@@ -114,6 +114,8 @@ class Mode:
         traced branches, those that touch counted as one. A mode irreducible over C can
         have two (a Grashof four-bar's two assembly modes). None if not traced (DOF >= 2,
         or the RRRRS route).
+    certificate : str
+        How the component was proved (route and check), or what is not proved.
     """
 
     id: int
@@ -136,6 +138,7 @@ class Mode:
     branches: tuple[TracedBranch, ...] = ()
     search: str = ""
     circuits: int | None = None
+    certificate: str = ""
 
     def __post_init__(self) -> None:
         for name in ("locked", "locked_exact", "ranges"):
@@ -164,6 +167,10 @@ class Transition:
         set of configurations, of which ``theta`` is one sample (``samples`` more).
     samples : tuple of tuple of float
         Further real configurations of that set (dimension >= 1).
+    certified : bool
+        True when the meeting was computed exactly from certified components.
+    certificate : str
+        How it was found, or what is not proved.
     """
 
     id: int
@@ -172,6 +179,8 @@ class Transition:
     residual: float
     dimension: int = 0
     samples: tuple[tuple[float, ...], ...] = ()
+    certified: bool = True
+    certificate: str = ""
 
     def __repr__(self) -> str:
         deg = ", ".join(f"{math.degrees(t):.4f}" for t in self.theta)
@@ -202,6 +211,11 @@ class IsolatedConfiguration:
         flat four-bar 1, 1, 1, 3): not a k-DOF mode. None if not known.
     note : str
         How it was found and placed, in words.
+    certified : bool
+        True for a real point of a certified zero-dimensional component listed completely
+        (msolve's certified isolation); False for one found by a numerical search.
+    certificate : str
+        How it was proved, or what is not proved.
     """
 
     id: int
@@ -213,6 +227,8 @@ class IsolatedConfiguration:
     component: int
     dimension: int | None = None
     note: str = ""
+    certified: bool = True
+    certificate: str = ""
 
     def __repr__(self) -> str:
         deg = ", ".join(f"{math.degrees(t):.4f}" for t in self.theta)
@@ -275,11 +291,15 @@ class ModeAnalysis:
     variables : tuple of str
         Names of the joint variables (``"theta1"``, ``"d2"``); empty means theta1..theta4.
     certified : bool
-        False when some component is known only from a modular outline.
+        True only when every component (its dimension and equations), every isolated
+        assembly and every transition is proved (each one's ``certificate`` says how).
     outline : tuple of str
         What is known and what is not, when an exact route did not finish.
     complex_count : int or None
         Number of complex configurations of a rigid (zero-dimensional) loop.
+    unproved : tuple of str
+        What the answer rests on without proof even when it is certified (e.g. that a
+        component listed without real points has none: a search of slices).
     """
 
     mechanism: str
@@ -301,6 +321,7 @@ class ModeAnalysis:
     certified: bool = True
     outline: tuple[str, ...] = ()
     complex_count: int | None = None
+    unproved: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "timings", MappingProxyType(dict(self.timings)))
@@ -408,6 +429,8 @@ class ModeAnalysis:
                     "residual": t.residual,
                     "dimension": t.dimension,
                     "samples": [list(x) for x in t.samples],
+                    "certified": t.certified,
+                    "certificate": t.certificate,
                 }
                 for t in self.transitions
             ],
@@ -433,6 +456,8 @@ class ModeAnalysis:
                     "component": c.component,
                     "dimension": c.dimension,
                     "note": c.note,
+                    "certified": c.certified,
+                    "certificate": c.certificate,
                 }
                 for c in self.isolated
             ],
@@ -440,6 +465,7 @@ class ModeAnalysis:
             "certified": self.certified,
             "outline": list(self.outline),
             "complex_count": self.complex_count,
+            "unproved": list(self.unproved),
         }
 
     @classmethod
@@ -457,7 +483,8 @@ class ModeAnalysis:
                 Transition(int(t["id"]), tuple(int(x) for x in t["modes"]),
                            tuple(float(x) for x in t["theta"]), float(t["residual"]),
                            int(t.get("dimension", 0)),
-                           tuple(tuple(float(x) for x in p) for p in t.get("samples", ())))
+                           tuple(tuple(float(x) for x in p) for p in t.get("samples", ())),
+                           bool(t.get("certified", True)), str(t.get("certificate", "")))
                 for t in data["transitions"]
             )  # fmt: skip
             complex_components = tuple(
@@ -491,6 +518,8 @@ class ModeAnalysis:
                         int(c["component"]),
                         None if c.get("dimension") is None else int(c["dimension"]),
                         str(c.get("note", "")),
+                        bool(c.get("certified", True)),
+                        str(c.get("certificate", "")),
                     )
                     for c in data.get("isolated_configurations", ())
                 ),
@@ -498,6 +527,7 @@ class ModeAnalysis:
                 certified=bool(data.get("certified", True)),
                 outline=tuple(data.get("outline", ())),
                 complex_count=data.get("complex_count"),
+                unproved=tuple(data.get("unproved", ())),
             )
         except KeyError as exc:
             raise ValueError(f"mode analysis JSON: missing key {exc}") from None
@@ -536,6 +566,7 @@ def _mode_json(m: Mode) -> dict:
         "branches": [_branch_json(b) for b in m.branches],
         "search": m.search,
         "circuits": m.circuits,
+        "certificate": m.certificate,
     }
 
 
@@ -594,6 +625,7 @@ def _mode_from_json(d: Mapping) -> Mode:
         branches=tuple(_branch_from_json(b) for b in d.get("branches", ())),
         search=str(d.get("search", "")),
         circuits=None if d.get("circuits") is None else int(d["circuits"]),
+        certificate=str(d.get("certificate", "")),
     )
 
 

@@ -265,6 +265,8 @@ def modes_text(analysis: Analysis) -> list[str]:
                 "No motion mode found (not certified: components known only modulo a prime "
                 "were not searched for real points)."
             )
+        if m.engine != "none":
+            lines += certificate_text(m)
         return lines
     lines.append("")
     lines.append("  mode  DOF  1st-order  equations")
@@ -321,6 +323,7 @@ def modes_text(analysis: Analysis) -> list[str]:
             lines.append(f"      {c.reason}")
     else:
         lines.append("Components without real points: none")
+    lines += certificate_text(m)
     paper = analysis.qme.paper if analysis.qme is not None else ()
     if paper:
         lines.append("")
@@ -347,6 +350,38 @@ def modes_text(analysis: Analysis) -> list[str]:
                     initial_indent="      ",
                     subsequent_indent="        ",
                 )
+    return lines
+
+
+def certificate_text(m: ModeAnalysis) -> list[str]:
+    """How each mode, isolated configuration and transition was proved, and the verdict."""
+
+    def wrap(text: str) -> list[str]:
+        return textwrap.wrap(text, 92, initial_indent="  ", subsequent_indent="      ")
+
+    lines = ["", "Certificate:"]
+    for mode in m.modes:
+        lines += wrap(f"mode {mode.id}: {mode.certificate or mode.route}")
+    for c in m.isolated:
+        if c.certificate:
+            lines += wrap(f"isolated configuration {c.id}: {c.certificate}")
+    texts = {t.certificate for t in m.transitions if t.certificate}
+    if len(texts) == 1 and len(m.transitions) > 1 and all(t.dimension == 0 for t in m.transitions):
+        lines += wrap(f"transitions 1-{len(m.transitions)}: each {next(iter(texts))}")
+    else:
+        for t in m.transitions:
+            if t.certificate:
+                lines += wrap(f"transition {t.id}: {t.certificate}")
+    if m.certified:
+        lines += wrap(
+            "certified: every component (its dimension and equations), every rigid assembly "
+            "(point of a zero-dimensional component) and every transition is proved; every "
+            "configuration shown closes the loop by forward kinematics"
+        )
+    else:
+        lines += wrap("NOT CERTIFIED: see the lines above for what is not proved")
+    for claim in m.unproved:
+        lines += wrap(f"not proved: {claim}")
     return lines
 
 
