@@ -435,3 +435,38 @@ def test_an_rrrrs_with_coaxial_joints_gets_its_motion(singular):
     for s in (s for m in found.modes for s in m.samples):
         end = chain_frames(rows, s.theta)[-1]
         assert np.linalg.norm(end[:3, 3] - mech.dh.center) < 1e-9
+
+
+def test_coaxial_joints_are_merged_and_each_assembly_gives_its_own_mode(singular):
+    """COAXIAL_34 with the automatic route: merging joints 3 and 4 leaves an RRRS, rigid;
+    each of its real assemblies turned about the common axis is a 1-DOF mode of its own.
+    Two real assemblies (one by hand, theta1 = 0, theta2 = pi/2; the other found here by
+    least squares on hand-written products, with theta3 + theta4 as one joint), so two
+    certified modes, never one."""
+    mech = parse_mechanism(COAXIAL_34, source="c.toml")
+    rows = [(float(j.alpha), float(j.a), float(j.d)) for j in mech.exact_joints()]
+    center = mech.dh.center
+
+    def residual(q):  # theta1, theta2, theta3 + theta4 (theta4 = 0)
+        return chain_frames(rows, [q[0], q[1], q[2], 0.0])[-1][:3, 3] - center
+
+    rng = np.random.default_rng(5)
+    tight = {"xtol": 1e-15, "ftol": 1e-15, "gtol": 1e-15}
+    assemblies = []
+    for _ in range(60):
+        fit = least_squares(residual, rng.uniform(-PI, PI, 3), **tight)
+        if np.abs(residual(fit.x)).max() < 1e-10:
+            z = np.exp(1j * fit.x[:2])
+            if not any(np.abs(z - a).max() < 1e-6 for a in assemblies):
+                assemblies.append(z)
+    assert len(assemblies) == 2
+    found = find_modes_general(mech, deadline=Deadline.after(120))
+    assert found.certified and sorted(m.dof for m in found.modes) == [1, 1]
+    assert any("merged into one joint" in n for n in found.engine_notes)
+    for mode in found.modes:
+        assert set(mode.locked) == {"theta1", "theta2"}
+        z = np.exp(1j * np.array([mode.locked["theta1"], mode.locked["theta2"]]))
+        assert any(np.abs(z - a).max() < 1e-7 for a in assemblies)
+        for s in mode.samples:
+            end = chain_frames(rows, s.theta)[-1]
+            assert np.linalg.norm(end[:3, 3] - center) < 1e-9

@@ -199,8 +199,8 @@ class MsolveRigidity:
             certified=True,
             notes=tuple(notes),
             certificate=(
-                "msolve: the loop ideal is zero-dimensional (a Groebner basis over Q, checked "
-                "by its rational parametrisation); every real point isolated in a certified box"
+                "msolve: the loop ideal is zero-dimensional; every real point isolated in a "
+                "certified box from msolve's rational parametrisation over Q"
             ),
         )
         real = every_real_point(solutions, ideal.ring, mechanism)

@@ -24,6 +24,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from loopmodes.algebra.decompose import minimal_primes
 from loopmodes.algebra.fields import MAX_FIELD_DEGREE, field_values
 from loopmodes.algebra.meetings import meeting
 from loopmodes.algebra.msolve import MsolveError, independent_set, ring_system
@@ -34,6 +35,8 @@ from loopmodes.algebra.polynomials import (
     variable_point,
 )
 from loopmodes.algebra.realpoints import SLICING, WORKERS, RealSampling, sample_real_points
+from loopmodes.algebra.singular import SingularError
+from loopmodes.algebra.unmerge import unmerged_generators
 from loopmodes.algebra.witness import on_positive_dimensional
 from loopmodes.analysis.assembly import (
     RigidPoints,
@@ -63,6 +66,7 @@ from loopmodes.kinematics.jacobian import first_order_dof
 from loopmodes.kinematics.joint_space import wrap_angle as wrap
 from loopmodes.kinematics.projection import project_to_loop
 from loopmodes.limits import DEFAULT_TIMEOUT, Deadline, TimeLimitExceeded
+from loopmodes.model.coaxial import coaxial_pair, merge_coaxial
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.tolerance import CLOSURE_TOLERANCE
 
@@ -148,48 +152,11 @@ def find_modes_general(
     start = time.perf_counter()
     timings: dict[str, float] = {}
     ideal, notes = exact_loop_ideal(mechanism)
-    order = AUTO_ORDER if engine == "auto" else (engine,)
-    found: Components | None = None
-    tried: set[str] = set()
-    for name in order:
-        candidate = registry.get(name)
-        if name in tried:
-            continue
-        if candidate is None:
-            if engine != "auto":
-                notes.append(f"engine {name}: not available")
-            continue
-        reason = candidate.supports(mechanism, ideal)
-        if reason is not None:
-            notes.append(f"engine {name} not used: {reason}")
-            continue
-        if name == "singular" and engine == "auto":
-            outcome = race_exact(registry, order, mechanism, ideal, deadline, say=say)
-            tried |= set(outcome.tried)
-            notes += list(outcome.notes)
-            timings.update(outcome.timings)
-            found = outcome.found
-            if found is None:
-                continue
-            break
-        fraction = _SHARES.get(name, 0.5)
-        share = deadline.share(fraction if name != order[-1] else 0.9)
-        say(f"components ({name})")
-        t = time.perf_counter()
-        try:
-            found = candidate.run(mechanism, ideal, share)
-        except LoopCannotClose as exc:
-            raise InputError(f"the loop cannot close anywhere: {exc}", source=mechanism.source,
-                             field="joints") from None  # fmt: skip
-        except EngineDeclined as exc:
-            notes.append(str(exc))
-            continue
-        except TimeLimitExceeded as exc:
-            notes.append(f"engine {name}: {exc}; falling back")
-            continue
-        finally:
-            timings[name] = time.perf_counter() - t
-        break
+    found = None
+    if engine == "auto":
+        found = merged_components(mechanism, ideal, registry, deadline, say, notes, timings)
+    if found is None:
+        found = decompose(mechanism, ideal, engine, registry, deadline, say, notes, timings)
     if found is None:
         say("numerical route")
         t = time.perf_counter()
@@ -292,6 +259,141 @@ def find_modes_general(
         complex_count=found.complex_count,
         unproved=unproved_claims(components, reals, meetings, isolated) if certified else (),
     )
+
+
+def merged_components(mechanism: Mechanism, ideal, registry, deadline: Deadline, say,
+                      notes: list, timings: dict) -> Components | None:  # fmt: skip
+    """The components of a loop with two coaxial neighbouring joints, from those of the
+    loop with the two merged (`loopmodes.model.coaxial`; each component times the circle
+    of the second joint, `loopmodes.algebra.unmerge`).
+
+    Returns
+    -------
+    Components or None
+        None when the loop has no coaxial pair, or the merged loop cannot be used (its
+        exact ideal is over another field, or no engine decomposes it into primes); the
+        caller then decomposes the loop itself.
+
+    Raises
+    ------
+    InputError
+        If the merged loop, hence the loop, cannot close anywhere.
+    """
+    k = coaxial_pair(mechanism)
+    if k is None or ideal is None:
+        return None
+    merge = merge_coaxial(mechanism, k)
+    merged_ideal, _ = exact_loop_ideal(merge.merged)
+    if merged_ideal is None or merged_ideal.ring.minpoly != ideal.ring.minpoly:
+        notes.append(f"{merge.describe()}: not used (the merged loop's field differs)")
+        return None
+    inner: list[str] = []
+    try:
+        found = merged_components(merge.merged, merged_ideal, registry, deadline, say, inner,
+                                  timings)  # fmt: skip
+        if found is None:
+            found = decompose(merge.merged, merged_ideal, "auto", registry, deadline.share(0.7),
+                              say, inner, timings)  # fmt: skip
+    except InputError as exc:
+        raise InputError(f"{exc.message} ({merge.describe()})", source=mechanism.source,
+                         field="joints") from None  # fmt: skip
+    if found is None or isinstance(found, ModeAnalysis):
+        notes.append(f"{merge.describe()}: the merged loop was not decomposed; the loop is")
+        return None
+    parts = list(found.components)
+    split = ""
+    if len(parts) == 1 and parts[0].dimension == 0 and (parts[0].degree or 0) > 1:
+        # msolve lists the merged loop's assemblies as one point set; split it into primes
+        try:
+            primes = minimal_primes(merged_ideal, timeout=max(1.0, deadline.share(0.3).remaining()))
+        except SingularError as exc:
+            notes.append(f"{merge.describe()}: its assemblies not split into primes ({exc})")
+            return None
+        parts = [replace(parts[0], index=j, generators=p.generators, degree=p.degree,
+                         certificate=f"{parts[0].certificate}; split into minimal primes by "
+                         "Singular's minAssGTZ")
+                 for j, p in enumerate(primes, start=1)]  # fmt: skip
+        split = f"; its {len(parts)} prime point set(s) by Singular's minAssGTZ"
+    try:
+        images = unmerged_generators([c.generators for c in parts], merged_ideal.ring,
+                                     ideal.ring, merge.joint, merge.sign,
+                                     timeout=max(1.0, deadline.share(0.3).remaining()))  # fmt: skip
+    except (SingularError, ValueError) as exc:
+        notes.append(f"{merge.describe()}: not used ({exc})")
+        return None
+    how = merge.describe()
+    components = tuple(
+        replace(c, index=j, dimension=c.dimension + 1, generators=g, ring=ideal.ring,
+                degree=None, notes=(*c.notes, how),
+                certificate=f"{c.certificate}; {how}")
+        for j, (c, g) in enumerate(zip(parts, images, strict=True), start=1)
+    )  # fmt: skip
+    summary = (
+        f"{how}: the merged loop answered by the {found.engine} route{split}; "
+        f"{len(components)} component(s) of dimensions {[c.dimension for c in components]}"
+    )
+    return Components(found.engine, components, (*inner, *found.notes, summary),
+                      found.certified, found.field, {})  # fmt: skip
+
+
+def decompose(mechanism: Mechanism, ideal, engine: str, registry, deadline: Deadline, say,
+              notes: list, timings: dict):  # fmt: skip
+    """The components by the engines of ``registry`` in order (``engine="auto"``:
+    `AUTO_ORDER`, with Singular raced against the witness slice and the modular outline),
+    the first that answers; None if none does. Appends to ``notes`` and ``timings``.
+
+    Returns
+    -------
+    Components or ModeAnalysis or None
+
+    Raises
+    ------
+    InputError
+        If an engine proves that the loop cannot close anywhere.
+    """
+    order = AUTO_ORDER if engine == "auto" else (engine,)
+    found: Components | None = None
+    tried: set[str] = set()
+    for name in order:
+        candidate = registry.get(name)
+        if name in tried:
+            continue
+        if candidate is None:
+            if engine != "auto":
+                notes.append(f"engine {name}: not available")
+            continue
+        reason = candidate.supports(mechanism, ideal)
+        if reason is not None:
+            notes.append(f"engine {name} not used: {reason}")
+            continue
+        if name == "singular" and engine == "auto":
+            outcome = race_exact(registry, order, mechanism, ideal, deadline, say=say)
+            tried |= set(outcome.tried)
+            notes += list(outcome.notes)
+            timings.update(outcome.timings)
+            found = outcome.found
+            if found is None:
+                continue
+            break
+        fraction = _SHARES.get(name, 0.5)
+        share = deadline.share(fraction if name != order[-1] else 0.9)
+        say(f"components ({name})")
+        t = time.perf_counter()
+        try:
+            found = candidate.run(mechanism, ideal, share)
+        except LoopCannotClose as exc:
+            raise InputError(f"the loop cannot close anywhere: {exc}", source=mechanism.source,
+                             field="joints") from None  # fmt: skip
+        except EngineDeclined as exc:
+            notes.append(str(exc))
+            continue
+        except TimeLimitExceeded as exc:
+            notes.append(f"engine {name}: {exc}; falling back")
+            continue
+        finally:
+            timings[name] = time.perf_counter() - t
+        break
+    return found
 
 
 def numerical_route(
