@@ -470,3 +470,37 @@ def test_coaxial_joints_are_merged_and_each_assembly_gives_its_own_mode(singular
         for s in mode.samples:
             end = chain_frames(rows, s.theta)[-1]
             assert np.linalg.norm(end[:3, 3] - center) < 1e-9
+
+
+def test_numerical_route_does_not_merge_modes(singular):
+    """With no engine, the numerical route groups real configurations by component
+    (Galois orbits on fibres, joined by traced curves): the parallelogram's two modes, the
+    rhombus's three and the coaxial RRRRS's two stay apart (answers from the literature and
+    the hand derivations above), and a Grashof four-bar's two circuits (one component,
+    Grashof's criterion: 2 + 4 < 3 + 7/2) stay one mode."""
+    cases = {
+        "planar-parallelogram": (loopmodes.load("planar-parallelogram"), 2),
+        "planar-rhombus": (loopmodes.load("planar-rhombus"), 3),
+        "coaxial": (parse_mechanism(COAXIAL_34, source="c.toml"), 2),
+    }
+    for name, (mech, count) in cases.items():
+        found = find_modes_general(mech, engines={}, deadline=Deadline.after(120))
+        assert found.engine == "numerical" and not found.certified, name
+        assert [m.dof for m in found.modes] == [1] * count, name
+    parallelogram = find_modes_general(loopmodes.load("planar-parallelogram"), engines={},
+                                       deadline=Deadline.after(120))  # fmt: skip
+    on_parallelogram = [
+        all(abs(np.exp(1j * s.theta[2]) - np.exp(1j * s.theta[0])) < 1e-7
+            and abs(np.exp(1j * s.theta[1]) + np.exp(-1j * s.theta[0])) < 1e-7
+            for s in m.samples)
+        for m in parallelogram.modes
+    ]  # fmt: skip
+    assert sorted(on_parallelogram) == [False, True]  # theta = (phi, pi - phi, phi, pi - phi)
+    grashof = parse_mechanism(
+        'name = "grashof"\n'
+        + "".join(f'[[joints]]\nalpha = 0\na = "{a}"\nd = 0\n' for a in ("4", "2", "3", "7/2"))
+        + '[closure]\ntype = "rigid"\n',
+        source="grashof.toml",
+    )
+    found = find_modes_general(grashof, engines={}, deadline=Deadline.after(120))
+    assert [m.dof for m in found.modes] == [1] and found.modes[0].circuits == 2

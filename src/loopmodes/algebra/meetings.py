@@ -22,7 +22,7 @@ from loopmodes.algebra.msolve import (
 )
 from loopmodes.algebra.realpoints import RealSampling, every_real_point, sample_real_points
 from loopmodes.algebra.ring import Ring
-from loopmodes.limits import Deadline
+from loopmodes.limits import Deadline, TimeLimitExceeded
 from loopmodes.model.mechanism import Mechanism
 
 
@@ -80,5 +80,9 @@ def meeting(
     dimension = -1 if independent is None else len(independent)
     if dimension < 0:
         return Meeting(pair, -1, None)
-    real = sample_real_points(generators, ring, dimension, mechanism, deadline=deadline, points=8)
+    try:
+        real = sample_real_points(generators, ring, dimension, mechanism, deadline=deadline,
+                                  points=8)  # fmt: skip
+    except (MsolveTimeout, TimeLimitExceeded):
+        return Meeting(pair, None, None)
     return Meeting(pair, dimension, real)

@@ -257,6 +257,7 @@ def run_msolve(
     timeout: float,
     parametrize: bool = False,
     leading_ideal: bool = False,
+    eliminate: int = 0,
     binary=None,
 ) -> tuple[str, float]:
     """Run msolve on a system and return its output text and the wall time.
@@ -269,6 +270,9 @@ def run_msolve(
         Ask for the rational parametrisation (``-P 1``).
     leading_ideal : bool
         Ask for the leading monomials of a Gröbner basis (``-g 1``).
+    eliminate : int
+        With k > 0, the reduced Gröbner basis of the ideal's intersection with the ring of
+        the last variables: the first k are eliminated (``-e k -g 2``).
 
     Raises
     ------
@@ -285,6 +289,8 @@ def run_msolve(
             command += ["-P", "1"]
         if leading_ideal:
             command += ["-g", "1"]
+        if eliminate:
+            command += ["-e", str(eliminate), "-g", "2"]
         environment = dict(os.environ, OMP_WAIT_POLICY="passive", OMP_NUM_THREADS="1")
         start = time.monotonic()
         try:
@@ -488,6 +494,35 @@ def independent_set_mod_p(
             raise MsolveFailed(f"unknown names {sorted(names)} in msolve's leading ideal")
         supports.append(names)
     return largest_independent_set(supports, system.variables)
+
+
+def elimination_basis(system: MsolveSystem, eliminate: int, *, timeout: float,
+                      binary=None) -> tuple[Terms, ...]:  # fmt: skip
+    """The reduced Gröbner basis of the ideal's intersection with the ring of the variables
+    after the first ``eliminate`` (msolve, over Q; its multi-modular lift is msolve's own).
+
+    Returns
+    -------
+    tuple of Terms
+        Over the last ``len(variables) - eliminate`` variables; ``(({}: 1),)`` style unit
+        ideal as a constant polynomial.
+
+    Raises
+    ------
+    MsolveNotFound, MsolveTimeout, MsolveFailed
+    """
+    if not 0 < eliminate < len(system.variables):
+        raise ValueError(f"eliminate must be in 1..{len(system.variables) - 1}, got {eliminate}")
+    text, _ = run_msolve(system, timeout=timeout, eliminate=eliminate, binary=binary)
+    body = "".join(line for line in text.splitlines() if not line.lstrip().startswith("#"))
+    body = body.strip()
+    if not (body.startswith("[") and body.endswith("]:")):
+        raise MsolveFailed(f"unexpected elimination basis from msolve: {body[:200]!r}")
+    names = system.variables[eliminate:]
+    try:
+        return tuple(polynomial_terms(part, names) for part in body[1:-2].split(",") if part)
+    except ValueError as exc:
+        raise MsolveFailed(f"unreadable elimination basis from msolve: {exc}") from None
 
 
 DIMENSION_PRIMES = (DIMENSION_PRIME, 2147483629, 1073741789)

@@ -509,12 +509,12 @@ def circuit_count(branches, revolute: np.ndarray, touch: float = 1e-3) -> int:
         for b, second in enumerate(branches):
             if a == b or not len(ends):
                 continue
-            if _near_polyline(ends, second.points, revolute) < touch:
+            if polyline_distance(ends, second.points, revolute) < touch:
                 group[root(a)] = root(b)
     return len({root(k) for k in range(len(branches))})
 
 
-def _near_polyline(points: np.ndarray, line: np.ndarray, revolute: np.ndarray) -> float:
+def polyline_distance(points: np.ndarray, line: np.ndarray, revolute: np.ndarray) -> float:
     """Smallest distance from the points (P, n) to the segments of a polyline (N, n),
     angles compared modulo 2 pi."""
     start, step = line[:-1], np.diff(line, axis=0)

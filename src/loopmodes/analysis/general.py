@@ -60,6 +60,7 @@ from loopmodes.analysis.engines import (
 )
 from loopmodes.analysis.local import RADIUS, local_mobilities
 from loopmodes.analysis.result import ModeAnalysis
+from loopmodes.analysis.separation import group_by_orbits
 from loopmodes.errors import AnalysisError, InputError
 from loopmodes.kinematics.forward import loop_residual
 from loopmodes.kinematics.jacobian import first_order_dof
@@ -205,7 +206,9 @@ def find_modes_general(
         _refuse(mechanism, components, reals, smallest)
     say("meetings of the modes")
     t = time.perf_counter()
+    # numerical components are all written by the loop equations: no meeting to compute
     real_components = [c for c in components if c.dimension >= 1 and c.exact
+                       and c.route != "numerical"
                        and reals.get(c.index) is not None and reals[c.index].count]  # fmt: skip
     pairs = [(first, second) for k, first in enumerate(real_components)
              for second in real_components[k + 1 :]]  # fmt: skip
@@ -399,15 +402,17 @@ def decompose(mechanism: Mechanism, ideal, engine: str, registry, deadline: Dead
 def numerical_route(
     mechanism: Mechanism, ideal, deadline: Deadline, seed: int = 0
 ) -> Components | None:
-    """The last route, when no engine answered: the whole configuration set as one mode,
-    from configurations found numerically.
+    """The last route, when no engine answered: modes from configurations found
+    numerically, grouped by component.
 
     Taken only when the dimension d >= 1 of the configuration set is known (msolve,
     modulo a prime) and some configuration found by projecting random starts onto the
     loop has first-order DOF d: there the loop moves with d DOF (a point of a
-    d-dimensional component where the Jacobian has its smallest rank). Modes are then
-    traced from those configurations like any other's, and verified by forward
-    kinematics; which components they belong to is not known.
+    d-dimensional component where the Jacobian has its smallest rank). The real points of
+    a few fibres are grouped by the component they lie on (Galois orbits, linked by
+    tracing: `loopmodes.analysis.separation`), one mode per group; modes are then traced
+    like any other's and verified by forward kinematics. If no fibre can be solved, every
+    configuration found is one set.
 
     Parameters
     ----------
@@ -419,7 +424,8 @@ def numerical_route(
     Returns
     -------
     Components or None
-        One component (route ``"numerical"``, not certified) with its real points.
+        One component per group (route ``"numerical"``, not certified) with its real
+        points.
     """
     if ideal is None or deadline.expired():
         return None
@@ -450,31 +456,40 @@ def numerical_route(
         f"{_NUMERIC_STARTS} random starts onto the loop, {smooth} of them with first-order "
         f"DOF {dimension} (the loop moves there); those of lower first-order DOF left out"
     )
-    component = Component(
-        index=1,
-        dimension=dimension,
-        generators=ideal.generators,
-        ring=ideal.ring,
-        degree=None,
-        route="numerical",
-        certified=False,
-        notes=(seen, "the mode is every configuration found, written by the loop equations"),
-        certificate=(
+    moving = closed[dofs[dofs >= dimension] == dimension]
+    grouping = group_by_orbits(mechanism, ideal, independent, deadline=deadline.share(0.3),
+                               seed=seed, extra=moving)  # fmt: skip
+    if grouping is not None and grouping.groups:
+        groups = list(grouping.groups)
+        how = grouping.describe()
+        certificate = (
+            "not certified: the real configurations of one group of Galois orbits on fibres "
+            "(one component by Hilbert's irreducibility theorem, probabilistic), traced; its "
+            "own equations are not known (the loop equations are shown)"
+        )
+        search = f"real points of fibres ({how})"
+    else:
+        groups = [closed]
+        how = "every configuration found numerically, as one set (no fibre was solved)"
+        certificate = (
             "not certified: configurations found numerically where the loop moves with "
             f"{dimension} DOF, traced; how many components they lie on and their equations "
             "are not known"
-        ),
-    )
-    real = RealSampling(
-        points=closed,
-        residuals=loop_residual(mechanism, closed),
-        inputs=(),
-        slices=0,
-        complete=False,
-        search=f"{len(closed)} configuration(s) of a numerical search "
-        f"({_NUMERIC_STARTS} random starts projected onto the loop)",
-    )
-    return Components("numerical", (component,), (seen,), False, ideal.ring.field_text(), {1: real})
+        )
+        search = (f"{len(closed)} configuration(s) of a numerical search "
+                  f"({_NUMERIC_STARTS} random starts projected onto the loop)")  # fmt: skip
+    components, reals = [], {}
+    for k, points in enumerate(groups, start=1):
+        components.append(Component(
+            index=k, dimension=dimension, generators=ideal.generators, ring=ideal.ring,
+            degree=None, route="numerical", certified=False,
+            notes=(seen, how, "the mode is written by the loop equations"),
+            certificate=certificate))  # fmt: skip
+        reals[k] = RealSampling(points=points, residuals=loop_residual(mechanism, points),
+                                inputs=(), slices=grouping.fibres if grouping else 0,
+                                complete=False, search=search)  # fmt: skip
+    return Components("numerical", tuple(components), (seen, how), False,
+                      ideal.ring.field_text(), reals)  # fmt: skip
 
 
 def numerical_closure_search(

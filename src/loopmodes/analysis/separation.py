@@ -1,0 +1,294 @@
+"""Real configurations grouped by the component they lie on, for the numerical route.
+
+When no engine decomposes a loop, the numerical route must not call two modes one. On a
+fibre where the input joints are held at rational values the configuration set is finite;
+the eliminant of a random integer linear form L on it (msolve's elimination basis) has
+irreducible factors over Q that are the Galois orbits of the fibre's points, and each real
+point belongs to the factor with a real root at its value of L. The points of one
+Q-irreducible component form one orbit on all fibres but a thin set (Hilbert's
+irreducibility theorem), so points in different orbits lie on different components
+(probabilistic: an unlucky fibre can split one component's orbit, never merge two). Several
+fibres are taken along one curve (all inputs but the last held at the same values, the
+last varied over stratified values) and linked by tracing that curve from every real
+fibre point: a traced curve stays on one component, so the orbits it passes through
+belong to one component. Each group of linked orbits is one mode of the numerical route.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+
+import numpy as np
+
+from loopmodes.algebra.evaluate import joint_equations
+from loopmodes.algebra.msolve import (
+    MsolveError,
+    MsolveSystem,
+    elimination_basis,
+    ring_system,
+    solve_system,
+)
+from loopmodes.algebra.realpoints import circle_point, joint_of, joint_values, random_fixings
+from loopmodes.algebra.terms import scaled_to_integers
+from loopmodes.analysis.assembly import fibre_equations, polyline_distance
+from loopmodes.kinematics.projection import project_to_loop
+from loopmodes.kinematics.tracing import trace_branch
+from loopmodes.limits import Deadline, TimeLimitExceeded
+from loopmodes.model.mechanism import Mechanism
+
+FIBRES = 4
+"""Fibres solved along the curve of the last input joint."""
+PAIR_FIBRES = 4
+"""Fibres added at most to decide whether two circuits lie on one component."""
+_ON = 5e-3  # rad: a point this near a traced polyline lies on its curve (steps of 0.04 rad
+# turning at most 12 degrees stray at most 0.002 from the curve)
+
+
+@dataclass(frozen=True)
+class Grouping:
+    """Real fibre configurations grouped by component.
+
+    Attributes
+    ----------
+    groups : tuple of numpy.ndarray
+        One array (N_k, n) of configurations per group (probably one component each).
+    fibres : int
+        Fibres solved.
+    orbits : int
+        Galois orbits with real points, over all fibres.
+    inputs : tuple of int
+        0-based input joints (the last one varied between fibres).
+    """
+
+    groups: tuple[np.ndarray, ...]
+    fibres: int
+    orbits: int
+    inputs: tuple[int, ...]
+
+    def describe(self) -> str:
+        """How the groups were made, for notes."""
+        return (
+            f"{len(self.groups)} group(s) of real configurations: {self.orbits} Galois "
+            f"orbit(s) with real points on {self.fibres} fibre(s) (msolve, the eliminant of a "
+            "random linear form factored over Q), joined where one traced curve or one "
+            "orbit passes through both"
+        )
+
+
+def group_by_orbits(
+    mechanism: Mechanism, ideal, independent, *, deadline: Deadline, seed: int = 0, extra=None
+) -> Grouping | None:
+    """Group real fibre configurations by the component they lie on (module docstring).
+
+    For a configuration set of dimension 1 every real circuit met (by a fibre or through
+    one of the ``extra`` configurations, e.g. of a numerical search) is traced, and two
+    circuits are one component's when a traced curve or a Galois orbit joins them. Two
+    circuits still apart get a fibre of their own (`PAIR_FIBRES` at most): a joint and a
+    rational angle that both circuits reach; there, a common orbit joins them, and
+    distinct orbits keep them apart (different components, up to an unlucky fibre).
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    ideal : LoopIdeal
+    independent : sequence of str
+        A largest independent set of loop variables (its size is the dimension).
+    deadline : Deadline
+    seed : int
+    extra : numpy.ndarray, shape (M, n), optional
+        Further configurations where the loop moves (used for dimension 1 only).
+
+    Returns
+    -------
+    Grouping or None
+        None if no fibre was solved.
+    """
+    kinds = mechanism.kinds
+    joints = sorted({joint_of(v) for v in independent})
+    held, varied = joints[:-1], joints[-1]
+    rng = np.random.default_rng(seed)
+    base = random_fixings(kinds, held, rng, mechanism.length_scale)
+    points: list[np.ndarray] = []
+    labels: list = []
+    solved = 0
+
+    def add_fibre(values: dict, key, fibre_joints) -> bool:
+        nonlocal solved
+        try:
+            found, orbits = _fibre(mechanism, ideal, values, fibre_joints, deadline,
+                                   seed + solved)  # fmt: skip
+        except (MsolveError, TimeLimitExceeded):
+            return False
+        solved += 1
+        points.extend(found)
+        labels.extend((key, j) for j in orbits)
+        return True
+
+    for k in range(FIBRES):
+        if deadline.expired():
+            break
+        values = {**base, **random_fixings(kinds, [varied], rng, mechanism.length_scale,
+                                           [(k, FIBRES)])}  # fmt: skip
+        add_fibre(values, k, joints)
+    if not solved:
+        return None
+    curves = len(independent) == 1
+    if curves and extra is not None:
+        points.extend(extra)
+        labels.extend(("search", k) for k in range(len(extra)))
+    equations = joint_equations(ideal.generators, ideal.ring, kinds)
+    indices = [j - 1 for j in held]
+    values = [_angle(base, j) for j in held]
+    curve = fibre_equations(equations, indices, values) if held else equations
+    revolute = mechanism.dh.revolute
+    parent: dict = {}
+    branches: list[np.ndarray] = []
+    owner: list = []  # the label each branch was traced from
+    meeting: set[int] = set()  # points on circuits of several groups
+
+    def root(x):
+        parent.setdefault(x, x)
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    def on(point, branch) -> bool:
+        return polyline_distance(point[None], branch, revolute) < _ON
+
+    def trace_all() -> None:
+        for k, p in enumerate(points):
+            if deadline.expired():
+                return
+            lying = {root(o) for b, o in zip(branches, owner, strict=True) if on(p, b)}
+            if len(lying) > 1:  # where circuits meet: no evidence, and in no group
+                meeting.add(k)
+                continue
+            if lying:
+                parent[root(labels[k])] = lying.pop()
+                continue
+            branch = trace_branch(
+                curve,
+                p,
+                revolute=revolute,
+                deadline=deadline,
+                input_joint=varied - 1,
+                bound=100 * mechanism.length_scale,
+            )
+            branches.append(branch.points)  # fmt: skip
+            owner.append(labels[k])
+            for j, q in enumerate(points):
+                if j == k or on(q, branch.points):
+                    parent[root(labels[j])] = root(labels[k])
+
+    trace_all()
+    apart: set = set()
+    for _ in range(PAIR_FIBRES if curves else 0):
+        classes = sorted({root(label) for label in labels}, key=str)
+        pair = next(((a, b) for i, a in enumerate(classes) for b in classes[i + 1 :]
+                     if (a, b) not in apart), None)  # fmt: skip
+        if pair is None or deadline.expired():
+            break
+        common = _common_angle(
+            [b for b, o in zip(branches, owner, strict=True) if root(o) == pair[0]],
+            [b for b, o in zip(branches, owner, strict=True) if root(o) == pair[1]],
+            revolute,
+        )
+        if common is None:
+            apart.add(pair)
+            continue
+        joint, angle = common
+        c, s = circle_point(float(np.tan(angle / 2)), 64)
+        if not add_fibre({f"c{joint + 1}": c, f"s{joint + 1}": s}, f"pair {len(apart)}",
+                         [joint + 1]):  # fmt: skip
+            apart.add(pair)
+            continue
+        trace_all()
+        if root(pair[0]) != root(pair[1]):
+            apart.add(pair)
+    groups: dict = {}
+    for k, (point, label) in enumerate(zip(points, labels, strict=True)):
+        if k not in meeting:
+            groups.setdefault(root(label), []).append(point)
+    return Grouping(
+        groups=tuple(np.array(g) for g in groups.values()),
+        fibres=solved,
+        orbits=len({label for label in labels if label[0] != "search"}),
+        inputs=tuple(j - 1 for j in joints),
+    )
+
+
+def _common_angle(first, second, revolute, near: float = 0.05, apart: float = 0.3):
+    """A joint (0-based) and an angle that curves of both lists reach (their points within
+    ``near`` rad of it) at configurations at least ``apart`` rad from each other (so that
+    the fibre there does not pass where the curves meet), or None."""
+    if not first or not second:
+        return None
+    a, b = np.concatenate(first), np.concatenate(second)
+    for joint in np.flatnonzero(revolute):
+        order = np.argsort(b[:, joint])
+        y = b[order, joint]
+        position = np.clip(np.searchsorted(y, a[:, joint]), 1, len(y) - 1)
+        for k in np.argsort(np.abs(y[position] - a[:, joint])):
+            nearest = order[position[k]]
+            if abs(y[position[k]] - a[k, joint]) >= near:
+                break
+            gap = np.abs(np.angle(np.exp(1j * (a[k] - b[nearest]))))
+            if gap[revolute].max() > apart:
+                return int(joint), float(a[k, joint])
+    return None
+
+
+def _angle(fixed: dict, joint: int) -> float:
+    return float(np.arctan2(float(fixed[f"s{joint}"]), float(fixed[f"c{joint}"])))
+
+
+def _fibre(mechanism: Mechanism, ideal, fixed, joints, deadline: Deadline, seed: int = 0):
+    """The real points of one fibre (verified, on the loop) and their orbit labels: the
+    irreducible factor over Q, of the eliminant of a random linear form L, whose real
+    root is L at the point."""
+    import flint
+
+    ring = ideal.ring
+    system = ring_system(ideal.generators, ring, fixed=fixed)
+    seconds = max(1e-3, deadline.remaining()) if np.isfinite(deadline.remaining()) else 600.0
+    answer = solve_system(system, timeout=seconds)
+    if not answer.zero_dimensional or not answer.boxes:
+        return np.zeros((0, mechanism.n_joints)), []
+    rng = np.random.default_rng(seed)
+    v = len(ring.variables)
+    weights = [int(x) for x in rng.integers(1, 10, size=v)]
+    names = (*system.variables, "L")
+    form = {tuple([0] * len(system.variables) + [1]): Fraction(1)}
+    for k, c in enumerate(weights):
+        exponent = [0] * len(names)
+        exponent[k] = 1
+        form[tuple(exponent)] = Fraction(-c)
+    polynomials = [{(*e, 0): c for e, c in p.items()} for p in system.polynomials]
+    extended = MsolveSystem(names, (*polynomials, form))
+    basis = elimination_basis(extended, len(system.variables), timeout=seconds)
+    if len(basis) != 1:
+        return np.zeros((0, mechanism.n_joints)), []
+    terms = scaled_to_integers(basis[0])
+    degree = max(e[0] for e in terms)
+    eliminant = flint.fmpz_poly([int(terms.get((k,), 0)) for k in range(degree + 1)])
+    factors = [f for f, _ in eliminant.factor()[1]]
+    roots = [[float(r.real.mid()) for r, _ in f.complex_roots() if r.imag == 0] for f in factors]
+    x = answer.midpoints()
+    if not ring.is_rational:
+        w = x[:, v]
+        keep = np.abs(w - float(ring.parameter_value)) < 1e-6 * max(1.0, abs(ring.parameter_value))
+        x = x[keep]
+    values = x[:, :v] @ np.array(weights, dtype=float)
+    labels = [
+        int(np.argmin([min((abs(r - value) for r in rs), default=np.inf) for rs in roots]))
+        for value in values
+    ]
+    theta = joint_values(mechanism.kinds, ring.variables, x[:, :v])
+    mask = np.zeros(mechanism.n_joints, dtype=bool)
+    mask[[j - 1 for j in joints]] = True
+    projected = project_to_loop(mechanism, theta, fixed=mask)
+    keep = projected.closed & (projected.moved < 1e-6)
+    kept = [label for label, k in zip(labels, keep, strict=True) if k]
+    return np.array(projected.theta[keep]), kept
