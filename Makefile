@@ -39,6 +39,7 @@ bench: $(VENV)/.demo-installed
 	$(BIN)/python benchmarks/bench_solve.py
 	$(BIN)/python benchmarks/bench_modes.py
 	$(BIN)/python benchmarks/bench_sweep.py
+	$(BIN)/python benchmarks/bench_certify.py
 
 clean:
 	rm -rf $(VENV) $(OUT) build src/*.egg-info .pytest_cache .ruff_cache

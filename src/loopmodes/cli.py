@@ -170,12 +170,15 @@ def _parser() -> argparse.ArgumentParser:
         default="auto",
         help=(
             "route to the components. 'auto': for an RRRRS the structured route (factor "
-            "the QME exactly, milliseconds), for any other loop msolve's rigidity check, "
-            "then Singular's minimal primes, then a witness slice or the modular outline "
-            "(labelled not certified) if Singular does not finish. 'structured': the RRRRS "
-            "route only. 'singular': minimal primes of the loop ideal (for an RRRRS checked "
-            "against the structured route, which answers if Singular is missing or slow). "
-            "'msolve', 'witness', 'modular': that engine alone"
+            "the QME exactly, milliseconds); for any other loop (coaxial neighbouring "
+            "joints merged first) the elimination route where it proves the answer "
+            "(planar and spherical loops of any length, four-joint loops), msolve's "
+            "rigidity check, then Singular's minimal primes, then a witness slice or the "
+            "modular outline (labelled not certified) if Singular does not finish, and the "
+            "numerical route last. 'structured': the RRRRS route only. 'singular': minimal "
+            "primes of the loop ideal (for an RRRRS checked against the structured route, "
+            "which answers if Singular is missing or slow). 'elimination', 'msolve', "
+            "'witness', 'modular': that engine alone"
         ),
     )
     _output_arguments(p)
