@@ -40,13 +40,13 @@ Engines:
 
 `AUTO_ORDER` is the order of ``engine="auto"``: the elimination route where it proves the
 answer (it declines in a fraction of a second otherwise), msolve's rigidity check, the
-structured route where it applies, then
-`race_exact`: Singular with `SINGULAR_SHARE` of the time left, and, once it has used
-`WITNESS_AFTER` seconds of processor time without finishing, the witness slice beside it,
-and the modular outline (lifted to Q) if the witness slice cannot answer. Once one of
-these has answered (a single top-dimensional component, or every modular component lifted
-and checked over Q), Singular is stopped when it has used `EXACT_WAIT` seconds of
-processor time; the result then says that it is not certified and why. Both waits count
+structured route where it applies, then `race_exact` (in `RACE_SHARE` of the time left):
+Singular with `SINGULAR_SHARE` of it, and, once it has used `WITNESS_AFTER` seconds of
+processor time without finishing, the witness slice beside it, and the modular outline
+(lifted to Q) if the witness slice cannot answer. Once one of these has answered (a
+single top-dimensional component, or every modular component lifted and checked over Q),
+Singular is stopped when it has used `EXACT_WAIT` seconds of processor time; the result
+then says that it is not certified and why. Both waits count
 Singular's own processor time (`loopmodes.limits.ProcessClock`), not the wall clock, so
 whether Singular's exact answer is waited for does not depend on how busy the machine is.
 ``engine="singular"`` gives Singular the whole budget.
@@ -77,15 +77,18 @@ from loopmodes.limits import Deadline, ProcessClock, TimeLimitExceeded
 from loopmodes.model.mechanism import Mechanism
 
 AUTO_ORDER = ("elimination", "msolve", "structured", "singular", "witness", "modular")
-SINGULAR_SHARE = 0.4
-"""Share of the time left that Singular gets before the modular outline takes over."""
+RACE_SHARE = 0.5
+"""Share of the time left that the whole race may take, so that the numerical route, if it
+must answer, still has time to group its configurations by component."""
+SINGULAR_SHARE = 0.8
+"""Share of the race's time that Singular gets."""
 WITNESS_AFTER = 2.0
 """Processor seconds Singular runs alone before the witness slice starts beside it."""
 EXACT_WAIT = 4.0
 """Processor seconds of Singular after which it is stopped once a probabilistic route has
 answered (so that hard loops answer in seconds, not after the whole Singular share)."""
-BACKUP_SHARES = {"witness": 0.2, "modular": 0.6}
-"""Share of the time left of the routes raced beside Singular."""
+BACKUP_SHARES = {"witness": 0.4, "modular": 0.9}
+"""Share of the race's time left of the routes raced beside Singular."""
 
 
 class EngineDeclined(AnalysisError):
@@ -620,10 +623,10 @@ def race_exact(
             return
         say(f"components ({name})")
         if name == "singular":
-            share = deadline.share(SINGULAR_SHARE)
+            share = race.share(SINGULAR_SHARE)
             options = {"cancel": stop_singular, "clocks": clocks}
         else:
-            share = deadline.share(BACKUP_SHARES[name])
+            share = race.share(BACKUP_SHARES[name])
             options = {"cancel": stop_all} if name == "modular" else {}
         started[name] = time.monotonic()
         running[pool.submit(registry[name].run, mechanism, ideal, share, **options)] = name
@@ -642,6 +645,7 @@ def race_exact(
             launch("modular")
 
     clocks: list[ProcessClock] = []
+    race = deadline.share(RACE_SHARE)
 
     def singular_seconds() -> float:
         return max((c.seconds() for c in clocks), default=0.0)

@@ -457,7 +457,7 @@ def numerical_route(
         f"DOF {dimension} (the loop moves there); those of lower first-order DOF left out"
     )
     moving = closed[dofs[dofs >= dimension] == dimension]
-    grouping = group_by_orbits(mechanism, ideal, independent, deadline=deadline.share(0.3),
+    grouping = group_by_orbits(mechanism, ideal, independent, deadline=deadline.share(0.6),
                                seed=seed, extra=moving)  # fmt: skip
     if grouping is not None and grouping.groups:
         groups = list(grouping.groups)

@@ -37,7 +37,7 @@ from loopmodes.kinematics.tracing import trace_branch
 from loopmodes.limits import Deadline, TimeLimitExceeded
 from loopmodes.model.mechanism import Mechanism
 
-FIBRES = 4
+FIBRES = 2
 """Fibres solved along the curve of the last input joint."""
 PAIR_FIBRES = 4
 """Fibres added at most to decide whether two circuits lie on one component."""
@@ -59,21 +59,30 @@ class Grouping:
         Galois orbits with real points, over all fibres.
     inputs : tuple of int
         0-based input joints (the last one varied between fibres).
+    unplaced : int
+        Configurations on no traced curve when the time ran out (in no group).
     """
 
     groups: tuple[np.ndarray, ...]
     fibres: int
     orbits: int
     inputs: tuple[int, ...]
+    unplaced: int = 0
 
     def describe(self) -> str:
         """How the groups were made, for notes."""
-        return (
+        text = (
             f"{len(self.groups)} group(s) of real configurations: {self.orbits} Galois "
             f"orbit(s) with real points on {self.fibres} fibre(s) (msolve, the eliminant of a "
             "random linear form factored over Q), joined where one traced curve or one "
             "orbit passes through both"
         )
+        if self.unplaced:
+            text += (
+                f"; {self.unplaced} configuration(s) on no traced curve when the time ran "
+                "out are in no group (a mode through them only would be missing)"
+            )
+        return text
 
 
 def group_by_orbits(
@@ -146,6 +155,7 @@ def group_by_orbits(
     branches: list[np.ndarray] = []
     owner: list = []  # the label each branch was traced from
     meeting: set[int] = set()  # points on circuits of several groups
+    placed: set[int] = set()  # points on a traced curve
 
     def root(x):
         parent.setdefault(x, x)
@@ -167,6 +177,7 @@ def group_by_orbits(
                 continue
             if lying:
                 parent[root(labels[k])] = lying.pop()
+                placed.add(k)
                 continue
             branch = trace_branch(
                 curve,
@@ -181,6 +192,7 @@ def group_by_orbits(
             for j, q in enumerate(points):
                 if j == k or on(q, branch.points):
                     parent[root(labels[j])] = root(labels[k])
+                    placed.add(j)
 
     trace_all()
     apart: set = set()
@@ -207,15 +219,24 @@ def group_by_orbits(
         trace_all()
         if root(pair[0]) != root(pair[1]):
             apart.add(pair)
+    # a group needs a traced curve: points left untraced when time ran out join the group
+    # of an orbit-mate on one, or none (never a group of their own)
+    evidence = {root(labels[k]) for k in placed}
     groups: dict = {}
+    left = 0
     for k, (point, label) in enumerate(zip(points, labels, strict=True)):
-        if k not in meeting:
+        if k in meeting:
+            continue
+        if root(label) in evidence:
             groups.setdefault(root(label), []).append(point)
+        else:
+            left += 1
     return Grouping(
         groups=tuple(np.array(g) for g in groups.values()),
         fibres=solved,
         orbits=len({label for label in labels if label[0] != "search"}),
         inputs=tuple(j - 1 for j in joints),
+        unplaced=left,
     )
 
 
