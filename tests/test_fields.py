@@ -238,3 +238,26 @@ def test_a_field_of_degree_16_is_checked_at_full_precision():
         text = text.replace(f'alpha = "{old}"', f'alpha = "{new}"')
     ideal = loop_ideal(parse_mechanism(text, source="x.toml"))
     assert sp.degree(sp.sympify(ideal.ring.minpoly.replace("^", "**")), sp.Symbol("w")) == 16
+
+
+@pytest.mark.parametrize(
+    "values",
+    [
+        # cos 36 deg is written by SymPy with roots, (1 + sqrt(5)) / 4: placed at 2 cos(2 pi/10)
+        [("cos(alpha_1)", sp.cos(sp.pi / 5)), ("sin(alpha_1)", sp.sin(sp.pi / 5)),
+         ("cos(alpha_2)", sp.cos(sp.pi * 7 / 18)), ("a_1", sp.Rational(3, 2))],
+        # sqrt(5) is no cosine of the field: the general route places it
+        [("cos(alpha_1)", sp.cos(sp.pi / 9)), ("a_1", sp.sqrt(5))],
+        # cos 30 deg with an angle of 1/24 turn
+        [("cos(alpha_1)", sp.cos(sp.pi / 6)), ("sin(alpha_1)", sp.sin(sp.pi / 12) / 3)],
+    ],
+)  # fmt: skip
+def test_every_value_is_exactly_its_polynomial_in_w(values):
+    """Each value, written as a polynomial in w, equals itself to 40 digits at w's exact
+    value (SymPy's own evaluation of both), and w's minimal polynomial vanishes at w."""
+    field = number_field(values, source="test")
+    w = sp.Symbol("w")
+    assert abs(sp.N(field.minpoly.as_expr().subs(w, field.root), 50)) < 1e-40
+    for _, value in values:
+        written = field.representation[sp.sympify(value)]
+        assert abs(sp.N(written.subs(w, field.root) - value, 50)) < 1e-40

@@ -530,6 +530,10 @@ def number_field(
                 max_degree,
             )
     w = sp.Symbol(PARAMETER)
+    direct = _cyclotomic_directly(values, w)
+    if direct is not None:
+        _check_representation(values, direct, source)
+        return direct
     rational: dict[sp.Expr, sp.Expr] = {}
     irrational: dict[sp.Expr, sp.Poly] = {}
     for label, value in values:
@@ -584,6 +588,53 @@ def number_field(
     )
     _check_representation(values, field, source)
     return field
+
+
+def _cyclotomic_directly(values, w) -> NumberField | None:
+    """Q(2 cos(2 pi / M)) without SymPy's number-field machinery, for values that are
+    rationals, rationals times cos or sin of rational multiples of pi (twists in degrees),
+    or cosines of such angles that SymPy wrote with square roots (``sqrt(3)/2``): with
+    ``w = 2 cos(2 pi / M)``, ``2 cos(2 pi j / M) = V_j(w)`` (Vieta-Lucas polynomials
+    ``V_0 = 2, V_1 = w, V_{j+1} = w V_j - V_{j-1}``) reduced modulo w's minimal polynomial.
+    A value written with roots is placed at the j where cos(2 pi j / M) equals it
+    numerically, and kept only if its own minimal polynomial vanishes there exactly.
+    None when a value has another form."""
+    order = real_cyclotomic_order([v for _, v in values if not v.is_Rational])
+    if order is None:
+        return None
+    root = 2 * sp.cos(2 * sp.pi / order)
+    minpoly = sp.Poly(sp.minimal_polynomial(root, w), w, domain=sp.ZZ).primitive()[1]
+    lucas = [sp.Poly(2, w, domain=sp.QQ), sp.Poly(w, w, domain=sp.QQ)]
+    for _ in range(order - 1):
+        lucas.append((sp.Poly(w, w, domain=sp.QQ) * lucas[-1] - lucas[-2]).rem(minpoly))
+    cosines = [math.cos(2 * math.pi * j / order) for j in range(order)]
+    representation: dict = {}
+    for _, value in values:
+        value = sp.sympify(value)
+        if value.is_Rational or value in representation:
+            representation.setdefault(value, value)
+            continue
+        scale, f = value.as_coeff_Mul()
+        if isinstance(f, (sp.cos, sp.sin)) and (f.args[0] / sp.pi).is_Rational:
+            half = sp.Rational(f.args[0] / sp.pi) / 2  # cos(r pi) = cos(2 pi r / 2)
+            turn = half if isinstance(f, sp.cos) else sp.Rational(1, 4) - half
+            if (turn * order).q != 1:
+                return None
+            j, scale = int(turn * order) % order, sp.Rational(scale)
+        else:  # a cosine SymPy wrote with roots: place it, then check it exactly
+            target = float(sp.N(value, 30))
+            j = min(range(order), key=lambda k: abs(cosines[k] - target))
+            if abs(cosines[j] - target) > 1e-12:
+                return None
+            own = sp.Poly(sp.minimal_polynomial(value, w), w, domain=sp.QQ)
+            if not own.compose(lucas[j].mul_ground(sp.Rational(1, 2))).rem(minpoly).is_zero:
+                return None
+            scale = sp.Integer(1)
+        representation[value] = sp.expand(lucas[j].mul_ground(scale / 2).rem(minpoly).as_expr())
+    return NumberField(
+        minpoly=minpoly, root=root, root_value=float(sp.N(root, 30)),
+        representation=representation,
+    )  # fmt: skip
 
 
 def _cyclotomic_field(order: int, rational: dict, irrational: dict, w) -> NumberField | None:
