@@ -310,3 +310,16 @@ def test_export_rejects_open_configuration_and_unknown_format(tmp_path, capsys):
     code, _, err = run("export", "rrrrs-perpendicular", str(tmp_path / "a.obj"), capsys=capsys)
     assert code == 2 and "unknown output format" in err
     assert not list(tmp_path.iterdir())
+
+
+def test_analyze_json_says_at_the_top_whether_the_answer_is_certified(capsys, singular):
+    """The parallelogram (two modes meeting in the two flat configurations, by hand): the
+    document says at its top level that the answer is certified, and each mode and
+    transition how."""
+    code = main(["analyze", "planar-parallelogram", "--json", "--timeout", "60"])
+    doc = json.loads(capsys.readouterr().out)
+    assert code == 0 and doc["certified"] is True and doc["unproved"] == []
+    assert [m["dof"] for m in doc["modes"]] == [1, 1] and len(doc["transitions"]) == 2
+    assert all(m["certificate"].startswith("elimination route") for m in doc["modes"])
+    assert all(t["certified"] and "msolve" in t["certificate"] for t in doc["transitions"])
+    assert doc["isolated_configurations"] == []

@@ -93,7 +93,8 @@ def _closure_json(mechanism: Mechanism) -> dict:
 def analysis_json(analysis: Analysis, figures: dict | None = None) -> dict:
     """The ``loopmodes analyze --json`` document.
 
-    Keys ``engine``, ``modes``, ``transitions``, ``complex_components`` and ``paper`` are
+    Keys ``engine``, ``certified``, ``modes``, ``transitions``,
+    ``isolated_configurations``, ``complex_components``, ``unproved`` and ``paper`` are
     the modes contract (see `loopmodes.analysis.result.ModeAnalysis.to_json`, whose other
     keys are under ``modes_analysis``); ``qme``, ``vanishing``, ``branches`` and
     ``branch_ends`` are the paper's method (None and empty for loops other than the
@@ -162,22 +163,28 @@ def qme_json(analysis: Analysis) -> dict:
     }
 
 
+CONTRACT = ("engine", "certified", "modes", "transitions", "isolated_configurations",
+            "complex_components", "unproved")  # fmt: skip
+"""Keys of `loopmodes.analysis.result.ModeAnalysis.to_json` at the top of the document."""
+
+
 def modes_json(analysis: Analysis) -> dict:
     """The modes keys of the ``analyze --json`` document."""
     paper = [c.to_json() for c in analysis.qme.paper] if analysis.qme is not None else []
     if analysis.modes is None:
         return {
             "engine": None,
+            "certified": False,
             "modes": [],
             "transitions": [],
+            "isolated_configurations": [],
             "complex_components": [],
+            "unproved": [],
             "paper": paper,
             "modes_error": analysis.modes_error,
         }
     doc = analysis.modes.to_json()
-    contract = {
-        key: doc.pop(key) for key in ("engine", "modes", "transitions", "complex_components")
-    }
+    contract = {key: doc.pop(key) for key in CONTRACT}
     return {**contract, "paper": paper, "modes_analysis": doc, "modes_error": None}
 
 
