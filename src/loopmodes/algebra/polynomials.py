@@ -32,7 +32,9 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from fractions import Fraction
 
+import flint
 import numpy as np
 import sympy as sp
 
@@ -44,6 +46,7 @@ from loopmodes.algebra.fields import (
     number_field,
 )
 from loopmodes.algebra.ring import Ideal, Ring
+from loopmodes.algebra.terms import terms_text
 from loopmodes.kinematics.chain import dh_inverse, dh_matrix, product
 from loopmodes.model.mechanism import Mechanism
 
@@ -216,22 +219,36 @@ def loop_ideal(mechanism: Mechanism, *, form: str = "split", values=None) -> Loo
     n = len(rows)
     kinds = mechanism.kinds
     names = joint_variables(kinds)
-    symbol = {name: sp.Symbol(name) for name in names}
+    # the products in python-flint polynomials over (joint variables, w): SymPy took most of
+    # the time over number fields; w's powers are reduced by its minimal polynomial at the end
+    context = flint.fmpq_mpoly_ctx.get((*names, PARAMETER), "degrevlex")
+    symbol = dict(zip(names, context.gens()[: len(names)], strict=True))
+    w_gen = context.gens()[-1]
+    one, zero = context.constant(1), context.constant(0)
+
+    def number(label: str):
+        value = sp.Poly(exact(label), w, domain=sp.QQ)
+        out = zero
+        for (e,), c in value.terms():
+            q = sp.Rational(c)
+            out += context.constant(flint.fmpq(int(q.p), int(q.q))) * w_gen**e
+        return out
+
     spherical = mechanism.closure.type == "spherical"
     forward, inverse = [], []
     for i, row in enumerate(rows, start=1):
         if i < n or not spherical:
-            p, q = exact(f"cos(alpha_{i})"), exact(f"sin(alpha_{i})")
+            p, q = number(f"cos(alpha_{i})"), number(f"sin(alpha_{i})")
         else:
-            p, q = sp.Integer(1), sp.Integer(0)  # alpha_n enters no position equation
-        a = exact(f"a_{i}")
+            p, q = one, zero  # alpha_n enters no position equation
+        a = number(f"a_{i}")
         if row.revolute:
-            c, s, d = symbol[f"c{i}"], symbol[f"s{i}"], exact(f"d_{i}")
+            c, s, d = symbol[f"c{i}"], symbol[f"s{i}"], number(f"d_{i}")
         else:
-            c, s, d = exact(f"cos(theta_{i})"), exact(f"sin(theta_{i})"), symbol[f"d{i}"]
-        forward.append(dh_matrix(c, s, p, q, a, d))
-        inverse.append(dh_inverse(c, s, p, q, a, d))
-    identity = [[sp.Integer(int(r == k)) for k in range(4)] for r in range(4)]
+            c, s, d = number(f"cos(theta_{i})"), number(f"sin(theta_{i})"), symbol[f"d{i}"]
+        forward.append(dh_matrix(c, s, p, q, a, d, zero=zero, one=one))
+        inverse.append(dh_inverse(c, s, p, q, a, d, zero=zero, one=one))
+    identity = [[one if r == k else zero for k in range(4)] for r in range(4)]
     if form == "direct":
         left, right = identity, product(forward)
     else:
@@ -239,12 +256,11 @@ def loop_ideal(mechanism: Mechanism, *, form: str = "split", values=None) -> Loo
         left, right = product(inverse[:k][::-1]), product(forward[k:])
     closure = mechanism.closure
     if spherical:
-        closure = type(closure)(center=(exact("S_x"), exact("S_y"), exact("S_z")))
+        closure = type(closure)(center=(number("S_x"), number("S_y"), number("S_z")))
     equations = closure.equations(left, right)
 
     minpoly = field.minpoly
-    symbols = [symbol[v] for v in names]
-    generators = [_singular_text(e, symbols, w, minpoly) for e in equations]
+    generators = [_generator_text(e, names, minpoly) for e in equations]
     generators = [g for g in generators if g != "0"]
     closure_count = len(generators)
     generators += [f"c{i}^2+s{i}^2-1" for i, kind in enumerate(kinds, 1) if kind == "revolute"]
@@ -319,6 +335,49 @@ def _singular_text(expr: sp.Expr, symbols, w: sp.Symbol | None, minpoly: sp.Poly
     for piece in pieces[1:]:
         text += piece if piece.startswith("-") else "+" + piece
     return text
+
+
+def _generator_text(poly, names, minpoly: sp.Poly | None) -> str:
+    """A python-flint polynomial over (names..., w) as a generator: w's powers reduced by
+    its minimal polynomial, integer coefficients (`loopmodes.algebra.terms.terms_text`)."""
+    terms = {
+        tuple(int(x) for x in monomial): Fraction(int(c.p), int(c.q))
+        for monomial, c in poly.to_dict().items()
+    }
+    if minpoly is not None:
+        terms = _reduce_parameter(terms, minpoly)
+    else:
+        terms = {m[:-1]: c for m, c in terms.items()}
+    if not terms:
+        return "0"
+    out_names = list(names) + ([] if minpoly is None else [PARAMETER])
+    return terms_text(terms, out_names)
+
+
+def _reduce_parameter(terms: dict, minpoly: sp.Poly) -> dict:
+    """Terms over (names..., w) with every power of w below the degree of its minimal
+    polynomial (``w^D = -(m_0 + ... + m_{D-1} w^{D-1}) / m_D``)."""
+    coefficients = [Fraction(int(c)) for c in minpoly.all_coeffs()]  # highest first
+    degree = len(coefficients) - 1
+    lead = coefficients[0]
+    lower = [-c / lead for c in coefficients[1:]]  # w^D = sum lower[k] w^(D-1-k)
+    out: dict = {}
+    todo = dict(terms)
+    while todo:
+        monomial, value = todo.popitem()
+        if not value:
+            continue
+        e = monomial[-1]
+        if e < degree:
+            out[monomial] = out.get(monomial, Fraction(0)) + value
+            if not out[monomial]:
+                del out[monomial]
+            continue
+        for k, c in enumerate(lower):
+            if c:
+                key = (*monomial[:-1], e - 1 - k)
+                todo[key] = todo.get(key, Fraction(0)) + value * c
+    return out
 
 
 def field_number_text(value: sp.Expr, parameter: str = PARAMETER) -> str:

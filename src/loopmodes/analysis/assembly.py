@@ -24,6 +24,7 @@ one configuration.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -261,11 +262,11 @@ def readable_polynomial(text: str, ring) -> str:
     approximations of transcendental values) scaled by the largest and rounded to 6
     digits, marked with a leading "~"."""
     if ring.is_modular or not ring.is_rational:
-        return text
+        return _unit_coefficients(text)
     terms = polynomial_terms(text, ring.variables)
     largest = max(abs(c) for c in terms.values())
     if largest <= BIG:
-        return text
+        return _unit_coefficients(text)
     pieces = []
     for monomial in sorted(terms, key=lambda m: (-sum(m), tuple(-e for e in m))):
         value = float(terms[monomial] / largest)
@@ -276,6 +277,11 @@ def readable_polynomial(text: str, ring) -> str:
         pieces.append(("-" if value < 0 else "+") + body)
     joined = "".join(pieces)
     return "~" + (joined[1:] if joined.startswith("+") else joined)
+
+
+def _unit_coefficients(text: str) -> str:
+    """``-1*c1*c2+1*s1`` written ``-c1*c2+s1`` (the form msolve needs, read by people)."""
+    return re.sub(r"(^|[+\-(])1\*(?=[A-Za-z(])", r"\1", text)
 
 
 def _relation_text(first: str, second: str, sign: int, constant: float) -> str:
