@@ -201,7 +201,7 @@ class JointEquations:
         jacobian : numpy.ndarray, shape (B, m, n)
         """
         q = np.atleast_2d(np.asarray(q, dtype=float))
-        point, dpoint = _variable_point_and_derivative(self.kinds, q)  # (B, v), (B, v, n)
+        point, dpoint = _variable_point_and_derivative(self.kinds, q, self._roles)
         b, v = point.shape
         top = int(self.exponents.max()) if self.exponents.size else 0
         powers = point[..., None] ** np.arange(top + 1)  # (B, v, top + 1)
@@ -218,26 +218,40 @@ class JointEquations:
         return values, gradient @ dpoint
 
     @cached_property
+    def _roles(self) -> tuple[np.ndarray, np.ndarray]:
+        return _layout(self.kinds)
+
+    @cached_property
     def _scatter(self) -> np.ndarray:
         out = np.zeros((self.count, len(self.owner)))
         out[self.owner, np.arange(len(self.owner))] = 1.0
         return out
 
 
-def _variable_point_and_derivative(kinds, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    columns, derivative = [], []
-    n = q.shape[-1]
+def _variable_point_and_derivative(kinds, q: np.ndarray, layout=None):
+    """Loop variables at joint variables q (B, n), and their derivatives (B, v, n)."""
+    joints, role = layout if layout is not None else _layout(kinds)
+    b, n = q.shape
+    angles = q[:, joints]  # (B, v)
+    cos, sin = np.cos(angles), np.sin(angles)
+    point = np.where(role == 0, cos, np.where(role == 1, sin, angles))
+    slope = np.where(role == 0, -sin, np.where(role == 1, cos, 1.0))
+    derivative = np.zeros((b, len(joints), n))
+    derivative[:, np.arange(len(joints)), joints] = slope
+    return point, derivative
+
+
+def _layout(kinds) -> tuple[np.ndarray, np.ndarray]:
+    """For each loop variable its joint and role (0: cos, 1: sin, 2: prismatic offset)."""
+    joints, role = [], []
     for i, kind in enumerate(kinds):
-        unit = np.zeros(n)
-        unit[i] = 1.0
         if kind == "revolute":
-            c, s = np.cos(q[:, i]), np.sin(q[:, i])
-            columns += [c, s]
-            derivative += [-s[:, None] * unit, c[:, None] * unit]
+            joints += [i, i]
+            role += [0, 1]
         else:
-            columns.append(q[:, i])
-            derivative.append(np.broadcast_to(unit, (len(q), n)))
-    return np.stack(columns, axis=-1), np.stack(derivative, axis=-2)
+            joints.append(i)
+            role.append(2)
+    return np.array(joints), np.array(role)
 
 
 def joint_equations(generators, ring: Ring, kinds) -> JointEquations:
