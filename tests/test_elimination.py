@@ -257,3 +257,21 @@ def test_half_angle_factor_prime_vanishes_on_its_curve(singular):
             c = Component(1, 1, p.prime.generators, ideal.ring, None, "elimination", True)
             residuals.append(max(abs(float(q.normalized(x))) for q in c.numeric))
         assert min(residuals) < 1e-12 and max(residuals) > 1e-3
+
+
+def test_spherical_five_bar_with_coaxial_joints_is_the_four_bar_times_a_circle(singular):
+    """Twists 30, 0, 70, 50, 80 deg: joints 2 and 3 turn about one axis, so the loop is the
+    spherical four-bar 30, 70, 50, 80 (one mode, certified above) with theta2 + theta3 as
+    one joint: one mode of 2 DOF, whose samples close the loop and keep their merged
+    angles on the four-bar's curve (checked by the four-bar's own closure here)."""
+    mech = parse_mechanism(toml("sph", ["30", "0", "70", "50", "80"], ["0"] * 5, unit="deg"),
+                           source="sph.toml")  # fmt: skip
+    four = parse_mechanism(toml("sph4", ["30", "70", "50", "80"], ["0"] * 4, unit="deg"),
+                           source="sph4.toml")  # fmt: skip
+    found = find_modes_general(mech, deadline=Deadline.after(120))
+    assert found.certified and [m.dof for m in found.modes] == [2]
+    rows, four_rows = rows_of(mech), rows_of(four)
+    for s in found.modes[0].samples:
+        t = np.asarray(s.theta)
+        assert pose_error(rows, t) < 1e-9
+        assert pose_error(four_rows, [t[0], t[1] + t[2], t[3], t[4]]) < 1e-9

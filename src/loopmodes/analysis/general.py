@@ -34,7 +34,13 @@ from loopmodes.algebra.polynomials import (
     loop_ideal,
     variable_point,
 )
-from loopmodes.algebra.realpoints import SLICING, WORKERS, RealSampling, sample_real_points
+from loopmodes.algebra.realpoints import (
+    SLICING,
+    WORKERS,
+    RealSampling,
+    closed_configurations,
+    sample_real_points,
+)
 from loopmodes.algebra.singular import SingularError
 from loopmodes.algebra.unmerge import unmerged_generators
 from loopmodes.algebra.witness import on_positive_dimensional
@@ -335,8 +341,44 @@ def merged_components(mechanism: Mechanism, ideal, registry, deadline: Deadline,
         f"{how}: the merged loop answered by the {found.engine} route{split}; "
         f"{len(components)} component(s) of dimensions {[c.dimension for c in components]}"
     )
+    reals = _unmerged_real_points(mechanism, merge, parts, found)
     return Components(found.engine, components, (*inner, *found.notes, summary),
-                      found.certified, found.field, {})  # fmt: skip
+                      found.certified, found.field, reals)  # fmt: skip
+
+
+_TURNS = 8
+"""Angles of the second of two merged joints at which the merged loop's real points are
+turned back into the loop's."""
+
+
+def _unmerged_real_points(mechanism: Mechanism, merge, parts, found) -> dict:
+    """Real points of the loop's components from those the merged loop's engine found:
+    each turned about the common axis (`_TURNS` angles), verified by forward kinematics.
+    Where the merged loop's point set was split into primes, each point goes to the prime
+    whose generators vanish there."""
+    known = [found.real[i].points for i in sorted(found.real) if found.real[i].count]
+    if not known:
+        return {}
+    points = np.concatenate(known)
+    turns = -np.pi + 2 * np.pi * (np.arange(_TURNS) + 0.5) / _TURNS
+    x = variable_point(merge.merged.kinds, points)
+    residual = np.array([np.max([q.normalized(x) for q in c.numeric], axis=0) for c in parts])
+    owner = np.argmin(residual, axis=0)
+    out = {}
+    for j in range(len(parts)):
+        mine = points[(owner == j) & (residual[j] < _MEMBERSHIP)]
+        if not len(mine):
+            continue
+        theta, res = closed_configurations(mechanism, merge.unmerged(mine, turns),
+                                           np.zeros(mechanism.n_joints, dtype=bool))  # fmt: skip
+        if not len(theta):
+            continue
+        out[j + 1] = RealSampling(
+            points=theta, residuals=res, inputs=(), slices=0, complete=False,
+            search=(f"{len(mine)} real point(s) of the merged loop, each turned about the "
+                    f"common axis (theta{merge.joint + 1} at {_TURNS} angles), verified"),
+        )  # fmt: skip
+    return out
 
 
 def decompose(mechanism: Mechanism, ideal, engine: str, registry, deadline: Deadline, say,

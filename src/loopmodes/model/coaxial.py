@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+import numpy as np
 import sympy as sp
 
 from loopmodes.model.mechanism import MIN_JOINTS, Joint, Mechanism
@@ -41,6 +42,30 @@ class MergedJoints:
     merged: Mechanism
     joint: int
     sign: int
+
+    def unmerged(self, theta, second) -> np.ndarray:
+        """Configurations of the loop from the merged loop's and angles of joint k + 1.
+
+        Parameters
+        ----------
+        theta : array_like, shape (N, n - 1)
+            Configurations of the merged loop (radians; length units at prismatic joints).
+        second : array_like, shape (M,)
+            Values of theta_{k+1}, radians.
+
+        Returns
+        -------
+        numpy.ndarray, shape (N * M, n)
+            For each configuration and each value: theta_{k+1} the value, theta_k the merged
+            angle minus sigma times it, the other joints as in the merged loop.
+        """
+        theta = np.atleast_2d(np.asarray(theta, dtype=float))
+        second = np.asarray(second, dtype=float)
+        k = self.joint - 1
+        rows = np.repeat(theta, len(second), axis=0)
+        turns = np.tile(second, len(theta))
+        first = rows[:, k] - self.sign * turns
+        return np.column_stack([rows[:, :k], first, turns, rows[:, k + 1 :]])
 
     def describe(self) -> str:
         """The merge in words, for notes."""
