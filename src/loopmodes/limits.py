@@ -35,6 +35,7 @@ from dataclasses import dataclass
 from typing import Any, TypeVar
 
 from loopmodes.errors import AnalysisError
+from loopmodes.lifetime import die_with_parent
 
 DEFAULT_TIMEOUT = 300.0
 """Default budget of one command, seconds (``--timeout``)."""
@@ -210,8 +211,9 @@ def run_limited(
 def fork_call(function: Callable[..., Any], *args: Any, **kwargs: Any) -> tuple[int, int]:
     """Start ``function(*args, **kwargs)`` in a forked child.
 
-    The child sends ``pickle.dumps((True, value))`` or ``(False, exception)`` through a
-    pipe and leaves without running the parent's clean-up.
+    The child dies with this process (`loopmodes.lifetime.die_with_parent`), sends
+    ``pickle.dumps((True, value))`` or ``(False, exception)`` through a pipe and leaves
+    without running the parent's clean-up.
 
     Returns
     -------
@@ -220,11 +222,13 @@ def fork_call(function: Callable[..., Any], *args: Any, **kwargs: Any) -> tuple[
         Read end of the result pipe (the caller closes it and reaps the child).
     """
     read_fd, write_fd = os.pipe()
+    parent = os.getpid()
     pid = os.fork()
     if pid == 0:  # child: compute, send, leave
         os.close(read_fd)
         status = 0
         try:
+            die_with_parent(parent)
             try:
                 payload = pickle.dumps((True, function(*args, **kwargs)))
             except BaseException as exc:

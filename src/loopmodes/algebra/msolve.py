@@ -32,7 +32,6 @@ import json
 import os
 import re
 import shutil
-import signal
 import subprocess
 import tempfile
 import time
@@ -53,14 +52,13 @@ from loopmodes.algebra.terms import (
     terms_text,
 )
 from loopmodes.errors import AnalysisError
+from loopmodes.lifetime import start_program, stop_program
 from loopmodes.limits import TimeLimitExceeded
 
 DIMENSION_PRIME = 65521
 """Prime of the modular leading-ideal computation (`dimension_mod_p`)."""
 
 STATUSES = ("real points", "no real points", "positive-dimensional", "inconsistent")
-
-_REAP = 5.0
 
 
 class MsolveError(AnalysisError):
@@ -294,23 +292,16 @@ def run_msolve(
         environment = dict(os.environ, OMP_WAIT_POLICY="passive", OMP_NUM_THREADS="1")
         start = time.monotonic()
         try:
-            process = subprocess.Popen(
-                command,
-                stdout=subprocess.PIPE,
-                stderr=subprocess.PIPE,
-                text=True,
-                start_new_session=True,
-                env=environment,
-            )
+            process = start_program(command, env=environment)
         except OSError as exc:
             raise MsolveFailed(f"cannot start msolve ({path}): {exc}") from None
         try:
             _, errors = process.communicate(timeout=timeout)
         except subprocess.TimeoutExpired:
-            _kill_group(process)
+            stop_program(process)
             raise MsolveTimeout("msolve", timeout) from None
         except BaseException:
-            _kill_group(process)
+            stop_program(process)
             raise
         elapsed = time.monotonic() - start
         if process.returncode != 0:
@@ -320,18 +311,6 @@ def run_msolve(
             return target.read_text(), elapsed
         except OSError as exc:
             raise MsolveFailed(f"msolve wrote no output: {exc}") from None
-
-
-def _kill_group(process: subprocess.Popen) -> None:
-    try:
-        os.killpg(process.pid, signal.SIGKILL)
-    except (ProcessLookupError, PermissionError):
-        pass
-    try:
-        process.communicate(timeout=_REAP)
-    except subprocess.TimeoutExpired:
-        process.kill()
-        process.wait(timeout=_REAP)
 
 
 # ----- output -------------------------------------------------------------------------

@@ -15,7 +15,6 @@ from __future__ import annotations
 import importlib.util
 import os
 import shutil
-import signal
 import subprocess
 import threading
 import time
@@ -23,13 +22,13 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from loopmodes.errors import AnalysisError
+from loopmodes.lifetime import start_program, stop_program
 
 INSTALL_HINT = "install it with pip install 'loopmodes[algebra]' or put Singular on PATH"
 DEFAULT_TIMEOUT = 60.0
 """Default time limit of one Singular run, seconds."""
 
 _OPTIONS = ("-q", "-t", "--no-rc", "--no-warn", "--no-shell")
-_REAP = 5.0  # s to wait for the killed process group to release its pipes
 
 
 class SingularError(AnalysisError):
@@ -218,14 +217,7 @@ def run_singular(
     path = find_singular(binary)
     start = time.monotonic()
     try:
-        process = subprocess.Popen(
-            [str(path), *_OPTIONS],
-            stdin=subprocess.PIPE,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
-            start_new_session=True,
-        )
+        process = start_program([str(path), *_OPTIONS], stdin=True)
     except OSError as exc:
         raise SingularFailed(f"cannot start Singular ({path}): {exc}") from None
     if clock is not None:
@@ -233,10 +225,10 @@ def run_singular(
     try:
         output, errors = _communicate(process, script + "\nquit;\n", timeout, cancel)
     except _Cancelled:
-        _kill_group(process)
+        stop_program(process)
         raise SingularCancelled("Singular was stopped: another route answered first") from None
     except subprocess.TimeoutExpired:
-        _kill_group(process)
+        stop_program(process)
         elapsed = time.monotonic() - start
         raise SingularTimeout(
             f"Singular did not finish within {timeout:g} s and was stopped; allow more "
@@ -246,7 +238,7 @@ def run_singular(
             pid=process.pid,
         ) from None
     except BaseException:
-        _kill_group(process)
+        stop_program(process)
         raise
     elapsed = time.monotonic() - start
     if process.returncode != 0:
@@ -259,18 +251,6 @@ def run_singular(
     if error_line:
         raise SingularFailed(f"Singular reported an error: {_one_line(error_line)}", output=output)
     return SingularRun(output=output, errors=errors, elapsed=elapsed, binary=path)
-
-
-def _kill_group(process: subprocess.Popen) -> None:
-    try:
-        os.killpg(process.pid, signal.SIGKILL)
-    except (ProcessLookupError, PermissionError):
-        pass
-    try:
-        process.communicate(timeout=_REAP)
-    except subprocess.TimeoutExpired:
-        process.kill()
-        process.wait(timeout=_REAP)
 
 
 def _first_error(output: str) -> list[str]:

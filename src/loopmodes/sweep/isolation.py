@@ -26,6 +26,7 @@ from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 from loopmodes.errors import AnalysisError
+from loopmodes.lifetime import die_with_parent
 from loopmodes.limits import TimeLimitExceeded, kill_descendants, kill_tree
 
 _HEADER = struct.Struct("<Q")
@@ -153,6 +154,7 @@ def _serve(function, items, fd: int, parent: int, seconds: float) -> None:
     """The child's life: every item's result down the pipe, then exit."""
     status = 0
     try:
+        die_with_parent(parent)
         import gc
 
         gc.disable()

@@ -68,6 +68,7 @@ from loopmodes.families.rrrrs.vanishing import (
     wrap_angle,
 )
 from loopmodes.kinematics.forward import end_position_joints
+from loopmodes.lifetime import die_with_parent
 from loopmodes.limits import Deadline, TimeLimitExceeded
 from loopmodes.model.mechanism import DHTable, Mechanism
 from loopmodes.tolerance import CLOSURE_TOLERANCE
@@ -315,7 +316,9 @@ def _fill_forked(
     context = multiprocessing.get_context("fork")
     children = [
         context.Process(
-            target=_fill_range, args=(setup, theta1, out, lo, hi, deadline), daemon=True
+            target=_fill_range_child,
+            args=(os.getpid(), setup, theta1, out, lo, hi, deadline),
+            daemon=True,
         )
         for lo, hi in itertools.pairwise(bounds[1:])
     ]
@@ -330,6 +333,12 @@ def _fill_forked(
     failed = [c.exitcode for c in children if c.exitcode != 0]
     if failed:
         raise AnalysisError(f"a solver worker process failed (exit codes {failed})")
+
+
+def _fill_range_child(parent: int, *args) -> None:
+    """`_fill_range` in a forked worker that dies with its parent (process id ``parent``)."""
+    die_with_parent(parent)
+    _fill_range(*args)
 
 
 def _fill_range(
