@@ -2,6 +2,7 @@
 
 import math
 import os
+import signal
 import time
 
 import pytest
@@ -81,13 +82,47 @@ def test_watchdog_ends_a_process_stuck_in_one_call():
     code = (
         "import signal, time\n"
         "from loopmodes.limits import Deadline, Watchdog\n"
-        "with Watchdog(Deadline.after(0.5), 'power', grace=0.5):\n"
+        "with Watchdog(Deadline.after(0.5), 'power', grace=4.0):\n"
         "    signal.pthread_sigmask(signal.SIG_BLOCK, [signal.SIGALRM])\n"
         "    time.sleep(30)\n"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert done.returncode == 1
     assert "power did not finish within the time limit of 0.5 s" in done.stderr
+
+
+def test_watchdog_ends_a_process_that_holds_the_interpreter_lock():
+    """A long C routine that never releases Python's lock (here summing a huge range, a
+    minute of work) stops the SIGALRM handler and the watchdog's thread alike; the
+    watcher process ends the command by SIGKILL, with the message."""
+    import subprocess
+    import sys
+
+    code = (
+        "from loopmodes.limits import Deadline, Watchdog\n"
+        "with Watchdog(Deadline.after(0.5), 'summing', grace=1.0):\n"
+        "    sum(range(10**10))\n"
+        "print('finished')\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert done.returncode == -signal.SIGKILL
+    assert "summing did not finish within the time limit of 0.5 s" in done.stderr
+    assert "finished" not in done.stdout
+
+
+def test_watchdog_leaves_no_watcher_behind():
+    import subprocess
+    import sys
+
+    code = (
+        "import os\n"
+        "from loopmodes.limits import Deadline, Watchdog, descendants\n"
+        "with Watchdog(Deadline.after(60), 'quick'):\n"
+        "    inside = len(descendants(os.getpid()))\n"
+        "print(inside, len(descendants(os.getpid())))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert done.stdout.split() == ["1", "0"]  # the watcher while it runs, nothing after
 
 
 def _start_a_program_in_its_own_session_and_wait():

@@ -30,6 +30,7 @@ from loopmodes.kinematics.joint_space import wrap_angle
 from loopmodes.kinematics.projection import onto_loop
 from loopmodes.limits import (
     DEFAULT_TIMEOUT,
+    STOP_GRACE,
     Deadline,
     TimeLimitExceeded,
     Watchdog,
@@ -269,7 +270,8 @@ def _timeout_argument(p: argparse.ArgumentParser) -> None:
         metavar="S",
         help=(
             f"time limit of the whole command in seconds (default {DEFAULT_TIMEOUT:g}); "
-            "every stage, external programs included, ends within it"
+            "every stage, external programs included, ends within it (a stage stuck "
+            f"inside one call is stopped at most {STOP_GRACE:g} s later)"
         ),
     )
 

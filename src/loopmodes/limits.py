@@ -40,6 +40,9 @@ from loopmodes.lifetime import die_with_parent
 DEFAULT_TIMEOUT = 300.0
 """Default budget of one command, seconds (``--timeout``)."""
 
+STOP_GRACE = 5.0
+"""Seconds after its deadline by which a command stuck inside one call is ended."""
+
 _T = TypeVar("_T")
 
 
@@ -346,10 +349,13 @@ class Watchdog:
     """Ends a command that outlives its deadline.
 
     At the deadline a SIGALRM handler raises `TimeLimitExceeded` in the main thread (only
-    where signals are available and this is the main thread); ``grace`` seconds later a
-    daemon thread writes ``message`` to standard error and ends the process with exit
-    code 1, whatever the main thread is doing. Use it as a context manager around the
-    whole command.
+    where signals are available and this is the main thread). If the command is still
+    running shortly after (stuck inside one call), a daemon thread writes a message to
+    standard error and ends the process with exit code 1. A call that holds Python's
+    global lock (one long C routine) stops that thread too; so a watcher process forked
+    at the start ends the command, and everything it started, with SIGKILL at the latest
+    ``grace`` seconds after the deadline. Use it as a context manager around the whole
+    command.
 
     Parameters
     ----------
@@ -357,15 +363,16 @@ class Watchdog:
     stage : str
         What runs (for the error), e.g. ``"loopmodes analyze"``.
     grace : float
-        Seconds after the deadline before the process is ended.
+        Seconds after the deadline by which the process is ended.
     """
 
-    def __init__(self, deadline: Deadline, stage: str, *, grace: float = 5.0):
+    def __init__(self, deadline: Deadline, stage: str, *, grace: float = STOP_GRACE):
         self.deadline = deadline
         self.stage = stage
         self.grace = grace
         self._done = threading.Event()
         self._previous = None
+        self._watcher: int | None = None
 
     def __enter__(self) -> Watchdog:
         if math.isinf(self.deadline.at):
@@ -374,6 +381,8 @@ class Watchdog:
             self._previous = signal.signal(signal.SIGALRM, self._interrupt)
             signal.setitimer(signal.ITIMER_REAL, max(self.deadline.remaining(), 1e-3))
         threading.Thread(target=self._last_resort, daemon=True).start()
+        if hasattr(os, "fork"):
+            self._watcher = _start_watcher(self.deadline.at + self.grace, self._message())
         return self
 
     def __exit__(self, *exc) -> None:
@@ -382,17 +391,49 @@ class Watchdog:
             signal.setitimer(signal.ITIMER_REAL, 0)
             signal.signal(signal.SIGALRM, self._previous)
             self._previous = None
+        if self._watcher is not None:
+            pid, self._watcher = self._watcher, None
+            try:
+                os.kill(pid, signal.SIGKILL)
+                os.waitpid(pid, 0)
+            except (ProcessLookupError, ChildProcessError):
+                pass
 
     def _interrupt(self, signum, frame) -> None:
         raise TimeLimitExceeded(self.stage, self.deadline.seconds)
 
-    def _last_resort(self) -> None:
-        if self._done.wait(self.deadline.remaining() + self.grace):
-            return
-        sys.stderr.write(
+    def _message(self) -> str:
+        return (
             f"loopmodes: {self.stage} did not finish within the time limit of "
             f"{self.deadline.seconds:g} s (--timeout) and was stopped\n"
         )
+
+    def _last_resort(self) -> None:
+        early = self.grace - min(2.0, 0.5 * self.grace)  # before the watcher process
+        if self._done.wait(self.deadline.remaining() + early):
+            return
+        sys.stderr.write(self._message())
         sys.stderr.flush()
         kill_descendants()  # Singular, msolve and workers it started
         os._exit(1)
+
+
+def _start_watcher(at: float, message: str) -> int:
+    """Fork a process that SIGKILLs this one and its descendants at ``at`` (monotonic
+    clock), unless it is killed first; returns its process id."""
+    parent = os.getpid()
+    pid = os.fork()
+    if pid == 0:  # the watcher: wait, then end the parent if it is still there
+        status = 0
+        try:
+            die_with_parent(parent)
+            signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+            while (left := at - time.monotonic()) > 0:
+                time.sleep(min(left, 60.0))
+            os.write(2, message.encode())
+            _kill_all([parent, *(p for p in descendants(parent) if p != os.getpid())])
+        except BaseException:
+            status = 1
+        finally:
+            os._exit(status)
+    return pid
