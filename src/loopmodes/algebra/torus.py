@@ -62,12 +62,19 @@ class ProvedComponent:
         is dense in the component (None for a torus ``theta_i = pi`` and for points).
     locked : tuple of int
         Kept joints held at pi on the component (a torus ``theta_i = pi``).
+    on_torus : tuple of str
+        For a component of codimension 1 on the torus of the kept joints (a factor's
+        zero set): the equations there whose ideal is radical (the hypersurface equation
+        or the two parts of its exponential form), for its singular locus
+        (`loopmodes.algebra.singular_locus`). Empty for tori ``theta_i = pi`` (smooth)
+        and points.
     """
 
     prime: Component
     proof: str
     factor: str | None = None
     locked: tuple[int, ...] = ()
+    on_torus: tuple[str, ...] = ()
 
 
 def torus_components(
@@ -365,7 +372,8 @@ def _hypersurface(projection: Projection, *, timeout, cancel):
     def add(generators, proof, dim=dimension, factor=None, locked=()):
         prime = Component(dimension=dim, generators=tuple([*generators, *circles, *lifts]),
                           ring=projection.ring, degree=None)  # fmt: skip
-        found.append(ProvedComponent(prime, proof, factor, locked))
+        on_torus = tuple(generators) if factor is not None else ()
+        found.append(ProvedComponent(prime, proof, factor, locked, on_torus))
 
     if main.strip() == "0":
         add([], "the loop equations leave the kept joints free: the whole torus of joints "
@@ -411,19 +419,20 @@ def _low_dimensional(projection: Projection, *, timeout, cancel):
     factors, whole, points = _read_low(run.output)
     found: list[ProvedComponent] = []
 
-    def add(generators, dimension, proof, factor=None, locked=()):
+    def add(generators, dimension, proof, factor=None, locked=(), on_torus=()):
         prime = Component(dimension=dimension, generators=tuple([*generators, *lifts]),
                           ring=projection.ring, degree=None)  # fmt: skip
-        found.append(ProvedComponent(prime, proof, factor, locked))
+        found.append(ProvedComponent(prime, proof, factor, locked, tuple(on_torus)))
 
     curves = []
     for f in factors:
-        generators = [*torus_prime(f, projection), *circles]
+        exponential = torus_prime(f, projection)
+        generators = [*exponential, *circles]
         curves.append(generators)
         add(generators, 1,
             f"the irreducible factor {_short(f)} of the gcd of the conditions in "
             f"half-angle coordinates (factorised over {field} by Singular); its prime from "
-            "exponential coordinates", factor=f)  # fmt: skip
+            "exponential coordinates", factor=f, on_torus=exponential)  # fmt: skip
     for i in whole:
         rest = [c for c in circles if not c.startswith(f"c{i}^")]
         generators = [f"c{i}+1", f"s{i}", *rest]

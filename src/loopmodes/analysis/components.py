@@ -62,6 +62,11 @@ class Component:
     certificate : str
         One sentence: how the component is proved (route and check), or, if it is not,
         what is missing.
+    singular_equations : tuple of str or None
+        Equations over ``ring`` that, with the generators, cut out exactly the points
+        where the component itself is singular (`loopmodes.algebra.singular_locus`);
+        ``()`` for a component known to be smooth; None where the route does not give
+        them.
     """
 
     index: int
@@ -73,6 +78,7 @@ class Component:
     certified: bool
     notes: tuple[str, ...] = ()
     certificate: str = ""
+    singular_equations: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:
         if self.route not in ROUTES:

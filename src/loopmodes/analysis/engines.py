@@ -68,6 +68,7 @@ from loopmodes.algebra.polynomials import LoopIdeal
 from loopmodes.algebra.projection import NoProjection, project
 from loopmodes.algebra.realpoints import SLICING, RealSampling, every_real_point
 from loopmodes.algebra.singular import SingularError, SingularTimeout
+from loopmodes.algebra.singular_locus import singular_equations
 from loopmodes.algebra.torus import NotTreated, torus_components
 from loopmodes.algebra.torus_samples import sample_component
 from loopmodes.algebra.witness import witness_outline
@@ -393,6 +394,7 @@ class EliminationRoute:
                 certified=True,
                 notes=(f"elimination route, certified: {c.proof}",),
                 certificate=f"elimination route: {c.proof}",
+                singular_equations=_singular_equations(c, projection, ideal),
             )
             for k, c in enumerate(proved, start=1)
         )
@@ -403,6 +405,14 @@ class EliminationRoute:
         )
         return Components(self.name, components, (*notes, summary), True,
                           ideal.ring.field_text(), real)  # fmt: skip
+
+
+def _singular_equations(proved, projection, ideal: LoopIdeal) -> tuple[str, ...] | None:
+    """Equations of a proved component's singular locus: from its torus equations; none
+    for a torus theta_i = pi (smooth); not given for points."""
+    if proved.on_torus:
+        return singular_equations(proved.on_torus, projection.kept, ideal.ring)
+    return () if proved.locked else None
 
 
 DEGREE_MAX_DIMENSION = 2

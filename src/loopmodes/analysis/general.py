@@ -67,6 +67,7 @@ from loopmodes.analysis.engines import (
 from loopmodes.analysis.local import RADIUS, local_mobilities
 from loopmodes.analysis.result import ModeAnalysis
 from loopmodes.analysis.separation import group_by_orbits
+from loopmodes.analysis.singularities import singular_configurations
 from loopmodes.errors import AnalysisError, InputError
 from loopmodes.kinematics.forward import loop_residual
 from loopmodes.kinematics.jacobian import first_order_dof
@@ -238,13 +239,20 @@ def find_modes_general(
     proved = {c.index for c in components if c.certified}
     transitions = merge_transitions(mechanism, meetings, mode_of, proved)
     isolated = isolated_configurations(mechanism, components, reals, rigid)
+    timings["modes_local"] = time.perf_counter() - t
+    say("singular configurations inside the modes")
+    t = time.perf_counter()
+    singular, singular_known, more = singular_configurations(
+        mechanism, components, mode_of, transitions, deadline.share(0.5)
+    )
+    notes += more
+    timings["singular"] = time.perf_counter() - t
     certified = (
         found.certified
         and all(t.certified for t in transitions)
         and all(c.certified for c in isolated if c.dimension == 0)
         and all(m.dimension is not None for m in meetings)
     )
-    timings["modes_local"] = time.perf_counter() - t
     timings["total"] = time.perf_counter() - start
     outline = route_outline(found, components)
     return ModeAnalysis(
@@ -267,6 +275,8 @@ def find_modes_general(
         outline=tuple(outline),
         complex_count=found.complex_count,
         unproved=unproved_claims(components, reals, meetings, isolated) if certified else (),
+        singular=singular,
+        singular_known=singular_known,
     )
 
 

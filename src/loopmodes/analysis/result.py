@@ -236,6 +236,80 @@ class IsolatedConfiguration:
 
 
 @dataclass(frozen=True)
+class SingularConfiguration:
+    """A real configuration where a mode is itself singular (inside one mode; a
+    transition joins two).
+
+    Attributes
+    ----------
+    id : int
+    mode : int
+        Id of the mode.
+    theta : tuple of n float
+        Joint variables (radians; length units at prismatic joints).
+    residual : float
+        Loop residual by forward kinematics, length units.
+    kind : str
+        For a 1-DOF mode: ``"crossing"`` (two or more branches of the mode meet: the
+        linkage can switch branch there), ``"cusp"``, ``"acnode"`` (an isolated real
+        point of the mode's complex curve, which the real motion does not reach) or
+        ``"singular"`` (one branch passes, e.g. two tangent branches the local test does
+        not separate); ``"singular"`` for every singular point of a mode of 2 or more DOF.
+    branches : int or None
+        Real branches through it found by the higher-order local test (None for a mode
+        of 2 or more DOF, or where the test could not examine it).
+    first_order_dof : int
+        -1 when the local test could not examine it.
+    transitions : tuple of int
+        Transitions at the same configuration (it is also where other modes meet).
+    certified : bool
+        True when it is a point of the mode's singular locus computed exactly and listed
+        completely (msolve's certified real roots).
+    certificate : str
+        How it was found, or what is not proved.
+    """
+
+    id: int
+    mode: int
+    theta: tuple[float, ...]
+    residual: float
+    kind: str
+    branches: int | None
+    first_order_dof: int
+    transitions: tuple[int, ...] = ()
+    certified: bool = True
+    certificate: str = ""
+
+    def to_json(self) -> dict:
+        """Plain dict (radians)."""
+        return {
+            "id": self.id,
+            "mode": self.mode,
+            "theta": list(self.theta),
+            "residual": self.residual,
+            "kind": self.kind,
+            "branches": self.branches,
+            "first_order_dof": self.first_order_dof,
+            "transitions": list(self.transitions),
+            "certified": self.certified,
+            "certificate": self.certificate,
+        }
+
+    @classmethod
+    def from_json(cls, d: Mapping) -> SingularConfiguration:
+        """Read back what `to_json` wrote (KeyError, TypeError, ValueError if malformed)."""
+        return cls(int(d["id"]), int(d["mode"]), tuple(float(x) for x in d["theta"]),
+                   float(d["residual"]), str(d["kind"]),
+                   None if d["branches"] is None else int(d["branches"]),
+                   int(d["first_order_dof"]), tuple(int(x) for x in d.get("transitions", ())),
+                   bool(d.get("certified", True)), str(d.get("certificate", "")))  # fmt: skip
+
+    def __repr__(self) -> str:
+        deg = ", ".join(f"{math.degrees(t):.4f}" for t in self.theta)
+        return f"SingularConfiguration({self.id}: {self.kind} of mode {self.mode} at [{deg}] deg)"
+
+
+@dataclass(frozen=True)
 class ComplexComponent:
     """A component (or piece of one) without real configurations.
 
@@ -300,6 +374,13 @@ class ModeAnalysis:
     unproved : tuple of str
         What the answer rests on without proof even when it is certified (e.g. that a
         component listed without real points has none: a search of slices).
+    singular : tuple of SingularConfiguration
+        Real configurations where a mode is itself singular (crossings of two of its
+        branches, cusps, acnodes).
+    singular_known : bool
+        True when the singular configurations of every mode were computed (exactly or
+        sampled); False when some mode's were not (its route gives no equations for
+        them, or the time ran out): then ``singular`` may be incomplete.
     """
 
     mechanism: str
@@ -322,6 +403,8 @@ class ModeAnalysis:
     outline: tuple[str, ...] = ()
     complex_count: int | None = None
     unproved: tuple[str, ...] = ()
+    singular: tuple[SingularConfiguration, ...] = ()
+    singular_known: bool = False
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "timings", MappingProxyType(dict(self.timings)))
@@ -376,6 +459,15 @@ class ModeAnalysis:
                 lines.append(f"| {t.id} | {', '.join(map(str, t.modes))} | {deg} |")
         else:
             lines.append("No transitions: no two modes meet.")
+        if self.singular:
+            lines += ["", "| singular configuration | mode | kind | branches | joint values "
+                      "(deg) |", "|---|---|---|---|---|"]  # fmt: skip
+            for c in self.singular:
+                branches = "-" if c.branches is None else str(c.branches)
+                lines.append(f"| {c.id} | {c.mode} | {c.kind} | {branches} | "
+                             f"{self._values_text(c.theta)} |")  # fmt: skip
+        elif self.singular_known:
+            lines += ["", "No singular configurations inside the modes: every mode is smooth."]
         if self.isolated:
             lines += ["", f"{len(self.isolated)} isolated configuration(s) (rigid assemblies):"]
             for c in self.isolated:
@@ -466,6 +558,8 @@ class ModeAnalysis:
             "outline": list(self.outline),
             "complex_count": self.complex_count,
             "unproved": list(self.unproved),
+            "singular_configurations": [c.to_json() for c in self.singular],
+            "singular_configurations_known": self.singular_known,
         }
 
     @classmethod
@@ -528,6 +622,11 @@ class ModeAnalysis:
                 outline=tuple(data.get("outline", ())),
                 complex_count=data.get("complex_count"),
                 unproved=tuple(data.get("unproved", ())),
+                singular=tuple(
+                    SingularConfiguration.from_json(c)
+                    for c in data.get("singular_configurations", ())
+                ),
+                singular_known=bool(data.get("singular_configurations_known", False)),
             )
         except KeyError as exc:
             raise ValueError(f"mode analysis JSON: missing key {exc}") from None

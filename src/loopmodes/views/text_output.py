@@ -315,6 +315,7 @@ def modes_text(analysis: Analysis) -> list[str]:
     else:
         lines.append("Transitions: none (no two modes meet)")
     lines.append("")
+    lines += singular_text(m, mech)
     if m.complex_components:
         lines.append("Components without real points:")
         for c in m.complex_components:
@@ -353,6 +354,30 @@ def modes_text(analysis: Analysis) -> list[str]:
     return lines
 
 
+def singular_text(m: ModeAnalysis, mech) -> list[str]:
+    """The singular configurations inside the modes (beside the transitions)."""
+    if not m.modes:
+        return []
+    if not m.singular:
+        if m.singular_known:
+            return ["Singular configurations inside the modes: none (every mode is smooth)", ""]
+        return ["Singular configurations inside the modes: not computed for every mode", ""]
+    lines = [
+        f"Singular configurations inside the modes ({len(m.singular)}): where a mode is itself "
+        "singular (a crossing: the linkage can switch branch there)"
+        + ("" if m.singular_known else "; not computed for every mode"),
+        "     #  mode  kind       branches  theta (deg)                              residual",
+    ]
+    for c in m.singular:
+        branches = "-" if c.branches is None else str(c.branches)
+        also = f"  (also transition {', '.join(map(str, c.transitions))})" if c.transitions else ""
+        lines.append(
+            f"  {c.id:4d}  {c.mode:4d}  {c.kind:<9}  {branches:>8}  "
+            f"{configuration_text(mech, c.theta)}  {c.residual:.1e}{also}"
+        )
+    return [*lines, ""]
+
+
 def certificate_text(m: ModeAnalysis) -> list[str]:
     """How each mode, isolated configuration and transition was proved, and the verdict."""
 
@@ -372,6 +397,12 @@ def certificate_text(m: ModeAnalysis) -> list[str]:
         for t in m.transitions:
             if t.certificate:
                 lines += wrap(f"transition {t.id}: {t.certificate}")
+    texts = {c.certificate for c in m.singular}
+    if len(texts) == 1 and len(m.singular) > 1:
+        lines += wrap(f"singular configurations 1-{len(m.singular)}: each {next(iter(texts))}")
+    else:
+        for c in m.singular:
+            lines += wrap(f"singular configuration {c.id}: {c.certificate}")
     if m.certified:
         lines += wrap(
             "certified: every component (its dimension and equations), every rigid assembly "

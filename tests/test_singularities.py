@@ -1,0 +1,104 @@
+"""Singular configurations inside a mode, against hand derivations and polygon spaces.
+
+- A four-bar whose lengths satisfy s + l = p + q (change point) has one mode whose two
+  branches cross at the configuration where all links are collinear; a Grashof or
+  non-Grashof four-bar with s + l != p + q has no singular configuration.
+- For a planar nR loop (polygon space with the last link's direction fixed by the rigid
+  closure), the singular configurations are exactly the collinear ones: link directions
+  phi_i in {0, pi} with sum a_i cos(phi_i) = 0 and phi_n = 0 (the total rotation of a
+  closed rigid loop is 0). Enumerated here from the sign vectors.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+
+import numpy as np
+import pytest
+
+from loopmodes.analysis.general import find_modes_general
+from loopmodes.analysis.result import ModeAnalysis
+from loopmodes.kinematics.forward import loop_residual
+from loopmodes.kinematics.jacobian import first_order_dof
+from loopmodes.model.mechfile import parse_mechanism
+
+pytest.importorskip("flint")
+
+
+def planar_loop(lengths) -> str:
+    joints = "".join(f"\n[[joints]]\nalpha = 0\na = {a}\nd = 0\n" for a in lengths)
+    name = "planar-" + "-".join(map(str, lengths))
+    return f'name = "{name}"\nangle_unit = "rad"\n{joints}\n[closure]\ntype = "rigid"\n'
+
+
+def collinear_configurations(lengths) -> set[tuple[int, ...]]:
+    """Joint angles (degrees, rounded) of the collinear closed configurations."""
+    out = set()
+    for signs in itertools.product((1, -1), repeat=len(lengths) - 1):
+        epsilon = (*signs, 1)
+        if sum(a * e for a, e in zip(lengths, epsilon, strict=True)) != 0:
+            continue
+        phi = [0 if e == 1 else 180 for e in epsilon]
+        theta = [phi[0]] + [(phi[i] - phi[i - 1]) % 360 for i in range(1, len(phi))]
+        out.add(tuple(t % 360 for t in theta))
+    return out
+
+
+def degrees(theta) -> tuple[int, ...]:
+    return tuple(round(float(np.degrees(t))) % 360 for t in theta)
+
+
+def analysed(lengths) -> tuple[ModeAnalysis, object]:
+    mechanism = parse_mechanism(planar_loop(lengths))
+    return find_modes_general(mechanism), mechanism
+
+
+def test_change_point_four_bar_has_one_crossing_at_its_flat_configuration():
+    # 3 + 6 = 5 + 4: the links fold onto one line at theta = (0, 180, 0, 180)
+    analysis, mechanism = analysed((3, 5, 4, 6))
+    assert len(analysis.modes) == 1 and not analysis.transitions
+    assert analysis.singular_known
+    (point,) = analysis.singular
+    assert degrees(point.theta) == (0, 180, 0, 180)
+    assert {degrees(point.theta)} == collinear_configurations((3, 5, 4, 6))
+    theta = np.asarray(point.theta)
+    assert loop_residual(mechanism, theta) < 1e-9
+    assert first_order_dof(mechanism, theta) == 2  # the rank drops where the links align
+    assert point.kind == "crossing" and point.branches == 2
+    assert point.certified and point.mode == 1
+
+
+@pytest.mark.parametrize("lengths", [(2, 5, 4, 6), (5, 6, 4, 8)])
+def test_grashof_and_non_grashof_four_bars_are_smooth(lengths):
+    assert not collinear_configurations(lengths)  # s + l != p + q
+    analysis, _ = analysed(lengths)
+    assert analysis.singular_known
+    assert analysis.singular == ()
+
+
+def test_planar_five_bar_singular_configurations_are_the_collinear_ones():
+    lengths = (1, 1, 1, 1, 2)
+    expected = collinear_configurations(lengths)
+    assert len(expected) == 4
+    analysis, mechanism = analysed(lengths)
+    assert [m.dof for m in analysis.modes] == [2]
+    assert {degrees(c.theta) for c in analysis.singular} == expected
+    assert len(analysis.singular) == 4
+    for c in analysis.singular:
+        assert c.certified and c.kind == "singular" and c.branches is None
+        assert loop_residual(mechanism, np.asarray(c.theta)) < 1e-9
+
+
+def test_generic_planar_five_bar_is_smooth():
+    lengths = (1, 2, 1, 2, 3)  # odd total: no signed sum is zero
+    assert not collinear_configurations(lengths)
+    analysis, _ = analysed(lengths)
+    assert analysis.singular_known and analysis.singular == ()
+
+
+def test_singular_configurations_survive_json():
+    analysis, _ = analysed((3, 5, 4, 6))
+    again = ModeAnalysis.from_json(json.loads(json.dumps(analysis.to_json())))
+    assert again.singular == analysis.singular
+    assert again.singular_known
