@@ -102,3 +102,28 @@ def test_singular_configurations_survive_json():
     again = ModeAnalysis.from_json(json.loads(json.dumps(analysis.to_json())))
     assert again.singular == analysis.singular
     assert again.singular_known
+
+
+def test_a_path_through_the_crossing_switches_branch():
+    from loopmodes.analysis.paths import compute_paths
+
+    analysis, mechanism = analysed((3, 5, 4, 6))
+    (path,) = compute_paths(mechanism, analysis).singular
+    assert path.name == "singular-1" and path.modes == (1,)
+    assert loop_residual(mechanism, path.theta).max() < 1e-8
+    point = np.asarray(analysis.singular[0].theta)
+    gaps = np.linalg.norm(np.angle(np.exp(1j * (path.theta - point))), axis=1)
+    at = int(np.argmin(gaps))
+    assert gaps[at] < 1e-9  # it rests at the crossing
+    before = path.theta[: at + 1]
+    after = path.theta[at:]
+    assert len(before) > 5 and len(after) > 5
+
+    def direction(rows):  # unit direction from the crossing to a configuration near it
+        d = np.angle(np.exp(1j * (rows - point)))
+        d = d[np.linalg.norm(d, axis=1) > 0.02][0]
+        return d / np.linalg.norm(d)
+
+    arriving = direction(before[::-1])
+    leaving = direction(after)
+    assert abs(float(arriving @ leaving)) < 0.95  # two different branches, not one passed

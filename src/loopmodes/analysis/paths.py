@@ -254,6 +254,9 @@ class Paths:
         One per transition that could be passed (``transition-<id>``).
     branches : tuple of ConfigurationPath
         Along every QME branch of an RRRRS (``branch-<k>``), empty for other loops.
+    singular : tuple of ConfigurationPath
+        One per crossing inside a 1-DOF mode (``singular-<id>``): in along one branch,
+        a rest at the crossing, out along the other (the linkage switching branch).
     branch_modes : tuple of tuple of int
         The modes each branch lies on.
     pictures : mapping of int to numpy.ndarray
@@ -269,6 +272,7 @@ class Paths:
     grids: tuple[ModeGrid, ...] = ()
     transitions: tuple[ConfigurationPath, ...] = ()
     branches: tuple[ConfigurationPath, ...] = ()
+    singular: tuple[ConfigurationPath, ...] = ()
     branch_modes: tuple[tuple[int, ...], ...] = ()
     pictures: Mapping[int, np.ndarray] = field(default_factory=dict)
     notes: tuple[str, ...] = ()
@@ -291,8 +295,8 @@ class Paths:
         return next((p for p in self.transitions if p.transitions == (transition_id,)), None)
 
     def all(self) -> list[ConfigurationPath]:
-        """Every path: modes, transitions, branches."""
-        return [*self.modes, *self.transitions, *self.branches]
+        """Every path: modes, transitions, crossings inside modes, branches."""
+        return [*self.modes, *self.transitions, *self.singular, *self.branches]
 
 
 # ----- everything at once ---------------------------------------------------------------
@@ -325,6 +329,7 @@ def compute_paths(
     grids: list[ModeGrid] = []
     pictures: dict[int, np.ndarray] = {}
     transition_list: list[ConfigurationPath] = []
+    crossing_list: list[ConfigurationPath] = []
     if modes is not None:
         by_id = {m.id: m for m in modes.modes}
         starts = {m.id: _start_sample(mechanism, m) for m in modes.modes}
@@ -359,6 +364,17 @@ def compute_paths(
                 notes.append(f"transition {t.id}: {why}")
             else:
                 transition_list.append(path)
+        for c in modes.singular:
+            if c.kind != "crossing" or by_id[c.mode].dof != 1:
+                continue
+            if deadline.expired():
+                notes.append(f"singular configuration {c.id}: no path (time limit)")
+                continue
+            path, why = _crossing_path(mechanism, c, by_id[c.mode])
+            if path is None:
+                notes.append(f"singular configuration {c.id}: {why}")
+            else:
+                crossing_list.append(path)
     branch_list: list[ConfigurationPath] = []
     branch_modes: list[tuple[int, ...]] = []
     if branches is not None:
@@ -393,6 +409,7 @@ def compute_paths(
         modes=closing(mode_paths),
         grids=tuple(grids),
         transitions=closing(transition_list),
+        singular=closing(crossing_list),
         branches=closing(branch_list),
         branch_modes=tuple(branch_modes),
         pictures=pictures,
@@ -857,6 +874,69 @@ def _transition_path(mechanism, transition, by_id, mode_paths, starts):
             closed=False,
             modes=(a.id, b.id),
             transitions=(transition.id,),
+            transition=_readonly(arrive[-1]),
+        ),
+        "",
+    )
+
+
+def _crossing_path(mechanism, crossing, mode):
+    """In along one branch of a 1-DOF mode into a crossing, rest, out along another."""
+    from loopmodes.analysis.local import local_mobility
+
+    weights = joint_weights(mechanism)
+    point = np.array(crossing.theta, dtype=float)
+    branches = local_mobility(mechanism, point).branches
+    if len(branches) < 2:
+        return None, "the local test does not separate two branches there"
+    locked = _locked_mask(mechanism, mode)
+    legs = []
+    for branch in branches[:2]:
+        direction = np.asarray(branch.tangent, dtype=float)[0] * weights
+        direction[locked] = 0.0
+        direction /= max(float(np.linalg.norm(direction)), 1e-300)
+        ((trace, _),) = _continue(
+            mechanism, point[None], direction[None], locked[None], weights, Deadline.none()
+        )
+        if len(trace) < 3:
+            return None, "the continuation could not leave the crossing"
+        legs.append(_cut(trace[::-1], weights))
+    arrive = _continue_from(legs[0], point, mechanism)
+    leave = _continue_from(legs[1][::-1], arrive[-1], mechanism, first=True)
+    hold = np.repeat(arrive[-1:], HOLD, axis=0)
+    theta = np.vstack([arrive, hold, leave[1:]])
+    fixed = tuple(int(i) for i in np.flatnonzero(locked))
+    n_a = len(arrive)
+    label = f"s{crossing.id}"
+    segments = (
+        Segment(
+            0,
+            n_a,
+            "mode",
+            f"along one branch of mode {mode.id} into crossing {label}",
+            mode.id,
+            fixed,
+        ),
+        Segment(n_a, n_a + HOLD, "hold", f"crossing {label}: two branches of mode {mode.id} meet"),
+        Segment(
+            n_a + HOLD,
+            len(theta),
+            "mode",
+            f"out along the other branch of mode {mode.id}",
+            mode.id,
+            fixed,
+        ),
+    )
+    names = mechanism.variable_names
+    deg = ", ".join(joint_value_text(names[k], v) for k, v in enumerate(point))
+    return (
+        ConfigurationPath(
+            name=f"singular-{crossing.id}",
+            title=f"crossing {label} of mode {mode.id} ({deg}): switching branch",
+            theta=_readonly(theta),
+            segments=segments,
+            closed=False,
+            modes=(mode.id,),
             transition=_readonly(arrive[-1]),
         ),
         "",

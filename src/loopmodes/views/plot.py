@@ -139,6 +139,7 @@ def theta2_figure(analysis) -> Figure:
                     label=f"mode {m.id} ({m.dof}-DOF): θ1 locked, θ2 free",
                 )
         _mark_transitions(ax, modes.transitions, 0, 1)
+        _mark_singular(ax, modes, 0, 1)
     ax.set_ylim(-190, 190)
     ax.set_yticks(np.arange(-180, 181, 45))
     ax.set_ylabel(r"$\theta_2$ (deg)")
@@ -217,6 +218,7 @@ def modes_figure(analysis) -> Figure:
                 label = None
         if analysis.modes is not None:
             _mark_transitions(ax, analysis.modes.transitions, 0, row, revolute)
+            _mark_singular(ax, analysis.modes, 0, row, revolute)
     unit = " (deg)" if revolute[0] else ""
     axes[-1].set_xlabel(f"{joint_symbol(names[0])}{unit}")
     axes[0].set_title(_title(analysis, "joint values along every mode"), fontsize=10)
@@ -255,11 +257,24 @@ def _mode_label(analysis, mode_id: int) -> str:
 
 
 def _mark_transitions(ax, transitions, i: int, j: int, revolute=None) -> None:
-    """A numbered marker at every transition, in the projection on joints i and j;
-    transitions that project to one point share a marker ("3,4")."""
+    """A numbered ring at every transition, in the projection on joints i and j."""
+    _mark_points(ax, transitions, i, j, revolute, "o", "transition (number)")
+
+
+def _mark_singular(ax, modes, i: int, j: int, revolute=None) -> None:
+    """A numbered diamond at every singular configuration inside a mode (a crossing of
+    two of its branches, a cusp, an acnode), in the projection on joints i and j."""
+    _mark_points(ax, modes.singular, i, j, revolute, "D", "singular inside a mode (number)",
+                 prefix="s")  # fmt: skip
+
+
+def _mark_points(ax, points, i: int, j: int, revolute, marker: str, label: str,
+                 prefix: str = "") -> None:  # fmt: skip
+    """A numbered marker at every point (objects with ``id`` and ``theta``); points that
+    project to one place share a marker ("3,4")."""
     revolute = (True,) * (max(i, j) + 1) if revolute is None else revolute
     groups: dict[tuple[float, float], list[int]] = {}
-    for t in transitions:
+    for t in points:
         x = float(_shown(np.array([t.theta[i]]), revolute[i])[0])
         y = float(_shown(np.array([t.theta[j]]), revolute[j])[0])
         groups.setdefault((round(x, 6), round(y, 6)), []).append(t.id)
@@ -267,19 +282,19 @@ def _mark_transitions(ax, transitions, i: int, j: int, revolute=None) -> None:
         ax.plot(
             x,
             y,
-            marker="o",
-            ms=11,
+            marker=marker,
+            ms=11 if marker == "o" else 8,
             mfc="none",
             mec="black",
             mew=1.4,
             ls="none",
             zorder=7,
-            label="transition (number)" if k == 0 else None,
+            label=label if k == 0 else None,
         )
         ax.annotate(
-            ",".join(map(str, ids)),
+            ",".join(f"{prefix}{n}" for n in ids),
             (x, y),
-            xytext=(6, 5),
+            xytext=(6, 5) if marker == "o" else (6, -11),
             textcoords="offset points",
             fontsize=8,
             fontweight="bold",

@@ -257,8 +257,10 @@ def write_report(
 
 def _animated(analysis) -> list:
     """The paths the report animates: every mode (each real circuit of a 1-DOF mode: a
-    four-bar's two assembly circuits are both shown) and every transition."""
-    return list(analysis.paths.modes) + list(analysis.paths.transitions)
+    four-bar's two assembly circuits are both shown), every transition and every crossing
+    inside a mode (switching branch)."""
+    paths = analysis.paths
+    return [*paths.modes, *paths.transitions, *paths.singular]
 
 
 def _pictures(analysis, scene, folder: Path, svg: bool, extent) -> dict[int, list[Path]]:

@@ -182,6 +182,10 @@ def paths_text(analysis: Analysis) -> list[str]:
     for p in paths.transitions:
         modes = " -> ".join(f"mode {m}" for m in p.modes)
         lines.append(f"  {p.name:<22} {len(p):5d} configurations, {modes}")
+    for p in paths.singular:
+        lines.append(
+            f"  {p.name:<22} {len(p):5d} configurations, mode {p.modes[0]} switching branch"
+        )
     if paths.branches:
         lines.append(f"  {len(paths.branches)} QME branch paths")
     for note in paths.notes:

@@ -64,6 +64,7 @@ def viewer_entries(analysis) -> list[dict]:
             out.append({"group": "Modes", "kind": "grid", "grid": grid, "path": path})
         out.append({"group": "Modes", "kind": "path", "path": path})
     out += [{"group": "Transitions", "kind": "path", "path": p} for p in paths.transitions]
+    out += [{"group": "Crossings inside modes", "kind": "path", "path": p} for p in paths.singular]
     out += [{"group": "QME branches", "kind": "path", "path": p} for p in paths.branches]
     return out
 
@@ -274,6 +275,12 @@ def _plot(analysis) -> dict:
             transitions.append(
                 {"id": t.id, "x": float(shown(t.theta[0], 0)), "y": float(shown(t.theta[1], 1))}
             )
+    singular = []
+    if analysis.modes is not None:
+        for c in analysis.modes.singular:
+            singular.append(
+                {"id": c.id, "x": float(shown(c.theta[0], 0)), "y": float(shown(c.theta[1], 1))}
+            )
     limits = []
     for k in range(2):
         if revolute[k]:
@@ -291,6 +298,7 @@ def _plot(analysis) -> dict:
         "limits": limits,
         "modes": modes,
         "transitions": transitions,
+        "singular": singular,
         "vanishing": vanishing,
     }
 

@@ -427,6 +427,21 @@
       pctx.textAlign = "left";
       pctx.fillText(String(t.id), q[0] + 6, q[1] - 6);
     }
+    for (const c of PL.singular || []) {
+      const q = toPlot(c.x, c.y);
+      pctx.strokeStyle = "#111";
+      pctx.lineWidth = 1.3;
+      pctx.beginPath();
+      pctx.moveTo(q[0], q[1] - 5);
+      pctx.lineTo(q[0] + 5, q[1]);
+      pctx.lineTo(q[0], q[1] + 5);
+      pctx.lineTo(q[0] - 5, q[1]);
+      pctx.closePath();
+      pctx.stroke();
+      pctx.fillStyle = "#111";
+      pctx.textAlign = "left";
+      pctx.fillText("s" + String(c.id), q[0] + 6, q[1] + 12);
+    }
     if (points.length) strokeCurve(points, "rgba(20,20,20,0.85)", 3);
     const m = toPlot(k[0], k[1]);
     pctx.fillStyle = "#fff";
