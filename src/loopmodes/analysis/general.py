@@ -55,6 +55,7 @@ from loopmodes.analysis.assembly import (
     without_real_points,
 )
 from loopmodes.analysis.components import Component
+from loopmodes.analysis.cranks import joint_limits
 from loopmodes.analysis.engines import (
     AUTO_ORDER,
     Components,
@@ -246,6 +247,8 @@ def find_modes_general(
         mechanism, components, mode_of, transitions, deadline.share(0.5)
     )
     notes += more
+    limits, more = joint_limits(mechanism, components, mode_of, singular, deadline.share(0.5))
+    notes += more
     timings["singular"] = time.perf_counter() - t
     certified = (
         found.certified
@@ -277,6 +280,7 @@ def find_modes_general(
         unproved=unproved_claims(components, reals, meetings, isolated) if certified else (),
         singular=singular,
         singular_known=singular_known,
+        joint_limits=limits,
     )
 
 

@@ -310,6 +310,55 @@ class SingularConfiguration:
 
 
 @dataclass(frozen=True)
+class JointLimits:
+    """How one joint moves along a 1-DOF mode: fully round, or between limit positions.
+
+    Attributes
+    ----------
+    mode : int
+    joint : str
+        Its variable (``"theta3"``).
+    crank : bool
+        True when it turns fully on every real circuit of the mode (no limit position).
+    positions : tuple of tuple of float
+        The limit configurations (dead-centre positions of this joint: it stops and turns
+        back, or pauses at an inflection), radians.
+    values : tuple of float
+        The joint's value at each, radians.
+    certified : bool
+    certificate : str
+    """
+
+    mode: int
+    joint: str
+    crank: bool
+    positions: tuple[tuple[float, ...], ...] = ()
+    values: tuple[float, ...] = ()
+    certified: bool = True
+    certificate: str = ""
+
+    def to_json(self) -> dict:
+        """Plain dict (radians)."""
+        return {
+            "mode": self.mode,
+            "joint": self.joint,
+            "crank": self.crank,
+            "positions": [list(p) for p in self.positions],
+            "values": list(self.values),
+            "certified": self.certified,
+            "certificate": self.certificate,
+        }
+
+    @classmethod
+    def from_json(cls, d: Mapping) -> JointLimits:
+        """Read back what `to_json` wrote (KeyError, TypeError, ValueError if malformed)."""
+        return cls(int(d["mode"]), str(d["joint"]), bool(d["crank"]),
+                   tuple(tuple(float(x) for x in p) for p in d.get("positions", ())),
+                   tuple(float(x) for x in d.get("values", ())),
+                   bool(d.get("certified", True)), str(d.get("certificate", "")))  # fmt: skip
+
+
+@dataclass(frozen=True)
 class ComplexComponent:
     """A component (or piece of one) without real configurations.
 
@@ -381,6 +430,9 @@ class ModeAnalysis:
         True when the singular configurations of every mode were computed (exactly or
         sampled); False when some mode's were not (its route gives no equations for
         them, or the time ran out): then ``singular`` may be incomplete.
+    joint_limits : tuple of JointLimits
+        For the 1-DOF modes whose route gives them: which joints turn fully (cranks) and
+        where the others stop (limit positions).
     """
 
     mechanism: str
@@ -405,6 +457,7 @@ class ModeAnalysis:
     unproved: tuple[str, ...] = ()
     singular: tuple[SingularConfiguration, ...] = ()
     singular_known: bool = False
+    joint_limits: tuple[JointLimits, ...] = ()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "timings", MappingProxyType(dict(self.timings)))
@@ -560,6 +613,7 @@ class ModeAnalysis:
             "unproved": list(self.unproved),
             "singular_configurations": [c.to_json() for c in self.singular],
             "singular_configurations_known": self.singular_known,
+            "joint_limits": [j.to_json() for j in self.joint_limits],
         }
 
     @classmethod
@@ -627,6 +681,7 @@ class ModeAnalysis:
                     for c in data.get("singular_configurations", ())
                 ),
                 singular_known=bool(data.get("singular_configurations_known", False)),
+                joint_limits=tuple(JointLimits.from_json(j) for j in data.get("joint_limits", ())),
             )
         except KeyError as exc:
             raise ValueError(f"mode analysis JSON: missing key {exc}") from None

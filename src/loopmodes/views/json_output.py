@@ -94,8 +94,8 @@ def analysis_json(analysis: Analysis, figures: dict | None = None) -> dict:
     """The ``loopmodes analyze --json`` document.
 
     Keys ``engine``, ``certified``, ``modes``, ``transitions``,
-    ``isolated_configurations``, ``singular_configurations``, ``complex_components``,
-    ``unproved`` and ``paper`` are
+    ``isolated_configurations``, ``singular_configurations``, ``joint_limits``,
+    ``complex_components``, ``unproved`` and ``paper`` are
     the modes contract (see `loopmodes.analysis.result.ModeAnalysis.to_json`, whose other
     keys are under ``modes_analysis``); ``qme``, ``vanishing``, ``branches`` and
     ``branch_ends`` are the paper's method (None and empty for loops other than the
@@ -165,7 +165,8 @@ def qme_json(analysis: Analysis) -> dict:
 
 
 CONTRACT = ("engine", "certified", "modes", "transitions", "isolated_configurations",
-            "singular_configurations", "complex_components", "unproved")  # fmt: skip
+            "singular_configurations", "joint_limits", "complex_components",
+            "unproved")  # fmt: skip
 """Keys of `loopmodes.analysis.result.ModeAnalysis.to_json` at the top of the document."""
 
 
@@ -180,6 +181,7 @@ def modes_json(analysis: Analysis) -> dict:
             "transitions": [],
             "isolated_configurations": [],
             "singular_configurations": [],
+            "joint_limits": [],
             "complex_components": [],
             "unproved": [],
             "paper": paper,

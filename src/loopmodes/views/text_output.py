@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import textwrap
 
 import numpy as np
@@ -295,6 +296,7 @@ def modes_text(analysis: Analysis) -> list[str]:
         )
         lines.append(f"  {mode.id:4d}  locked: {locked}")
         lines.append(f"        free: {ranges}")
+        lines += _turning_text(m, mode.id)
     lines.append("")
     lines.append(
         f"  Sample configurations (deg); each closes the loop (residual <= {m.tolerance:g} x "
@@ -358,6 +360,21 @@ def modes_text(analysis: Analysis) -> list[str]:
     return lines
 
 
+def _turning_text(m: ModeAnalysis, mode_id: int) -> list[str]:
+    """Cranks and rocking joints of one 1-DOF mode, with the limit values."""
+    limits = [j for j in m.joint_limits if j.mode == mode_id]
+    if not limits:
+        return []
+    cranks = ", ".join(j.joint for j in limits if j.crank) or "none"
+    lines = [f"        turn fully on every circuit (cranks): {cranks}"]
+    for j in limits:
+        if not j.crank:
+            values = ", ".join(f"{math.degrees(v):.2f}" for v in j.values)
+            lines.append(f"        {j.joint} rocks; stops at {j.joint} = {values} deg "
+                         f"({len(j.values)} limit position(s))")  # fmt: skip
+    return lines
+
+
 def singular_text(m: ModeAnalysis, mech) -> list[str]:
     """The singular configurations inside the modes (beside the transitions)."""
     if not m.modes:
@@ -401,6 +418,8 @@ def certificate_text(m: ModeAnalysis) -> list[str]:
         for t in m.transitions:
             if t.certificate:
                 lines += wrap(f"transition {t.id}: {t.certificate}")
+    for j in m.joint_limits:
+        lines += wrap(f"mode {j.mode}, {j.joint}: {j.certificate}")
     texts = {c.certificate for c in m.singular}
     if len(texts) == 1 and len(m.singular) > 1:
         lines += wrap(f"singular configurations 1-{len(m.singular)}: each {next(iter(texts))}")
