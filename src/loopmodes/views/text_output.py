@@ -45,6 +45,19 @@ def mechanism_text(mechanism: Mechanism) -> list[str]:
     return lines
 
 
+def values_label(mechanism: Mechanism) -> str:
+    """What `configuration_text` shows: ``"theta (deg)"``, or with prismatic joints the
+    variables in joint order, e.g. ``"d1, theta2, theta3, d4 (theta deg, d length)"``."""
+    if all(mechanism.dh.revolute):
+        return "theta (deg)"
+    return f"{', '.join(mechanism.variable_names)} (theta deg, d length)"
+
+
+def _values_prefix(mechanism: Mechanism) -> str:
+    """``theta =`` before a configuration of revolute joints only, ``q =`` otherwise."""
+    return "theta =" if all(mechanism.dh.revolute) else "q ="
+
+
 def configuration_text(mechanism: Mechanism, q) -> str:
     """Joint values: degrees in (-180, 180] for revolute joints, length units for
     prismatic ones."""
@@ -253,8 +266,9 @@ def modes_text(analysis: Analysis) -> list[str]:
         )
         for c in m.isolated:
             lines.append(
-                f"  {c.id:4d}  theta = {configuration_text(mech, c.theta)}  residual "
-                f"{c.residual:.1e}  local DOF {c.local_dof}, first-order {c.first_order_dof}"
+                f"  {c.id:4d}  {_values_prefix(mech)} {configuration_text(mech, c.theta)}  "
+                f"residual {c.residual:.1e}  local DOF {c.local_dof}, first-order "
+                f"{c.first_order_dof}"
             )
     if not m.modes:
         lines.append("")
@@ -299,20 +313,22 @@ def modes_text(analysis: Analysis) -> list[str]:
         lines += _turning_text(m, mode.id)
     lines.append("")
     lines.append(
-        f"  Sample configurations (deg); each closes the loop (residual <= {m.tolerance:g} x "
+        f"  Sample configurations ({values_label(mech)}); each closes the loop (residual <= "
+        f"{m.tolerance:g} x "
         f"{m.length_scale:g}), local DOF by the higher-order test (radius {m.local_radius:g} rad):"
     )
     for mode in m.modes:
         for s in mode.samples:
             lines.append(
-                f"  {mode.id:4d}  theta = {configuration_text(mech, s.theta)}  residual "
+                f"  {mode.id:4d}  {_values_prefix(mech)} {configuration_text(mech, s.theta)}  "
+                "residual "
                 f"{s.residual:.1e}  local DOF "
                 f"{s.local_dof}, first-order {s.first_order_dof}, {s.classification}"
             )
     lines.append("")
     if m.transitions:
         lines.append(f"Transitions ({len(m.transitions)}): configurations where modes meet")
-        lines.append("     #  modes     theta (deg)                                     residual")
+        lines.append(f"     #  modes     {values_label(mech):<44}  residual")
         for t in m.transitions:
             modes = ", ".join(str(x) for x in t.modes)
             lines.append(
@@ -387,7 +403,7 @@ def singular_text(m: ModeAnalysis, mech) -> list[str]:
         f"Singular configurations inside the modes ({len(m.singular)}): where a mode is itself "
         "singular (a crossing: the linkage can switch branch there)"
         + ("" if m.singular_known else "; not computed for every mode"),
-        "     #  mode  kind       branches  theta (deg)                              residual",
+        f"     #  mode  kind       branches  {values_label(mech):<41}  residual",
     ]
     for c in m.singular:
         branches = "-" if c.branches is None else str(c.branches)
@@ -442,10 +458,15 @@ def certificate_text(m: ModeAnalysis) -> list[str]:
 def local_text(mechanism: Mechanism, result: LocalMobility) -> str:
     """The ``loopmodes local`` report."""
     lines = [f"{mechanism.title}  ({mechanism.name})"]
-    lines.append(f"theta = {deg(result.theta)} deg, loop residual {result.residual:.1e}")
-    sv = ", ".join(f"{x:.3g}" for x in result.singular_values)
     lines.append(
-        f"First order: rank of the 3x4 loop Jacobian {result.rank} (singular values {sv}): "
+        f"{values_label(mechanism)}: {configuration_text(mechanism, result.theta)}, loop "
+        f"residual {result.residual:.1e}"
+    )
+    sv = ", ".join(f"{x:.3g}" for x in result.singular_values)
+    rows = 3 if mechanism.closure.type == "spherical" else 6
+    lines.append(
+        f"First order: rank of the {rows}x{mechanism.n_joints} loop Jacobian {result.rank} "
+        f"(singular values {sv}): "
         f"instantaneous DOF {result.first_order_dof}"
     )
     lines.append(
