@@ -1,5 +1,6 @@
 """The lean classification: the same signature as the full mode analysis, failures as data."""
 
+import dataclasses
 import math
 
 import pytest
@@ -96,3 +97,20 @@ def test_rounding_keeps_rational_values_and_rational_twists_exact():
     twist = rounded[2].alpha  # cos(pi/5) is irrational: 2 atan(t) with t rational
     t = sp.tan(twist / 2)
     assert t.is_Rational and abs(float(twist) - math.pi / 5) < 1e-15
+
+
+@pytest.mark.parametrize(
+    ("twist", "route"), [("pi/2 - 1/20", "rational approximation"), ("pi/2", "exact")]
+)
+def test_route_is_labelled_as_analyze_labels_it(twist, route):
+    """cos(pi/2 - 1/20) is not algebraic: the structured route answers on the twist with
+    the nearest rational tan(alpha/2). The full analysis calls that route ``rational
+    approximation``; the sweep says the same, not ``exact``."""
+    mechanism = loopmodes.load("rrrrs-perpendicular")
+    joints = list(mechanism.joints)
+    joints[2] = dataclasses.replace(joints[2], alpha=sp.sympify(twist))
+    mechanism = dataclasses.replace(mechanism, joints=tuple(joints))
+    assert find_modes(mechanism).route == route  # what analyze says
+    result = classify(mechanism, timeout=120)
+    assert (result.status, result.route) == ("ok", route)
+    assert result.row()["route"] == route

@@ -56,7 +56,10 @@ def test_sweep_writes_table_summary_and_map(tmp_path, capsys):
     assert list(table["member"]) == [0, 1, 2]
     assert table["alpha3"].tolist() == pytest.approx(np.pi / 2 + np.array([-0.05, 0, 0.05]))
     assert table["kinematotropic"].tolist() == [False, True, False]
-    assert set(table["status"]) == {"ok"} and set(table["route"]) == {"exact"}
+    # pi/2 -+ 1/20 have no algebraic cosine: answered on the nearest rational twist, as
+    # analyze labels it
+    assert set(table["status"]) == {"ok"}
+    assert table["route"].tolist() == ["rational approximation", "exact", "rational approximation"]
     assert (table["residual"] <= table["tolerance"] * table["length_scale"]).all()
     summary = json.loads((folder / "summary.json").read_text())
     assert summary["kinematotropic"] == 1 and summary["total"] == 3

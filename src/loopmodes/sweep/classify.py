@@ -8,6 +8,9 @@ analysis runs in a forked child that is killed at each architecture's deadline
 task. Routes, in order:
 
 - ``exact``: the analysis on the mechanism's exact values (given half of the budget);
+- ``rational approximation``: the same analysis, certified, on nearby rational values of
+  some of them (e.g. a twist pi/2 - 1/20, whose cosine is not algebraic), as
+  ``loopmodes analyze`` labels it; the message says which values were replaced;
 - ``modular``: reserved for the general core (decomposition modulo a prime);
 - ``fallback``: when the exact route cannot finish, the same analysis on values rounded
   to double precision (rational values, and twists with rational cosine and sine, stay
@@ -43,7 +46,7 @@ TIMEOUT = 20.0
 """Default time limit of one architecture, seconds."""
 EXACT_SHARE = 0.5
 """Share of the time limit given to the exact route before the fallback."""
-ROUTES = ("exact", "modular", "fallback")
+ROUTES = ("exact", "rational approximation", "modular", "fallback")
 STATUSES = ("ok", "timeout", "unsupported", "error")
 MAX_CYCLOTOMIC_DEGREE = 8
 """A twist (p/q) pi whose cosine and sine span a field of larger degree skips the exact route."""
@@ -80,6 +83,7 @@ def general_signature(mechanism: Mechanism) -> Signature:
         length_scale=mechanism.length_scale,
         notes=tuple(notes),
         certified=found.certified,
+        route=found.route,
     )
 
 
@@ -90,7 +94,7 @@ class Classification:
     Attributes
     ----------
     status : {"ok", "timeout", "unsupported", "error"}
-    route : {"exact", "modular", "fallback", ""}
+    route : {"exact", "rational approximation", "modular", "fallback", ""}
         The route that answered ("" when none did).
     dofs : tuple of int
         DOF of each motion mode, descending (empty on failure).
@@ -210,12 +214,19 @@ def classify_many(
             continue
         ok, value, elapsed = next(exact)
         if ok:
-            yield _classification("exact" if value.certified else "modular", value, elapsed, [])
+            yield _classification(_exact_route(value), value, elapsed, [])
         elif isinstance(value, TimeLimitExceeded):
             note = f"the exact route did not finish within {value.seconds:.3g} s"
             yield _fallback(mechanism, [note], timeout, elapsed)
         else:
             yield _failure(value, elapsed, [])
+
+
+def _exact_route(signature: Signature) -> str:
+    """The route of an answer of the exact stage: `ROUTES` minus the fallback."""
+    if not signature.certified:
+        return "modular"
+    return "exact" if signature.route == "exact" else "rational approximation"
 
 
 def _fallback(mechanism: Mechanism, notes: list[str], timeout: float, spent: float):

@@ -58,6 +58,9 @@ class Signature:
         Notes of the exact route (e.g. values replaced by nearby algebraic ones).
     certified : bool
         False when the answer is a modular or witness outline.
+    route : {"exact", "rational approximation"}
+        As `loopmodes.analysis.analyze` says it: ``rational approximation`` when some
+        values were replaced by nearby rational ones (listed in `notes`).
     """
 
     dofs: tuple[int, ...]
@@ -67,6 +70,7 @@ class Signature:
     length_scale: float
     notes: tuple[str, ...] = ()
     certified: bool = True
+    route: str = "exact"
 
 
 def rrrrs_signature(mechanism: Mechanism) -> Signature:
@@ -92,6 +96,7 @@ def rrrrs_signature(mechanism: Mechanism) -> Signature:
         residual=float(residual),
         length_scale=mechanism.length_scale,
         notes=tuple(decomposition.notes),
+        route=decomposition.route,
     )
 
 
