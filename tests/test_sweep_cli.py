@@ -210,3 +210,41 @@ def test_a_folder_another_sweep_is_writing_into_is_refused(tmp_path, capsys):
         one_line_error(code, err, "out", "another sweep is writing into this folder")
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
     assert run(capsys, family, "--out", out)[0] == 0  # released: fine again
+
+
+ROOT = os.geteuid() == 0
+ROOT_REASON = "permission bits do not stop root"
+
+
+@pytest.mark.parametrize("where", ["proc", "read-only parent"])
+def test_an_out_folder_that_cannot_be_created_is_one_line_before_any_work(tmp_path, capsys, where):
+    """``/proc`` takes no new folder, even for root; a parent without write permission
+    stops every other user."""
+    if where == "proc":
+        out = "/proc/loopmodes-sweep-out/results"
+    else:
+        if ROOT:
+            pytest.skip(ROOT_REASON)
+        parent = tmp_path / "locked"
+        parent.mkdir(mode=0o555)
+        out = parent / "out"
+    family = write(tmp_path, "f.toml", SCALED)
+    code, stdout, err = run(capsys, family, "--out", out)
+    one_line_error(code, err, str(out), "cannot create the results folder")
+    assert stdout == "" and "sweep [" not in err  # refused before any work
+    assert not os.path.exists(out)
+
+
+@pytest.mark.skipif(ROOT, reason=ROOT_REASON)
+def test_read_only_results_folder_is_one_line_and_unchanged(tmp_path, capsys):
+    family = write(tmp_path, "f.toml", SCALED)
+    out = tmp_path / "out"
+    assert run(capsys, family, "--out", out, "--workers", 1)[0] == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
+    out.chmod(0o555)
+    try:
+        code, _, err = run(capsys, family, "--out", out)
+        one_line_error(code, err, str(out), "cannot write into the results folder")
+        assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before
+    finally:
+        out.chmod(0o755)

@@ -114,11 +114,15 @@ class ResultStore:
     def check(cls, folder: str | Path, family: Family) -> None:
         """Check, without writing anything, that the folder can take the family's results.
 
+        Whether the folder (or, for a new one, the folder it goes into) takes files is
+        tried by creating and removing a hidden file there (`check_writable`): the
+        permission bits alone do not tell (a read-only file system, ``/proc``, root).
+
         Raises
         ------
         InputError
-            If the folder holds another family's results or other files, or a varied
-            parameter's name is a result column.
+            If the folder holds another family's results or other files, cannot be
+            written into or created, or a varied parameter's name is a result column.
         """
         folder = Path(folder)
         reserved = {"member", *(name for name, _ in RESULT_COLUMNS)}
@@ -139,6 +143,7 @@ class ResultStore:
                 f"is not empty and holds no sweep (no {MANIFEST}); give a new or empty folder",
                 source=str(folder),
             )
+        check_writable(folder)
 
     @classmethod
     def open(cls, folder: str | Path, family: Family) -> ResultStore:
@@ -293,6 +298,67 @@ class ResultStore:
             _atomic_write_table(table, final)
         shutil.rmtree(self._parts, ignore_errors=True)
         return table
+
+
+WRITTEN = (LOCK, MANIFEST, RESULTS, PARTS, "summary.txt", "summary.json", "map.png", "map.svg")
+"""What a sweep writes or replaces in its folder."""
+
+
+def check_writable(folder: Path) -> None:
+    """Check that a sweep can write its results into ``folder`` (existing or not).
+
+    A hidden file (a folder, for a new results folder: in the nearest existing parent) is
+    created and removed at once; the files a sweep rewrites must be writable too.
+
+    Raises
+    ------
+    InputError
+        Naming the folder, and what cannot be written.
+    """
+    folder = Path(folder)
+    if not folder.exists():
+        parent = next((p for p in folder.absolute().parents if p.exists()), None)
+        if parent is None or not parent.is_dir():
+            raise InputError(
+                f"cannot create the results folder: {parent} is not a folder", source=str(folder)
+            )
+        problem = _probe(parent, directory=True)
+        if problem:
+            raise InputError(
+                f"cannot create the results folder: {parent} does not take new files "
+                f"({problem}); give --out a folder you may write into",
+                source=str(folder),
+            )
+        return
+    problem = _probe(folder, directory=False)
+    if problem is None:
+        for name in WRITTEN:
+            path = folder / name
+            if path.exists() and not os.access(path, os.W_OK | (os.X_OK * path.is_dir())):
+                problem = f"{name} is read-only"
+                break
+    if problem:
+        raise InputError(
+            f"cannot write into the results folder ({problem}); give --out a folder you "
+            "may write into",
+            source=str(folder),
+        )
+
+
+def _probe(where: Path, *, directory: bool) -> str | None:
+    """Why a new file (or folder) cannot be made in ``where``, or None (it can; the probe
+    is removed at once)."""
+    probe = where / f".loopmodes-probe-{uuid.uuid4().hex}"
+    try:
+        if directory:
+            probe.mkdir()
+            probe.rmdir()
+        else:
+            probe.touch(exist_ok=False)
+            probe.unlink()
+    except OSError as exc:
+        return exc.strerror or type(exc).__name__
+    return None
 
 
 def comparable(table: pa.Table) -> pa.Table:
