@@ -248,3 +248,76 @@ def test_read_only_results_folder_is_one_line_and_unchanged(tmp_path, capsys):
         assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before
     finally:
         out.chmod(0o755)
+
+
+class SilentWebServer:
+    """A real HTTP server on a free loopback port, in a thread; `connected` is set once a
+    client has opened a connection (a Dask client then waits for a handshake that never
+    comes)."""
+
+    def __init__(self):
+        import http.server
+        import threading
+
+        connected = self.connected = threading.Event()
+
+        class Server(http.server.ThreadingHTTPServer):
+            daemon_threads = True
+
+            def verify_request(self, request, client_address):
+                connected.set()
+                return True
+
+        class Quiet(http.server.SimpleHTTPRequestHandler):
+            def log_message(self, *args):
+                pass
+
+        self.server = Server(("127.0.0.1", 0), Quiet)
+        self.address = f"tcp://127.0.0.1:{self.server.server_address[1]}"
+        self.thread = threading.Thread(target=self.server.serve_forever, daemon=True)
+
+    def __enter__(self):
+        self.thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self.server.shutdown()
+        self.server.server_close()
+
+
+def closed_port() -> int:
+    import socket
+
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
+
+
+def test_a_scheduler_address_that_is_not_a_dask_scheduler_is_one_line(tmp_path, capsys):
+    family = write(tmp_path, "f.toml", SCALED)
+    out = tmp_path / "o"
+    with SilentWebServer() as web:
+        start = time.monotonic()
+        code, _, err = run(capsys, family, "--out", out, "--scheduler", web.address)
+        assert time.monotonic() - start < 60
+    one_line_error(code, err, f"--scheduler: cannot reach a Dask scheduler at '{web.address}'")
+    address = f"tcp://127.0.0.1:{closed_port()}"
+    code, _, err = run(capsys, family, "--out", out, "--scheduler", address)
+    one_line_error(code, err, f"cannot reach a Dask scheduler at '{address}'", "refused")
+    assert not out.exists()
+
+
+def test_ctrl_c_while_connecting_to_a_silent_service_ends_the_sweep(tmp_path):
+    family = write(tmp_path, "f.toml", SCALED)
+    with SilentWebServer() as web:
+        process = sweep_process(family, tmp_path / "o", "--scheduler", web.address)
+        try:
+            assert web.connected.wait(60), "the sweep never connected"
+            os.killpg(process.pid, signal.SIGINT)
+            _, err = process.communicate(timeout=30)
+        finally:
+            if process.poll() is None:
+                os.killpg(process.pid, signal.SIGKILL)
+    assert process.returncode == 130, err
+    assert "interrupted" in err and "Traceback" not in err
+    assert group_ends(process.pid, 10)

@@ -167,11 +167,15 @@ class DaskEngine:
         ------
         InputError
             (source ``--scheduler``) If the scheduler cannot be reached within
-            ``timeout`` seconds, no worker answers, or the workers cannot import loopmodes.
+            ``timeout`` seconds, what answers there is not a Dask scheduler (asked for its
+            identity within ``timeout``: ``distributed.Client`` itself waits without limit
+            for the handshake of a service that accepts the connection and stays silent,
+            such as a web server), no worker answers, or the workers cannot import
+            loopmodes.
         """
         from distributed import Client
 
-        problem = _unreachable(address, timeout)
+        problem = _unreachable(address, timeout) or _not_a_scheduler(address, timeout)
         if problem is None:
             try:
                 client = Client(address, timeout=timeout, set_as_default=False)
@@ -297,6 +301,44 @@ def _unreachable(address: str, timeout: float) -> str | None:
             return None
     except OSError as exc:
         return f"{type(exc).__name__}: {exc}"
+
+
+def _not_a_scheduler(address: str, timeout: float) -> str | None:
+    """Why what listens at ``address`` is not a Dask scheduler (None: it is one), asked
+    within ``timeout`` seconds in an event loop of its own."""
+    import asyncio
+
+    async def identity():
+        from distributed.comm import connect
+
+        comm = await connect(address, timeout=timeout)
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            return await comm.read()
+        finally:
+            comm.abort()
+
+    async def limited():
+        try:
+            reply = await asyncio.wait_for(identity(), timeout)
+        except TimeoutError:
+            return "something accepted the connection but gave no Dask handshake"
+        except Exception as exc:  # closed by the other side, not Dask's protocol, ...
+            return f"not a Dask scheduler: {type(exc).__name__}: {exc}"
+        kind = reply.get("type") if isinstance(reply, dict) else None
+        if kind != "Scheduler":
+            return f"a Dask {kind}, not a scheduler" if kind else "not a Dask scheduler"
+        return None
+
+    try:
+        asyncio.get_running_loop()
+    except RuntimeError:
+        return asyncio.run(limited())
+    answer: list = []  # an event loop runs in this thread (a notebook): ask from another
+    thread = threading.Thread(target=lambda: answer.append(asyncio.run(limited())))
+    thread.start()
+    thread.join()
+    return answer[0] if answer else "not a Dask scheduler"
 
 
 def _discard_failed_clients() -> None:
