@@ -9,6 +9,8 @@ import time
 
 import numpy as np
 import pandas as pd
+import pyarrow as pa
+import pyarrow.compute
 import pyarrow.parquet as pq
 import pytest
 from PIL import Image
@@ -207,7 +209,7 @@ def test_a_folder_another_sweep_is_writing_into_is_refused(tmp_path, capsys):
     with open(out / ".lock", "a") as held:
         fcntl.flock(held, fcntl.LOCK_EX | fcntl.LOCK_NB)
         code, _, err = run(capsys, family, "--out", out)
-        one_line_error(code, err, "out", "another sweep is writing into this folder")
+        one_line_error(code, err, "out", "another sweep", "is writing into this folder")
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
     assert run(capsys, family, "--out", out)[0] == 0  # released: fine again
 
@@ -321,3 +323,101 @@ def test_ctrl_c_while_connecting_to_a_silent_service_ends_the_sweep(tmp_path):
     assert process.returncode == 130, err
     assert "interrupted" in err and "Traceback" not in err
     assert group_ends(process.pid, 10)
+
+
+def first_part(out, process, wait: float = 300.0) -> None:
+    """Wait until the sweep writing into ``out`` has stored a task's results."""
+    end = time.monotonic() + wait
+    while time.monotonic() < end and process.poll() is None:
+        if (out / "parts").is_dir() and any((out / "parts").glob("part-*.parquet")):
+            return
+        time.sleep(0.01)
+    assert process.poll() is None, "the sweep ended before it could be killed"
+
+
+def test_sigkill_of_the_sweep_ends_its_workers_and_a_rerun_resumes(tmp_path, capsys):
+    """SIGKILL (the out-of-memory killer, ``timeout -s KILL``) runs no clean-up code: the
+    pool workers must die with the sweep's process by themselves, and the next run must
+    take the folder (not "another sweep is writing") and keep what was stored."""
+    family = write(tmp_path, "generic.toml", generic_family_text(MEMBERS))
+    out = tmp_path / "out"
+    args = ("--workers", "2", "--chunk", "1")
+    process = sweep_process(family, out, *args)
+    try:
+        first_part(out, process)
+        os.kill(process.pid, signal.SIGKILL)  # the main process only, not its group
+        process.wait(timeout=60)
+        assert group_ends(process.pid, 15), "worker processes outlived the killed sweep"
+    finally:
+        try:
+            os.killpg(process.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    stored = pq.read_table(out / "parts")
+    assert 0 < len(stored) < MEMBERS
+    code, _, err = run(capsys, family, "--out", out, *args)
+    assert code == 0, err
+    assert f"({len(stored)} already in {out})" in err
+    table = pq.read_table(out / "results.parquet")
+    assert table["member"].to_pylist() == list(range(MEMBERS))
+    assert set(table["status"].to_pylist()) == {"ok"}
+    kept = table.filter(pa.compute.is_in(table["member"], stored["member"]))
+    assert kept["seconds"].to_pylist() == stored.sort_by("member")["seconds"].to_pylist()
+
+
+def hold_lock(out, pid_text: str):
+    """A real process holding ``out/.lock`` as a sweep holds it, with ``pid_text`` as the
+    holder it names; it prints "held" once it holds the lock."""
+    code = (
+        "import fcntl, sys, time\n"
+        f"h = open({str(out / '.lock')!r}, 'a+')\n"
+        "fcntl.flock(h, fcntl.LOCK_EX)\n"
+        f"h.truncate(0); h.write({pid_text!r}); h.flush()\n"
+        "print('held', flush=True)\n"
+        "time.sleep(120)\n"
+    )
+    holder = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    assert holder.stdout.readline().strip() == "held"
+    return holder
+
+
+def test_a_lock_whose_holder_is_gone_is_taken_over_with_a_message(tmp_path, capsys):
+    """Left-over processes of a killed sweep still hold the lock file, whose text names
+    the sweep's own process, long gone: the next sweep says so and takes the folder."""
+    import socket
+
+    family = write(tmp_path, "scaled.toml", SCALED)
+    out = tmp_path / "out"
+    assert run(capsys, family, "--out", out, "--workers", 1)[0] == 0
+    gone = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                          capture_output=True, text=True, check=True)  # fmt: skip
+    dead = int(gone.stdout)
+    holder = hold_lock(out, f"{dead} {socket.gethostname()}\n")
+    try:
+        code, _, err = run(capsys, family, "--out", out)
+        assert code == 0, err
+        assert f"(process {dead} on {socket.gethostname()}) is gone" in err
+        assert "taken over" in err
+    finally:
+        holder.kill()
+        holder.wait()
+
+
+@pytest.mark.parametrize("alive", ["here", "elsewhere"])
+def test_a_lock_whose_holder_may_live_is_refused(tmp_path, capsys, alive):
+    import socket
+
+    family = write(tmp_path, "scaled.toml", SCALED)
+    out = tmp_path / "out"
+    assert run(capsys, family, "--out", out, "--workers", 1)[0] == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.name != ".lock"}
+    # elsewhere: a process id that is not running here, on another host
+    pid, host = (os.getpid(), socket.gethostname()) if alive == "here" else (1, "other-host")
+    holder = hold_lock(out, f"{pid} {host}\n")
+    try:
+        code, _, err = run(capsys, family, "--out", out)
+        one_line_error(code, err, "another sweep", f"(process {pid} on {host})")
+    finally:
+        holder.kill()
+        holder.wait()
+    assert {p.name: p.read_bytes() for p in out.iterdir() if p.name != ".lock"} == before

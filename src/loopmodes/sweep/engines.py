@@ -6,8 +6,8 @@ an interruption loses only the work in progress. loopmodes never grows a schedul
 its own.
 
 - `ProcessEngine` (the default): a pool of worker processes forked from this one (they
-  start in milliseconds with loopmodes already imported). When a worker dies, the pool
-  breaks; the tasks that were running are retried one at a time, so that a task that
+  start in milliseconds with loopmodes already imported, and die with it). When a worker
+  dies, the pool breaks; the tasks that were running are retried one at a time, so that a task that
   kills its worker is known; it gets `ATTEMPTS` tries, is then split into one task per
   member, and a member whose worker still dies is recorded as an error.
 - `DaskEngine` (``--scheduler ADDRESS``): the same tasks on an existing
@@ -31,6 +31,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 
 from loopmodes.errors import AnalysisError, InputError
+from loopmodes.lifetime import die_with_parent
 from loopmodes.sweep.classify import Classification
 from loopmodes.sweep.tasks import Chunk, classify_chunk, worker_ready
 
@@ -140,7 +141,9 @@ class ProcessEngine:
 
     def _pool(self) -> ProcessPoolExecutor:
         context = multiprocessing.get_context("fork")
-        return ProcessPoolExecutor(self.workers, mp_context=context, initializer=_ignore_sigint)
+        return ProcessPoolExecutor(
+            self.workers, mp_context=context, initializer=_start_worker, initargs=(os.getpid(),)
+        )
 
     def close(self) -> None:
         """Nothing to release (each `run` stops its processes)."""
@@ -363,7 +366,10 @@ def _submit(pool: ProcessPoolExecutor, chunk: Chunk):
         signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
 
 
-def _ignore_sigint() -> None:
-    """Pool workers leave Ctrl-C to the sweep's own process, which stops them."""
+def _start_worker(parent: int) -> None:
+    """A pool worker dies with the sweep's process, however that ends (a SIGKILL too: a
+    worker left behind would idle for ever, holding the results folder's lock), and
+    leaves Ctrl-C to the sweep's process, which stops it."""
+    die_with_parent(parent)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})

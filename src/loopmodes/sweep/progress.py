@@ -39,6 +39,11 @@ class Progress:
         self._shown = -math.inf
         self._terminal = bool(getattr(self.stream, "isatty", lambda: False)())
 
+    def resume(self, done: int) -> None:
+        """Count ``done`` members as already done before this run (resumed)."""
+        self.done += done - self.skipped
+        self.skipped = done
+
     @property
     def computed(self) -> int:
         """Members classified in this run."""

@@ -104,16 +104,23 @@ def run_sweep(
         After writing every finished result and stopping the engine.
     """
     store = ResultStore.open(out, family)
-    with store.writing():
-        return _run(store, family, out, engine, progress, chunk, timeout)
+    with store.writing() as lock:
+        bar = progress or Progress(family.size)
+        if lock.taken_over is not None:
+            dead = lock.taken_over
+            bar.message(
+                f"loopmodes: sweep: the sweep that was writing into {out} (process "
+                f"{dead.pid} on {dead.host}) is gone; its lock is taken over"
+            )
+        return _run(store, family, out, engine, bar, chunk, timeout)
 
 
-def _run(store, family, out, engine, progress, chunk, timeout) -> SweepOutcome:
+def _run(store, family, out, engine, bar, chunk, timeout) -> SweepOutcome:
     done = store.done()
     todo = np.ones(family.size, dtype=bool)
     todo[done] = False
     pending = np.flatnonzero(todo)
-    bar = progress or Progress(family.size, len(done))
+    bar.resume(len(done))
     if not len(pending):
         bar.close()
         return SweepOutcome(store.finish(), 0, len(done), 0.0, "")

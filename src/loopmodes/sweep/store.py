@@ -23,7 +23,6 @@ column and in row order.
 from __future__ import annotations
 
 import contextlib
-import fcntl
 import json
 import os
 import shutil
@@ -36,6 +35,7 @@ import pyarrow.parquet as pq
 
 from loopmodes.errors import InputError
 from loopmodes.sweep.family import Family
+from loopmodes.sweep.lock import FolderLock
 
 MANIFEST = "sweep.json"
 RESULTS = "results.parquet"
@@ -44,7 +44,7 @@ COMPACT = 256
 """Part files merged into one when there are more than this many."""
 FORMAT = 1
 LOCK = ".lock"
-"""Held (flock) by the sweep writing into the folder."""
+"""Held by the sweep writing into the folder (`loopmodes.sweep.lock`)."""
 
 RESULT_COLUMNS = (
     ("signature", pa.string()),
@@ -156,28 +156,22 @@ class ResultStore:
 
     @contextlib.contextmanager
     def writing(self):
-        """Hold the folder for this sweep alone while it runs (an advisory lock on
-        ``.lock``, released when the sweep ends, however it ends).
+        """Hold the folder for this sweep alone while it runs (`lock.FolderLock` on
+        ``.lock``, released when the sweep ends, however it ends; the lock of a sweep
+        whose process is gone is taken over).
+
+        Yields
+        ------
+        FolderLock
+            Its ``taken_over`` names the dead sweep whose lock was taken over, if any.
 
         Raises
         ------
         InputError
             If another sweep is writing into the folder.
         """
-        with open(self.folder / LOCK, "a") as handle:
-            try:
-                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except BlockingIOError:
-                raise InputError(
-                    "another sweep is writing into this folder (or the worker processes of "
-                    "one that was killed are still ending); wait for it to end or give "
-                    "another --out",
-                    source=str(self.folder),
-                ) from None
-            try:
-                yield self
-            finally:
-                fcntl.flock(handle, fcntl.LOCK_UN)
+        with FolderLock(self.folder / LOCK, str(self.folder)) as lock:
+            yield lock
 
     @staticmethod
     def _check_manifest(path: Path, family: Family) -> None:
