@@ -1,6 +1,7 @@
 """Family files: members, exact values, seeded samples, and every way a file can be bad."""
 
 import math
+import time
 
 import numpy as np
 import pytest
@@ -41,6 +42,22 @@ def test_product_in_file_order_with_exact_range_values():
     ends = [parse_value(dict(m.values)["alpha3"], {}) for m in (members[0], members[-1])]
     assert ends == [sp.pi / 2 - sp.Rational(1, 10), sp.pi / 2 + sp.Rational(1, 10)]
     assert members[4].floats == pytest.approx((math.pi / 2, 1.0))
+
+
+def test_a_million_member_range_is_made_as_members_are_asked_for():
+    """A range of 10^6 values was made whole when the file was read (55 s before the first
+    line of a sweep); its values now come one at a time, the same exact values."""
+    start = time.monotonic()
+    axis = 'r = 1\nalpha3 = { from = "pi/2 - 1/10", to = "pi/2 + 1/10", count = 1000001 }'
+    family = parse_family(perpendicular_family(axis))
+    [member] = family.members([123456])
+    assert family.size == 1000001 and family.fingerprint
+    assert time.monotonic() - start < 20
+    exact = sp.pi / 2 - sp.Rational(1, 10) + sp.Rational(1, 5) * sp.Rational(123456, 1000000)
+    assert parse_value(dict(member.values)["alpha3"], {}) == exact
+    assert member.floats == pytest.approx((math.pi / 2 - 0.1 + 0.2 * 0.123456,))
+    other = parse_family(perpendicular_family(axis.replace("1000001", "1000000")))
+    assert other.fingerprint != family.fingerprint
 
 
 def test_step_range_and_list():

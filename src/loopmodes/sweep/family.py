@@ -66,22 +66,31 @@ DISTRIBUTIONS = ("uniform", "normal")
 DIGITS = 6
 MAX_MEMBERS = 10**8
 """Largest family accepted (the results table holds one row per member)."""
+_ZERO = sp.Integer(0)
+CACHED = 4096
+"""Axes of at most this many values keep their texts and floats once made."""
 
 
 @dataclass(frozen=True)
 class Axis:
-    """One varied parameter.
+    """One varied parameter. A range's values are made one at a time, when asked for
+    (`value`): a range of a million values costs nothing until its members are used.
 
     Attributes
     ----------
     name : str
     kind : {"values", "range", "uniform", "normal"}
     values : tuple of sympy.Expr
-        The exact values of a grid axis (empty for a distribution).
+        The exact values of a list axis (empty for a range or a distribution).
     distribution : tuple of float
         (low, high) or (mean, standard deviation) of a random axis.
     digits : int
         Significant digits of random values.
+    start, delta : sympy.Expr
+        A range's value k is ``start + delta * k / divisor`` (``start + delta * k``
+        when ``divisor`` is 0).
+    divisor, count : int
+        See ``start``; ``count`` is the number of values of a range.
     """
 
     name: str
@@ -89,24 +98,50 @@ class Axis:
     values: tuple[sp.Expr, ...] = ()
     distribution: tuple[float, float] = (0.0, 0.0)
     digits: int = DIGITS
+    start: sp.Expr = _ZERO
+    delta: sp.Expr = _ZERO
+    divisor: int = 0
+    count: int = 0
 
     @property
     def random(self) -> bool:
         """True for a distribution."""
         return self.kind in DISTRIBUTIONS
 
-    @cached_property
-    def texts(self) -> tuple[str, ...]:
-        """The grid values as expression text (parse back to the same exact value)."""
-        return tuple(_text(v) for v in self.values)
+    @property
+    def size(self) -> int:
+        """Number of grid values (0 for a distribution)."""
+        return self.count if self.kind == "range" else len(self.values)
+
+    def value(self, k: int) -> sp.Expr:
+        """The exact grid value at position k (0 <= k < size)."""
+        if self.kind != "range":
+            return self.values[k]
+        if not 0 <= k < self.count:
+            raise IndexError(k)
+        if self.divisor:
+            return self.start + self.delta * sp.Rational(k, self.divisor)
+        return self.start + self.delta * k
+
+    def text(self, k: int) -> str:
+        """Grid value k as expression text (parses back to the same exact value)."""
+        return self._texts[k] if self.size <= CACHED else _text(self.value(k))
+
+    def float(self, k: int) -> float:
+        """Grid value k as a float."""
+        return float(self._floats[k]) if self.size <= CACHED else _float(self.value(k))
 
     @cached_property
-    def floats(self) -> np.ndarray:
-        """The grid values as floats, shape (len(values),)."""
-        return np.array([float(sp.N(v, 30)) for v in self.values], dtype=float)
+    def _texts(self) -> tuple[str, ...]:
+        return tuple(_text(self.value(k)) for k in range(self.size))
+
+    @cached_property
+    def _floats(self) -> np.ndarray:
+        return np.array([_float(self.value(k)) for k in range(self.size)], dtype=float)
 
     def canonical(self) -> dict:
-        """What defines the axis, as plain data (for the family fingerprint)."""
+        """What defines the axis, as plain data (for the family fingerprint): the values'
+        texts, or for a range of more than `CACHED` values its definition."""
         if self.random:
             return {
                 "name": self.name,
@@ -114,7 +149,16 @@ class Axis:
                 "distribution": list(self.distribution),
                 "digits": self.digits,
             }
-        return {"name": self.name, "kind": self.kind, "values": list(self.texts)}
+        if self.size > CACHED:
+            return {
+                "name": self.name,
+                "kind": self.kind,
+                "start": _text(self.start),
+                "delta": _text(self.delta),
+                "divisor": self.divisor,
+                "count": self.count,
+            }
+        return {"name": self.name, "kind": self.kind, "values": list(self._texts)}
 
 
 @dataclass(frozen=True)
@@ -175,7 +219,7 @@ class Family:
         """Number of members."""
         if self.samples is not None:
             return self.samples
-        return math.prod(len(a.values) for a in self.axes)
+        return math.prod(a.size for a in self.axes)
 
     @cached_property
     def mechanism_text(self) -> str:
@@ -207,7 +251,7 @@ class Family:
             elif axis.kind == "normal":
                 out[:, k] = rng.normal(*axis.distribution, size=len(out))
             else:
-                out[:, k] = rng.integers(len(axis.values), size=len(out))
+                out[:, k] = rng.integers(axis.size, size=len(out))
         return out
 
     def member(self, index: int) -> Member:
@@ -216,10 +260,10 @@ class Family:
             raise IndexError(index)
         texts, floats = [], []
         if self.samples is None:
-            positions = np.unravel_index(index, [len(a.values) for a in self.axes])
+            positions = np.unravel_index(index, [a.size for a in self.axes])
             for axis, k in zip(self.axes, positions, strict=True):
-                texts.append(axis.texts[int(k)])
-                floats.append(float(axis.floats[int(k)]))
+                texts.append(axis.text(int(k)))
+                floats.append(axis.float(int(k)))
         else:
             for axis, draw in zip(self.axes, self._draws[index], strict=True):
                 if axis.random:
@@ -227,8 +271,8 @@ class Family:
                     texts.append(text)
                     floats.append(float(text))
                 else:
-                    texts.append(axis.texts[int(draw)])
-                    floats.append(float(axis.floats[int(draw)]))
+                    texts.append(axis.text(int(draw)))
+                    floats.append(axis.float(int(draw)))
         return Member(index, tuple(zip(self.parameters, texts, strict=True)), tuple(floats))
 
     def members(self, indices=None) -> Iterator[Member]:
@@ -397,7 +441,7 @@ def _axis(name: str, raw: dict, fail) -> Axis:
         values = tuple(_constant(v, f"{where}.values[{k}]", fail) for k, v in enumerate(items, 1))
         return Axis(name, "values", values=values)
     if kind == "from":
-        return Axis(name, "range", values=_range(raw, where, fail))
+        return _range(name, raw, where, fail)
     pair = raw[kind]
     if not isinstance(pair, list) or len(pair) != 2:
         raise fail(f"{where}.{kind}", f"expected a list of two numbers, got {pair!r}")
@@ -412,7 +456,7 @@ def _axis(name: str, raw: dict, fail) -> Axis:
     return Axis(name, kind, distribution=(low, high), digits=digits)
 
 
-def _range(raw: dict, where: str, fail) -> tuple[sp.Expr, ...]:
+def _range(name: str, raw: dict, where: str, fail) -> Axis:
     if "to" not in raw:
         raise fail(where, "a range needs from, to and count (or step)")
     start = _constant(raw["from"], f"{where}.from", fail)
@@ -432,9 +476,8 @@ def _range(raw: dict, where: str, fail) -> tuple[sp.Expr, ...]:
         if count == 1:
             if sp.simplify(stop - start) != 0:
                 raise fail(f"{where}.count", "count = 1 needs from = to")
-            return (start,)
-        span = stop - start
-        return tuple(start + span * sp.Rational(k, count - 1) for k in range(count))
+            return Axis(name, "range", start=start, count=1)
+        return Axis(name, "range", start=start, delta=stop - start, divisor=count - 1, count=count)
     step = _constant(raw["step"], f"{where}.step", fail)
     if not float(step) > 0:
         raise fail(f"{where}.step", f"expected a step > 0, got {raw['step']!r}")
@@ -443,7 +486,7 @@ def _range(raw: dict, where: str, fail) -> tuple[sp.Expr, ...]:
     if count > MAX_MEMBERS:
         raise fail(f"{where}.step", f"the step gives {count:,} values; at most {MAX_MEMBERS:,}")
     sign = 1 if span >= 0 else -1
-    return tuple(start + sign * step * k for k in range(count))
+    return Axis(name, "range", start=start, delta=sign * step, count=count)
 
 
 def _sampling(settings: dict, axes: list[Axis], fail) -> tuple[int | None, int]:
@@ -476,7 +519,7 @@ def _first_text(axis: Axis) -> str:
     if axis.random:
         low, high = axis.distribution
         return _rounded((low + high) / 2 if axis.kind == "uniform" else low, axis.digits)
-    return axis.texts[0]
+    return axis.text(0)
 
 
 def _rounded(value: float, digits: int) -> str:
@@ -486,6 +529,10 @@ def _rounded(value: float, digits: int) -> str:
 
 def _text(value: sp.Expr) -> str:
     return str(value)
+
+
+def _float(value: sp.Expr) -> float:
+    return float(sp.N(value, 30))
 
 
 def _reject_unknown(table: dict, allowed: dict, prefix: str, fail) -> None:
