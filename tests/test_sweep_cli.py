@@ -18,6 +18,7 @@ from test_sweep_engines import generic_family_text
 from test_sweep_family import perpendicular_family
 
 from loopmodes.cli import main
+from loopmodes.model.mechfile import preset_text
 from loopmodes.sweep.signature_map import KINEMATOTROPIC_COLORS
 from loopmodes.sweep.store import comparable
 
@@ -421,3 +422,67 @@ def test_a_lock_whose_holder_may_live_is_refused(tmp_path, capsys, alive):
         holder.kill()
         holder.wait()
     assert {p.name: p.read_bytes() for p in out.iterdir() if p.name != ".lock"} == before
+
+
+def test_timed_out_members_are_computed_again_under_a_larger_limit(tmp_path, capsys):
+    """Under a limit of 1 ms every member times out; the same limit again computes
+    nothing, --retry-failed computes them again, and a larger limit computes them again
+    by itself and gives the table of a sweep that had the larger limit from the start."""
+    family = write(tmp_path, "generic.toml", generic_family_text(4))
+    out = tmp_path / "out"
+    args = ("--workers", "2")
+    code, _, err = run(capsys, family, "--out", out, *args, "--timeout", "0.001")
+    assert code == 0, err
+    assert set(pq.read_table(out / "results.parquet")["status"].to_pylist()) == {"timeout"}
+    code, _, err = run(capsys, family, "--out", out, *args, "--timeout", "0.001")
+    assert code == 0 and "computing again" not in err and "to classify" not in err
+    code, _, err = run(capsys, family, "--out", out, *args, "--timeout", "0.001", "--retry-failed")
+    assert code == 0, err
+    assert "computing again 4 that timed out" in err
+    code, _, err = run(capsys, family, "--out", out, *args, "--timeout", "60")
+    assert code == 0, err
+    assert "computing again 4 that timed out under a limit below 60 s" in err
+    table = pq.read_table(out / "results.parquet")
+    assert set(table["status"].to_pylist()) == {"ok"}
+    code, _, err = run(capsys, family, "--out", tmp_path / "whole", *args, "--timeout", "60")
+    assert code == 0, err
+    assert comparable(table).equals(
+        comparable(pq.read_table(tmp_path / "whole" / "results.parquet"))
+    )
+
+
+def slow_family_text(count: int) -> str:
+    """Line-symmetric Bricard linkages (the preset, both offsets d_3 = d_6 = d varied):
+    no route finishes on them within a few seconds, so each member takes its whole time
+    limit."""
+    return (
+        preset_text("bricard-line-symmetric")
+        .replace('d = "1/4"', 'd = "d"')
+        .replace(
+            'angle_unit = "rad"\n',
+            'angle_unit = "rad"\n[parameters]\n'
+            f'd = {{ from = "1/4", to = "1/2", count = {count} }}\n',
+        )
+    )
+
+
+def test_an_interrupted_sweep_of_slow_members_keeps_what_finished(tmp_path):
+    """10,000 members of 3 s each: tasks were 32 members (96 s of work) from the start,
+    and Ctrl-C within a minute kept nothing. Tasks now start with one member, so results
+    are stored within seconds, and Ctrl-C keeps them."""
+    family = write(tmp_path, "slow.toml", slow_family_text(10_000))
+    out = tmp_path / "out"
+    process = sweep_process(family, out, "--workers", "2", "--timeout", "3")
+    try:
+        first_part(out, process, wait=45)
+        assert any((out / "parts").glob("part-*.parquet")), "no result stored within 45 s"
+        os.killpg(process.pid, signal.SIGINT)  # Ctrl-C
+        _, err = process.communicate(timeout=60)
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+    assert process.returncode == 130, err
+    assert "10,000 architectures" in err and "tasks grow from 1 member" in err
+    kept = pq.read_table(out / "parts")
+    assert len(kept) >= 1 and set(kept["status"].to_pylist()) == {"timeout"}
+    assert group_ends(process.pid, 30)

@@ -157,14 +157,13 @@ def test_a_worker_dying_between_two_submissions_loses_nothing(family):
     """The pool breaks while the engine is still handing out tasks (a worker is killed
     right before the third task is taken, and the pool has noticed by then): the task the
     broken pool refuses is sent again to a new pool, and every member gets its row."""
-    import numpy as np
-
-    from loopmodes.sweep.runner import _chunks
+    from loopmodes.sweep.sizing import TaskSizer, chunks
 
     others = {p.pid for p in multiprocessing.active_children()}
 
     def chunks_with_a_kill():
-        for k, chunk in enumerate(_chunks(family, np.arange(MEMBERS), 2, 20.0)):
+        sizer = TaskSizer(2, MEMBERS, fixed=2)
+        for k, chunk in enumerate(chunks(family, range(MEMBERS), sizer, 20.0)):
             if k == 2:
                 workers = [p for p in multiprocessing.active_children() if p.pid not in others]
                 os.kill(workers[0].pid, signal.SIGKILL)

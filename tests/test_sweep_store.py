@@ -31,13 +31,14 @@ def test_parts_are_merged_sorted_and_unique(tmp_path):
     order = [(7 * k) % SIZE for k in range(SIZE)]  # every member once, out of order
     for member in order:
         store.write([row(member)])
-    store.write([row(3, transitions=99)])  # a duplicate: the first result stays
+    store.write([row(3, transitions=99)])  # written last: a recomputation, it wins
     assert len(list((tmp_path / "out" / "parts").glob("part-*.parquet"))) <= COMPACT
     table = store.table()
     assert table["member"].to_pylist() == list(range(SIZE))
     assert table["r"].to_pylist() == [float(k + 1) for k in range(SIZE)]
     assert table["parameters"][0].as_py() == "r=1"
-    assert table["transitions"][3].as_py() == 0
+    assert table["transitions"][3].as_py() == 99
+    assert table["transitions"][4].as_py() == 0
     final = store.finish()
     assert final is not None and not (tmp_path / "out" / "parts").exists()
     again = ResultStore.open(tmp_path / "out", family())

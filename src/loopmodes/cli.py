@@ -807,13 +807,24 @@ def _add_sweep_command(sub) -> None:
         "default: worker processes on all cores of this machine",
     )
     p.add_argument("--workers", type=_count, metavar="N", help="worker processes on this machine")
-    p.add_argument("--chunk", type=_count, metavar="N", help="architectures per task")
+    p.add_argument(
+        "--chunk",
+        type=_count,
+        metavar="N",
+        help="architectures per task (default: tasks sized to a few seconds of work each)",
+    )
     p.add_argument(
         "--timeout",
         type=_seconds,
         default=None,
         metavar="S",
-        help="time limit of each architecture in seconds (default 20)",
+        help="time limit of each architecture in seconds (default 20); architectures that "
+        "timed out under a smaller limit are computed again",
+    )
+    p.add_argument(
+        "--retry-failed",
+        action="store_true",
+        help="compute again the architectures stored as failed or timed out",
     )
     p.add_argument(
         "--map-axes",
@@ -850,6 +861,7 @@ def _sweep(args) -> int:
         workers=args.workers,
         chunk=args.chunk,
         timeout=args.timeout or TIMEOUT,
+        retry_failed=args.retry_failed,
         axes=args.map_axes,
     )
     if args.json:

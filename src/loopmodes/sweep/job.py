@@ -47,6 +47,7 @@ def sweep(
     workers: int | None = None,
     chunk: int | None = None,
     timeout: float = TIMEOUT,
+    retry_failed: bool = False,
     axes: str | None = None,
 ) -> SweepReport:
     """Classify a family into a results folder (resuming it), then summarise and map it.
@@ -64,7 +65,10 @@ def sweep(
     chunk : int, optional
         Members per task.
     timeout : float
-        Time limit of each architecture, seconds.
+        Time limit of each architecture, seconds (members stored as timed out under a
+        smaller one are computed again).
+    retry_failed : bool
+        Compute again the members stored as failed or timed out.
     axes : str, optional
         The map's parameters, ``"X,Y"`` or ``"X"`` (default: the first two varied).
 
@@ -90,6 +94,7 @@ def sweep(
             engine=engine if engine is not None else (lambda: ProcessEngine(workers)),
             chunk=chunk,
             timeout=timeout,
+            retry_failed=retry_failed,
         )
     finally:
         if engine is not None:

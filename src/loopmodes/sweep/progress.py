@@ -1,7 +1,8 @@
 """A progress bar on stderr: done / total, rate and estimated time left.
 
 On a terminal the bar is redrawn in place; otherwise (a log file, CI) a line is printed
-at most every `LOG_INTERVAL` seconds.
+when the work starts, with the first results (the first estimate of the time left), and
+then at most every `LOG_INTERVAL` seconds.
 """
 
 from __future__ import annotations
@@ -60,20 +61,30 @@ class Progress:
         filled = round(WIDTH * fraction)
         rate = self.rate()
         left = self.total - self.done
-        eta = _duration(left / rate) if rate > 0 else "?"
+        eta = duration(left / rate) if rate > 0 else "?"
         return (
             f"{self.label} [{'#' * filled}{'.' * (WIDTH - filled)}] {self.done}/{self.total} "
             f"({100 * fraction:.0f}%)  {rate:.2f}/s  ETA {eta}"
         )
 
+    def show(self) -> None:
+        """Draw the bar now (when the work starts)."""
+        self.start = time.monotonic()
+        self._draw(time.monotonic())
+
     def advance(self, count: int) -> None:
         """Count finished architectures and redraw."""
+        first = self.computed == 0
         self.done += count
         now = time.monotonic()
+        if first or self._terminal or now - self._shown >= LOG_INTERVAL or self.done == self.total:
+            self._draw(now)
+
+    def _draw(self, now: float) -> None:
         if self._terminal:
             self.stream.write("\r" + self.line())
             self.stream.flush()
-        elif now - self._shown >= LOG_INTERVAL or self.done == self.total:
+        else:
             self.stream.write(self.line() + "\n")
             self.stream.flush()
             self._shown = now
@@ -94,8 +105,11 @@ class Progress:
             self.stream.flush()
 
 
-def _duration(seconds: float) -> str:
+def duration(seconds: float) -> str:
+    """A duration as ``M:SS``, ``H:MM:SS`` or ``D days H:MM:SS``."""
     seconds = round(seconds)
+    days, seconds = divmod(seconds, 86400)
     hours, rest = divmod(seconds, 3600)
     minutes, secs = divmod(rest, 60)
-    return f"{hours}:{minutes:02d}:{secs:02d}" if hours else f"{minutes}:{secs:02d}"
+    clock = f"{hours}:{minutes:02d}:{secs:02d}" if hours or days else f"{minutes}:{secs:02d}"
+    return f"{days} day{'s' if days != 1 else ''} {clock}" if days else clock

@@ -10,8 +10,10 @@ Layout of ``--out DIR``::
 Every file is written to a hidden temporary name, flushed to disk and renamed, so a sweep
 killed at any moment leaves only whole files; whatever is in ``parts/`` is done and is
 skipped when the same command runs again (``pyarrow.parquet.read_table("DIR/parts")``
-reads the partial results meanwhile). A folder that holds another family's results is
-refused before anything is written.
+reads the partial results meanwhile), but for what `ResultStore.redo` names: members
+that timed out under a smaller limit, and failures when asked. Parts are numbered in the
+order they are written; a member's newest row is its result. A folder that holds
+another family's results is refused before anything is written.
 
 Columns of the table: ``member`` (index in the family), one float column per varied
 parameter, then `RESULT_COLUMNS`. The ``seconds`` column (wall time of each
@@ -25,6 +27,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import re
 import shutil
 import uuid
 from pathlib import Path
@@ -40,6 +43,7 @@ from loopmodes.sweep.lock import FolderLock
 MANIFEST = "sweep.json"
 RESULTS = "results.parquet"
 PARTS = "parts"
+_NUMBERED = re.compile(r"part-r\d{12}-")
 COMPACT = 256
 """Part files merged into one when there are more than this many."""
 FORMAT = 1
@@ -228,6 +232,34 @@ class ResultStore:
         """Sorted indices of the members with a result."""
         return self.table()["member"].to_numpy()
 
+    def redo(self, timeout: float, *, failed: bool = False) -> dict[str, np.ndarray]:
+        """Members with a result that a run with time limit ``timeout`` computes again.
+
+        Parameters
+        ----------
+        timeout : float
+            The time limit of each member in this run, seconds.
+        failed : bool
+            Also the members that failed (status ``error``) or timed out under any limit.
+
+        Returns
+        -------
+        dict of str to numpy.ndarray
+            ``"timeout"``: members that timed out under a smaller limit (or, with
+            ``failed``, under any); ``"error"``: failed members (with ``failed`` only).
+            Sorted member indices.
+        """
+        table = self.table().select(["member", "status", "timeout"])
+        members = table["member"].to_numpy()
+        status = np.asarray(table["status"].to_pylist(), dtype=object)
+        limit = table["timeout"].to_numpy(zero_copy_only=False).astype(float)
+        timed_out = status == "timeout"
+        if not failed:
+            timed_out &= limit < timeout
+        out = {"timeout": members[timed_out]}
+        out["error"] = members[status == "error"] if failed else members[:0]
+        return out
+
     @property
     def finished(self) -> bool:
         """True once the final table holds every member."""
@@ -237,7 +269,7 @@ class ResultStore:
     def _part_files(self) -> list[Path]:
         if not self._parts.is_dir():
             return []
-        return sorted(p for p in self._parts.glob("part-*.parquet"))
+        return sorted(self._parts.glob("part-*.parquet"))  # the order they were written in
 
     # ----- writing ----------------------------------------------------------------------
     def write(self, rows: list[dict]) -> None:
@@ -253,8 +285,7 @@ class ResultStore:
             return
         table = self._rows_table(rows)
         self._parts.mkdir(exist_ok=True)
-        first = int(min(r["member"] for r in rows))
-        _atomic_write_table(table, self._parts / f"part-{first:09d}-{uuid.uuid4().hex[:8]}.parquet")
+        _atomic_write_table(table, self._new_part(int(min(r["member"] for r in rows))))
         parts = self._part_files()
         if len(parts) > COMPACT:
             self._compact(parts)
@@ -268,13 +299,17 @@ class ResultStore:
             full.append({**row, **values, "parameters": text})
         return pa.Table.from_pylist(full, schema=self.schema)
 
+    def _new_part(self, first: int) -> Path:
+        """The name of the next part: after every part there, in name order (parts of
+        an older version, ``part-MEMBER-*``, sort before the numbered ``part-rN-*``)."""
+        numbers = [int(p.name[6:18]) for p in self._part_files() if _NUMBERED.match(p.name)]
+        number = max(numbers, default=-1) + 1
+        return self._parts / f"part-r{number:012d}-{first:09d}-{uuid.uuid4().hex[:8]}.parquet"
+
     def _compact(self, parts: list[Path]) -> None:
         tables = [pq.read_table(p, schema=self.schema) for p in parts]
         merged = _unique_sorted(pa.concat_tables(tables))
-        first = int(merged["member"][0].as_py())
-        _atomic_write_table(
-            merged, self._parts / f"part-{first:09d}-{uuid.uuid4().hex[:8]}.parquet"
-        )
+        _atomic_write_table(merged, self._new_part(int(merged["member"][0].as_py())))
         for path in parts:
             path.unlink(missing_ok=True)
 
@@ -361,11 +396,13 @@ def comparable(table: pa.Table) -> pa.Table:
 
 
 def _unique_sorted(table: pa.Table) -> pa.Table:
+    """One row per member, sorted; of several rows of a member (a recomputation), the
+    last one (the rows come oldest first)."""
     members = table["member"].to_numpy()
     order = np.argsort(members, kind="stable")
     ordered = members[order]
     keep = np.ones(len(order), dtype=bool)
-    keep[1:] = ordered[1:] != ordered[:-1]
+    keep[:-1] = ordered[1:] != ordered[:-1]
     return table.take(pa.array(order[keep]))
 
 
