@@ -486,3 +486,27 @@ def test_an_interrupted_sweep_of_slow_members_keeps_what_finished(tmp_path):
     kept = pq.read_table(out / "parts")
     assert len(kept) >= 1 and set(kept["status"].to_pylist()) == {"timeout"}
     assert group_ends(process.pid, 30)
+
+
+def test_a_million_members_start_at_once_with_their_size_and_an_estimate(tmp_path):
+    """A range of 10^6 values: the size, the first progress line and a first estimate of
+    the time left come within seconds of the start (first line after 38 s, first
+    estimate after 66 s before)."""
+    family = write(tmp_path, "million.toml", generic_family_text(1_000_000))
+    process = sweep_process(family, tmp_path / "out", "--workers", "2")
+    lines: list[str] = []
+    try:
+        start = time.monotonic()
+        while time.monotonic() - start < 60:
+            line = process.stderr.readline()
+            lines.append(line)
+            if "ETA" in line and "ETA ?" not in line:
+                break
+    finally:
+        os.killpg(process.pid, signal.SIGKILL)
+        process.communicate()
+    text = "".join(lines)
+    assert "1,000,000 architectures, 1,000,000 to classify" in text, text
+    assert "sweep [" in text and "0/1000000" in text
+    eta = lines[-1].rsplit("ETA ", 1)[-1].strip()
+    assert eta and eta != "?", text

@@ -14,6 +14,10 @@ from typing import TextIO
 
 WIDTH = 28
 LOG_INTERVAL = 10.0
+WARM_UP = 20.0
+"""Seconds of results before the time left comes from the rate at which they arrive;
+until then it comes from the measured seconds per member (`Progress.advance`'s
+``pace``): the first rate counts the start of the workers and tasks still running."""
 
 
 class Progress:
@@ -38,6 +42,7 @@ class Progress:
         self.stream = stream if stream is not None else sys.stderr
         self.start = time.monotonic()
         self._shown = -math.inf
+        self._pace: float | None = None
         self._terminal = bool(getattr(self.stream, "isatty", lambda: False)())
 
     def resume(self, done: int) -> None:
@@ -61,7 +66,11 @@ class Progress:
         filled = round(WIDTH * fraction)
         rate = self.rate()
         left = self.total - self.done
-        eta = duration(left / rate) if rate > 0 else "?"
+        warm = time.monotonic() - self.start >= WARM_UP
+        if self._pace is not None and not warm:
+            eta = duration(left * self._pace)
+        else:
+            eta = duration(left / rate) if rate > 0 else "?"
         return (
             f"{self.label} [{'#' * filled}{'.' * (WIDTH - filled)}] {self.done}/{self.total} "
             f"({100 * fraction:.0f}%)  {rate:.2f}/s  ETA {eta}"
@@ -72,10 +81,21 @@ class Progress:
         self.start = time.monotonic()
         self._draw(time.monotonic())
 
-    def advance(self, count: int) -> None:
-        """Count finished architectures and redraw."""
+    def advance(self, count: int, pace: float | None = None) -> None:
+        """Count finished architectures and redraw.
+
+        Parameters
+        ----------
+        count : int
+        pace : float, optional
+            Seconds of wall time per architecture expected from the times measured so
+            far (seconds per member / workers): the time left for the first `WARM_UP`
+            seconds.
+        """
         first = self.computed == 0
         self.done += count
+        if pace is not None:
+            self._pace = pace
         now = time.monotonic()
         if first or self._terminal or now - self._shown >= LOG_INTERVAL or self.done == self.total:
             self._draw(now)

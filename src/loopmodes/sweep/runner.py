@@ -147,7 +147,8 @@ def _run(store, family, out, engine, bar, chunk, timeout, retry_failed) -> Sweep
         def write(rows: list[dict]) -> None:
             store.write(rows)
             sizer.record(rows)
-            bar.advance(len(rows))
+            mean = sizer.member_seconds
+            bar.advance(len(rows), pace=mean / sizer.workers if mean else None)
 
         members = pending_members(family.size, done, again)
         runner.run(chunks(family, members, sizer, timeout), write)

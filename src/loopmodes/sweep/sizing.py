@@ -62,7 +62,7 @@ class TaskSizer:
             size = self.fixed
         else:
             mean = self.member_seconds
-            ideal = 1 if mean is None else max(1, math.floor(self.target / max(mean, 1e-3)))
+            ideal = 1 if mean is None else max(1, round(self.target / max(mean, 1e-3)))
             balance = math.ceil(self.unsent / (TASKS_PER_WORKER * self.workers))
             size = max(1, min(ideal, 2 * self.last or 1, MAX_CHUNK, balance))
         size = max(1, min(size, self.unsent)) if self.unsent > 0 else size
