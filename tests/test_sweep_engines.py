@@ -174,3 +174,92 @@ def test_a_worker_dying_between_two_submissions_loses_nothing(family):
     ProcessEngine(2).run(chunks_with_a_kill(), rows.extend)
     assert sorted(r["member"] for r in rows) == list(range(MEMBERS))
     assert {r["status"] for r in rows} == {"ok"}
+
+
+def free_port() -> int:
+    import socket
+
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
+
+
+def dask_process(*args: str):
+    """``dask scheduler ...`` or ``dask worker ...`` as a cluster is started: its own
+    process (and process group, so that it is killed whole, as a lost machine is)."""
+    import subprocess
+    import sys
+
+    env = dict(os.environ)
+    source = str(__import__("pathlib").Path(__file__).resolve().parents[1] / "src")
+    env["PYTHONPATH"] = os.pathsep.join([source, env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+    return subprocess.Popen(
+        [sys.executable, "-m", "dask", *args],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+        env=env,
+    )
+
+
+def test_a_cluster_of_separate_processes_losing_and_gaining_a_worker(tmp_path):
+    """A scheduler and two workers started with the ``dask`` command, each a process of
+    its own; while the sweep runs one worker is killed (SIGKILL, its whole process group)
+    and another one joins: the table equals the one-process run's."""
+    members = 40
+    family = generic_family(members)
+    reference = run_sweep(family, tmp_path / "one", engine=ProcessEngine(1))
+    assert reference.complete
+    port = free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    processes = [dask_process("scheduler", "--host", "127.0.0.1", "--port", str(port),
+                              "--no-dashboard")]  # fmt: skip
+    worker = ("worker", address, "--nthreads", "1", "--no-dashboard")
+    events: dict = {}
+    stop = threading.Event()
+    out = tmp_path / "cluster"
+    try:
+        processes += [dask_process(*worker), dask_process(*worker)]
+        client = Client(address, timeout=60, set_as_default=False)
+        client.wait_for_workers(2, timeout=60)
+        first = set(client.scheduler_info()["workers"])
+
+        def lose_one_gain_one():
+            if not first_part_written(out, stop):
+                return
+            events["parts"] = len(list((out / "parts").glob("part-*.parquet")))
+            os.killpg(processes[1].pid, signal.SIGKILL)
+            events["killed"] = True
+            processes.append(dask_process(*worker))
+            end = time.monotonic() + 60
+            while time.monotonic() < end and not stop.is_set():
+                added = set(client.scheduler_info()["workers"]) - first
+                if added:
+                    events["joined"] = True
+                if any(client.processing().get(w) for w in added):
+                    events["worked"] = True  # the new worker runs a task of the sweep
+                    return
+                time.sleep(0.02)
+
+        changer = threading.Thread(target=lose_one_gain_one, daemon=True)
+        changer.start()
+        engine = DaskEngine.connect(address)
+        try:
+            outcome = run_sweep(family, out, engine=engine, chunk=1)
+        finally:
+            stop.set()
+            changer.join(10)
+            engine.close()
+            client.close()
+    finally:
+        for process in processes:
+            try:
+                os.killpg(process.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            process.wait(10)
+    assert events.get("killed"), "no worker was killed while the sweep ran"
+    assert events["parts"] < members // 2
+    assert events.get("worked"), "the worker that joined ran no task"
+    assert outcome.complete
+    assert comparable(outcome.table).equals(comparable(reference.table))
