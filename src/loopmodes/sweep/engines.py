@@ -7,9 +7,9 @@ its own.
 
 - `ProcessEngine` (the default): a pool of worker processes forked from this one (they
   start in milliseconds with loopmodes already imported, and die with it). When a worker
-  dies, the pool breaks; the tasks that were running are retried one at a time, so that a task that
-  kills its worker is known; it gets `ATTEMPTS` tries, is then split into one task per
-  member, and a member whose worker still dies is recorded as an error.
+  dies, the pool breaks; the tasks that were running are retried one at a time, so that
+  a task that kills its worker is known; it gets `ATTEMPTS` tries, is then split into one
+  task per member, and a member whose worker still dies is recorded as an error.
 - `DaskEngine` (``--scheduler ADDRESS``): the same tasks on an existing
   ``dask.distributed`` cluster, whose scheduler retries a task whose worker died (up to
   its ``allowed-failures``, default 3; then ``KilledWorker``: split as above).
