@@ -215,7 +215,26 @@ def test_a_folder_another_sweep_is_writing_into_is_refused(tmp_path, capsys):
     assert run(capsys, family, "--out", out)[0] == 0  # released: fine again
 
 
-ROOT = os.geteuid() == 0
+def permission_bits_ignored() -> bool:
+    """True if this process writes into a folder without write permission (root with its
+    capabilities: ``os.geteuid() == 0`` and not dropped)."""
+    import tempfile
+
+    if os.geteuid() != 0:
+        return False
+    with tempfile.TemporaryDirectory() as scratch:
+        locked = os.path.join(scratch, "locked")
+        os.mkdir(locked, 0o555)
+        try:
+            open(os.path.join(locked, "probe"), "w").close()
+        except PermissionError:
+            return False
+        finally:
+            os.chmod(locked, 0o755)
+    return True
+
+
+ROOT = permission_bits_ignored()
 ROOT_REASON = "permission bits do not stop root"
 
 
