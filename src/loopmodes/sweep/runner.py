@@ -122,7 +122,7 @@ def run_sweep(
 def _run(store, family, out, engine, bar, chunk, timeout, retry_failed) -> SweepOutcome:
     stored = store.table()
     done = stored["member"].to_numpy()
-    redo = store.redo(timeout, failed=retry_failed)
+    redo = store.redo(timeout, failed=retry_failed, table=stored)
     again = np.union1d(redo["timeout"], redo["error"])
     pending = family.size - len(done) + len(again)
     bar.resume(len(done) - len(again))

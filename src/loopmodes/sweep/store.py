@@ -232,7 +232,9 @@ class ResultStore:
         """Sorted indices of the members with a result."""
         return self.table()["member"].to_numpy()
 
-    def redo(self, timeout: float, *, failed: bool = False) -> dict[str, np.ndarray]:
+    def redo(
+        self, timeout: float, *, failed: bool = False, table: pa.Table | None = None
+    ) -> dict[str, np.ndarray]:
         """Members with a result that a run with time limit ``timeout`` computes again.
 
         Parameters
@@ -241,6 +243,8 @@ class ResultStore:
             The time limit of each member in this run, seconds.
         failed : bool
             Also the members that failed (status ``error``) or timed out under any limit.
+        table : pyarrow.Table, optional
+            `table` if the caller has it already.
 
         Returns
         -------
@@ -249,7 +253,7 @@ class ResultStore:
             ``failed``, under any); ``"error"``: failed members (with ``failed`` only).
             Sorted member indices.
         """
-        table = self.table().select(["member", "status", "timeout"])
+        table = (self.table() if table is None else table).select(["member", "status", "timeout"])
         members = table["member"].to_numpy()
         status = np.asarray(table["status"].to_pylist(), dtype=object)
         limit = table["timeout"].to_numpy(zero_copy_only=False).astype(float)
