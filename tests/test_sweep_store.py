@@ -88,3 +88,15 @@ def perpendicular_with(name: str) -> str:
     return perpendicular_family(f'r = 1\n{name} = {{ values = ["pi/2"] }}').replace(
         '"alpha3"', f'"{name}"'
     )
+
+
+def test_pending_members_across_blocks():
+    import numpy as np
+
+    from loopmodes.sweep.runner import BLOCK, pending_members
+
+    size = 2 * BLOCK + 5
+    done = np.array([0, 1, 2, 5, BLOCK - 1, BLOCK, 2 * BLOCK + 4])
+    again = np.array([1, BLOCK])
+    expected = [k for k in range(size) if k not in set(done.tolist()) - {1, BLOCK}]
+    assert list(pending_members(size, done, again)) == expected
