@@ -31,13 +31,14 @@ def test_parts_are_merged_sorted_and_unique(tmp_path):
     order = [(7 * k) % SIZE for k in range(SIZE)]  # every member once, out of order
     for member in order:
         store.write([row(member)])
-    store.write([row(3, transitions=99)])  # a duplicate: the first result stays
+    store.write([row(3, transitions=99)])  # written last: a recomputation, it wins
     assert len(list((tmp_path / "out" / "parts").glob("part-*.parquet"))) <= COMPACT
     table = store.table()
     assert table["member"].to_pylist() == list(range(SIZE))
     assert table["r"].to_pylist() == [float(k + 1) for k in range(SIZE)]
     assert table["parameters"][0].as_py() == "r=1"
-    assert table["transitions"][3].as_py() == 0
+    assert table["transitions"][3].as_py() == 99
+    assert table["transitions"][4].as_py() == 0
     final = store.finish()
     assert final is not None and not (tmp_path / "out" / "parts").exists()
     again = ResultStore.open(tmp_path / "out", family())
@@ -87,3 +88,15 @@ def perpendicular_with(name: str) -> str:
     return perpendicular_family(f'r = 1\n{name} = {{ values = ["pi/2"] }}').replace(
         '"alpha3"', f'"{name}"'
     )
+
+
+def test_pending_members_across_blocks():
+    import numpy as np
+
+    from loopmodes.sweep.runner import BLOCK, pending_members
+
+    size = 2 * BLOCK + 5
+    done = np.array([0, 1, 2, 5, BLOCK - 1, BLOCK, 2 * BLOCK + 4])
+    again = np.array([1, BLOCK])
+    expected = [k for k in range(size) if k not in set(done.tolist()) - {1, BLOCK}]
+    assert list(pending_members(size, done, again)) == expected

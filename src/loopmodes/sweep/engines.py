@@ -6,10 +6,10 @@ an interruption loses only the work in progress. loopmodes never grows a schedul
 its own.
 
 - `ProcessEngine` (the default): a pool of worker processes forked from this one (they
-  start in milliseconds with loopmodes already imported). When a worker dies, the pool
-  breaks; the tasks that were running are retried one at a time, so that a task that
-  kills its worker is known; it gets `ATTEMPTS` tries, is then split into one task per
-  member, and a member whose worker still dies is recorded as an error.
+  start in milliseconds with loopmodes already imported, and die with it). When a worker
+  dies, the pool breaks; the tasks that were running are retried one at a time, so that
+  a task that kills its worker is known; it gets `ATTEMPTS` tries, is then split into one
+  task per member, and a member whose worker still dies is recorded as an error.
 - `DaskEngine` (``--scheduler ADDRESS``): the same tasks on an existing
   ``dask.distributed`` cluster, whose scheduler retries a task whose worker died (up to
   its ``allowed-failures``, default 3; then ``KilledWorker``: split as above).
@@ -31,6 +31,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 
 from loopmodes.errors import AnalysisError, InputError
+from loopmodes.lifetime import die_with_parent
 from loopmodes.sweep.classify import Classification
 from loopmodes.sweep.tasks import Chunk, classify_chunk, worker_ready
 
@@ -140,7 +141,9 @@ class ProcessEngine:
 
     def _pool(self) -> ProcessPoolExecutor:
         context = multiprocessing.get_context("fork")
-        return ProcessPoolExecutor(self.workers, mp_context=context, initializer=_ignore_sigint)
+        return ProcessPoolExecutor(
+            self.workers, mp_context=context, initializer=_start_worker, initargs=(os.getpid(),)
+        )
 
     def close(self) -> None:
         """Nothing to release (each `run` stops its processes)."""
@@ -167,11 +170,15 @@ class DaskEngine:
         ------
         InputError
             (source ``--scheduler``) If the scheduler cannot be reached within
-            ``timeout`` seconds, no worker answers, or the workers cannot import loopmodes.
+            ``timeout`` seconds, what answers there is not a Dask scheduler (asked for its
+            identity within ``timeout``: ``distributed.Client`` itself waits without limit
+            for the handshake of a service that accepts the connection and stays silent,
+            such as a web server), no worker answers, or the workers cannot import
+            loopmodes.
         """
         from distributed import Client
 
-        problem = _unreachable(address, timeout)
+        problem = _unreachable(address, timeout) or _not_a_scheduler(address, timeout)
         if problem is None:
             try:
                 client = Client(address, timeout=timeout, set_as_default=False)
@@ -299,6 +306,44 @@ def _unreachable(address: str, timeout: float) -> str | None:
         return f"{type(exc).__name__}: {exc}"
 
 
+def _not_a_scheduler(address: str, timeout: float) -> str | None:
+    """Why what listens at ``address`` is not a Dask scheduler (None: it is one), asked
+    within ``timeout`` seconds in an event loop of its own."""
+    import asyncio
+
+    async def identity():
+        from distributed.comm import connect
+
+        comm = await connect(address, timeout=timeout)
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            return await comm.read()
+        finally:
+            comm.abort()
+
+    async def limited():
+        try:
+            reply = await asyncio.wait_for(identity(), timeout)
+        except TimeoutError:
+            return "something accepted the connection but gave no Dask handshake"
+        except Exception as exc:  # closed by the other side, not Dask's protocol, ...
+            return f"not a Dask scheduler: {type(exc).__name__}: {exc}"
+        kind = reply.get("type") if isinstance(reply, dict) else None
+        if kind != "Scheduler":
+            return f"a Dask {kind}, not a scheduler" if kind else "not a Dask scheduler"
+        return None
+
+    try:
+        asyncio.get_running_loop()
+    except RuntimeError:
+        return asyncio.run(limited())
+    answer: list = []  # an event loop runs in this thread (a notebook): ask from another
+    thread = threading.Thread(target=lambda: answer.append(asyncio.run(limited())))
+    thread.start()
+    thread.join()
+    return answer[0] if answer else "not a Dask scheduler"
+
+
 def _discard_failed_clients() -> None:
     """Collect a client whose connection failed, without its close-time noise on stderr."""
     hook = sys.unraisablehook
@@ -321,7 +366,10 @@ def _submit(pool: ProcessPoolExecutor, chunk: Chunk):
         signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
 
 
-def _ignore_sigint() -> None:
-    """Pool workers leave Ctrl-C to the sweep's own process, which stops them."""
+def _start_worker(parent: int) -> None:
+    """A pool worker dies with the sweep's process, however that ends (a SIGKILL too: a
+    worker left behind would idle for ever, holding the results folder's lock), and
+    leaves Ctrl-C to the sweep's process, which stops it."""
+    die_with_parent(parent)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})

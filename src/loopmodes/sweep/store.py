@@ -10,8 +10,10 @@ Layout of ``--out DIR``::
 Every file is written to a hidden temporary name, flushed to disk and renamed, so a sweep
 killed at any moment leaves only whole files; whatever is in ``parts/`` is done and is
 skipped when the same command runs again (``pyarrow.parquet.read_table("DIR/parts")``
-reads the partial results meanwhile). A folder that holds another family's results is
-refused before anything is written.
+reads the partial results meanwhile), but for what `ResultStore.redo` names: members
+that timed out under a smaller limit, and failures when asked. Parts are numbered in the
+order they are written; a member's newest row is its result. A folder that holds
+another family's results is refused before anything is written.
 
 Columns of the table: ``member`` (index in the family), one float column per varied
 parameter, then `RESULT_COLUMNS`. The ``seconds`` column (wall time of each
@@ -23,9 +25,9 @@ column and in row order.
 from __future__ import annotations
 
 import contextlib
-import fcntl
 import json
 import os
+import re
 import shutil
 import uuid
 from pathlib import Path
@@ -36,15 +38,17 @@ import pyarrow.parquet as pq
 
 from loopmodes.errors import InputError
 from loopmodes.sweep.family import Family
+from loopmodes.sweep.lock import FolderLock
 
 MANIFEST = "sweep.json"
 RESULTS = "results.parquet"
 PARTS = "parts"
+_NUMBERED = re.compile(r"part-r\d{12}-")
 COMPACT = 256
 """Part files merged into one when there are more than this many."""
 FORMAT = 1
 LOCK = ".lock"
-"""Held (flock) by the sweep writing into the folder."""
+"""Held by the sweep writing into the folder (`loopmodes.sweep.lock`)."""
 
 RESULT_COLUMNS = (
     ("signature", pa.string()),
@@ -114,11 +118,15 @@ class ResultStore:
     def check(cls, folder: str | Path, family: Family) -> None:
         """Check, without writing anything, that the folder can take the family's results.
 
+        Whether the folder (or, for a new one, the folder it goes into) takes files is
+        tried by creating and removing a hidden file there (`check_writable`): the
+        permission bits alone do not tell (a read-only file system, ``/proc``, root).
+
         Raises
         ------
         InputError
-            If the folder holds another family's results or other files, or a varied
-            parameter's name is a result column.
+            If the folder holds another family's results or other files, cannot be
+            written into or created, or a varied parameter's name is a result column.
         """
         folder = Path(folder)
         reserved = {"member", *(name for name, _ in RESULT_COLUMNS)}
@@ -139,6 +147,7 @@ class ResultStore:
                 f"is not empty and holds no sweep (no {MANIFEST}); give a new or empty folder",
                 source=str(folder),
             )
+        check_writable(folder)
 
     @classmethod
     def open(cls, folder: str | Path, family: Family) -> ResultStore:
@@ -151,28 +160,22 @@ class ResultStore:
 
     @contextlib.contextmanager
     def writing(self):
-        """Hold the folder for this sweep alone while it runs (an advisory lock on
-        ``.lock``, released when the sweep ends, however it ends).
+        """Hold the folder for this sweep alone while it runs (`lock.FolderLock` on
+        ``.lock``, released when the sweep ends, however it ends; the lock of a sweep
+        whose process is gone is taken over).
+
+        Yields
+        ------
+        FolderLock
+            Its ``taken_over`` names the dead sweep whose lock was taken over, if any.
 
         Raises
         ------
         InputError
             If another sweep is writing into the folder.
         """
-        with open(self.folder / LOCK, "a") as handle:
-            try:
-                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except BlockingIOError:
-                raise InputError(
-                    "another sweep is writing into this folder (or the worker processes of "
-                    "one that was killed are still ending); wait for it to end or give "
-                    "another --out",
-                    source=str(self.folder),
-                ) from None
-            try:
-                yield self
-            finally:
-                fcntl.flock(handle, fcntl.LOCK_UN)
+        with FolderLock(self.folder / LOCK, str(self.folder)) as lock:
+            yield lock
 
     @staticmethod
     def _check_manifest(path: Path, family: Family) -> None:
@@ -229,6 +232,38 @@ class ResultStore:
         """Sorted indices of the members with a result."""
         return self.table()["member"].to_numpy()
 
+    def redo(
+        self, timeout: float, *, failed: bool = False, table: pa.Table | None = None
+    ) -> dict[str, np.ndarray]:
+        """Members with a result that a run with time limit ``timeout`` computes again.
+
+        Parameters
+        ----------
+        timeout : float
+            The time limit of each member in this run, seconds.
+        failed : bool
+            Also the members that failed (status ``error``) or timed out under any limit.
+        table : pyarrow.Table, optional
+            `table` if the caller has it already.
+
+        Returns
+        -------
+        dict of str to numpy.ndarray
+            ``"timeout"``: members that timed out under a smaller limit (or, with
+            ``failed``, under any); ``"error"``: failed members (with ``failed`` only).
+            Sorted member indices.
+        """
+        table = (self.table() if table is None else table).select(["member", "status", "timeout"])
+        members = table["member"].to_numpy()
+        status = np.asarray(table["status"].to_pylist(), dtype=object)
+        limit = table["timeout"].to_numpy(zero_copy_only=False).astype(float)
+        timed_out = status == "timeout"
+        if not failed:
+            timed_out &= limit < timeout
+        out = {"timeout": members[timed_out]}
+        out["error"] = members[status == "error"] if failed else members[:0]
+        return out
+
     @property
     def finished(self) -> bool:
         """True once the final table holds every member."""
@@ -238,7 +273,7 @@ class ResultStore:
     def _part_files(self) -> list[Path]:
         if not self._parts.is_dir():
             return []
-        return sorted(p for p in self._parts.glob("part-*.parquet"))
+        return sorted(self._parts.glob("part-*.parquet"))  # the order they were written in
 
     # ----- writing ----------------------------------------------------------------------
     def write(self, rows: list[dict]) -> None:
@@ -254,8 +289,7 @@ class ResultStore:
             return
         table = self._rows_table(rows)
         self._parts.mkdir(exist_ok=True)
-        first = int(min(r["member"] for r in rows))
-        _atomic_write_table(table, self._parts / f"part-{first:09d}-{uuid.uuid4().hex[:8]}.parquet")
+        _atomic_write_table(table, self._new_part(int(min(r["member"] for r in rows))))
         parts = self._part_files()
         if len(parts) > COMPACT:
             self._compact(parts)
@@ -269,13 +303,17 @@ class ResultStore:
             full.append({**row, **values, "parameters": text})
         return pa.Table.from_pylist(full, schema=self.schema)
 
+    def _new_part(self, first: int) -> Path:
+        """The name of the next part: after every part there, in name order (parts of
+        an older version, ``part-MEMBER-*``, sort before the numbered ``part-rN-*``)."""
+        numbers = [int(p.name[6:18]) for p in self._part_files() if _NUMBERED.match(p.name)]
+        number = max(numbers, default=-1) + 1
+        return self._parts / f"part-r{number:012d}-{first:09d}-{uuid.uuid4().hex[:8]}.parquet"
+
     def _compact(self, parts: list[Path]) -> None:
         tables = [pq.read_table(p, schema=self.schema) for p in parts]
         merged = _unique_sorted(pa.concat_tables(tables))
-        first = int(merged["member"][0].as_py())
-        _atomic_write_table(
-            merged, self._parts / f"part-{first:09d}-{uuid.uuid4().hex[:8]}.parquet"
-        )
+        _atomic_write_table(merged, self._new_part(int(merged["member"][0].as_py())))
         for path in parts:
             path.unlink(missing_ok=True)
 
@@ -295,17 +333,80 @@ class ResultStore:
         return table
 
 
+WRITTEN = (LOCK, MANIFEST, RESULTS, PARTS, "summary.txt", "summary.json", "map.png", "map.svg")
+"""What a sweep writes or replaces in its folder."""
+
+
+def check_writable(folder: Path) -> None:
+    """Check that a sweep can write its results into ``folder`` (existing or not).
+
+    A hidden file (a folder, for a new results folder: in the nearest existing parent) is
+    created and removed at once; the files a sweep rewrites must be writable too.
+
+    Raises
+    ------
+    InputError
+        Naming the folder, and what cannot be written.
+    """
+    folder = Path(folder)
+    if not folder.exists():
+        parent = next((p for p in folder.absolute().parents if p.exists()), None)
+        if parent is None or not parent.is_dir():
+            raise InputError(
+                f"cannot create the results folder: {parent} is not a folder", source=str(folder)
+            )
+        problem = _probe(parent, directory=True)
+        if problem:
+            raise InputError(
+                f"cannot create the results folder: {parent} does not take new files "
+                f"({problem}); give --out a folder you may write into",
+                source=str(folder),
+            )
+        return
+    problem = _probe(folder, directory=False)
+    if problem is None:
+        for name in WRITTEN:
+            path = folder / name
+            if path.exists() and not os.access(path, os.W_OK | (os.X_OK * path.is_dir())):
+                problem = f"{name} is read-only"
+                break
+    if problem:
+        raise InputError(
+            f"cannot write into the results folder ({problem}); give --out a folder you "
+            "may write into",
+            source=str(folder),
+        )
+
+
+def _probe(where: Path, *, directory: bool) -> str | None:
+    """Why a new file (or folder) cannot be made in ``where``, or None (it can; the probe
+    is removed at once)."""
+    probe = where / f".loopmodes-probe-{uuid.uuid4().hex}"
+    try:
+        if directory:
+            probe.mkdir()
+            probe.rmdir()
+        else:
+            probe.touch(exist_ok=False)
+            probe.unlink()
+    except OSError as exc:
+        return exc.strerror or type(exc).__name__
+    return None
+
+
 def comparable(table: pa.Table) -> pa.Table:
     """The table without the columns that vary between runs (`VARYING`)."""
     return table.drop_columns([c for c in VARYING if c in table.column_names])
 
 
 def _unique_sorted(table: pa.Table) -> pa.Table:
+    """One row per member, sorted; of several rows of a member (a recomputation), the
+    last one (the rows come oldest first)."""
     members = table["member"].to_numpy()
     order = np.argsort(members, kind="stable")
     ordered = members[order]
     keep = np.ones(len(order), dtype=bool)
-    keep[1:] = ordered[1:] != ordered[:-1]
+    keep[:-1] = ordered[1:] != ordered[:-1]
     return table.take(pa.array(order[keep]))
 
 
