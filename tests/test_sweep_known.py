@@ -109,8 +109,61 @@ def test_general_loop_family_finds_the_parallelogram(tmp_path):
     rows = table.to_pylist()
     by_b = {float(r["b"]): r["signature"] for r in rows}
     assert by_b == {
-        1.0: "modes 1; transitions 0",
-        2.0: "modes 1,1; transitions 2",
-        3.0: "modes 1; transitions 0",
+        1.0: "modes 1; circuits 1; transitions 0",  # non-Grashof (1 + 2 > 1 + 1)
+        2.0: "modes 1,1; circuits 1,1; transitions 2",
+        3.0: "modes 1; circuits 1; transitions 0",  # non-Grashof (1 + 3 > 2 + 1)
     }
     assert all(r["status"] == "ok" and r["route"] == "exact" for r in rows)
+
+
+GRASHOF = """
+name = "grashof"
+[parameters]
+b = { values = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13] }
+[[joints]]
+alpha = 0
+a = 2
+d = 0
+[[joints]]
+alpha = 0
+a = "b"
+d = 0
+[[joints]]
+alpha = 0
+a = 4
+d = 0
+[[joints]]
+alpha = 0
+a = 6
+d = 0
+[closure]
+type = "rigid"
+"""
+
+
+def grashof_class(lengths) -> str:
+    """The textbook signature of a planar four-bar (Grashof's theorem): longest link >=
+    the sum of the others: flat (= : one rigid configuration) or not assemblable (>);
+    s + l < p + q: Grashof, 2 circuits; > : non-Grashof, 1 circuit; = : a change point,
+    1 circuit crossing itself once at its flat configuration."""
+    s, p, q, l_ = sorted(lengths)
+    if l_ > s + p + q:
+        return "cannot be assembled"
+    if l_ == s + p + q:
+        return "modes none; isolated 1; transitions 0"
+    if s + l_ < p + q:
+        return "modes 1; circuits 2; transitions 0"
+    if s + l_ > p + q:
+        return "modes 1; circuits 1; transitions 0"
+    return "modes 1; circuits 1; transitions 0; singular 1"
+
+
+def test_four_bar_family_changes_signature_at_the_grashof_boundaries(tmp_path):
+    """Four-bars (2, b, 4, 6) for b = 1 ... 13: non-Grashof, a change point at b = 4,
+    Grashof for 4 < b < 8, a change point at b = 8, non-Grashof again, flat at b = 12,
+    and not assemblable at b = 13 (a class of its own, not a failure)."""
+    _, table = sweep(GRASHOF, tmp_path / "grashof")
+    rows = table.to_pylist()
+    by_b = {int(float(r["b"])): r["signature"] for r in rows}
+    assert by_b == {b: grashof_class((2, b, 4, 6)) for b in range(1, 14)}
+    assert all(r["status"] == "ok" for r in rows)

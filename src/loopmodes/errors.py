@@ -44,5 +44,13 @@ class InputError(LoopmodesError, ValueError):
         return InputError(self.message, source=self.source or source, field=field or self.field)
 
 
+class NotAssemblable(InputError):
+    """The loop cannot be assembled: no real configuration closes it (field ``joints``).
+
+    A sweep records such a member as a class of its own ("cannot be assembled"), not as
+    a failure.
+    """
+
+
 class AnalysisError(LoopmodesError, RuntimeError):
     """An analysis could not be completed on valid input."""

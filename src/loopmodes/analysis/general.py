@@ -69,7 +69,7 @@ from loopmodes.analysis.local import RADIUS, local_mobilities
 from loopmodes.analysis.result import ModeAnalysis
 from loopmodes.analysis.separation import group_by_orbits
 from loopmodes.analysis.singularities import singular_configurations
-from loopmodes.errors import AnalysisError, InputError
+from loopmodes.errors import AnalysisError, InputError, NotAssemblable
 from loopmodes.kinematics.forward import loop_residual
 from loopmodes.kinematics.jacobian import first_order_dof
 from loopmodes.kinematics.joint_space import wrap_angle as wrap
@@ -824,7 +824,7 @@ def _refuse(mechanism: Mechanism, components, reals, smallest: float) -> None:
         f"slices), and {_NUMERIC_STARTS} random starts projected onto the loop reach a "
         f"residual of {smallest:.3g} at best"
     )
-    raise InputError(
+    raise NotAssemblable(
         f"the loop cannot close anywhere ({how}); check the link lengths and offsets",
         source=mechanism.source,
         field="joints",

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import sympy as sp
 
 from loopmodes.analysis.modes import TOLERANCE
-from loopmodes.errors import AnalysisError, InputError
+from loopmodes.errors import AnalysisError, InputError, NotAssemblable
 from loopmodes.families.rrrrs.modes import qme_applies
 from loopmodes.families.rrrrs.structured import StructuredUnsupported
 from loopmodes.limits import Deadline, TimeLimitExceeded
@@ -64,11 +64,17 @@ def general_signature(mechanism: Mechanism) -> Signature:
     """The mode signature of any loop by the general core
     (`loopmodes.analysis.general.find_modes_general`; its time limit is the sweep's, kept
     by the forked child that runs it)."""
-    from loopmodes.analysis.engines import default_engines
+    from loopmodes.analysis.engines import LoopCannotClose, default_engines
     from loopmodes.analysis.general import find_modes_general, raise_if_unanswered
 
-    found = find_modes_general(mechanism, deadline=Deadline.none(), engines=default_engines())
+    try:
+        found = find_modes_general(mechanism, deadline=Deadline.none(), engines=default_engines())
+    except (NotAssemblable, LoopCannotClose) as exc:  # a class of its own, not a failure
+        return Signature(dofs=(), isolated=0, transitions=0, residual=0.0,
+                         length_scale=mechanism.length_scale, notes=(str(exc),),
+                         circuits=(), singular=0)  # fmt: skip
     raise_if_unanswered(found)  # no engine answered: a failure, not "no modes"
+    modes = sorted(found.modes, key=lambda m: (-m.dof, m.id))
     residuals = [s.residual for m in found.modes for s in m.samples]
     residuals += [t.residual for t in found.transitions]
     residuals += [c.residual for c in found.isolated]
@@ -76,7 +82,7 @@ def general_signature(mechanism: Mechanism) -> Signature:
     if not found.certified:
         notes.insert(0, f"{found.engine} outline (not certified)")
     return Signature(
-        dofs=tuple(sorted((m.dof for m in found.modes), reverse=True)),
+        dofs=tuple(m.dof for m in modes),
         isolated=len(found.isolated),
         transitions=len(found.transitions),
         residual=max(residuals, default=0.0),
@@ -84,6 +90,8 @@ def general_signature(mechanism: Mechanism) -> Signature:
         notes=tuple(notes),
         certified=found.certified,
         route=found.route,
+        circuits=tuple(m.circuits if m.dof == 1 else None for m in modes),
+        singular=len(found.singular) if found.singular_known else None,
     )
 
 
@@ -101,6 +109,10 @@ class Classification:
     isolated : int
         Isolated real assemblies (0-DOF components with real points).
     transitions : int
+    circuits : tuple of (int or None)
+        Real circuits of each mode, in the order of ``dofs`` (None: not counted).
+    singular : int or None
+        Singular configurations inside the modes (None: not computed).
     seconds : float
         Wall time of the classification.
     residual : float
@@ -118,6 +130,8 @@ class Classification:
     dofs: tuple[int, ...] = ()
     isolated: int = 0
     transitions: int = 0
+    circuits: tuple[int | None, ...] = ()
+    singular: int | None = None
     seconds: float = 0.0
     residual: float = math.nan
     tolerance: float = TOLERANCE
@@ -141,15 +155,20 @@ class Classification:
 
     @property
     def signature(self) -> str:
-        """Readable signature, e.g. ``"modes 2,1,1,1,1; transitions 5"`` ("" on failure)."""
+        """Readable signature, e.g. ``"modes 2,1,1,1,1; transitions 5"`` or ``"modes 1;
+        circuits 2; transitions 0"`` ("" on failure)."""
         if not self.ok:
             return ""
         if not self.dofs and not self.isolated:
-            return "no real configuration"
+            return "cannot be assembled"
         parts = [f"modes {','.join(map(str, self.dofs)) or 'none'}"]
+        if self.circuits:
+            parts.append(f"circuits {_circuits_text(self.circuits)}")
         if self.isolated:
             parts.append(f"isolated {self.isolated}")
         parts.append(f"transitions {self.transitions}")
+        if self.singular:
+            parts.append(f"singular {self.singular}")
         return "; ".join(parts)
 
     def row(self) -> dict:
@@ -162,6 +181,8 @@ class Classification:
             "dofs": ",".join(map(str, self.dofs)) if ok else None,
             "isolated": self.isolated if ok else None,
             "transitions": self.transitions if ok else None,
+            "circuits": _circuits_text(self.circuits) if ok and self.circuits else None,
+            "singular": self.singular if ok else None,
             "kinematotropic": self.kinematotropic if ok else None,
             "route": self.route,
             "status": self.status,
@@ -171,6 +192,11 @@ class Classification:
             "length_scale": _known(self.length_scale),
             "seconds": self.seconds,
         }
+
+
+def _circuits_text(circuits) -> str:
+    """``"2"``, ``"1,1"``; ``-`` for a mode whose circuits were not counted."""
+    return ",".join("-" if c is None else str(c) for c in circuits)
 
 
 def _known(value: float) -> float | None:
@@ -256,6 +282,8 @@ def _classification(route: str, signature: Signature, seconds: float, notes) -> 
         dofs=signature.dofs,
         isolated=signature.isolated,
         transitions=signature.transitions,
+        circuits=signature.circuits,
+        singular=signature.singular,
         seconds=seconds,
         residual=signature.residual,
         length_scale=signature.length_scale,

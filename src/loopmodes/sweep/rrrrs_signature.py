@@ -61,6 +61,12 @@ class Signature:
     route : {"exact", "rational approximation"}
         As `loopmodes.analysis.analyze` says it: ``rational approximation`` when some
         values were replaced by nearby rational ones (listed in `notes`).
+    circuits : tuple of (int or None)
+        Real circuits of each mode, in the order of ``dofs`` (None where not counted:
+        modes of 2 or more DOF); empty when the route does not count them.
+    singular : int or None
+        Singular configurations inside the modes (crossings of two branches of one mode,
+        cusps, acnodes); None when not computed.
     """
 
     dofs: tuple[int, ...]
@@ -71,6 +77,8 @@ class Signature:
     notes: tuple[str, ...] = ()
     certified: bool = True
     route: str = "exact"
+    circuits: tuple[int | None, ...] = ()
+    singular: int | None = None
 
 
 def rrrrs_signature(mechanism: Mechanism) -> Signature:

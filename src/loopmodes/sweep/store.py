@@ -46,7 +46,8 @@ PARTS = "parts"
 _NUMBERED = re.compile(r"part-r\d{12}-")
 COMPACT = 256
 """Part files merged into one when there are more than this many."""
-FORMAT = 1
+FORMAT = 2
+"""Version of the folder layout and result columns (2: circuits and singular added)."""
 LOCK = ".lock"
 """Held by the sweep writing into the folder (`loopmodes.sweep.lock`)."""
 
@@ -57,6 +58,8 @@ RESULT_COLUMNS = (
     ("dofs", pa.string()),
     ("isolated", pa.int64()),
     ("transitions", pa.int64()),
+    ("circuits", pa.string()),
+    ("singular", pa.int64()),
     ("route", pa.string()),
     ("status", pa.string()),
     ("message", pa.string()),
@@ -184,6 +187,13 @@ class ResultStore:
             fingerprint = data["fingerprint"]
         except (OSError, ValueError, KeyError, TypeError):
             raise InputError("is not a sweep manifest", source=str(path)) from None
+        if data.get("format", 1) != FORMAT:
+            raise InputError(
+                f"was written by another version of loopmodes (results format "
+                f"{data.get('format', 1)}, this one writes {FORMAT}); give another --out "
+                "folder",
+                source=str(path.parent),
+            )
         if fingerprint != family.fingerprint:
             raise InputError(
                 f"holds the results of another family ({data.get('family')!r} from "
