@@ -2,6 +2,7 @@
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -235,7 +236,20 @@ def permission_bits_ignored() -> bool:
 
 
 ROOT = permission_bits_ignored()
-ROOT_REASON = "permission bits do not stop root"
+ROOT_REASON = "permission bits do not stop root, and setpriv is not there to drop that"
+
+
+def run_bound_by_permissions(capsys, *args):
+    """`run`, where permission bits apply: in this process, or (for root) in a child
+    whose capabilities to override them are dropped (``setpriv``)."""
+    if not ROOT:
+        return run(capsys, *args)
+    if shutil.which("setpriv") is None:
+        pytest.skip(ROOT_REASON)
+    command = ["setpriv", "--bounding-set", "-dac_override,-dac_read_search", "--",
+               sys.executable, "-m", "loopmodes", "sweep", *map(str, args)]  # fmt: skip
+    done = subprocess.run(command, capture_output=True, text=True, timeout=300, check=False)
+    return done.returncode, done.stdout, done.stderr
 
 
 @pytest.mark.parametrize("where", ["proc", "read-only parent"])
@@ -245,19 +259,16 @@ def test_an_out_folder_that_cannot_be_created_is_one_line_before_any_work(tmp_pa
     if where == "proc":
         out = "/proc/loopmodes-sweep-out/results"
     else:
-        if ROOT:
-            pytest.skip(ROOT_REASON)
         parent = tmp_path / "locked"
         parent.mkdir(mode=0o555)
         out = parent / "out"
     family = write(tmp_path, "f.toml", SCALED)
-    code, stdout, err = run(capsys, family, "--out", out)
+    code, stdout, err = run_bound_by_permissions(capsys, family, "--out", out)
     one_line_error(code, err, str(out), "cannot create the results folder")
     assert stdout == "" and "sweep [" not in err  # refused before any work
     assert not os.path.exists(out)
 
 
-@pytest.mark.skipif(ROOT, reason=ROOT_REASON)
 def test_read_only_results_folder_is_one_line_and_unchanged(tmp_path, capsys):
     family = write(tmp_path, "f.toml", SCALED)
     out = tmp_path / "out"
@@ -265,7 +276,7 @@ def test_read_only_results_folder_is_one_line_and_unchanged(tmp_path, capsys):
     before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
     out.chmod(0o555)
     try:
-        code, _, err = run(capsys, family, "--out", out)
+        code, _, err = run_bound_by_permissions(capsys, family, "--out", out)
         one_line_error(code, err, str(out), "cannot write into the results folder")
         assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before
     finally:
