@@ -45,18 +45,20 @@ def test_no_time_left_is_a_timeout_not_an_exception():
     assert "did not finish" in result.message
 
 
-def test_a_mechanism_that_cannot_close_is_an_error_row():
+def test_a_mechanism_that_cannot_close_is_a_class_of_its_own():
     """A planar four-bar whose longest link (10) exceeds the sum of the others (3) closes
-    nowhere: the analysis refuses it, and the sweep records that as an error row."""
+    nowhere: the sweep records it as "cannot be assembled", an answer, not a failure."""
     text = "\n".join(
         ['name = "open"']
         + [f"[[joints]]\nalpha = 0\na = {a}\nd = 0" for a in (10, 1, 1, 1)]
         + ['[closure]\ntype = "rigid"']
     )
     result = classify(loopmodes.model.mechfile.parse_mechanism(text), timeout=60)
-    assert result.status == "error"
+    assert result.status == "ok"
     assert "cannot close" in result.message  # says why
-    assert result.row()["signature"] == ""
+    row = result.row()
+    assert row["signature"] == "cannot be assembled"
+    assert row["modes"] == 0 and row["isolated"] == 0 and not row["kinematotropic"]
 
 
 def test_twists_of_high_degree_go_to_the_fallback():
