@@ -14,6 +14,7 @@ import pytest
 from test_algebra_singular import TABLES, first_order_dof
 
 import loopmodes
+import loopmodes.model.mechfile
 from loopmodes.analysis.local import local_mobilities, local_mobility
 from loopmodes.analysis.modes import find_modes
 from loopmodes.cli import main

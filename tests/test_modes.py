@@ -14,6 +14,7 @@ import pytest
 from test_algebra_singular import TABLES, closure_error, generic_mechanism
 
 import loopmodes
+import loopmodes.model.mechfile
 from loopmodes import algebra
 from loopmodes.algebra.singular import SingularNotFound
 from loopmodes.analysis.modes import find_modes

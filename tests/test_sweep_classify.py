@@ -7,6 +7,7 @@ import pytest
 import sympy as sp
 
 import loopmodes
+import loopmodes.model.mechfile
 from loopmodes.analysis.modes import find_modes
 from loopmodes.model.closures import SphericalClosure
 from loopmodes.model.mechanism import Joint, Mechanism

@@ -9,16 +9,7 @@ Public API (stable names)::
     local = loopmodes.local_mobility(mech, theta)        # LocalMobility at one configuration
 """
 
-from loopmodes.analysis.local import LocalMobility, local_mobility
-from loopmodes.analysis.modes import find_modes
-from loopmodes.analysis.result import ModeAnalysis
-from loopmodes.errors import AnalysisError, InputError, LoopmodesError
-from loopmodes.families.rrrrs.qme import qme_coefficients
-from loopmodes.families.rrrrs.solver import Solutions, solve
-from loopmodes.families.rrrrs.vanishing import find_vanishing
-from loopmodes.kinematics.forward import loop_residual
-from loopmodes.model.mechanism import Mechanism
-from loopmodes.model.mechfile import load, preset_names
+from loopmodes.lazy import lazy_exports
 
 __all__ = [
     "AnalysisError",
@@ -37,4 +28,26 @@ __all__ = [
     "qme_coefficients",
     "solve",
 ]
+
+__getattr__, __dir__ = lazy_exports(
+    __name__,
+    {
+        "AnalysisError": "loopmodes.errors",
+        "InputError": "loopmodes.errors",
+        "LocalMobility": "loopmodes.analysis.local",
+        "LoopmodesError": "loopmodes.errors",
+        "Mechanism": "loopmodes.model.mechanism",
+        "ModeAnalysis": "loopmodes.analysis.result",
+        "Solutions": "loopmodes.families.rrrrs.solver",
+        "find_modes": "loopmodes.analysis.modes",
+        "find_vanishing": "loopmodes.families.rrrrs.vanishing",
+        "load": "loopmodes.model.mechfile",
+        "local_mobility": "loopmodes.analysis.local",
+        "loop_residual": "loopmodes.kinematics.forward",
+        "preset_names": "loopmodes.model.mechfile",
+        "qme_coefficients": "loopmodes.families.rrrrs.qme",
+        "solve": "loopmodes.families.rrrrs.solver",
+    },
+)
+
 __version__ = "0.1.0"

@@ -7,6 +7,13 @@ Typical use::
     result = analyze(mechanism)
 """
 
-from loopmodes.analysis.analyze import analyze
+from loopmodes.lazy import lazy_exports
 
 __all__ = ["analyze"]
+
+__getattr__, __dir__ = lazy_exports(
+    __name__,
+    {
+        "analyze": "loopmodes.analysis.analyze",
+    },
+)

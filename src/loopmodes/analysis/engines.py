@@ -74,11 +74,11 @@ from loopmodes.algebra.torus import NotTreated, torus_components
 from loopmodes.algebra.torus_samples import sample_component
 from loopmodes.algebra.witness import witness_outline
 from loopmodes.analysis.components import Component
+from loopmodes.analysis.engine_names import AUTO_ORDER
 from loopmodes.errors import AnalysisError
 from loopmodes.limits import Deadline, ProcessClock, TimeLimitExceeded
 from loopmodes.model.mechanism import Mechanism
 
-AUTO_ORDER = ("elimination", "msolve", "structured", "singular", "witness", "modular")
 RACE_SHARE = 0.5
 """Share of the time left that the whole race may take, so that the numerical route, if it
 must answer, still has time to group its configurations by component."""

@@ -56,6 +56,7 @@ from loopmodes.analysis.assembly import (
 )
 from loopmodes.analysis.components import Component
 from loopmodes.analysis.cranks import joint_limits
+from loopmodes.analysis.engine_names import ENGINES
 from loopmodes.analysis.engines import (
     AUTO_ORDER,
     Components,
@@ -79,7 +80,6 @@ from loopmodes.model.coaxial import coaxial_pair, merge_coaxial
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.tolerance import CLOSURE_TOLERANCE
 
-ENGINES = ("auto", *AUTO_ORDER)
 _SHARES = {"msolve": 0.25, "structured": 0.5, "elimination": 0.5, "singular": 0.9,
            "witness": 0.2, "modular": 0.6}  # fmt: skip
 """Share of the time left that each engine gets when run alone (no fixed caps: a step's

@@ -13,9 +13,11 @@ from __future__ import annotations
 
 import dataclasses
 
-from loopmodes.analysis.engines import AUTO_ORDER, default_engines
+from loopmodes.analysis.engine_names import ENGINES
+from loopmodes.analysis.engines import default_engines
 from loopmodes.analysis.general import find_modes_general
 from loopmodes.analysis.result import ModeAnalysis
+from loopmodes.families.rrrrs.modes import ENGINES as RRRRS_ENGINES
 from loopmodes.families.rrrrs.modes import (
     StructuredEngine,
     find_rrrrs_modes,
@@ -27,13 +29,6 @@ from loopmodes.families.rrrrs.structured import StructuredUnsupported
 from loopmodes.limits import DEFAULT_TIMEOUT, Deadline
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.tolerance import CLOSURE_TOLERANCE as TOLERANCE
-
-ENGINES = ("auto", *AUTO_ORDER)
-"""Engine names: ``auto`` picks the route; the others name one engine."""
-
-RRRRS_ENGINES = ("auto", "structured", "singular")
-"""Engines for which an RRRRS takes its family's structured route (``singular``: checked
-against Singular's components)."""
 
 __all__ = ["ENGINES", "TOLERANCE", "find_modes", "start_singular"]
 

@@ -4,7 +4,18 @@ Neither needs anything beyond numpy and the standard library; MuJoCo is only nee
 load the MJCF.
 """
 
-from loopmodes.export.gltf import glb_bytes, gltf_document, write_gltf
-from loopmodes.export.mjcf import mjcf_string, polish, write_mjcf
+from loopmodes.lazy import lazy_exports
 
 __all__ = ["glb_bytes", "gltf_document", "mjcf_string", "polish", "write_gltf", "write_mjcf"]
+
+__getattr__, __dir__ = lazy_exports(
+    __name__,
+    {
+        "glb_bytes": "loopmodes.export.gltf",
+        "gltf_document": "loopmodes.export.gltf",
+        "mjcf_string": "loopmodes.export.mjcf",
+        "polish": "loopmodes.export.mjcf",
+        "write_gltf": "loopmodes.export.gltf",
+        "write_mjcf": "loopmodes.export.mjcf",
+    },
+)

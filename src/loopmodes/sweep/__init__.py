@@ -6,7 +6,18 @@ results folder that survives interruption (`runner`, `store`, `engines`); `summa
 `signature_map` show the results.
 """
 
-from loopmodes.sweep.classify import Classification, classify
-from loopmodes.sweep.family import Family, Member, load_family, parse_family
+from loopmodes.lazy import lazy_exports
 
 __all__ = ["Classification", "Family", "Member", "classify", "load_family", "parse_family"]
+
+__getattr__, __dir__ = lazy_exports(
+    __name__,
+    {
+        "Classification": "loopmodes.sweep.classify",
+        "Family": "loopmodes.sweep.family",
+        "Member": "loopmodes.sweep.family",
+        "classify": "loopmodes.sweep.classify",
+        "load_family": "loopmodes.sweep.family",
+        "parse_family": "loopmodes.sweep.family",
+    },
+)

@@ -60,6 +60,8 @@ if TYPE_CHECKING:  # pragma: no cover
     from loopmodes.families.rrrrs.branches import BranchSet
 
 ENGINES = ("auto", "structured", "singular")
+"""Engines for which an RRRRS takes this family's structured route (``singular``: checked
+against Singular's components)."""
 STARTS = 32
 """Random starts of the local test at each mode sample (it needs the local DOF only)."""
 
