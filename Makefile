@@ -40,6 +40,7 @@ bench: $(VENV)/.demo-installed
 	$(BIN)/python benchmarks/bench_modes.py
 	$(BIN)/python benchmarks/bench_sweep.py
 	$(BIN)/python benchmarks/bench_certify.py
+	$(BIN)/python benchmarks/bench_inside_modes.py
 
 clean:
 	rm -rf $(VENV) $(OUT) build src/*.egg-info .pytest_cache .ruff_cache

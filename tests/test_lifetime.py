@@ -157,3 +157,22 @@ def test_a_child_whose_parent_is_gone_ends_at_once():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert done.returncode == 1
     assert "alive" not in done.stdout
+
+
+PYTHON_LAUNCHER = textwrap.dedent(
+    """
+    import os, subprocess, sys, time
+    from loopmodes import lifetime
+    command = [sys.executable, "-S", "-c", lifetime._LAUNCHER, str(os.getpid())]
+    subprocess.Popen([*command, "/bin/sleep", "200"])
+    time.sleep(200)
+    """
+)
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs Linux /proc")
+def test_the_python_launcher_also_ties_the_program_to_its_parent():
+    """Where setpriv is missing, programs start through a small Python launcher."""
+    parent = _start(["-c", PYTHON_LAUNCHER])
+    child = _wait_for_child(parent, "sleep", 30)
+    _kill_and_check(parent, child, "sleep started by the Python launcher")

@@ -8,7 +8,8 @@ A chain of children (loopmodes, a forked worker, Singular) then dies link by lin
 
 - `die_with_parent` is called first thing in a forked child (workers, pools).
 - `start_program` starts an external program (Singular, msolve) in its own session, so
-  that its process group can be killed as a whole, and with the parent-death signal set.
+  that its process group can be killed as a whole, through a launcher that sets the
+  parent-death signal before it executes the program.
 - `stop_program` kills such a program's process group and reaps it.
 
 Elsewhere than on Linux the parent-death signal is not available; there the time limits
@@ -18,7 +19,9 @@ of `loopmodes.limits` and the clean-up on a normal exit remain.
 from __future__ import annotations
 
 import ctypes
+import functools
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -79,7 +82,11 @@ def start_program(
 
     The program runs in its own session (its process group can be killed as a whole,
     and Ctrl-C at the terminal reaches only loopmodes, which then stops it), with pipes
-    for standard output and error (text), and standard input when ``stdin``.
+    for standard output and error (text), and standard input when ``stdin``. It is
+    started through a launcher that sets the parent-death signal and then executes it
+    (``setpriv --pdeathsig KILL``, else a small Python launcher): code run between fork
+    and exec in this process (``preexec_fn``) can deadlock when other threads run, as
+    they do while engines race.
 
     Parameters
     ----------
@@ -100,15 +107,47 @@ def start_program(
         If the program cannot be started.
     """
     return subprocess.Popen(
-        list(command),
+        [*_launcher(os.getpid()), *command],
         stdin=subprocess.PIPE if stdin else subprocess.DEVNULL,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,
         env=env,
-        preexec_fn=_death_signal_setter(os.getpid()),
     )
+
+
+_LAUNCHER = (
+    "import ctypes, os, sys\n"
+    "ctypes.CDLL(None).prctl(1, 9, 0, 0, 0)\n"  # PR_SET_PDEATHSIG, SIGKILL
+    "if os.getppid() != int(sys.argv[1]):\n"
+    "    os._exit(1)\n"
+    "os.execv(sys.argv[2], sys.argv[2:])\n"
+)
+
+
+def _launcher(parent: int) -> list[str]:
+    """The command prefix that starts a program with the parent-death signal set (empty
+    where there is none: not Linux)."""
+    if not sys.platform.startswith("linux"):
+        return []
+    setpriv = _setpriv()
+    if setpriv is not None:
+        return [setpriv, "--pdeathsig", "KILL", "--"]
+    return [sys.executable, "-S", "-c", _LAUNCHER, str(parent)]
+
+
+@functools.cache
+def _setpriv() -> str | None:
+    """util-linux's ``setpriv`` if it knows ``--pdeathsig`` (a constant of the machine)."""
+    path = shutil.which("setpriv")
+    if path is None:
+        return None
+    try:
+        done = subprocess.run([path, "--help"], capture_output=True, text=True, timeout=10)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return path if "--pdeathsig" in done.stdout else None
 
 
 def stop_program(process: subprocess.Popen) -> None:

@@ -1,98 +1,99 @@
-"""Where a joint stops and turns back along a 1-DOF mode: its limit positions, exactly.
+"""Where a joint stops along a 1-DOF mode of a four-joint loop: its limit positions.
 
-A 1-DOF component that the elimination route proves is a curve ``g = 0`` on the torus of
-two kept joints a, b (`loopmodes.algebra.torus`; ``g`` the hypersurface equation, or the
-two parts A, B of its exponential form), the two eliminated joints following from
-polynomial lifts ``c_k = L_c, s_k = L_s``. Along the curve the kept joints move in the
-direction ``v = (-dg/dtheta_b, dg/dtheta_a)`` (tangential derivatives,
-`loopmodes.algebra.singular_locus`); a joint k is at a limit (a dead-centre position of
-that joint, where it stops and turns back, or an inflection of its motion) exactly where
-its velocity along v vanishes:
+Along a 1-DOF component the joint rates are the null vector of the loop's twist Jacobian
+J (6 x n, column i the twist of joint i in the base frame: ``(z, p x z)`` for a revolute
+joint about the axis z through p, ``(0, z)`` for a prismatic one). At a point where J
+has rank n - 1 the rate of joint k vanishes exactly where the other n - 1 columns are
+dependent: where every (n - 1) x (n - 1) minor of J without column k vanishes (Cramer).
+These equations, with the component's prime, cut out the joint's limit positions (where
+it stops and turns back, the dead-centre positions of a crank-rocker's rocker, or pauses)
+and the points where J drops rank further (singular configurations, transitions), which
+are told apart afterwards. A joint without such a real point turns fully on every real
+circuit (a crank): on a closed circuit its angle is then a local diffeomorphism onto the
+circle.
 
-- kept joint a: ``-dg/dtheta_b = 0``; kept joint b: ``dg/dtheta_a = 0``;
-- eliminated joint k: ``L_c * (grad L_s . v) - L_s * (grad L_c . v) = 0``.
-
-With the component's prime these equations cut out the limit positions and the singular
-points of the curve (where v = 0), which are listed apart. A joint without real limit
-positions on the curve turns fully on every real circuit (a crank): on a closed circuit
-its angle is a local diffeomorphism onto the circle.
+For four joints every column is written in the joint variables of joints 1 and 2 only:
+the axis of joint 1 is the base's z, those of joints 2 and 3 follow from T_1 and T_1 T_2,
+and the axis of joint 4 is fixed in the base (its frame is T_4^-1 on the loop), so the
+minors are small (a planar four-bar's joint stops where the other three joints are
+collinear).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from fractions import Fraction
+from loopmodes.algebra.polynomials import exact_chain, generator_text
+from loopmodes.kinematics.chain import product
+from loopmodes.model.mechanism import Mechanism
 
-from loopmodes.algebra.ring import Ring
-from loopmodes.algebra.terms import polynomial_terms, scaled_to_integers, terms_text
+JOINTS = 4
+"""Loops of this many joints (rigid closure) get their limit equations."""
 
 
-def limit_equations(
-    on_torus: Sequence[str],
-    kept: tuple[int, int],
-    lifts: Sequence[tuple[str, str]],
-    joint: int,
-    ring: Ring,
-) -> tuple[str, ...]:
+def limit_equations(mechanism: Mechanism, joint: int, *, values=None) -> tuple[str, ...]:
     """Equations whose common zeros on a 1-DOF component are the limit positions of one
-    joint (and the component's singular points).
+    joint (and the points where the twist Jacobian drops rank further).
 
     Parameters
     ----------
-    on_torus : sequence of str
-        The curve's equations on the torus of the two kept joints.
-    kept : (int, int)
-        The kept joints a, b (1-based).
-    lifts : sequence of (str, str)
-        ``(variable, polynomial)`` for the eliminated joints' ``c_k, s_k`` in the kept
-        joints' variables (`loopmodes.algebra.projection.Projection.lifts`).
+    mechanism : Mechanism
+        Four joints, rigid closure.
     joint : int
         The joint (1-based).
-    ring : Ring
+    values : tuple of (str, sympy.Expr), optional
+        The exact values the components were computed with (``LoopIdeal.values``).
 
     Returns
     -------
     tuple of str
-        Non-zero equations, integer coefficients (empty if the joint's velocity vanishes
-        identically: e.g. a joint held fixed by the mode).
+        The non-zero minors, over the loop ideal's ring (integer coefficients).
+
+    Raises
+    ------
+    ValueError
+        If the loop does not have four joints and a rigid closure.
     """
-    import flint
-
-    names = list(ring.variables) + ([] if ring.is_rational else [ring.parameter])
-    context = flint.fmpq_mpoly_ctx.get(tuple(names), "degrevlex")
-    gens = dict(zip(names, context.gens(), strict=True))
-
-    def poly(text: str):
-        terms = polynomial_terms(text, names)
-        return context.from_dict(
-            {e: flint.fmpq(c.numerator, c.denominator) for e, c in terms.items()}
-        )
-
-    def turning(p, k: int):  # d/dtheta_k = c_k d/ds_k - s_k d/dc_k
-        c, s = f"c{k}", f"s{k}"
-        return gens[c] * p.derivative(s) - gens[s] * p.derivative(c)
-
-    a, b = kept
-    lifted = dict(lifts)
-    out: list[str] = []
-    for text in on_torus:
-        g = poly(text)
-        va, vb = -turning(g, b), turning(g, a)  # the kept joints' velocity along the curve
-        if joint == a:
-            equation = va
-        elif joint == b:
-            equation = vb
-        else:
-            cosine, sine = poly(lifted[f"c{joint}"]), poly(lifted[f"s{joint}"])
-
-            def along(p, va=va, vb=vb):
-                return turning(p, a) * va + turning(p, b) * vb
-
-            equation = cosine * along(sine) - sine * along(cosine)
-        if not equation.is_zero():
-            terms = {
-                tuple(int(x) for x in e): Fraction(int(c.p), int(c.q))
-                for e, c in equation.to_dict().items()
-            }
-            out.append(terms_text(scaled_to_integers(terms), names))
+    if mechanism.n_joints != JOINTS or mechanism.closure.type != "rigid":
+        raise ValueError("limit equations are written for four-joint loops with a rigid closure")
+    chain = exact_chain(mechanism, values=values)
+    columns = _twists(mechanism, chain)
+    others = [columns[i] for i in range(JOINTS) if i != joint - 1]
+    minpoly = chain.field.minpoly
+    out = []
+    for rows in _triples(6):
+        minor = _determinant([[others[c][r] for c in range(3)] for r in rows])
+        text = generator_text(minor, chain.names, minpoly)
+        if text != "0":
+            out.append(text)
     return tuple(dict.fromkeys(out))
+
+
+def _twists(mechanism: Mechanism, chain) -> list[list]:
+    """Twist of every joint in the base frame, six polynomials each (see the module
+    docstring): frames I, T_1, T_1 T_2 and T_4^-1."""
+    context = chain.context
+    one, zero = context.constant(1), context.constant(0)
+    identity = [[one if r == k else zero for k in range(4)] for r in range(4)]
+    frames = [identity, chain.forward[0], product(chain.forward[:2]), chain.inverse[3]]
+    out = []
+    for frame, kind in zip(frames, mechanism.kinds, strict=True):
+        z = [frame[r][2] for r in range(3)]
+        p = [frame[r][3] for r in range(3)]
+        if kind == "revolute":
+            moment = [p[1] * z[2] - p[2] * z[1], p[2] * z[0] - p[0] * z[2],
+                      p[0] * z[1] - p[1] * z[0]]  # fmt: skip
+            out.append([*z, *moment])
+        else:
+            out.append([zero, zero, zero, *z])
+    return out
+
+
+def _triples(n: int) -> list[tuple[int, int, int]]:
+    return [(a, b, c) for a in range(n) for b in range(a + 1, n) for c in range(b + 1, n)]
+
+
+def _determinant(m) -> object:
+    return (
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    )

@@ -176,6 +176,88 @@ def trig_point(theta) -> np.ndarray:
     return out
 
 
+@dataclass(frozen=True)
+class ExactChain:
+    """The D-H transforms of a mechanism as python-flint polynomial matrices over (joint
+    variables, w), the numbers written in the field's primitive element w (reduce its
+    powers with `reduce_parameter` when writing them out).
+
+    Attributes
+    ----------
+    values : tuple of (str, sympy.Expr)
+        The labelled exact values used.
+    field : NumberField
+    context : flint.fmpq_mpoly_ctx
+        Variables: ``names`` then ``w``.
+    names : tuple of str
+        The joint variables (`joint_variables`).
+    forward, inverse : list of 4 x 4 lists of polynomials
+        ``T_i`` and ``T_i^-1`` (without division), i = 1..n.
+    number : callable
+        Label of a value (``"a_2"``, ``"cos(alpha_3)"``) -> its polynomial in w.
+    """
+
+    values: tuple
+    field: object
+    context: object
+    names: tuple[str, ...]
+    forward: list
+    inverse: list
+    number: object
+
+
+def exact_chain(mechanism: Mechanism, *, values=None) -> ExactChain:
+    """The exact D-H transforms of a mechanism (see `ExactChain`; for a spherical closure
+    alpha_n is taken as 0: it enters no position equation).
+
+    Raises
+    ------
+    NotAlgebraicError, FieldTooLargeError
+        As `loop_ideal`.
+    """
+    values = tuple(mechanism_values(mechanism) if values is None else values)
+    field = number_field(values, source=mechanism.source)
+    w = sp.Symbol(PARAMETER)
+    by_label = dict(values)
+
+    def exact(label: str) -> sp.Expr:
+        return field.representation[sp.sympify(by_label[label])]
+
+    rows = mechanism.exact_joints()
+    n = len(rows)
+    names = joint_variables(mechanism.kinds)
+    # the products in python-flint polynomials over (joint variables, w): SymPy took most of
+    # the time over number fields; w's powers are reduced by its minimal polynomial at the end
+    context = flint.fmpq_mpoly_ctx.get((*names, PARAMETER), "degrevlex")
+    symbol = dict(zip(names, context.gens()[: len(names)], strict=True))
+    w_gen = context.gens()[-1]
+    one, zero = context.constant(1), context.constant(0)
+
+    def number(label: str):
+        value = sp.Poly(exact(label), w, domain=sp.QQ)
+        out = zero
+        for (e,), c in value.terms():
+            q = sp.Rational(c)
+            out += context.constant(flint.fmpq(int(q.p), int(q.q))) * w_gen**e
+        return out
+
+    spherical = mechanism.closure.type == "spherical"
+    forward, inverse = [], []
+    for i, row in enumerate(rows, start=1):
+        if i < n or not spherical:
+            p, q = number(f"cos(alpha_{i})"), number(f"sin(alpha_{i})")
+        else:
+            p, q = one, zero  # alpha_n enters no position equation
+        a = number(f"a_{i}")
+        if row.revolute:
+            c, s, d = symbol[f"c{i}"], symbol[f"s{i}"], number(f"d_{i}")
+        else:
+            c, s, d = number(f"cos(theta_{i})"), number(f"sin(theta_{i})"), symbol[f"d{i}"]
+        forward.append(dh_matrix(c, s, p, q, a, d, zero=zero, one=one))
+        inverse.append(dh_inverse(c, s, p, q, a, d, zero=zero, one=one))
+    return ExactChain(values, field, context, tuple(names), forward, inverse, number)
+
+
 def loop_ideal(mechanism: Mechanism, *, form: str = "split", values=None) -> LoopIdeal:
     """The loop ideal of a closed chain of revolute and prismatic joints.
 
@@ -207,47 +289,17 @@ def loop_ideal(mechanism: Mechanism, *, form: str = "split", values=None) -> Loo
     """
     if form not in FORMS:
         raise ValueError(f"form must be one of {', '.join(FORMS)}, got {form!r}")
-    values = tuple(mechanism_values(mechanism) if values is None else values)
-    field = number_field(values, source=mechanism.source)
+    chain = exact_chain(mechanism, values=values)
+    values, field, context = chain.values, chain.field, chain.context
+    names, kinds, n = chain.names, mechanism.kinds, len(chain.forward)
+    forward, inverse, number = chain.forward, chain.inverse, chain.number
+    spherical = mechanism.closure.type == "spherical"
+    one, zero = context.constant(1), context.constant(0)
     w = sp.Symbol(PARAMETER)
-    by_label = dict(values)
 
     def exact(label: str) -> sp.Expr:
-        return field.representation[sp.sympify(by_label[label])]
+        return field.representation[sp.sympify(dict(values)[label])]
 
-    rows = mechanism.exact_joints()
-    n = len(rows)
-    kinds = mechanism.kinds
-    names = joint_variables(kinds)
-    # the products in python-flint polynomials over (joint variables, w): SymPy took most of
-    # the time over number fields; w's powers are reduced by its minimal polynomial at the end
-    context = flint.fmpq_mpoly_ctx.get((*names, PARAMETER), "degrevlex")
-    symbol = dict(zip(names, context.gens()[: len(names)], strict=True))
-    w_gen = context.gens()[-1]
-    one, zero = context.constant(1), context.constant(0)
-
-    def number(label: str):
-        value = sp.Poly(exact(label), w, domain=sp.QQ)
-        out = zero
-        for (e,), c in value.terms():
-            q = sp.Rational(c)
-            out += context.constant(flint.fmpq(int(q.p), int(q.q))) * w_gen**e
-        return out
-
-    spherical = mechanism.closure.type == "spherical"
-    forward, inverse = [], []
-    for i, row in enumerate(rows, start=1):
-        if i < n or not spherical:
-            p, q = number(f"cos(alpha_{i})"), number(f"sin(alpha_{i})")
-        else:
-            p, q = one, zero  # alpha_n enters no position equation
-        a = number(f"a_{i}")
-        if row.revolute:
-            c, s, d = symbol[f"c{i}"], symbol[f"s{i}"], number(f"d_{i}")
-        else:
-            c, s, d = number(f"cos(theta_{i})"), number(f"sin(theta_{i})"), symbol[f"d{i}"]
-        forward.append(dh_matrix(c, s, p, q, a, d, zero=zero, one=one))
-        inverse.append(dh_inverse(c, s, p, q, a, d, zero=zero, one=one))
     identity = [[one if r == k else zero for k in range(4)] for r in range(4)]
     if form == "direct":
         left, right = identity, product(forward)
@@ -260,7 +312,7 @@ def loop_ideal(mechanism: Mechanism, *, form: str = "split", values=None) -> Loo
     equations = closure.equations(left, right)
 
     minpoly = field.minpoly
-    generators = [_generator_text(e, names, minpoly) for e in equations]
+    generators = [generator_text(e, names, minpoly) for e in equations]
     generators = [g for g in generators if g != "0"]
     closure_count = len(generators)
     generators += [f"c{i}^2+s{i}^2-1" for i, kind in enumerate(kinds, 1) if kind == "revolute"]
@@ -337,7 +389,7 @@ def _singular_text(expr: sp.Expr, symbols, w: sp.Symbol | None, minpoly: sp.Poly
     return text
 
 
-def _generator_text(poly, names, minpoly: sp.Poly | None) -> str:
+def generator_text(poly, names, minpoly: sp.Poly | None) -> str:
     """A python-flint polynomial over (names..., w) as a generator: w's powers reduced by
     its minimal polynomial, integer coefficients (`loopmodes.algebra.terms.terms_text`)."""
     terms = {
@@ -345,7 +397,7 @@ def _generator_text(poly, names, minpoly: sp.Poly | None) -> str:
         for monomial, c in poly.to_dict().items()
     }
     if minpoly is not None:
-        terms = _reduce_parameter(terms, minpoly)
+        terms = reduce_parameter(terms, minpoly)
     else:
         terms = {m[:-1]: c for m, c in terms.items()}
     if not terms:
@@ -354,7 +406,7 @@ def _generator_text(poly, names, minpoly: sp.Poly | None) -> str:
     return terms_text(terms, out_names)
 
 
-def _reduce_parameter(terms: dict, minpoly: sp.Poly) -> dict:
+def reduce_parameter(terms: dict, minpoly: sp.Poly) -> dict:
     """Terms over (names..., w) with every power of w below the degree of its minimal
     polynomial (``w^D = -(m_0 + ... + m_{D-1} w^{D-1}) / m_D``)."""
     coefficients = [Fraction(int(c)) for c in minpoly.all_coeffs()]  # highest first

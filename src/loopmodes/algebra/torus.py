@@ -180,13 +180,13 @@ def torus_prime(factor: str, projection: Projection) -> tuple[str, ...]:
         target[key] = target.get(key, Fraction(0)) + sign * Fraction(int(value.p), int(value.q))
     out = []
     for part in (real, imaginary):
-        reduced = _modulo_circles(part, out_names, kept)
+        reduced = modulo_circles(part, out_names, kept)
         if reduced:
             out.append(terms_text(reduced, out_names))
     return tuple(out)
 
 
-def _modulo_circles(terms: dict, names: list[str], joints) -> dict:
+def modulo_circles(terms: dict, names: list[str], joints) -> dict:
     """The normal form modulo the circle equations: every ``c_i^2`` replaced by
     ``1 - s_i^2`` until no c_i has exponent 2 or more."""
     index = {name: k for k, name in enumerate(names)}

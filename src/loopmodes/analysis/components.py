@@ -67,10 +67,6 @@ class Component:
         where the component itself is singular (`loopmodes.algebra.singular_locus`);
         ``()`` for a component known to be smooth; None where the route does not give
         them.
-    limit_equations : tuple of (int, tuple of str), or None
-        For a 1-DOF component: per joint (1-based), equations that, with the generators,
-        cut out the joint's limit positions and the singular points
-        (`loopmodes.algebra.joint_limits`); None where the route does not give them.
     """
 
     index: int
@@ -83,7 +79,6 @@ class Component:
     notes: tuple[str, ...] = ()
     certificate: str = ""
     singular_equations: tuple[str, ...] | None = None
-    limit_equations: tuple[tuple[int, tuple[str, ...]], ...] | None = None
 
     def __post_init__(self) -> None:
         if self.route not in ROUTES:

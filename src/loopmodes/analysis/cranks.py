@@ -1,18 +1,23 @@
 """Which joints of a 1-DOF mode turn fully (cranks) and where the others stop.
 
-The limit positions of each joint along a mode (`loopmodes.algebra.joint_limits`) are
-found like a meeting (`loopmodes.algebra.meetings`: msolve lists the real points of a
-zero-dimensional system completely). The singular configurations of the mode also solve
-those equations; there the local test's branch tangents decide whether the joint stops
-on a branch. A joint with no limit position turns fully on every real circuit of the
+The limit positions of each joint along a mode (`loopmodes.algebra.joint_limits`: the
+twist Jacobian's minors, for any exact route) are found like a meeting
+(`loopmodes.algebra.meetings`: msolve lists the real points of a zero-dimensional system
+completely). The mode's singular configurations and transitions also solve those
+equations; there the local test's branch tangents decide whether the joint stops on a
+branch. A joint with no limit position turns fully on every real circuit of the
 mode (a crank in the four-bar's sense); one with limit positions rocks on the circuits
 through them (the dead-centre positions of a crank-rocker's rocker).
 """
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
+
 import numpy as np
 
+from loopmodes.algebra.evaluate import joint_equations
+from loopmodes.algebra.joint_limits import JOINTS, limit_equations
 from loopmodes.algebra.meetings import meeting
 from loopmodes.analysis.local import local_mobility
 from loopmodes.analysis.result import JointLimits, SingularConfiguration
@@ -23,27 +28,43 @@ from loopmodes.model.mechanism import Mechanism
 STOPPED = 1e-6
 """A unit branch tangent whose component along a joint is below this (radians per unit
 length) stops that joint."""
+WORKERS = 2
+"""msolve runs at a time."""
+SMOOTH = 1e-8
+"""Singular values of a component's Jacobian below this (relative) count as zero."""
+OWN = 1e-4
+"""A local branch lies on the component when its Jacobian maps the unit tangent below this
+(relative): the local test's tangents are accurate to about the probing radius squared."""
 
 
 def joint_limits(
     mechanism: Mechanism,
+    values,
     components,
     mode_of: dict[int, int],
     singular: tuple[SingularConfiguration, ...],
+    transitions,
+    locked: dict[int, tuple[str, ...]],
     deadline: Deadline,
 ) -> tuple[tuple[JointLimits, ...], list[str]]:
-    """Cranks and limit positions of every joint of every 1-DOF mode whose route gives
-    their equations.
+    """Cranks and limit positions of every joint of every exact 1-DOF mode of a loop of
+    `JOINTS` joints with a rigid closure (others: none, and a note).
 
     Parameters
     ----------
     mechanism : Mechanism
+    values : tuple of (str, sympy.Expr)
+        The exact values of the components (``LoopIdeal.values``).
     components : sequence of Component
     mode_of : dict of int to int
         Component index -> mode id.
     singular : tuple of SingularConfiguration
         The modes' singular configurations (excluded from the limit positions unless a
         branch through them stops the joint).
+    transitions : tuple of Transition
+        Where modes meet (excluded likewise: the twist Jacobian drops rank there).
+    locked : dict of int to tuple of str
+        Mode id -> the joints it holds fixed (nothing to say about them).
     deadline : Deadline
 
     Returns
@@ -55,21 +76,31 @@ def joint_limits(
     names = mechanism.variable_names
     out: list[JointLimits] = []
     notes: list[str] = []
-    tangents: dict[int, list[np.ndarray]] = {}
-    for c in components:
-        mode = mode_of.get(c.index)
-        if mode is None or c.dimension != 1 or not c.limit_equations:
-            continue
-        points = [s for s in singular if s.mode == mode]
-        for s in points:
-            if s.id not in tangents:
-                branches = local_mobility(mechanism, s.theta).branches
-                tangents[s.id] = [np.asarray(b.tangent, dtype=float)[0] for b in branches]
-        for joint, equations in c.limit_equations:
-            if not equations:
-                continue  # the joint does not move along the mode
-            found = meeting(c.generators, equations, c.ring, mechanism,
-                            pair=(c.index, c.index), deadline=deadline)  # fmt: skip
+    curves = [c for c in components if mode_of.get(c.index) is not None and c.dimension == 1
+              and c.exact and c.route != "numerical"]  # fmt: skip
+    if not curves:
+        return (), notes
+    if mechanism.n_joints != JOINTS or mechanism.closure.type != "rigid":
+        notes.append(f"cranks and limit positions not computed (written for loops of {JOINTS} "
+                     "joints with a rigid closure)")  # fmt: skip
+        return (), notes
+    equations_of = {j: limit_equations(mechanism, j, values=values)
+                    for j in range(1, JOINTS + 1)}  # fmt: skip
+    for c in curves:
+        mode = mode_of[c.index]
+        points = [s.theta for s in singular if s.mode == mode]
+        points += [t.theta for t in transitions if mode in t.modes]
+        tangents = [_mode_tangents(mechanism, c, theta) for theta in points]
+        moving = [(j, e) for j, e in equations_of.items()
+                  if e and names[j - 1] not in locked.get(mode, ())]  # fmt: skip
+
+        def solve(item, c=c):
+            return meeting(c.generators, item[1], c.ring, mechanism,
+                           pair=(c.index, c.index), deadline=deadline)  # fmt: skip
+
+        with ThreadPoolExecutor(max_workers=WORKERS) as pool:  # msolve runs: one per core
+            solved = list(pool.map(solve, moving))
+        for (joint, _), found in zip(moving, solved, strict=True):
             if found.dimension is None:
                 notes.append(f"mode {mode}: limit positions of {names[joint - 1]} not "
                              "decided (time)")  # fmt: skip
@@ -80,14 +111,35 @@ def joint_limits(
                 continue
             limits, excused = [], 0
             for theta in found.points if found.real is not None else ():
-                at = [s for s in points if configuration_distance(mechanism, s.theta, theta) < 1e-6]
-                if at and all(abs(t[joint - 1]) > STOPPED for t in tangents[at[0].id]):
-                    excused += 1  # a singular configuration every branch passes moving it
-                    continue
+                at = [k for k, q in enumerate(points)
+                      if configuration_distance(mechanism, q, theta) < 1e-6]  # fmt: skip
+                if at and tangents[at[0]] and all(abs(t[joint - 1]) > STOPPED
+                                                  for t in tangents[at[0]]):  # fmt: skip
+                    excused += 1  # a singular configuration or transition that every branch
+                    continue  # of this mode passes moving this joint
                 limits.append(tuple(float(x) for x in wrap_configuration(mechanism, theta)))
             limits.sort(key=lambda q: q[joint - 1])
             out.append(_joint_limits(mode, names[joint - 1], joint, limits, c.certified, excused))
     return tuple(out), notes
+
+
+def _mode_tangents(mechanism: Mechanism, component, theta) -> list[np.ndarray]:
+    """Unit tangents of the mode's own branches through a configuration: where the
+    component is smooth, the null direction of its equations' Jacobian; where it is not,
+    the local test's branches that the Jacobian annihilates (others belong to other
+    modes). Empty when neither decides."""
+    _, jacobian = joint_equations(component.generators, component.ring, mechanism.kinds)(
+        np.asarray(theta, dtype=float)[None]
+    )
+    jacobian = jacobian[0]
+    _, sigma, vt = np.linalg.svd(jacobian)
+    scale = max(float(sigma[0]) if len(sigma) else 0.0, 1.0)
+    rank = int(np.sum(sigma > SMOOTH * scale))
+    if rank == mechanism.n_joints - 1:  # smooth point of the curve: one tangent line
+        return [vt[-1]]
+    branches = local_mobility(mechanism, theta).branches
+    tangents = [np.asarray(b.tangent, dtype=float)[0] for b in branches]
+    return [t for t in tangents if np.linalg.norm(jacobian @ t) <= OWN * scale]
 
 
 def _joint_limits(mode: int, name: str, joint: int, limits, certified: bool,

@@ -62,7 +62,6 @@ from typing import Protocol
 
 import numpy as np
 
-from loopmodes.algebra.joint_limits import limit_equations
 from loopmodes.algebra.modular import lift_components, modular_primes
 from loopmodes.algebra.msolve import MsolveError, ring_real_solutions
 from loopmodes.algebra.polynomials import LoopIdeal
@@ -396,7 +395,6 @@ class EliminationRoute:
                 notes=(f"elimination route, certified: {c.proof}",),
                 certificate=f"elimination route: {c.proof}",
                 singular_equations=_singular_equations(c, projection, ideal),
-                limit_equations=_limit_equations(c, projection, ideal, mechanism.n_joints),
             )
             for k, c in enumerate(proved, start=1)
         )
@@ -415,18 +413,6 @@ def _singular_equations(proved, projection, ideal: LoopIdeal) -> tuple[str, ...]
     if proved.on_torus:
         return singular_equations(proved.on_torus, projection.kept, ideal.ring)
     return () if proved.locked else None
-
-
-def _limit_equations(proved, projection, ideal: LoopIdeal, n: int):
-    """Per joint, the equations of its limit positions on a proved curve of two kept
-    joints (None for other components)."""
-    if proved.prime.dimension != 1 or not proved.on_torus or len(projection.kept) != 2:
-        return None
-    a, b = projection.kept
-    return tuple(
-        (joint, limit_equations(proved.on_torus, (a, b), projection.lifts, joint, ideal.ring))
-        for joint in range(1, n + 1)
-    )
 
 
 DEGREE_MAX_DIMENSION = 2

@@ -247,7 +247,10 @@ def find_modes_general(
         mechanism, components, mode_of, transitions, deadline.share(0.5)
     )
     notes += more
-    limits, more = joint_limits(mechanism, components, mode_of, singular, deadline.share(0.5))
+    limits, more = joint_limits(mechanism, ideal.values if ideal is not None else None,
+                                components, mode_of, singular, transitions,
+                                {m.id: tuple(m.locked) for m in modes},
+                                deadline.share(0.5))  # fmt: skip
     notes += more
     timings["singular"] = time.perf_counter() - t
     certified = (

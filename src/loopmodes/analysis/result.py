@@ -324,7 +324,7 @@ class JointLimits:
         The limit configurations (dead-centre positions of this joint: it stops and turns
         back, or pauses at an inflection), radians.
     values : tuple of float
-        The joint's value at each, radians.
+        The joint's value at each, radians (length units for a prismatic joint).
     certified : bool
     certificate : str
     """

@@ -313,7 +313,7 @@ def modes_text(analysis: Analysis) -> list[str]:
         lines += _turning_text(m, mode.id)
     lines.append("")
     lines.append(
-        f"  Sample configurations ({values_label(mech)}); each closes the loop (residual <= "
+        f"  Sample configurations, {values_label(mech)}; each closes the loop (residual <= "
         f"{m.tolerance:g} x "
         f"{m.length_scale:g}), local DOF by the higher-order test (radius {m.local_radius:g} rad):"
     )
@@ -385,8 +385,11 @@ def _turning_text(m: ModeAnalysis, mode_id: int) -> list[str]:
     lines = [f"        turn fully on every circuit (cranks): {cranks}"]
     for j in limits:
         if not j.crank:
-            values = ", ".join(f"{math.degrees(v):.2f}" for v in j.values)
-            lines.append(f"        {j.joint} rocks; stops at {j.joint} = {values} deg "
+            angle = j.joint.startswith("theta")
+            values = ", ".join(f"{math.degrees(v):.2f}" if angle else f"{v:.4g}" for v in j.values)
+            what = "rocks" if angle else "slides"
+            unit = " deg" if angle else ""
+            lines.append(f"        {j.joint} {what}; stops at {j.joint} = {values}{unit} "
                          f"({len(j.values)} limit position(s))")  # fmt: skip
     return lines
 

@@ -1,0 +1,63 @@
+"""What the analysis inside the modes costs: singular configurations and joint limits.
+
+Run: ``PYTHONPATH=src .venv/bin/python benchmarks/bench_inside_modes.py [NAME ...]``
+
+For each loop (presets and files; default: the four-bars, spherical and Bennett presets
+and the benchmark loops that have them), `find_modes_general` end to end, the time of
+its stage "singular configurations and limits" (`timings["singular"]`), its share of the
+total and the ratio total / (total - stage): the goal is at most 2 (the extra analysis
+does not more than double the time of the analysis).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import loopmodes
+from loopmodes.analysis.general import find_modes_general
+
+LOOPS = (
+    "planar-4r-generic",
+    "planar-parallelogram",
+    "planar-rhombus",
+    "planar-kite",
+    "bennett",
+    "spherical-3r-mixed",
+    "sarrus",
+    "benchmarks/loops/four-bar-change-point.toml",
+    "benchmarks/loops/planar-5r-collinear.toml",
+    "benchmarks/loops/planar-5r.toml",
+    "benchmarks/loops/spherical-4r-degrees.toml",
+)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("names", nargs="*", help="presets or loop files (default: a list)")
+    args = parser.parse_args()
+    root = Path(__file__).resolve().parent.parent
+    names = args.names or [str(root / n) if n.endswith(".toml") else n for n in LOOPS]
+    print(f"{'loop':<28}{'total':>9}{'stage':>9}{'share':>8}{'ratio':>8}  found")
+    print("-" * 96)
+    worst = 0.0
+    for name in names:
+        mechanism = loopmodes.load(name)
+        found = find_modes_general(mechanism)
+        total, stage = found.timings["total"], found.timings.get("singular", 0.0)
+        ratio = total / max(total - stage, 1e-9)
+        worst = max(worst, ratio)
+        cranks = sum(1 for j in found.joint_limits if j.crank)
+        what = (
+            f"{len(found.singular)} singular, {len(found.joint_limits)} joints "
+            f"({cranks} cranks)" + ("" if found.singular_known else ", singular not computed")
+        )
+        print(
+            f"{mechanism.name:<28}{total:8.2f}s{stage:8.2f}s{stage / total:8.0%}{ratio:8.2f}  "
+            f"{what}"
+        )
+    print(f"\nlargest ratio total / (total - stage): {worst:.2f} (goal <= 2)")
+
+
+if __name__ == "__main__":
+    main()
