@@ -36,6 +36,14 @@ def test_slider_crank_stroke_and_circuits(name, r, coupler, e):
     assert np.allclose(ends, [inner, inner, outer, outer], atol=1e-3)
     for s in mode.samples:
         assert loop_residual(mechanism, np.asarray(s.theta)) < 1e-9
+    # the exact dead-centre positions of the slide, and the crank and coupler turn fully
+    limits = {j.joint: j for j in found.joint_limits}
+    assert limits["theta1"].crank and limits["theta2"].crank
+    slide = limits["d4"]
+    assert not slide.crank and slide.certified
+    assert np.allclose(sorted(abs(v) for v in slide.values), [inner, inner, outer, outer])
+    for theta in slide.positions:  # crank and coupler collinear there
+        assert abs(math.sin(theta[1])) < 1e-9
 
 
 def test_elliptic_trammel():
