@@ -44,7 +44,7 @@ __getattr__, __dir__ = lazy_exports(
         "load": "loopmodes.model.mechfile",
         "local_mobility": "loopmodes.analysis.local",
         "loop_residual": "loopmodes.kinematics.forward",
-        "preset_names": "loopmodes.model.mechfile",
+        "preset_names": "loopmodes.model.sources",
         "qme_coefficients": "loopmodes.families.rrrrs.qme",
         "solve": "loopmodes.families.rrrrs.solver",
     },

@@ -16,18 +16,11 @@ import shutil
 import sys
 import tempfile
 from pathlib import Path
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from loopmodes import __version__
-from loopmodes.analysis.analyze import analyze
-from loopmodes.analysis.modes import ENGINES
-from loopmodes.analysis.solve import solve_general
+from loopmodes.analysis.engine_names import ENGINES
 from loopmodes.errors import AnalysisError, InputError
-from loopmodes.families.rrrrs.modes import qme_applies
-from loopmodes.families.rrrrs.solver import reach, solve
-from loopmodes.kinematics.joint_space import wrap_angle
-from loopmodes.kinematics.projection import onto_loop
 from loopmodes.limits import (
     DEFAULT_TIMEOUT,
     STOP_GRACE,
@@ -36,16 +29,12 @@ from loopmodes.limits import (
     Watchdog,
     kill_descendants,
 )
-from loopmodes.model.mechanism import Mechanism
-from loopmodes.model.mechfile import load, parse_mechanism, preset_names, preset_text
 from loopmodes.tolerance import PROJECTION_LIMIT
-from loopmodes.views.json_output import analysis_json, local_json, solutions_json
-from loopmodes.views.text_output import (
-    analysis_text,
-    general_solutions_text,
-    local_text,
-    solutions_text,
-)
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from loopmodes.model.mechanism import Mechanism
 
 PAPER_PRESETS = ("rrrrs-perpendicular", "rrrrs-parallel")
 
@@ -351,13 +340,19 @@ def _grid(text: str) -> int:
 
 
 def _load(args) -> Mechanism:
+    from loopmodes.model.sources import read_source
+
     overrides = {}
     for item in args.set:
         name, sep, value = item.partition("=")
         if not sep or not name.strip():
             raise InputError(f"expected NAME=VALUE, got {item!r}", source="--set")
         overrides[name.strip()] = value.strip()
-    return load(args.mechanism, **overrides)
+    text, source = read_source(args.mechanism)  # a missing file is said before SymPy loads
+    from loopmodes.model.mechfile import parse_mechanism
+
+    mechanism = parse_mechanism(text, source=source)
+    return mechanism.with_parameters(**overrides) if overrides else mechanism
 
 
 def _progress(name: str):
@@ -369,22 +364,31 @@ def _progress(name: str):
 
 # ----- commands -----------------------------------------------------------------------
 def _presets(args) -> int:
+    from loopmodes.model.sources import preset_header, preset_names, preset_text, read_source
+
     if args.show:
         if args.show not in preset_names():
-            load(args.show)  # raises the helpful "no such preset" error
+            read_source(args.show)  # raises the helpful "no such preset" error
         print(preset_text(args.show), end="")
         return 0
     for name in preset_names():
-        mech = parse_mechanism(preset_text(name), source=f"preset:{name}")
-        flag = "  [reconstructed table]" if mech.reconstruction else ""
-        print(f"{name:<22} {mech.title}{flag}")
-        if mech.reference:
-            print(f"{'':<22} {mech.reference}")
+        header = preset_header(name)
+        flag = "  [reconstructed table]" if header["reconstruction"] else ""
+        print(f"{name:<22} {header['title']}{flag}")
+        if header["reference"]:
+            print(f"{'':<22} {header['reference']}")
     return 0
 
 
 def _solve(args) -> int:
-    mech = _load(args)
+    mech = _load(args)  # input errors first, before the heavy imports
+    import numpy as np
+
+    from loopmodes.families.rrrrs.modes import qme_applies
+    from loopmodes.families.rrrrs.solver import solve
+    from loopmodes.views.json_output import solutions_json
+    from loopmodes.views.text_output import solutions_text
+
     if args.input or not qme_applies(mech):
         return _solve_inputs(mech, args)
     theta1 = np.radians(np.asarray(args.theta1, dtype=float))
@@ -399,6 +403,9 @@ def _solve(args) -> int:
 
 def _solve_inputs(mech: Mechanism, args) -> int:
     """`solve` of any loop at joints held at given values (one solve per --theta1 value)."""
+    from loopmodes.analysis.solve import solve_general
+    from loopmodes.views.text_output import general_solutions_text
+
     if args.input:
         sets = [_inputs(mech, args.input)]
     else:
@@ -438,6 +445,8 @@ def _inputs(mech: Mechanism, items: list[str]) -> dict[str, float]:
 def _require_assembly(mech: Mechanism, result, deadline: Deadline) -> None:
     """Nothing closes at the given theta1: refuse the file only if the loop provably closes
     nowhere (`loopmodes.families.rrrrs.reach`)."""
+    from loopmodes.families.rrrrs.solver import reach
+
     if result.count.sum() or result.theta2_free.any():
         return
     found = reach(mech, deadline=deadline.share(0.5))
@@ -451,7 +460,11 @@ def _require_assembly(mech: Mechanism, result, deadline: Deadline) -> None:
 
 
 def _analyze(args) -> int:
-    mech = _load(args)
+    mech = _load(args)  # input errors first, before the heavy imports
+    from loopmodes.analysis.analyze import analyze
+    from loopmodes.views.json_output import analysis_json
+    from loopmodes.views.text_output import analysis_text
+
     say = _progress(mech.name)
     analysis = analyze(
         mech,
@@ -477,9 +490,12 @@ def _analyze(args) -> int:
 
 
 def _local(args) -> int:
+    mech = _load(args)  # input errors first, before the heavy imports
     from loopmodes.analysis.local import local_mobility
+    from loopmodes.kinematics.projection import onto_loop
+    from loopmodes.views.json_output import local_json
+    from loopmodes.views.text_output import local_text
 
-    mech = _load(args)
     given = onto_loop(mech, _joint_values(mech, args.theta, "--theta"), source="--theta")
     result = local_mobility(mech, given.theta[0])
     moved = float(given.moved[0])
@@ -497,6 +513,8 @@ def _local(args) -> int:
 def _joint_values(mech: Mechanism, values, source: str) -> np.ndarray:
     """Command-line joint values (degrees; length units at prismatic joints) in the API's
     units (radians)."""
+    import numpy as np
+
     values = np.asarray(values, dtype=float)
     if values.shape != (mech.n_joints,):
         raise InputError(
@@ -546,6 +564,13 @@ def _export(args) -> int:
 
 def _export_configurations(mech: Mechanism, args) -> list[np.ndarray]:
     """Closing configurations to export, radians; InputError if none closes the loop."""
+    import numpy as np
+
+    from loopmodes.analysis.solve import solve_general
+    from loopmodes.families.rrrrs.modes import qme_applies
+    from loopmodes.families.rrrrs.solver import solve
+    from loopmodes.kinematics.projection import onto_loop
+
     if args.theta is not None:
         given = onto_loop(mech, _joint_values(mech, args.theta, "--theta"), source="--theta")
         return [np.array(given.theta[0])]
@@ -568,6 +593,10 @@ def _export_configurations(mech: Mechanism, args) -> list[np.ndarray]:
 
 
 def _paper(args) -> int:
+    from loopmodes.analysis.analyze import analyze
+    from loopmodes.model.mechfile import load
+    from loopmodes.views.text_output import analysis_text
+
     summaries = []
     for name in PAPER_PRESETS:
         mech = load(name)
@@ -608,7 +637,9 @@ def _write_outputs(analysis, folder: Path, name: str, args=None) -> dict:
         File group to paths, relative to ``folder``.
     """
     from loopmodes.views.animation import EncoderError
+    from loopmodes.views.json_output import analysis_json
     from loopmodes.views.report import ANIMATION_FRAMES, write_report  # matplotlib: only here
+    from loopmodes.views.text_output import analysis_text
 
     created = not folder.exists()
     try:
@@ -713,6 +744,8 @@ def _remove_if_empty(path: Path, stop: Path | None = None) -> None:
 
 
 def _write_branches_csv(analysis, path: Path) -> None:
+    from loopmodes.kinematics.joint_space import wrap_angle
+
     tmp = path.with_name(f".{path.name}.tmp")
     on = analysis.paths.branch_modes or ((),) * len(analysis.qme.branches.branches)
     try:

@@ -29,7 +29,6 @@ from __future__ import annotations
 import difflib
 import re
 import tomllib
-from importlib import resources
 from pathlib import Path
 
 import sympy as sp
@@ -45,6 +44,9 @@ from loopmodes.model.mechanism import (
     Joint,
     Mechanism,
 )
+from loopmodes.model.sources import preset_names, preset_text, read_source
+
+__all__ = ["load", "parse_mechanism", "preset_names", "preset_text", "read_source", "to_toml"]
 
 TOP_KEYS = {
     "name": "short identifier",
@@ -66,17 +68,6 @@ MAX_TOML_NESTING = 50
 
 
 # ----- presets ------------------------------------------------------------------------
-def preset_names() -> list[str]:
-    """Names of the mechanisms shipped with the package, sorted."""
-    folder = resources.files("loopmodes.model") / "presets"
-    return sorted(p.name[: -len(".toml")] for p in folder.iterdir() if p.name.endswith(".toml"))
-
-
-def preset_text(name: str) -> str:
-    """TOML text of a preset."""
-    return (resources.files("loopmodes.model") / "presets" / f"{name}.toml").read_text("utf-8")
-
-
 def load(name_or_path: str | Path, **parameters: object) -> Mechanism:
     """Load a mechanism from a preset name or a TOML file.
 
@@ -96,33 +87,9 @@ def load(name_or_path: str | Path, **parameters: object) -> Mechanism:
     InputError
         If the file or preset does not exist or is not a valid mechanism.
     """
-    text, source = _read(name_or_path)
+    text, source = read_source(name_or_path)
     mechanism = parse_mechanism(text, source=source)
     return mechanism.with_parameters(**parameters) if parameters else mechanism
-
-
-def _read(name_or_path: str | Path) -> tuple[str, str]:
-    candidate = str(name_or_path)
-    looks_like_path = (
-        isinstance(name_or_path, Path) or candidate.endswith(".toml") or "/" in candidate
-    )
-    names = preset_names()
-    if not looks_like_path and candidate in names:
-        return preset_text(candidate), f"preset:{candidate}"
-    path = Path(candidate)
-    if path.is_file():
-        try:
-            return path.read_text("utf-8"), str(path)
-        except (OSError, UnicodeDecodeError) as exc:
-            raise InputError(f"cannot read file: {exc}", source=str(path)) from None
-    if path.exists():
-        raise InputError("is not a file", source=str(path))
-    hint = difflib.get_close_matches(candidate, names, n=1)
-    suggestion = f"; did you mean {hint[0]!r}?" if hint else ""
-    raise InputError(
-        f"no such file, and not a preset name (presets: {', '.join(names)}){suggestion}",
-        source=candidate,
-    )
 
 
 # ----- parsing ------------------------------------------------------------------------
