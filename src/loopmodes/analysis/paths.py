@@ -1124,6 +1124,18 @@ def degrees_wrapped(value) -> np.ndarray | float:
     return float(deg) if np.ndim(deg) == 0 else deg
 
 
+SEAM = 1e-3
+"""Degrees from +-180 within which a marked angle is drawn at both ends of the axis."""
+
+
+def seam_copies(degrees: float) -> list[float]:
+    """Where to mark an angle (degrees in (-180, 180]) on an axis from -180 to 180: at
+    both ends when it lies on the seam (a curve passing there may be drawn at either)."""
+    if abs(abs(degrees) - 180.0) < SEAM:
+        return [180.0, -180.0]
+    return [degrees]
+
+
 def _nearest(theta: np.ndarray, point: np.ndarray, mechanism, weights) -> tuple[int, float]:
     """Index of the configuration of ``theta`` nearest ``point`` (whole turns ignored),
     and its distance."""

@@ -22,7 +22,7 @@ from matplotlib import patheffects
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from loopmodes.analysis.paths import degrees_wrapped, joint_symbol
+from loopmodes.analysis.paths import degrees_wrapped, joint_symbol, seam_copies
 from loopmodes.views.palette import distinct_colors, mode_hex
 
 COEFFICIENT_COLORS = ("#1b9e77", "#d95f02", "#7570b3", "#e7298a", "#66a61e")
@@ -128,16 +128,12 @@ def theta2_figure(analysis) -> Figure:
                     label=f"mode {m.id}: θ1, θ2 locked ({free} turning)",
                 )
             else:
-                # dashes offset by mode: modes on one vertical line alternate along it
-                ax.plot(
-                    [x, x],
-                    [-180, 180],
-                    color=mode_hex(m.id),
-                    lw=3.2,
-                    zorder=3,
-                    ls=(6 * rank, (6, 18)),
-                    label=f"mode {m.id} ({m.dof}-DOF): θ1 locked, θ2 free",
-                )
+                # dashes offset by mode: modes on one vertical line alternate along it; the
+                # legend gets a solid swatch (an offset dash can leave its sample blank)
+                ax.plot([x, x], [-180, 180], color=mode_hex(m.id), lw=3.2, zorder=3,
+                        ls=(6 * rank, (6, 18)))  # fmt: skip
+                ax.plot([], [], color=mode_hex(m.id), lw=3.2,
+                        label=f"mode {m.id} ({m.dof}-DOF): θ1 locked, θ2 free")  # fmt: skip
         _mark_transitions(ax, modes.transitions, 0, 1)
         _mark_singular(ax, modes, 0, 1)
     ax.set_ylim(-190, 190)
@@ -277,7 +273,9 @@ def _mark_points(ax, points, i: int, j: int, revolute, marker: str, label: str,
     for t in points:
         x = float(_shown(np.array([t.theta[i]]), revolute[i])[0])
         y = float(_shown(np.array([t.theta[j]]), revolute[j])[0])
-        groups.setdefault((round(x, 6), round(y, 6)), []).append(t.id)
+        for xs in seam_copies(x) if revolute[i] else [x]:
+            for ys in seam_copies(y) if revolute[j] else [y]:
+                groups.setdefault((round(xs, 6), round(ys, 6)), []).append(t.id)
     for k, ((x, y), ids) in enumerate(groups.items()):
         ax.plot(
             x,

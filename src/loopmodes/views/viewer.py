@@ -34,7 +34,7 @@ from string import Template
 
 import numpy as np
 
-from loopmodes.analysis.paths import ConfigurationPath, degrees_wrapped, joint_symbol
+from loopmodes.analysis.paths import ConfigurationPath, degrees_wrapped, joint_symbol, seam_copies
 from loopmodes.tolerance import CLOSURE_TOLERANCE
 from loopmodes.views.palette import mode_hex
 from loopmodes.views.raster import OrthoCamera, RasterScene
@@ -269,18 +269,19 @@ def _plot(analysis) -> dict:
                 "points": np.column_stack([np.atleast_1d(x), np.atleast_1d(y)]).tolist(),
             }
         )
-    transitions = []
-    if analysis.modes is not None:
-        for t in analysis.modes.transitions:
-            transitions.append(
-                {"id": t.id, "x": float(shown(t.theta[0], 0)), "y": float(shown(t.theta[1], 1))}
-            )
-    singular = []
-    if analysis.modes is not None:
-        for c in analysis.modes.singular:
-            singular.append(
-                {"id": c.id, "x": float(shown(c.theta[0], 0)), "y": float(shown(c.theta[1], 1))}
-            )
+
+    def marks(points) -> list[dict]:  # on the +-180 seam at both ends (`seam_copies`)
+        out = []
+        for t in points:
+            x, y = float(shown(t.theta[0], 0)), float(shown(t.theta[1], 1))
+            for xs in seam_copies(x) if revolute[0] else [x]:
+                out += [{"id": t.id, "x": xs, "y": ys}
+                        for ys in (seam_copies(y) if revolute[1] else [y])]  # fmt: skip
+        return out
+
+    found = analysis.modes
+    transitions = marks(found.transitions) if found is not None else []
+    singular = marks(found.singular) if found is not None else []
     limits = []
     for k in range(2):
         if revolute[k]:
