@@ -38,6 +38,9 @@ from loopmodes.errors import AnalysisError
 
 DEFAULT_TIMEOUT = 300.0
 """Default budget of one command, seconds (``--timeout``)."""
+WATCHDOG_GRACE = 5.0
+"""Seconds a command may run past its deadline (stuck inside one C call) before its
+`Watchdog` ends the process."""
 
 _T = TypeVar("_T")
 
@@ -356,7 +359,7 @@ class Watchdog:
         Seconds after the deadline before the process is ended.
     """
 
-    def __init__(self, deadline: Deadline, stage: str, *, grace: float = 5.0):
+    def __init__(self, deadline: Deadline, stage: str, *, grace: float = WATCHDOG_GRACE):
         self.deadline = deadline
         self.stage = stage
         self.grace = grace

@@ -15,6 +15,11 @@ import sympy as sp
 
 from loopmodes.algebra.ring import Ring
 
+_LARGEST = sp.Integer(2) ** 1000
+"""A polynomial with a coefficient above this size (about 1e301, beyond which floats and
+their sums overflow) is scaled by a power of two before it is rounded to floats: its
+zeros are kept (its values are those of the scaled polynomial)."""
+
 
 @dataclass(frozen=True)
 class NumericPolynomial:
@@ -134,7 +139,12 @@ def numeric_polynomial(text: str, ring: Ring) -> NumericPolynomial:
         expr = expr.subs(parameter, sp.Float(ring.parameter_value, 30))
     poly = sp.Poly(sp.expand(expr), *symbols)
     monomials = poly.monoms() or [(0,) * len(symbols)]
-    coefficients = [float(c) for c in poly.coeffs()] or [0.0]
+    exact = poly.coeffs() or [sp.Integer(0)]
+    # exact values of many digits can give coefficients beyond the range of floats: a
+    # power of two (exact in floats) brings the largest near 1, the zeros stay (`_LARGEST`)
+    largest = max(abs(sp.Rational(c) if c.is_Rational else c) for c in exact)
+    shift = int(sp.floor(sp.log(largest, 2))) if largest > _LARGEST else 0
+    coefficients = [float(c / sp.Integer(2) ** shift) for c in exact]
     return NumericPolynomial(
         exponents=np.array(monomials, dtype=int).reshape(len(monomials), len(symbols)),
         coefficients=np.array(coefficients, dtype=float),
