@@ -91,6 +91,17 @@ BACKUP_SHARES = {"witness": 0.4, "modular": 0.9}
 """Share of the race's time left of the routes raced beside Singular."""
 
 
+NUMERICAL_FAILURES = (np.linalg.LinAlgError, FloatingPointError)
+"""Failures of numerical linear algebra (a singular system, an SVD that does not
+converge on values that overflowed): a route that meets one has failed like a route that
+declines, and the next route answers."""
+
+
+def numerical_failure(what: str, exc: BaseException) -> str:
+    """The note that says a route failed numerically and the next one answers."""
+    return f"{what} failed numerically ({type(exc).__name__}: {exc}); the next route answers"
+
+
 class EngineDeclined(AnalysisError):
     """An engine ran but cannot answer for this mechanism (the reason is the message)."""
 
@@ -319,6 +330,7 @@ class SingularPrimes:
             raise TimeLimitExceeded("Singular minimal primes", seconds) from None
         except SingularError as exc:
             raise EngineDeclined(f"Singular failed: {exc}") from None
+        primes = _nonempty(primes, "Singular")
         components = tuple(
             Component(
                 index=k,
@@ -340,6 +352,18 @@ class SingularPrimes:
             f"({method}), dimensions {[c.dimension for c in components]}"
         )
         return Components(self.name, components, (note,), True, ideal.ring.field_text(), {})
+
+
+def _nonempty(primes, who: str):
+    """The primes of positive or zero dimension; `LoopCannotClose` if there are none
+    (Singular writes the empty set, the unit ideal, as one prime of dimension -1)."""
+    kept = tuple(p for p in primes if p.dimension >= 0)
+    if not kept:
+        raise LoopCannotClose(
+            f"the loop equations have no solution, not even complex ones ({who}: the loop "
+            "ideal is the unit ideal)"
+        )
+    return kept
 
 
 @dataclass(frozen=True)
@@ -451,6 +475,11 @@ class ModularOutlineEngine:
         except SingularError as exc:
             raise EngineDeclined(f"Singular (modular) failed: {exc}") from None
         field = f"GF({outline.prime})"
+        if all(c.dimension < 0 for c in outline.components):
+            raise EngineDeclined(
+                f"modular outline: the loop ideal is the unit ideal modulo {outline.prime} "
+                "(no complex solution; not certified)"
+            )
         lift = lift_components(ideal, outline, deadline=deadline.share(0.8), cancel=cancel)
         lifted = lift.generators
         checked = [g is not None for g in lifted]
@@ -641,6 +670,8 @@ def race_exact(
                 notes.append(str(exc))
         except TimeLimitExceeded as exc:
             notes.append(f"engine {name}: {exc}; falling back")
+        except NUMERICAL_FAILURES as exc:
+            notes.append(numerical_failure(f"engine {name}", exc))
         if name == "witness" and name not in results:
             launch("modular")
 

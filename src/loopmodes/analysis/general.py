@@ -57,11 +57,13 @@ from loopmodes.analysis.assembly import (
 from loopmodes.analysis.components import Component
 from loopmodes.analysis.engines import (
     AUTO_ORDER,
+    NUMERICAL_FAILURES,
     Components,
     Engine,
     EngineDeclined,
     LoopCannotClose,
     default_engines,
+    numerical_failure,
     race_exact,
 )
 from loopmodes.analysis.local import RADIUS, local_mobilities
@@ -159,20 +161,64 @@ def find_modes_general(
     start = time.perf_counter()
     timings: dict[str, float] = {}
     ideal, notes = exact_loop_ideal(mechanism)
-    found = None
-    if engine == "auto":
-        found = merged_components(mechanism, ideal, registry, deadline, say, notes, timings)
-    if found is None:
-        found = decompose(mechanism, ideal, engine, registry, deadline, say, notes, timings)
-    if found is None:
-        say("numerical route")
-        t = time.perf_counter()
+    failed: set[str] = set()  # routes tried whose answer failed (and engines that declined)
+    while True:
+        route, found = _next_route(mechanism, ideal, engine, registry, deadline, say, notes,
+                                   timings, seed, failed)  # fmt: skip
+        if found is None:
+            return _unanswered(mechanism, ideal, notes, deadline, timings, start, seed)
+        if isinstance(found, ModeAnalysis):  # an engine that assembles its own modes
+            return replace(found, engine_notes=(*notes, *found.engine_notes))
+        try:
+            return _assemble(mechanism, ideal, found, list(notes), timings, deadline, say,
+                             seed, start)  # fmt: skip
+        except NUMERICAL_FAILURES as exc:  # decompose has put the engine in ``failed``
+            notes.append(numerical_failure(f"the {route} route", exc))
+            failed.add(route)
+
+
+def _next_route(mechanism: Mechanism, ideal, engine: str, registry, deadline: Deadline, say,
+                notes: list, timings: dict, seed: int, failed: set):  # fmt: skip
+    """The first route not in ``failed`` that answers: coaxial joints merged (``auto``),
+    the engines in order, the numerical route.
+
+    Returns
+    -------
+    route : str
+        ``"coaxial"``, the engine's name or ``"numerical"``.
+    found : Components or ModeAnalysis or None
+        None when no route answers.
+    """
+    if "numerical" in failed:  # the last route
+        return "numerical", None
+    if engine == "auto" and "coaxial" not in failed:
+        try:
+            found = merged_components(mechanism, ideal, registry, deadline, say, notes, timings)
+        except NUMERICAL_FAILURES as exc:
+            notes.append(numerical_failure("the merged loop's route", exc))
+            failed.add("coaxial")
+            found = None
+        if found is not None:
+            return "coaxial", found
+    found = decompose(mechanism, ideal, engine, registry, deadline, say, notes, timings,
+                      skip=failed)  # fmt: skip
+    if found is not None:
+        return found.engine, found
+    say("numerical route")
+    t = time.perf_counter()
+    try:
         found = numerical_route(mechanism, ideal, deadline, seed)
-        timings["numerical"] = time.perf_counter() - t
-    if found is None:
-        return _unanswered(mechanism, ideal, notes, deadline, timings, start, seed)
-    if isinstance(found, ModeAnalysis):  # an engine that assembles its own modes
-        return replace(found, engine_notes=(*notes, *found.engine_notes))
+    except NUMERICAL_FAILURES as exc:
+        notes.append(numerical_failure("the numerical route", exc))
+        found = None
+    timings["numerical"] = time.perf_counter() - t
+    return "numerical", found
+
+
+def _assemble(mechanism: Mechanism, ideal, found: Components, notes: list, timings: dict,
+              deadline: Deadline, say, seed: int, start: float) -> ModeAnalysis:  # fmt: skip
+    """The modes, transitions and isolated configurations of a route's components: real
+    points, rigid points of the numerical search, meetings, traced modes."""
     notes += list(found.notes)
     components = found.components
     reals: dict[int, RealSampling] = dict(found.real)
@@ -382,10 +428,13 @@ def _unmerged_real_points(mechanism: Mechanism, merge, parts, found) -> dict:
 
 
 def decompose(mechanism: Mechanism, ideal, engine: str, registry, deadline: Deadline, say,
-              notes: list, timings: dict):  # fmt: skip
+              notes: list, timings: dict, skip: set | None = None):  # fmt: skip
     """The components by the engines of ``registry`` in order (``engine="auto"``:
     `AUTO_ORDER`, with Singular raced against the witness slice and the modular outline),
-    the first that answers; None if none does. Appends to ``notes`` and ``timings``.
+    the first that answers; None if none does. Appends to ``notes`` and ``timings``. The
+    engines named in ``skip`` (a set) are not run, and every engine run is added to it (so
+    that a second call, after the answer failed, goes on with the next engine); an engine
+    that fails numerically (`NUMERICAL_FAILURES`) is passed over like one that declines.
 
     Returns
     -------
@@ -398,11 +447,12 @@ def decompose(mechanism: Mechanism, ideal, engine: str, registry, deadline: Dead
     """
     order = AUTO_ORDER if engine == "auto" else (engine,)
     found: Components | None = None
-    tried: set[str] = set()
+    tried: set[str] = skip if skip is not None else set()
     for name in order:
         candidate = registry.get(name)
         if name in tried:
             continue
+        tried.add(name)
         if candidate is None:
             if engine != "auto":
                 notes.append(f"engine {name}: not available")
@@ -412,8 +462,12 @@ def decompose(mechanism: Mechanism, ideal, engine: str, registry, deadline: Dead
             notes.append(f"engine {name} not used: {reason}")
             continue
         if name == "singular" and engine == "auto":
-            outcome = race_exact(registry, order, mechanism, ideal, deadline, say=say)
-            tried |= set(outcome.tried)
+            try:
+                outcome = race_exact(registry, order, mechanism, ideal, deadline, say=say)
+            except LoopCannotClose as exc:
+                raise InputError(f"the loop cannot close anywhere: {exc}",
+                                 source=mechanism.source, field="joints") from None  # fmt: skip
+            tried.update(outcome.tried)
             notes += list(outcome.notes)
             timings.update(outcome.timings)
             found = outcome.found
@@ -434,6 +488,9 @@ def decompose(mechanism: Mechanism, ideal, engine: str, registry, deadline: Dead
             continue
         except TimeLimitExceeded as exc:
             notes.append(f"engine {name}: {exc}; falling back")
+            continue
+        except NUMERICAL_FAILURES as exc:
+            notes.append(numerical_failure(f"engine {name}", exc))
             continue
         finally:
             timings[name] = time.perf_counter() - t
@@ -841,7 +898,11 @@ def _unanswered(mechanism, ideal, notes, deadline, timings, start, seed) -> Mode
                     outline.append(f"real configurations not sampled ({exc})")
         except (MsolveError, TimeLimitExceeded) as exc:
             outline.append(f"exact dimension unknown ({exc})")
-    closed, smallest = numerical_closure_search(mechanism, seed=seed)
+    try:
+        closed, smallest = numerical_closure_search(mechanism, seed=seed)
+    except NUMERICAL_FAILURES as exc:
+        closed, smallest = np.zeros((0, mechanism.n_joints)), float("nan")
+        outline.append(f"numerical search failed ({type(exc).__name__}: {exc})")
     if len(closed):
         dofs = sorted({int(d) for d in first_order_dof(mechanism, closed)})
         outline.append(

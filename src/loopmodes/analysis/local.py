@@ -426,7 +426,7 @@ def _solve(mechanism: Mechanism, x0: np.ndarray, extra, iterations: int = _ITERA
         jac = np.concatenate([loop_jacobian(mechanism, x[idx]) / scale, je[idx]], axis=-2)
         jt = np.swapaxes(jac, -1, -2)
         lhs = jt @ jac + mu[idx, None, None] * np.eye(n)
-        trial = x[idx] - np.linalg.solve(lhs, jt @ r[idx, :, None])[..., 0]
+        trial = x[idx] - _damped_step(lhs, jt @ r[idx, :, None])[..., 0]
         r_new, je_new = evaluate(trial, idx)
         cost_new = np.linalg.norm(r_new, axis=-1)
         ok = cost_new < cost[idx]
@@ -461,6 +461,16 @@ def _solve(mechanism: Mechanism, x0: np.ndarray, extra, iterations: int = _ITERA
             t[todo[~ok]] *= 0.5
         active[idx] = improved & (cost[idx] > _SOLVED * 1e-4)
     return x, cost
+
+
+def _damped_step(lhs: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """Solve the damped normal equations ``lhs @ step = rhs`` (batched, symmetric); where
+    the damping is below the rounding of ``lhs`` (a matrix singular to working precision,
+    e.g. a twist of 1e-100 beside joints of twist 0), the least-squares step instead."""
+    try:
+        return np.linalg.solve(lhs, rhs)
+    except np.linalg.LinAlgError:
+        return np.linalg.pinv(lhs, hermitian=True) @ rhs
 
 
 def _branches(theta, points, dofs, radius) -> tuple[LocalBranch, ...]:

@@ -347,7 +347,8 @@ class ModeAnalysis:
         if self.engine == "none":
             return "\n".join(
                 [
-                    "Motion modes NOT KNOWN: no engine finished within the time limit.",
+                    "Motion modes NOT KNOWN: no engine answered within the time limit (each "
+                    "declined, ran out of time or failed numerically).",
                     "",
                     *(f"- {note}" for note in self.outline),
                     "",

@@ -225,7 +225,8 @@ def modes_text(analysis: Analysis) -> list[str]:
         exactness += ", on rational approximations of some values"
     if m.engine == "none":
         lines.append(
-            "Motion modes: NOT KNOWN (no engine finished within the time limit; what is "
+            "Motion modes: NOT KNOWN (no engine answered within the time limit: each "
+            "declined, ran out of time or failed numerically, as the notes say; what is "
             "known is listed below)"
         )
     else:

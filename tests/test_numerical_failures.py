@@ -1,0 +1,133 @@
+"""Numerical failures inside a route: the next route answers and the output says so.
+
+The inputs are those the command-line fuzzing (benchmarks/fuzz_cli.py) found tracebacks
+on: a Sarrus linkage with alpha_2 = 1e-100 (a singular damped system in the local test),
+a spherical-closure 4R with a_1 = 1e-9 (exact coefficients beyond the range of floats:
+NaN equations while tracing), a rigid 4R that closes nowhere (Singular's unit ideal, a
+'component' of dimension -1). Every configuration reported is checked by the D-H chain
+written out in `independent`.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+
+from loopmodes.analysis.engines import default_engines
+from loopmodes.analysis.general import find_modes_general
+from loopmodes.cli import main
+from loopmodes.limits import Deadline
+from loopmodes.model.mechfile import load, preset_text
+
+from independent import chain_frames
+
+SPHERICAL_4R = """
+name = "random-spherical-4"
+angle_unit = "rad"
+joints = [
+    { alpha = 0.114895, a = 1e-09, d = -0.344078 },
+    { alpha = -0.998706, a = 0.671307, d = 0.306629 },
+    { alpha = 2.88398, a = 1.40701, d = -0.736596 },
+    { alpha = -0.29286, a = 0, d = 0.416187 },
+]
+[closure]
+type = "spherical"
+center = [-0.5791207311960772, 1.5248821682398535, 0.2704412382405829]
+"""
+
+
+def _analyze_json(path, capsys, *extra):
+    code = main(["analyze", str(path), "--json", "--timeout", "120", *extra])
+    out, err = capsys.readouterr()
+    assert "Traceback" not in err
+    return code, (json.loads(out) if code == 0 else None), err
+
+
+def _configurations(doc) -> list[list[float]]:
+    found = []
+    for mode in doc["modes"]:
+        found += mode["samples"]
+        for branch in mode.get("branches", []):
+            found += branch.get("points", [])
+    found += [t["theta"] for t in doc["transitions"]]
+    found += [c["theta"] for c in doc["isolated_configurations"]]
+    return found
+
+
+def _rows(doc):
+    return [(j["alpha_value"], j["a_value"], j["d_value"]) for j in doc["mechanism"]["joints"]]
+
+
+def test_sarrus_with_a_twist_of_1e100_answers(tmp_path, capsys):
+    text = preset_text("sarrus").replace(
+        "alpha = 0\na = 1\nd = 0\n", "alpha = 1e-100\na = 1\nd = 0\n", 1
+    )
+    assert "1e-100" in text
+    path = tmp_path / "sarrus.toml"
+    path.write_text(text)
+    code, doc, err = _analyze_json(path, capsys)
+    assert code == 0, err
+    rows = _rows(doc)
+    configurations = _configurations(doc)
+    assert configurations
+    for theta in configurations:
+        pose = chain_frames(rows, theta)[-1]
+        assert np.linalg.norm(pose[:3, 3]) + np.linalg.norm(pose[:3, :3] - np.eye(3)) < 1e-8
+
+
+def test_spherical_4r_with_a_link_of_1e9_answers(tmp_path, capsys):
+    path = tmp_path / "s4.toml"
+    path.write_text(SPHERICAL_4R)
+    code, doc, err = _analyze_json(path, capsys)
+    assert code == 0, err
+    assert doc["modes"], "the loop closes at the configuration it was built from"
+    center = np.array(doc["mechanism"]["closure"]["center_value"])
+    for theta in _configurations(doc):
+        assert np.linalg.norm(chain_frames(_rows(doc), theta)[-1][:3, 3] - center) < 1e-8
+
+
+def test_unit_ideal_means_the_loop_closes_nowhere(tmp_path, capsys):
+    """A spatial 4R under a rigid closure: 6 conditions on 4 joints, generic values: no
+    configuration, not even a complex one (msolve says so too)."""
+    text = (
+        preset_text("rrrrs-generic-rational").split("[closure]")[0] + '[closure]\ntype = "rigid"\n'
+    )
+    path = tmp_path / "rigid4r.toml"
+    path.write_text(text)
+    code, _, err = _analyze_json(path, capsys, "--engine", "singular")
+    assert code == 2
+    assert "cannot close anywhere" in err and "unit ideal" in err
+
+
+@dataclass(frozen=True)
+class SingularSystem:
+    """An engine of the registry whose linear algebra breaks down (a singular system), as
+    a route on extreme values does."""
+
+    name: str = "elimination"
+
+    def supports(self, mechanism, ideal):
+        return None
+
+    def run(self, mechanism, ideal, deadline):
+        return np.linalg.solve(np.zeros((2, 2)), np.ones(2))
+
+
+def test_a_route_failing_numerically_hands_over_to_the_next():
+    """The parallelogram has two modes (the literature); with the first engine failing
+    numerically, the next one finds them and the notes say what happened."""
+    engines = {**default_engines(), "elimination": SingularSystem()}
+    found = find_modes_general(load("planar-parallelogram"), engines=engines,
+                               deadline=Deadline.after(120))  # fmt: skip
+    assert found.engine != "elimination"
+    assert len(found.modes) == 2 and all(m.dof == 1 for m in found.modes)
+    notes = " ".join(found.engine_notes)
+    assert "engine elimination failed numerically (LinAlgError" in notes
+    assert "the next route answers" in notes
+
+
+if __name__ == "__main__":  # pragma: no cover
+    pytest.main([__file__])
