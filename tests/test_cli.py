@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from loopmodes.cli import main
-from loopmodes.model.mechfile import preset_text
+from loopmodes.kinematics.collapse import collapsed_closure
+from loopmodes.model.mechfile import load, parse_mechanism, preset_text
 
 from independent import end_points
 
@@ -40,7 +41,8 @@ def test_solve_json_contract(capsys):
     assert len(first["coefficients"]) == 5
     assert first["theta2_free"] is False
     assert len(first["solutions"]) == 3
-    assert second["theta2_free"] is True and second["solutions"] == []
+    assert second["theta2_free"] is True  # samples of the free fibre, as the text lists
+    assert len(second["solutions"]) > 0 and all(i["fibre_sample"] for i in second["solutions"])
     rows = [
         (-np.pi / 2, 1 / np.sqrt(2), 0),
         (np.pi / 2, 0, -1 / np.sqrt(2)),
@@ -323,3 +325,113 @@ def test_analyze_json_says_at_the_top_whether_the_answer_is_certified(capsys, si
     assert all(m["certificate"].startswith("elimination route") for m in doc["modes"])
     assert all(t["certified"] and "msolve" in t["certificate"] for t in doc["transitions"])
     assert doc["isolated_configurations"] == []
+
+
+# ----- issue 13: outputs checked first, small things ----------------------------------
+PERPENDICULAR_ROWS = [
+    (-np.pi / 2, 1 / np.sqrt(2), 0),
+    (np.pi / 2, 0, -1 / np.sqrt(2)),
+    (np.pi / 2, 1 / np.sqrt(2), 1 / np.sqrt(2)),
+    (np.pi / 2, -1, 0),
+]
+
+
+def test_solve_json_holds_the_free_fibre_samples_the_text_shows(capsys):
+    """At theta1 = 45 deg every QME coefficient of the perpendicular RRRRS vanishes (the
+    paper, Section 4.1): the text lists samples of the free theta2; the JSON the same."""
+    code, out, _ = run("solve", "rrrrs-perpendicular", "--theta1", "45", capsys=capsys)
+    assert code == 0
+    shown = [line for line in out.splitlines() if "sample theta = [" in line]
+    code, out, _ = run("solve", "rrrrs-perpendicular", "--theta1", "45", "--json", capsys=capsys)
+    assert code == 0
+    (result,) = json.loads(out)["results"]
+    assert result["theta2_free"] is True
+    samples = result["solutions"]
+    assert len(samples) == len(shown) >= 4
+    for item, line in zip(samples, shown, strict=True):
+        assert item["fibre_sample"] is True
+        text = line.split("[", 1)[1].split("]", 1)[0]
+        assert np.degrees(item["theta"]) == pytest.approx([float(v) for v in text.split(",")],
+                                                          abs=1e-4)  # fmt: skip
+        theta = np.array([item["theta"]])
+        assert theta[0, 0] == pytest.approx(np.pi / 4)
+        assert np.linalg.norm(end_points(PERPENDICULAR_ROWS, theta) - [1, 0, 0]) < 1e-9
+    assert len({round(i["theta"][1], 6) for i in samples}) == len(samples)  # theta2 varies
+
+
+def test_repeated_input_is_refused(capsys):
+    code, out, err = run("solve", "planar-parallelogram", "--input", "theta1=30", "--input",
+                         "theta1=40", capsys=capsys)  # fmt: skip
+    assert code == 2 and out == ""
+    assert "--input" in err and "theta1" in err and "more than once" in err
+    assert "Traceback" not in err
+
+
+def test_collapsed_mechanism_is_said_to_be_degenerate(capsys):
+    """r = 0 makes every length of the perpendicular RRRRS zero: O_4 is the origin in every
+    configuration, S too, so every configuration 'closes'."""
+    code, _, err = run("solve", "rrrrs-perpendicular", "--set", "r=0", "--input", "theta1=30",
+                         capsys=capsys)  # fmt: skip
+    assert code == 0
+    assert "degenerate mechanism" in err and "collapsed to a point" in err
+    code, _, err = run("solve", "rrrrs-perpendicular", "--set", "r=2", "--theta1", "30",
+                       capsys=capsys)  # fmt: skip
+    assert code == 0 and "degenerate" not in err
+    # zero lengths are no collapse under a rigid closure (a spherical 4R: every a, d = 0),
+    # nor where one zero length leaves the chain's end moving (a_2 = 0 of the preset)
+    spherical = parse_mechanism(
+        "name = 's4r'\n" + "".join(f"[[joints]]\nalpha = {t}\na = 0\nd = 0\n"
+                                    for t in (0.5, 0.7, 0.6, 0.9)) + "[closure]\ntype = 'rigid'\n"
+    )  # fmt: skip
+    assert collapsed_closure(spherical) is None
+    assert collapsed_closure(load("rrrrs-perpendicular")) is None
+    assert collapsed_closure(load("rrrrs-perpendicular", r=0)) is not None
+
+
+def _no_analysis_ran(err: str) -> bool:
+    return "components" not in err and "coefficients" not in err and "branches" not in err
+
+
+def test_analyze_out_onto_a_file_fails_before_the_analysis(tmp_path, capsys):
+    blocker = tmp_path / "results.txt"
+    blocker.write_text("mine")
+    for out in (blocker, blocker / "sub"):
+        code, stdout, err = run("analyze", "planar-parallelogram", "--out", str(out),
+                                capsys=capsys)  # fmt: skip
+        assert code == 2 and stdout == ""
+        assert str(out) in err and "is a file" in err and _no_analysis_ran(err), err
+    assert blocker.read_text() == "mine" and sorted(tmp_path.iterdir()) == [blocker]
+
+
+def test_paper_out_onto_a_file_fails_at_once(tmp_path, capsys):
+    blocker = tmp_path / "out"
+    blocker.write_text("mine")
+    code, stdout, err = run("paper", "--out", str(blocker), capsys=capsys)
+    assert code == 2 and stdout == "" and "is a file" in err and _no_analysis_ran(err)
+
+
+def test_export_under_a_file_names_the_path(tmp_path, capsys):
+    blocker = tmp_path / "dir"
+    blocker.write_text("mine")
+    target = blocker / "p.glb"
+    code, stdout, err = run("export", "planar-parallelogram", str(target), capsys=capsys)
+    assert code == 2 and stdout == ""
+    assert str(target) in err and "is a file, not a folder" in err
+    assert "File exists" not in err and "Traceback" not in err
+    assert sorted(tmp_path.iterdir()) == [blocker]
+
+
+def test_unwritable_folder_is_refused_first(capsys):
+    """/sys cannot be written, not even by the superuser (permission bits would not tell)."""
+    try:
+        Path("/sys/.loopmodes-write-test").touch()
+    except OSError:
+        pass
+    else:  # pragma: no cover
+        Path("/sys/.loopmodes-write-test").unlink()
+        pytest.skip("/sys is writable here")
+    for args in (("analyze", "planar-parallelogram", "--out", "/sys/loopmodes-out"),
+                 ("export", "planar-parallelogram", "/sys/p.xml")):  # fmt: skip
+        code, stdout, err = run(*args, capsys=capsys)
+        assert code == 2 and stdout == "" and "/sys" in err and "cannot be written" in err
+        assert _no_analysis_ran(err)

@@ -8,6 +8,7 @@ Exit codes: 0 success, 1 the analysis failed (or did not finish within ``--timeo
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import json
 import math
@@ -23,9 +24,11 @@ from loopmodes import __version__
 from loopmodes.analysis.analyze import analyze
 from loopmodes.analysis.modes import ENGINES
 from loopmodes.analysis.solve import solve_general
+from loopmodes.destination import check_file, check_folder
 from loopmodes.errors import AnalysisError, InputError
 from loopmodes.families.rrrrs.modes import qme_applies
 from loopmodes.families.rrrrs.solver import reach, solve
+from loopmodes.kinematics.collapse import collapsed_closure
 from loopmodes.kinematics.joint_space import wrap_angle
 from loopmodes.kinematics.projection import onto_loop
 from loopmodes.limits import (
@@ -355,7 +358,11 @@ def _load(args) -> Mechanism:
         if not sep or not name.strip():
             raise InputError(f"expected NAME=VALUE, got {item!r}", source="--set")
         overrides[name.strip()] = value.strip()
-    return load(args.mechanism, **overrides)
+    mechanism = load(args.mechanism, **overrides)
+    collapse = collapsed_closure(mechanism)
+    if collapse is not None:
+        print(f"loopmodes: warning: {mechanism.source}: {collapse}", file=sys.stderr)
+    return mechanism
 
 
 def _progress(name: str):
@@ -429,6 +436,12 @@ def _inputs(mech: Mechanism, items: list[str]) -> dict[str, float]:
             ) from None
         if not math.isfinite(value):
             raise InputError(f"expected a finite number, got {item!r}", source="--input")
+        if name in out:
+            raise InputError(
+                f"{name} is given more than once ({item!r} after an earlier value): "
+                "expected each joint at most once",
+                source="--input",
+            )
         out[name] = math.radians(value) if name.startswith("theta") else value
     return out
 
@@ -449,6 +462,8 @@ def _require_assembly(mech: Mechanism, result, deadline: Deadline) -> None:
 
 
 def _analyze(args) -> int:
+    if args.out:
+        check_folder(args.out)  # before the analysis: a bad destination fails at once
     mech = _load(args)
     say = _progress(mech.name)
     analysis = analyze(
@@ -508,7 +523,6 @@ def _joint_values(mech: Mechanism, values, source: str) -> np.ndarray:
 def _export(args) -> int:
     from loopmodes.export import mjcf_string, write_gltf
 
-    mech = _load(args)
     out = args.output
     suffix = out.suffix.lower()
     if suffix not in (".xml", ".mjcf", ".glb", ".gltf"):
@@ -516,6 +530,8 @@ def _export(args) -> int:
             f"unknown output format {suffix or '(none)'!r}: expected .xml (MJCF), .glb or .gltf",
             source=str(out),
         )
+    check_file(out)  # before any work: a bad destination fails at once
+    mech = _load(args)
     configs = _export_configurations(mech, args)
     if suffix in (".xml", ".mjcf"):
         names = [f"config{k + 1}" for k in range(len(configs))]
@@ -536,7 +552,8 @@ def _export(args) -> int:
             f"cannot write the file ({exc.strerror or exc}); nothing was written", source=str(out)
         ) from None
     finally:
-        tmp.unlink(missing_ok=True)
+        with contextlib.suppress(OSError):  # e.g. its folder could not be created
+            tmp.unlink(missing_ok=True)
     what = f"{len(configs)} keyframe(s)" if suffix in (".xml", ".mjcf") else "1 configuration"
     print(f"{out}: {what}, {out.stat().st_size:,} bytes")
     return 0
@@ -566,6 +583,7 @@ def _export_configurations(mech: Mechanism, args) -> list[np.ndarray]:
 
 
 def _paper(args) -> int:
+    check_folder(args.out)  # before the analyses: a bad destination fails at once
     summaries = []
     for name in PAPER_PRESETS:
         mech = load(name)

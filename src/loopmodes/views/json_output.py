@@ -17,7 +17,12 @@ from loopmodes.model.mechanism import Mechanism
 
 
 def solutions_json(mechanism: Mechanism, solutions: Solutions) -> dict:
-    """The ``loopmodes solve --json`` document."""
+    """The ``loopmodes solve --json`` document.
+
+    Each result lists its configurations under ``solutions``; where theta2 is free (all
+    coefficients vanish) they are the verified samples of the free fibre, each marked
+    ``"fibre_sample": true``, the same the text output lists.
+    """
     results = []
     for n in range(len(solutions)):
         items = []
@@ -29,6 +34,17 @@ def solutions_json(mechanism: Mechanism, solutions: Solutions) -> dict:
             if solutions.theta3_free[n, k]:
                 item["theta3_free"] = True  # theta3 is arbitrary; the value given is 0
             items.append(item)
+        # where theta2 is free: the verified samples of the fibre, as the text lists them
+        for m in np.flatnonzero(solutions.fibre_rows == n):
+            for k in range(int(solutions.fibre_count[m])):
+                item = {
+                    "theta": _floats(solutions.fibre_samples[m, k]),
+                    "residual": float(solutions.fibre_residual[m, k]),
+                    "fibre_sample": True,
+                }
+                if solutions.fibre_theta3_free[m, k]:
+                    item["theta3_free"] = True
+                items.append(item)
         items.sort(key=lambda item: item["theta"][1])
         results.append(
             {
