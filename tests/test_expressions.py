@@ -406,3 +406,15 @@ def test_check_finite_real_accepts_what_parse_value_builds():
         assert check_finite_real(value, text) is None
     with pytest.raises(InputError, match="still depends on r"):
         check_finite_real(R + 1, "r+1")
+
+
+@pytest.mark.parametrize("text", ["1e-130", "1e130", "1" * (MAX_DIGITS + 1), "2e-300"])
+def test_one_range_of_values_in_every_message(text):
+    """The README's range (0, or 1e-100 to 1e12 in magnitude) is the one every message
+    states, from the same constants; no other range (the digit limit's) is named."""
+    with pytest.raises(InputError) as caught:
+        parse_value(text, {})
+    message = str(caught.value)
+    assert f"{MIN_MAGNITUDE:g}" in message and f"{MAX_MAGNITUDE:g}" in message, message
+    assert "1e-120" not in message and "1e120" not in message
+    assert (MIN_MAGNITUDE, MAX_MAGNITUDE) == (1e-100, 1e12)  # as the README says

@@ -328,10 +328,10 @@ def _decimal(literal: str, quoted: str) -> sp.Rational:
     numerator_digits = len(significant) + max(scale, 0)
     denominator_digits = max(-scale, 0) + 1
     if max(numerator_digits, denominator_digits) > MAX_DIGITS:
-        raise InputError(
+        raise InputError(  # the range of values is the one of every value (_range_message)
             f"expression {quoted}: the number {_shorten(literal, 40)!r} is out of range; "
-            f"expected exact numbers of at most {MAX_DIGITS} digits (magnitudes between "
-            f"1e-{MAX_DIGITS} and 1e{MAX_DIGITS})"
+            f"expected exact numbers of at most {MAX_DIGITS} digits, and values 0 or of a "
+            f"magnitude between {MIN_MAGNITUDE:g} and {MAX_MAGNITUDE:g}"
         )
     if scale >= 0:
         return sp.Integer(int(significant) * 10**scale)
