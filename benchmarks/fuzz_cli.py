@@ -164,7 +164,10 @@ def random_planar(rng: random.Random) -> tuple[str, list[float] | None]:
     longest = max(lengths)
     if longest >= sum(lengths) - longest:
         lengths[lengths.index(longest)] = _short(0.9 * (sum(lengths) - longest))
-    rows = [{"alpha": rng.choice([0, 0, 0, "pi"]), "a": a, "d": 0} for a in lengths]
+    twists = [rng.choice([0, 0, 0, "pi"]) for _ in lengths]
+    if twists.count("pi") % 2:  # an odd number of flips leaves the last frame upside down
+        twists[twists.index("pi")] = 0
+    rows = [{"alpha": t, "a": a, "d": 0} for t, a in zip(twists, lengths, strict=True)]
     data = {"name": f"random-planar-{n}", "joints": rows, "closure": {"type": "rigid"}}
     return tomli_w.dumps(data), None
 
@@ -517,6 +520,9 @@ def run_case(case: Case, folder: Path, timeout: float, grace: float) -> Outcome:
             err = os.open(err_path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC)
             os.dup2(out, 1)
             os.dup2(err, 2)
+            # Python's streams too (under pytest they are not the file descriptors)
+            sys.stdout = open(1, "w", encoding="utf-8", closefd=False)
+            sys.stderr = open(2, "w", encoding="utf-8", closefd=False)
             from loopmodes.cli import main
 
             try:
