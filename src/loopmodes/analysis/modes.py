@@ -13,7 +13,12 @@ from __future__ import annotations
 
 import dataclasses
 
-from loopmodes.analysis.engines import AUTO_ORDER, default_engines
+from loopmodes.analysis.engines import (
+    AUTO_ORDER,
+    NUMERICAL_FAILURES,
+    default_engines,
+    numerical_failure,
+)
 from loopmodes.analysis.general import find_modes_general
 from loopmodes.analysis.result import ModeAnalysis
 from loopmodes.families.rrrrs.modes import (
@@ -103,6 +108,9 @@ def find_modes(
             )
         except StructuredUnsupported as exc:  # a rare architecture: the general core answers
             return _general_core(mechanism, str(exc), deadline, progress)
+        except NUMERICAL_FAILURES as exc:  # a failed route: the next one answers
+            reason = numerical_failure("the structured route", exc).rsplit(";", 1)[0]
+            return _general_core(mechanism, reason, deadline, progress)
     if engine == "structured":
         from loopmodes.errors import InputError
 
