@@ -131,3 +131,43 @@ def test_a_route_failing_numerically_hands_over_to_the_next():
 
 if __name__ == "__main__":  # pragma: no cover
     pytest.main([__file__])
+
+
+PRISMATIC_6 = """
+name = "p3-0"
+joints = [
+    { alpha = 1.45744, a = 0.980326, type = "prismatic", theta = 1.88508 },
+    { alpha = -2.63797, a = 1.0207, d = -0.904225 },
+    { alpha = 2.80907, a = 0.803631, type = "prismatic", theta = -1.19754 },
+    { alpha = -1.86064, a = 0.521229, d = -0.62281 },
+    { alpha = 0.793702, a = 1.93397, d = -0.578332 },
+    { alpha = 0.348086, a = 1.82207, type = "prismatic", theta = 1.99817 },
+]
+[closure]
+type = "spherical"
+center = [-0.8651959014439023, 0.3983609895355611, -0.8725479069247227]
+"""
+
+
+def test_numerical_route_holds_prismatic_joints(tmp_path):
+    """Six joints, three prismatic, closed by a spherical joint at a point the chain
+    reaches: 3 DOF (6 joints, 3 conditions). The numerical route's fibres hold joint 1, a
+    prismatic one (it had looked up an angle's cosine and sine for it: KeyError)."""
+    path = tmp_path / "p3.toml"
+    path.write_text(PRISMATIC_6)
+    mech = load(path)
+    found = find_modes_general(mech, engines={}, deadline=Deadline.after(120))
+    assert found.engine == "numerical" and found.modes
+    assert all(m.dof == 3 for m in found.modes)
+    center = np.array([-0.8651959014439023, 0.3983609895355611, -0.8725479069247227])
+    rows = [(1.45744, 0.980326), (-2.63797, 1.0207), (2.80907, 0.803631), (-1.86064, 0.521229),
+            (0.793702, 1.93397), (0.348086, 1.82207)]  # fmt: skip
+    fixed = {0: 1.88508, 2: -1.19754, 5: 1.99817}  # theta of the prismatic joints
+    offsets = {1: -0.904225, 3: -0.62281, 4: -0.578332}
+    for mode in found.modes:
+        for sample in mode.samples:
+            q = sample.theta
+            table = [(alpha, a, q[k] if k in fixed else offsets[k]) for k, (alpha, a)
+                     in enumerate(rows)]  # fmt: skip
+            angles = [fixed.get(k, q[k]) for k in range(6)]
+            assert np.linalg.norm(chain_frames(table, angles)[-1][:3, 3] - center) < 1e-8

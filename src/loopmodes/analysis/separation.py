@@ -148,7 +148,7 @@ def group_by_orbits(
         labels.extend(("search", k) for k in range(len(extra)))
     equations = joint_equations(ideal.generators, ideal.ring, kinds)
     indices = [j - 1 for j in held]
-    values = [_angle(base, j) for j in held]
+    values = [_joint_value(base, j) for j in held]
     curve = fibre_equations(equations, indices, values) if held else equations
     revolute = mechanism.dh.revolute
     parent: dict = {}
@@ -261,7 +261,11 @@ def _common_angle(first, second, revolute, near: float = 0.05, apart: float = 0.
     return None
 
 
-def _angle(fixed: dict, joint: int) -> float:
+def _joint_value(fixed: dict, joint: int) -> float:
+    """The value of a held joint from its fixed loop variables: the angle of (c, s) for a
+    revolute joint, d itself for a prismatic one (`random_fixings`)."""
+    if f"d{joint}" in fixed:
+        return float(fixed[f"d{joint}"])
     return float(np.arctan2(float(fixed[f"s{joint}"]), float(fixed[f"c{joint}"])))
 
 
