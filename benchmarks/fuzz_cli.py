@@ -18,8 +18,9 @@ Checks per run:
 - exit code 0 or 2, or 1 with a ``loopmodes:`` message (a time limit, an analysis that
   failed on valid input);
 - the run ended within ``T`` plus the grace of the command's watchdog
-  (`loopmodes.limits.WATCHDOG_GRACE`); a sweep (whose time limit is per member) within
-  its members' limits plus that grace;
+  (`loopmodes.limits.WATCHDOG_GRACE`) plus `STARTUP` seconds for the fork and the exit;
+  a sweep (whose time limit is per member) within its members' limits plus that grace
+  and 20 s for its worker pool;
 - a JSON output parses, and every configuration it reports (``theta``, ``samples``,
   ``points``, ``configurations``, ``isolated_in_fibre``) closes the loop within the
   stated ``tolerance * length_scale``, checked by forward kinematics written out here.
