@@ -171,3 +171,17 @@ def test_numerical_route_holds_prismatic_joints(tmp_path):
                      in enumerate(rows)]  # fmt: skip
             angles = [fixed.get(k, q[k]) for k in range(6)]
             assert np.linalg.norm(chain_frames(table, angles)[-1][:3, 3] - center) < 1e-8
+
+
+def test_a_dimension_msolve_does_not_confirm_is_an_msolve_failure():
+    """The general 6R is rigid (16 complex assemblies, the literature): asked for real
+    points of it as a curve, the search says that msolve disagrees instead of failing
+    with an internal error (a modular prime lifted under a short budget had done so)."""
+    from loopmodes.algebra.msolve import MsolveFailed
+    from loopmodes.algebra.realpoints import sample_real_points
+    from loopmodes.analysis.general import exact_loop_ideal
+
+    mech = load("general-6r")
+    ideal, _ = exact_loop_ideal(mech)
+    with pytest.raises(MsolveFailed, match="of dimension 0 .*not of dimension 1"):
+        sample_real_points(ideal.generators, ideal.ring, 1, mech, deadline=Deadline.after(60))

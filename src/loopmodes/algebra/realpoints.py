@@ -28,6 +28,7 @@ from fractions import Fraction
 import numpy as np
 
 from loopmodes.algebra.msolve import (
+    MsolveFailed,
     MsolveTimeout,
     RealSolutions,
     independent_set,
@@ -199,6 +200,11 @@ def sample_real_points(
     Returns
     -------
     RealSampling
+
+    Raises
+    ------
+    MsolveFailed
+        If msolve does not confirm the component's dimension (no slices to search on).
     """
     kinds = mechanism.kinds
     generators = tuple(generators)
@@ -209,9 +215,12 @@ def sample_real_points(
         ring_system(generators, ring), timeout=_seconds(deadline), expected=dimension
     )
     if independent is None or len(independent) != dimension:
-        size = "none" if independent is None else len(independent)
-        raise ValueError(
-            f"internal error: independent set of size {size} for dimension {dimension}"
+        # the engines disagree (e.g. a modular prime lifted to Q, of dimension 1 by
+        # Singular, that msolve finds to be the unit ideal modulo its primes)
+        found = "the unit ideal" if independent is None else f"of dimension {len(independent)}"
+        raise MsolveFailed(
+            f"msolve finds this component {found} (modulo primes), not of dimension "
+            f"{dimension}: no slices to search its real points on"
         )
     joints = sorted({joint_of(v) for v in independent})
     inputs = tuple(variable_name(kinds, j) for j in joints)
