@@ -185,3 +185,21 @@ def test_a_dimension_msolve_does_not_confirm_is_an_msolve_failure():
     ideal, _ = exact_loop_ideal(mech)
     with pytest.raises(MsolveFailed, match="of dimension 0 .*not of dimension 1"):
         sample_real_points(ideal.generators, ideal.ring, 1, mech, deadline=Deadline.after(60))
+
+
+def test_correction_stops_where_the_equations_overflow():
+    """d^200 - 1 at d = 1e10 is beyond the range of floats: the Gauss-Newton correction of
+    curve tracing reports no convergence instead of a least-squares failure on NaN."""
+    from loopmodes.algebra.evaluate import JointEquations, NumericPolynomial
+    from loopmodes.kinematics.tracing import correct
+
+    polynomial = NumericPolynomial(
+        exponents=np.array([[200], [0]]), coefficients=np.array([1.0, -1.0])
+    )
+    equations = JointEquations.of([polynomial], ("prismatic",))
+    with np.errstate(over="ignore", invalid="ignore"):
+        assert not np.isfinite(equations(np.array([[1e10]]))[0]).all()
+        point, residual, converged = correct(equations, np.array([1e10]), np.zeros(1))
+    assert not converged and residual == np.inf
+    point, residual, converged = correct(equations, np.array([1.001]), np.zeros(1))
+    assert converged and point[0] == pytest.approx(1.0)  # d^200 = 1 at d = 1

@@ -88,6 +88,8 @@ def correct(
     y = x.copy()
     for _ in range(iterations):
         values, jac = equations(y[None, :])
+        if not (np.isfinite(values).all() and np.isfinite(jac).all()):
+            return y, math.inf, False  # the equations overflow here: no step to take
         residual = float(np.linalg.norm(values[0]))
         if residual <= SOLVED:
             return y, residual, True
