@@ -348,14 +348,7 @@ def generate(count: int, seed: int, timeout: float, commands=COMMANDS) -> list[C
     presets = preset_texts()
     names = [c for c in commands if c in WEIGHTS]
     weights = [WEIGHTS[c] for c in names]
-    cases = []
-    for index in range(count):
-        command = rng.choices(names, weights)[0]
-        case = _case(command, rng, presets, timeout)
-        case.kind = f"{case.kind}"
-        cases.append(case)
-        del index
-    return cases
+    return [_case(rng.choices(names, weights)[0], rng, presets, timeout) for _ in range(count)]
 
 
 def _case(command: str, rng: random.Random, presets, timeout: float) -> Case:
