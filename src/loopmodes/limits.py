@@ -39,7 +39,6 @@ from loopmodes.lifetime import die_with_parent
 
 DEFAULT_TIMEOUT = 300.0
 """Default budget of one command, seconds (``--timeout``)."""
-
 STOP_GRACE = 5.0
 """Seconds after its deadline by which a command stuck inside one call is ended."""
 
