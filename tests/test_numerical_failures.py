@@ -203,3 +203,45 @@ def test_correction_stops_where_the_equations_overflow():
     assert not converged and residual == np.inf
     point, residual, converged = correct(equations, np.array([1.001]), np.zeros(1))
     assert converged and point[0] == pytest.approx(1.0)  # d^200 = 1 at d = 1
+
+
+SPHERICAL_7 = """
+name = "random-spherical-7"
+joints = [
+    { alpha = 1e-09, a = 1.68269, d = -0.213825 },
+    { alpha = -2.26146, a = 0.373206, d = -0.806761 },
+    { alpha = 1.10687, a = 0.729196, type = "prismatic", theta = -1.25918 },
+    { alpha = -2.88376, a = 1.55977, type = "prismatic", theta = 1.61391 },
+    { alpha = 2.97252, a = 1.96125, type = "prismatic", theta = -2.34009 },
+    { alpha = 2.98366, a = 1.56832, type = "prismatic", theta = 2.3422 },
+    { alpha = -2.53088, a = 1.92923, d = 0.234722 },
+]
+[closure]
+type = "spherical"
+center = [1.8482606808339486, 0.5167961196419887, 1.26370423936824]
+"""
+
+
+def test_mode_samples_close_the_loop_within_the_stated_tolerance(tmp_path, capsys):
+    """A 7-joint loop with four prismatic joints (4 DOF): a mode sample had been taken
+    from a traced fibre whose loop residual was 2e-7, above the 1e-9 x length scale every
+    reported configuration keeps (the component's equations held to rounding there)."""
+    path = tmp_path / "s7.toml"
+    path.write_text(SPHERICAL_7)
+    code = main(["analyze", str(path), "--json", "--timeout", "6"])
+    out, err = capsys.readouterr()
+    assert code == 0 and "Traceback" not in err
+    doc = json.loads(out)
+    limit = doc["tolerance"] * doc["length_scale"]
+    joints = doc["mechanism"]["joints"]
+    center = np.array(doc["mechanism"]["closure"]["center_value"])
+    samples = [q for mode in doc["modes"] for q in mode["samples"]]
+    assert samples
+    for q in samples:
+        table = [(j["alpha_value"], j["a_value"], j["d_value"] if j["type"] == "revolute" else v)
+                 for j, v in zip(joints, q, strict=True)]  # fmt: skip
+        angles = [
+            v if j["type"] == "revolute" else j["theta_value"]
+            for j, v in zip(joints, q, strict=True)
+        ]
+        assert np.linalg.norm(chain_frames(table, angles)[-1][:3, 3] - center) <= limit

@@ -50,6 +50,7 @@ from loopmodes.kinematics.joint_space import wrap_configuration
 from loopmodes.kinematics.tracing import TracedBranch, on_branches, trace_branch
 from loopmodes.limits import Deadline
 from loopmodes.model.mechanism import Mechanism
+from loopmodes.tolerance import closure_limit
 
 SAMPLES = 3
 """Sample configurations per mode (checked by the local test)."""
@@ -569,7 +570,12 @@ def build_modes(
         branches, runs, how = mode_runs(c, real, mechanism, equations, deadline.share(0.5))
         dense = np.concatenate(runs)
         description = describe(c, dense, mechanism, equations)
-        picked = spread_samples(mechanism, dense, transitions_at, SAMPLES)
+        # samples are reported as closing the loop: only traced points that close it
+        # within the stated tolerance (the component's equations, scaled by their
+        # coefficients, can hold to rounding where the loop is off by far more)
+        closing = dense[loop_residual(mechanism, dense) <= closure_limit(mechanism.length_scale)]
+        picked = spread_samples(mechanism, closing if len(closing) else real.points,
+                                transitions_at, SAMPLES)  # fmt: skip
         prepared.append((c, real, branches, runs, how, description, picked))
     flat = [p for item in prepared for p in item[-1]]
     checks = local_mobilities(mechanism, np.array(flat), starts=LOCAL_STARTS) if flat else []
