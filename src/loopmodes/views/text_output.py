@@ -402,11 +402,16 @@ def singular_text(m: ModeAnalysis, mech) -> list[str]:
     if not m.singular:
         if m.singular_known:
             return ["Singular configurations inside the modes: none (every mode is smooth)", ""]
-        return ["Singular configurations inside the modes: not computed for every mode", ""]
+        return [
+            "Singular configurations inside the modes: not computed for all the modes (the "
+            "elimination route gives their equations: planar, spherical and four-joint "
+            "loops; the notes say which modes)",
+            "",
+        ]
     lines = [
         f"Singular configurations inside the modes ({len(m.singular)}): where a mode is itself "
         "singular (a crossing: the linkage can switch branch there)"
-        + ("" if m.singular_known else "; not computed for every mode"),
+        + ("" if m.singular_known else "; not computed for all the modes"),
         f"     #  mode  kind       branches  {values_label(mech):<41}  residual",
     ]
     for c in m.singular:
