@@ -26,6 +26,7 @@ only they can be motion modes of the prime's dimension. Script output::
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 
 import mpmath
@@ -37,17 +38,20 @@ from loopmodes.algebra.evaluate import NumericPolynomial
 from loopmodes.algebra.parse import parse_polynomial
 from loopmodes.algebra.singular import (
     DEFAULT_TIMEOUT,
+    SingularCancelled,
     SingularFailed,
     SingularTimeout,
     run_singular,
 )
-from loopmodes.limits import Deadline
+from loopmodes.limits import Deadline, ProcessClock
 
 _DIGITS = 50  # working precision of the roots a_j
 SEEDS = (1, 2, 3, 5, 8)
 """Seeds of Singular's random choices, tried in turn."""
 ATTEMPT = 15.0
-"""Seconds one seed may take before the next is tried (a bad draw can run for minutes)."""
+"""Processor seconds of Singular one seed may take before the next is tried (a bad draw
+can run for minutes); processor time, so that a busy machine does not change which seed
+answers."""
 
 
 @dataclass(frozen=True)
@@ -126,7 +130,8 @@ def absolute_components(
     ----------
     prime : loopmodes.algebra.decompose.Component
     timeout : float, optional
-        Wall-time limit of the Singular run, seconds.
+        Wall-time limit of all the attempts, seconds (each seed gets `ATTEMPT` seconds of
+        Singular's processor time).
     binary : path-like, optional
 
     Returns
@@ -140,14 +145,33 @@ def absolute_components(
     """
     deadline = Deadline.after(timeout)
     for seed in SEEDS:
-        left = deadline.remaining()
+        if deadline.remaining() <= 0:
+            raise SingularTimeout(f"absPrimdecGTZ did not finish within {timeout:g} s",
+                                  timeout=timeout, elapsed=timeout)  # fmt: skip
+        clock, slow = ProcessClock(), threading.Event()
+        done = threading.Event()
+
+        def watch(clock=clock, slow=slow, done=done) -> None:
+            while not done.wait(0.1):
+                if clock.seconds() > ATTEMPT:
+                    slow.set()
+                    return
+
+        threading.Thread(target=watch, daemon=True).start()
         try:
-            run = run_singular(absolute_script(prime, seed), timeout=min(left, ATTEMPT),
-                               binary=binary)  # fmt: skip
-        except SingularTimeout:
-            if deadline.remaining() <= 0 or seed == SEEDS[-1]:
-                raise
+            run = run_singular(absolute_script(prime, seed), timeout=deadline.remaining(),
+                               binary=binary, cancel=slow, clock=clock)  # fmt: skip
+        except SingularCancelled:  # this seed's draw is slow: the next one
+            if seed == SEEDS[-1]:
+                raise SingularTimeout(
+                    f"absPrimdecGTZ took more than {ATTEMPT:g} s of processor time with "
+                    f"each of the seeds {list(SEEDS)}",
+                    timeout=ATTEMPT,
+                    elapsed=ATTEMPT,
+                ) from None
             continue
+        finally:
+            done.set()
         return parse_absolute(run.output, prime)
     raise AssertionError("unreachable")
 
