@@ -218,32 +218,35 @@ def _components(block: dict, prime: Component) -> list[AbsoluteComponent]:
     minpoly = next((g for g in gens if g.free_symbols <= {a} and g.has(a)), None)
     variables = {names[v] for v in ring.variables}
     rest = [g for g in gens if g.free_symbols & variables]  # (the others fix a and w)
-    with mpmath.workdps(_DIGITS):
-        if minpoly is None:
-            roots = [mpmath.mpf(0)]
-        else:
-            coeffs = [mpmath.mpf(sp.Rational(c).p) / sp.Rational(c).q
-                      for c in sp.Poly(minpoly, a).all_coeffs()]  # fmt: skip
-            roots = mpmath.polyroots(coeffs, maxsteps=500, extraprec=500)
-        w_value = None if ring.minpoly is None else mpmath.mpf(sp.N(ring.parameter_expr, 60))
-        out = []
-        for root in roots:
-            if w_value is not None and not _w_matches(block["w"], names, a, w, root, w_value):
-                continue
-            values = {a: root} if w_value is None else {a: root, w: w_value}
-            numeric = tuple(_numeric(g, values, ring) for g in rest)
-            real = abs(mpmath.im(root)) < mpmath.mpf(10) ** (-_DIGITS // 3) * (1 + abs(root))
-            out.append(AbsoluteComponent(block["dim"], bool(real), numeric))
+    # a context of its own: mpmath.workdps changes one precision for every thread, and
+    # this runs beside the structured route (which sets its own) while Singular is checked
+    ctx = mpmath.MPContext()
+    ctx.dps = _DIGITS
+    if minpoly is None:
+        roots = [ctx.mpf(0)]
+    else:
+        coeffs = [ctx.mpf(sp.Rational(c).p) / sp.Rational(c).q
+                  for c in sp.Poly(minpoly, a).all_coeffs()]  # fmt: skip
+        roots = ctx.polyroots(coeffs, maxsteps=500, extraprec=500)
+    w_value = None if ring.minpoly is None else ctx.mpf(str(sp.N(ring.parameter_expr, 60)))
+    out = []
+    for root in roots:
+        if w_value is not None and not _w_matches(block["w"], names, a, w, root, w_value, ctx):
+            continue
+        values = {a: root} if w_value is None else {a: root, w: w_value}
+        numeric = tuple(_numeric(g, values, ring, ctx) for g in rest)
+        real = abs(ctx.im(root)) < ctx.mpf(10) ** (-_DIGITS // 3) * (1 + abs(root))
+        out.append(AbsoluteComponent(block["dim"], bool(real), numeric))
     return out
 
 
-def _w_matches(texts, names, a, w, root, w_value) -> bool:
+def _w_matches(texts, names, a, w, root, w_value, ctx) -> bool:
     """True if the elimination ideal in (w, a) vanishes at (w_value, root)."""
     for text in texts:
         g = parse_polynomial(text, names)
-        value = _evaluate(g, {a: root, w: w_value})
-        size = abs(_evaluate(_absolute(g), {a: abs(root), w: abs(w_value)}))
-        if abs(value) > mpmath.mpf(10) ** (-_DIGITS // 3) * max(size, 1):
+        value = _evaluate(g, {a: root, w: w_value}, ctx)
+        size = abs(_evaluate(_absolute(g), {a: abs(root), w: abs(w_value)}, ctx))
+        if abs(value) > ctx.mpf(10) ** (-_DIGITS // 3) * max(size, 1):
             return False
     return True
 
@@ -255,20 +258,20 @@ def _absolute(expr: sp.Expr) -> sp.Expr:
                 for m, c in poly.terms()), sp.Integer(0))  # fmt: skip
 
 
-def _evaluate(expr: sp.Expr, values: dict):
+def _evaluate(expr: sp.Expr, values: dict, ctx):
     poly = sp.Poly(expr, *sorted(expr.free_symbols, key=str)) if expr.free_symbols else None
     if poly is None:
-        return mpmath.mpf(sp.Rational(expr).p) / sp.Rational(expr).q
-    total = mpmath.mpc(0)
+        return ctx.mpf(sp.Rational(expr).p) / sp.Rational(expr).q
+    total = ctx.mpc(0)
     for monom, c in poly.terms():
-        term = mpmath.mpf(sp.Rational(c).p) / sp.Rational(c).q
+        term = ctx.mpf(sp.Rational(c).p) / sp.Rational(c).q
         for s, e in zip(poly.gens, monom, strict=True):
             term *= values[s] ** e
         total += term
     return total
 
 
-def _numeric(expr: sp.Expr, values: dict, ring) -> NumericPolynomial:
+def _numeric(expr: sp.Expr, values: dict, ring, ctx) -> NumericPolynomial:
     """A generator with a (and w) replaced by numbers, as a complex NumericPolynomial."""
     symbols = [sp.Symbol(v) for v in ring.variables]
     keep = set(symbols)
@@ -276,7 +279,7 @@ def _numeric(expr: sp.Expr, values: dict, ring) -> NumericPolynomial:
     n = len(symbols)
     terms: dict[tuple, object] = {}
     for monom, c in poly.terms():
-        coefficient = mpmath.mpf(sp.Rational(c).p) / sp.Rational(c).q
+        coefficient = ctx.mpf(sp.Rational(c).p) / sp.Rational(c).q
         for s, e in zip(poly.gens[n:], monom[n:], strict=True):
             coefficient *= values[s] ** e
         key = tuple(monom[:n])
