@@ -29,23 +29,22 @@ JOINTS = 4
 """Loops of this many joints (rigid closure) get their limit equations."""
 
 
-def limit_equations(mechanism: Mechanism, joint: int, *, values=None) -> tuple[str, ...]:
-    """Equations whose common zeros on a 1-DOF component are the limit positions of one
-    joint (and the points where the twist Jacobian drops rank further).
+def limit_equations(mechanism: Mechanism, *, values=None) -> dict[int, tuple[str, ...]]:
+    """Per joint, equations whose common zeros on a 1-DOF component are that joint's limit
+    positions (and the points where the twist Jacobian drops rank further).
 
     Parameters
     ----------
     mechanism : Mechanism
         Four joints, rigid closure.
-    joint : int
-        The joint (1-based).
     values : tuple of (str, sympy.Expr), optional
         The exact values the components were computed with (``LoopIdeal.values``).
 
     Returns
     -------
-    tuple of str
-        The non-zero minors, over the loop ideal's ring (integer coefficients).
+    dict of int to tuple of str
+        Joint (1-based) -> the non-zero minors, over the loop ideal's ring (integer
+        coefficients).
 
     Raises
     ------
@@ -56,15 +55,18 @@ def limit_equations(mechanism: Mechanism, joint: int, *, values=None) -> tuple[s
         raise ValueError("limit equations are written for four-joint loops with a rigid closure")
     chain = exact_chain(mechanism, values=values)
     columns = _twists(mechanism, chain)
-    others = [columns[i] for i in range(JOINTS) if i != joint - 1]
     minpoly = chain.field.minpoly
-    out = []
-    for rows in _triples(6):
-        minor = _determinant([[others[c][r] for c in range(3)] for r in rows])
-        text = generator_text(minor, chain.names, minpoly)
-        if text != "0":
-            out.append(text)
-    return tuple(dict.fromkeys(out))
+    out = {}
+    for joint in range(1, JOINTS + 1):
+        others = [columns[i] for i in range(JOINTS) if i != joint - 1]
+        minors = []
+        for rows in _triples(6):
+            minor = _determinant([[others[c][r] for c in range(3)] for r in rows])
+            text = generator_text(minor, chain.names, minpoly)
+            if text != "0":
+                minors.append(text)
+        out[joint] = tuple(dict.fromkeys(minors))
+    return out
 
 
 def _twists(mechanism: Mechanism, chain) -> list[list]:

@@ -84,13 +84,13 @@ def joint_limits(
         notes.append(f"cranks and limit positions not computed (written for loops of {JOINTS} "
                      "joints with a rigid closure)")  # fmt: skip
         return (), notes
-    equations_of = {j: limit_equations(mechanism, j, values=values)
-                    for j in range(1, JOINTS + 1)}  # fmt: skip
+    equations_of = limit_equations(mechanism, values=values)
     for c in curves:
         mode = mode_of[c.index]
-        points = [s.theta for s in singular if s.mode == mode]
-        points += [t.theta for t in transitions if mode in t.modes]
-        tangents = [_mode_tangents(mechanism, c, theta) for theta in points]
+        points = [(s.theta, s.tangents) for s in singular if s.mode == mode]
+        points += [(t.theta, None) for t in transitions if mode in t.modes]
+        tangents = [_mode_tangents(mechanism, c, theta, local) for theta, local in points]
+        points = [theta for theta, _ in points]
         moving = [(j, e) for j, e in equations_of.items()
                   if e and names[j - 1] not in locked.get(mode, ())]  # fmt: skip
 
@@ -123,11 +123,11 @@ def joint_limits(
     return tuple(out), notes
 
 
-def _mode_tangents(mechanism: Mechanism, component, theta) -> list[np.ndarray]:
+def _mode_tangents(mechanism: Mechanism, component, theta, local=None) -> list[np.ndarray]:
     """Unit tangents of the mode's own branches through a configuration: where the
     component is smooth, the null direction of its equations' Jacobian; where it is not,
-    the local test's branches that the Jacobian annihilates (others belong to other
-    modes). Empty when neither decides."""
+    the local test's branches (``local``: their tangents, when already known) that the
+    Jacobian annihilates (others belong to other modes). Empty when neither decides."""
     _, jacobian = joint_equations(component.generators, component.ring, mechanism.kinds)(
         np.asarray(theta, dtype=float)[None]
     )
@@ -137,8 +137,11 @@ def _mode_tangents(mechanism: Mechanism, component, theta) -> list[np.ndarray]:
     rank = int(np.sum(sigma > SMOOTH * scale))
     if rank == mechanism.n_joints - 1:  # smooth point of the curve: one tangent line
         return [vt[-1]]
-    branches = local_mobility(mechanism, theta).branches
-    tangents = [np.asarray(b.tangent, dtype=float)[0] for b in branches]
+    if local:
+        tangents = [np.asarray(t, dtype=float) for t in local]
+    else:
+        branches = local_mobility(mechanism, theta).branches
+        tangents = [np.asarray(b.tangent, dtype=float)[0] for b in branches]
     return [t for t in tangents if np.linalg.norm(jacobian @ t) <= OWN * scale]
 
 

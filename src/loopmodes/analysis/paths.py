@@ -835,15 +835,11 @@ def _transition_path(mechanism, transition, by_id, mode_paths, starts):
         if leg is None:
             return None, f"no path along mode {mode_id} reaches it"
         legs.append(leg)
-    arrive, leave = legs[0], legs[1][::-1]
-    arrive = _continue_from(arrive, point, mechanism)
-    leave = _continue_from(leave, arrive[-1], mechanism, first=True)
+    arrive, theta = _in_rest_out(mechanism, legs[0], legs[1], point)
     names = mechanism.variable_names
     a, b = (by_id[i] for i in ids)
     fixed_a = tuple(int(i) for i in np.flatnonzero(_locked_mask(mechanism, a)))
     fixed_b = tuple(int(i) for i in np.flatnonzero(_locked_mask(mechanism, b)))
-    hold = np.repeat(arrive[-1:], HOLD, axis=0)
-    theta = np.vstack([arrive, hold, leave[1:]])
     n_a, n_h = len(arrive), HOLD
     segments = (
         Segment(
@@ -882,17 +878,14 @@ def _transition_path(mechanism, transition, by_id, mode_paths, starts):
 
 def _crossing_path(mechanism, crossing, mode):
     """In along one branch of a 1-DOF mode into a crossing, rest, out along another."""
-    from loopmodes.analysis.local import local_mobility
-
     weights = joint_weights(mechanism)
     point = np.array(crossing.theta, dtype=float)
-    branches = local_mobility(mechanism, point).branches
-    if len(branches) < 2:
+    if len(crossing.tangents) < 2:
         return None, "the local test does not separate two branches there"
     locked = _locked_mask(mechanism, mode)
     legs = []
-    for branch in branches[:2]:
-        direction = np.asarray(branch.tangent, dtype=float)[0] * weights
+    for tangent in crossing.tangents[:2]:
+        direction = np.asarray(tangent, dtype=float) * weights
         direction[locked] = 0.0
         direction /= max(float(np.linalg.norm(direction)), 1e-300)
         ((trace, _),) = _continue(
@@ -901,10 +894,7 @@ def _crossing_path(mechanism, crossing, mode):
         if len(trace) < 3:
             return None, "the continuation could not leave the crossing"
         legs.append(_cut(trace[::-1], weights))
-    arrive = _continue_from(legs[0], point, mechanism)
-    leave = _continue_from(legs[1][::-1], arrive[-1], mechanism, first=True)
-    hold = np.repeat(arrive[-1:], HOLD, axis=0)
-    theta = np.vstack([arrive, hold, leave[1:]])
+    arrive, theta = _in_rest_out(mechanism, legs[0], legs[1], point)
     fixed = tuple(int(i) for i in np.flatnonzero(locked))
     n_a = len(arrive)
     label = f"s{crossing.id}"
@@ -941,6 +931,16 @@ def _crossing_path(mechanism, crossing, mode):
         ),
         "",
     )
+
+
+def _in_rest_out(mechanism, first, second, point):
+    """One path from two legs that each arrive at ``point`` (last row): in along the
+    first, `HOLD` rows at the point, out along the second reversed. Returns the arriving
+    part (its last row exactly ``point``) and the whole path, shape (N, n)."""
+    arrive = _continue_from(first, point, mechanism)
+    leave = _continue_from(second[::-1], arrive[-1], mechanism, first=True)
+    hold = np.repeat(arrive[-1:], HOLD, axis=0)
+    return arrive, np.vstack([arrive, hold, leave[1:]])
 
 
 def _leg(mechanism, mode, point, mode_paths, start, weights):

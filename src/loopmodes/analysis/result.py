@@ -262,6 +262,9 @@ class SingularConfiguration:
         -1 when the local test could not examine it.
     transitions : tuple of int
         Transitions at the same configuration (it is also where other modes meet).
+    tangents : tuple of tuple of float
+        Unit tangent (joint space, shape (n,)) of each real branch the local test found
+        through it (1-DOF modes; empty otherwise).
     certified : bool
         True when it is a point of the mode's singular locus computed exactly and listed
         completely (msolve's certified real roots).
@@ -277,6 +280,7 @@ class SingularConfiguration:
     branches: int | None
     first_order_dof: int
     transitions: tuple[int, ...] = ()
+    tangents: tuple[tuple[float, ...], ...] = ()
     certified: bool = True
     certificate: str = ""
 
@@ -291,6 +295,7 @@ class SingularConfiguration:
             "branches": self.branches,
             "first_order_dof": self.first_order_dof,
             "transitions": list(self.transitions),
+            "tangents": [list(t) for t in self.tangents],
             "certified": self.certified,
             "certificate": self.certificate,
         }
@@ -302,6 +307,7 @@ class SingularConfiguration:
                    float(d["residual"]), str(d["kind"]),
                    None if d["branches"] is None else int(d["branches"]),
                    int(d["first_order_dof"]), tuple(int(x) for x in d.get("transitions", ())),
+                   tuple(tuple(float(x) for x in t) for t in d.get("tangents", ())),
                    bool(d.get("certified", True)), str(d.get("certificate", "")))  # fmt: skip
 
     def __repr__(self) -> str:

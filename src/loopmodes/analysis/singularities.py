@@ -138,6 +138,11 @@ def _examined(mechanism: Mechanism, theta, mode: int, dof: int, transitions, com
         branches=branches,
         first_order_dof=-1 if local is None else int(local.first_order_dof),
         transitions=at,
+        tangents=()
+        if branches is None
+        else tuple(
+            tuple(float(x) for x in np.asarray(b.tangent, dtype=float)[0]) for b in local.branches
+        ),
         certified=complete,
         certificate=certificate,
     )
