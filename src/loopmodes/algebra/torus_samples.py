@@ -153,6 +153,13 @@ def _real_roots(factor: str, projection: Projection, free: int, halves, w) -> li
             if abs(r.imag) <= _REAL * max(1, abs(r))]  # fmt: skip
 
 
+def lifted_configuration(angles: dict, projection: Projection) -> np.ndarray:
+    """All joint angles (radians, shape (n,)) from those of the kept joints (a dict
+    joint -> angle): the eliminated joints by their lifts."""
+    lifts = [(v, numeric_polynomial(p, projection.ring)) for v, p in projection.lifts]
+    return _configuration(angles, projection.kept, lifts, projection)
+
+
 def _configuration(angles: dict, kept, lifts, projection: Projection) -> np.ndarray:
     """All joint angles from the kept ones: the eliminated joints by their lifts."""
     ring = projection.ring

@@ -41,6 +41,7 @@ from loopmodes.analysis.result import (
     ComplexComponent,
     IsolatedConfiguration,
     Mode,
+    ModeCircuit,
     Sample,
     Transition,
     general_kind,
@@ -595,7 +596,22 @@ def build_modes(
         )
         first = max((s.first_order_dof for s in samples), default=c.dimension)
         circuits = circuit_count(branches, mechanism.dh.revolute) if c.dimension == 1 else None
-        mode_notes = [*c.notes, *description.notes, f"real points: {real.search}; {how}"]
+        circuit_list, circuits_proof = (), ""
+        if c.circuits is not None:
+            traced = circuits
+            circuits, circuits_proof = c.circuits.count, c.circuits.curve.proof
+            circuit_list = mode_circuits(c.circuits, runs, mechanism, description.locked)
+            if traced is not None and traced != circuits:
+                mode_notes_extra = (
+                    f"tracing joined its branches into {traced} circuit(s); the exact count "
+                    f"({circuits}) is reported",
+                )
+            else:
+                mode_notes_extra = ()
+        else:
+            mode_notes_extra = ()
+        mode_notes = [*c.notes, *description.notes, f"real points: {real.search}; {how}",
+                      *mode_notes_extra]  # fmt: skip
         if any(s.local_dof != c.dimension for s in samples):
             mode_notes.append(
                 f"local test disagrees at some samples: local DOF "
@@ -631,9 +647,44 @@ def build_modes(
                 search=real.search,
                 circuits=circuits,
                 certificate=c.certificate,
+                circuits_proof=circuits_proof,
+                circuit_list=circuit_list,
             )
         )
     return tuple(modes), mode_of, notes
+
+
+def mode_circuits(exact, runs, mechanism, locked) -> tuple[ModeCircuit, ...]:
+    """The exactly counted circuits of a mode, each with its configuration and the
+    joint ranges of the traced points that lie on it (`ExactCircuits.locate`)."""
+    points = np.concatenate(runs) if runs else np.zeros((0, mechanism.n_joints))
+    where = np.array([exact.locate(p) for p in points], dtype=object)
+    out = []
+    for k, circuit in enumerate(exact.curve.circuits):
+        mine = [run[where_run == k] for run, where_run in _split(runs, where)]
+        mine = [r for r in mine if len(r)]
+        ranges = (
+            joint_ranges(mine, mechanism.variable_names, mechanism.dh.revolute, locked)
+            if mine else {}
+        )  # fmt: skip
+        out.append(
+            ModeCircuit(
+                index=k + 1,
+                configuration=exact.configurations[k],
+                residual=exact.residuals[k],
+                isolated=circuit.isolated,
+                ranges=ranges,
+            )
+        )
+    return tuple(out)
+
+
+def _split(runs, where):
+    """Pairs (run, the circuit index of each of its points)."""
+    start = 0
+    for run in runs:
+        yield run, where[start : start + len(run)]
+        start += len(run)
 
 
 @dataclass(frozen=True)

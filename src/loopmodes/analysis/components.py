@@ -32,6 +32,7 @@ from functools import cached_property
 
 from loopmodes.algebra.evaluate import NumericPolynomial, numeric_polynomial
 from loopmodes.algebra.ring import Ring
+from loopmodes.algebra.torus_circuits import ExactCircuits
 
 ROUTES = ("singular", "elimination", "modular", "msolve", "witness", "structured", "numerical")
 
@@ -67,6 +68,10 @@ class Component:
         where the component itself is singular (`loopmodes.algebra.singular_locus`);
         ``()`` for a component known to be smooth; None where the route does not give
         them.
+    circuits : ExactCircuits or None
+        The real circuits of a 1-DOF component counted exactly
+        (`loopmodes.algebra.torus_circuits`); None where they are not (then they are
+        counted by tracing).
     """
 
     index: int
@@ -79,6 +84,7 @@ class Component:
     notes: tuple[str, ...] = ()
     certificate: str = ""
     singular_equations: tuple[str, ...] | None = None
+    circuits: ExactCircuits | None = None
 
     def __post_init__(self) -> None:
         if self.route not in ROUTES:

@@ -70,6 +70,7 @@ from loopmodes.algebra.realpoints import SLICING, RealSampling, every_real_point
 from loopmodes.algebra.singular import SingularError, SingularTimeout
 from loopmodes.algebra.singular_locus import singular_equations
 from loopmodes.algebra.torus import NotTreated, torus_components
+from loopmodes.algebra.torus_circuits import exact_circuits
 from loopmodes.algebra.torus_samples import sample_component
 from loopmodes.algebra.witness import witness_outline
 from loopmodes.analysis.components import Component
@@ -407,6 +408,7 @@ class EliminationRoute:
                 "the loop equations have no solution, not even complex ones (elimination "
                 "route: " + "; ".join(notes) + ")"
             )
+        circuits = [exact_circuits(c, projection, mechanism) for c in proved]
         components = tuple(
             Component(
                 index=k,
@@ -416,11 +418,13 @@ class EliminationRoute:
                 degree=degrees[k - 1],
                 route="elimination",
                 certified=True,
-                notes=(f"elimination route, certified: {c.proof}",),
+                notes=(f"elimination route, certified: {c.proof}",)
+                + ((why,) if why and c.prime.dimension == 1 else ()),
                 certificate=f"elimination route: {c.proof}",
                 singular_equations=_singular_equations(c, projection, ideal),
+                circuits=counted,
             )
-            for k, c in enumerate(proved, start=1)
+            for k, (c, (counted, why)) in enumerate(zip(proved, circuits, strict=True), start=1)
         )
         summary = (
             f"elimination route (certified): {len(components)} component(s) over "

@@ -63,6 +63,37 @@ class Sample:
 
 
 @dataclass(frozen=True)
+class ModeCircuit:
+    """One real circuit of a 1-DOF mode (a connected piece of its real points).
+
+    Attributes
+    ----------
+    index : int
+        1-based, within the mode.
+    configuration : tuple of float
+        A configuration on the circuit (radians; lengths for prismatic joints), from the
+        exact count's sample point; empty if it did not close the loop.
+    residual : float
+        Its loop residual (length units).
+    isolated : bool
+        True for an isolated real point of the mode (an acnode: the linkage is assembled
+        there but cannot move).
+    ranges : mapping of str to tuple of (float, float)
+        Joint ranges over the traced points of this circuit (radians); empty where no
+        traced point lies on it.
+    """
+
+    index: int
+    configuration: tuple[float, ...]
+    residual: float
+    isolated: bool
+    ranges: Mapping[str, tuple[tuple[float, float], ...]]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "ranges", MappingProxyType(dict(self.ranges)))
+
+
+@dataclass(frozen=True)
 class Mode:
     """A motion mode: an irreducible component with real points.
 
@@ -116,6 +147,11 @@ class Mode:
         or the RRRRS route).
     certificate : str
         How the component was proved (route and check), or what is not proved.
+    circuits_proof : str
+        How ``circuits`` was counted exactly (empty: by tracing, not proved).
+    circuit_list : tuple of ModeCircuit
+        Each real circuit (and isolated real point) with a configuration on it and its
+        joint ranges, where the circuits are counted exactly.
     """
 
     id: int
@@ -139,6 +175,8 @@ class Mode:
     search: str = ""
     circuits: int | None = None
     certificate: str = ""
+    circuits_proof: str = ""
+    circuit_list: tuple[ModeCircuit, ...] = ()
 
     def __post_init__(self) -> None:
         for name in ("locked", "locked_exact", "ranges"):
@@ -728,6 +766,17 @@ def _mode_json(m: Mode) -> dict:
         "search": m.search,
         "circuits": m.circuits,
         "certificate": m.certificate,
+        "circuits_proof": m.circuits_proof,
+        "circuit_list": [
+            {
+                "index": c.index,
+                "configuration": list(c.configuration),
+                "residual": None if c.residual != c.residual else c.residual,
+                "isolated": c.isolated,
+                "ranges": {k: [list(a) for a in v] for k, v in c.ranges.items()},
+            }
+            for c in m.circuit_list
+        ],
     }
 
 
@@ -787,6 +836,19 @@ def _mode_from_json(d: Mapping) -> Mode:
         search=str(d.get("search", "")),
         circuits=None if d.get("circuits") is None else int(d["circuits"]),
         certificate=str(d.get("certificate", "")),
+        circuits_proof=str(d.get("circuits_proof", "")),
+        circuit_list=tuple(
+            ModeCircuit(
+                index=int(c["index"]),
+                configuration=tuple(float(x) for x in c["configuration"]),
+                residual=float("nan") if c["residual"] is None else float(c["residual"]),
+                isolated=bool(c["isolated"]),
+                ranges={
+                    k: tuple(tuple(float(x) for x in a) for a in v) for k, v in c["ranges"].items()
+                },
+            )
+            for c in d.get("circuit_list", ())
+        ),
     )
 
 

@@ -312,6 +312,7 @@ def modes_text(analysis: Analysis) -> list[str]:
         lines.append(f"  {mode.id:4d}  locked: {locked}")
         lines.append(f"        free: {ranges}")
         lines += _turning_text(m, mode.id)
+        lines += _circuits_text(mode)
     lines.append("")
     lines.append(
         f"  Sample configurations, {values_label(mech)}; each closes the loop (residual <= "
@@ -374,6 +375,31 @@ def modes_text(analysis: Analysis) -> list[str]:
                     initial_indent="      ",
                     subsequent_indent="        ",
                 )
+    return lines
+
+
+def _circuits_text(mode) -> list[str]:
+    """The real circuits of a 1-DOF mode: how many, how they were counted, one
+    configuration and the ranges of each."""
+    if mode.circuits is None:
+        return []
+    how = "counted exactly" if mode.circuits_proof else "counted by tracing, not proved"
+    lines = [f"        real circuits: {mode.circuits} ({how})"]
+    for c in mode.circuit_list:
+        what = "isolated real point (cannot move)" if c.isolated else f"circuit {c.index}"
+        at = (
+            "[" + ", ".join(f"{math.degrees(v):.2f}" for v in c.configuration) + "] deg"
+            f" (residual {c.residual:.1e})"
+            if c.configuration
+            else "(its lifted sample did not close the loop)"
+        )
+        lines.append(f"          {what}: through theta = {at}")
+        if c.ranges:
+            ranges = "; ".join(
+                f"{k} {_arcs(v, revolute=k.startswith('theta'))}" for k, v in c.ranges.items()
+            )
+            lines += textwrap.wrap(f"traced ranges: {ranges}", 92, initial_indent=" " * 12,
+                                   subsequent_indent=" " * 14)  # fmt: skip
     return lines
 
 
@@ -443,6 +469,9 @@ def certificate_text(m: ModeAnalysis) -> list[str]:
         for t in m.transitions:
             if t.certificate:
                 lines += wrap(f"transition {t.id}: {t.certificate}")
+    for mode in m.modes:
+        if mode.circuits_proof:
+            lines += wrap(f"mode {mode.id}, real circuits: {mode.circuits_proof}")
     for j in m.joint_limits:
         lines += wrap(f"mode {j.mode}, {j.joint}: {j.certificate}")
     texts = {c.certificate for c in m.singular}

@@ -1,0 +1,104 @@
+"""The real circuits of a 1-DOF component of a four-joint loop, counted exactly.
+
+On the elimination route a four-joint loop keeps two joints i, j: a 1-DOF component is
+isomorphic (the lifts are polynomial both ways, `loopmodes.algebra.projection`) to the
+curve of its half-angle factor ``f(t_i, t_j)`` on the torus of those two joints, or to a
+circle ``theta_i = pi``. Its real points are homeomorphic to the real points of that
+curve, so its circuits are the curve's (`loopmodes.algebra.real_circuits`). Each circuit
+gets a representative configuration: its sample point on the curve, with the two
+eliminated joints from their lifts, checked to close the loop.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from loopmodes.algebra.projection import Projection
+from loopmodes.algebra.real_circuits import CurveCircuits, NotCounted, count_circuits
+from loopmodes.algebra.realpoints import closed_configurations
+from loopmodes.algebra.torus import ProvedComponent
+from loopmodes.algebra.torus_samples import lifted_configuration
+from loopmodes.model.mechanism import Mechanism
+
+
+@dataclass(frozen=True)
+class ExactCircuits:
+    """The real circuits of a 1-DOF component, counted exactly.
+
+    Attributes
+    ----------
+    curve : CurveCircuits
+        The count on the curve (circuits, isolated real points, proof).
+    joints : (int, int)
+        The joints (1-based) whose angles are the curve's coordinates.
+    configurations : tuple of tuple of float
+        Per circuit of ``curve.circuits``, a configuration on it (radians), or ``()``
+        where the lifted sample did not close the loop to the closure tolerance.
+    residuals : tuple of float
+        Loop residual of each configuration (``nan`` where there is none).
+    """
+
+    curve: CurveCircuits
+    joints: tuple[int, int]
+    configurations: tuple[tuple[float, ...], ...]
+    residuals: tuple[float, ...]
+
+    @property
+    def count(self) -> int:
+        """Circuits that move (isolated real points not counted)."""
+        return self.curve.count
+
+    def locate(self, theta: np.ndarray) -> int | None:
+        """Index of the circuit through a configuration (radians, shape (n,))."""
+        i, j = self.joints
+        return self.curve.locate(float(theta[i - 1]), float(theta[j - 1]))
+
+
+def exact_circuits(proved: ProvedComponent, projection: Projection,
+                   mechanism: Mechanism) -> tuple[ExactCircuits | None, str]:  # fmt: skip
+    """The exact circuits of a 1-DOF component of a loop with two kept joints.
+
+    Returns
+    -------
+    circuits : ExactCircuits or None
+        None where they are not counted exactly.
+    why : str
+        Empty, or why not (for notes).
+    """
+    if proved.prime.dimension != 1 or len(projection.kept) != 2:
+        return None, "circuits are counted exactly for curves on the torus of two joints"
+    if not projection.ring.is_rational:
+        return None, (
+            f"circuits are counted exactly over Q only (this loop's field is "
+            f"{projection.ring.field_text()})"
+        )
+    kept = projection.kept
+    try:
+        if proved.factor is not None:
+            curve = count_circuits(proved.factor, (f"t{kept[0]}", f"t{kept[1]}"))
+            joints = kept
+        elif proved.locked:
+            i = proved.locked[0]
+            other = next(j for j in kept if j != i)
+            curve = count_circuits("1", (f"t{i}", f"t{other}"), degrees=(1, 0))
+            joints = (i, other)
+        else:
+            return None, "the component is not a curve of one factor"
+    except NotCounted as exc:
+        return None, f"circuits not counted exactly: {exc}"
+    configurations, residuals = [], []
+    mask = np.zeros(mechanism.n_joints, dtype=bool)
+    mask[[j - 1 for j in joints]] = True
+    for circuit in curve.circuits:
+        angles = dict(zip(joints, circuit.sample, strict=True))
+        theta = lifted_configuration(angles, projection)
+        closed, residual = closed_configurations(mechanism, theta[None, :], mask)
+        if len(closed):
+            configurations.append(tuple(float(v) for v in closed[0]))
+            residuals.append(float(residual[0]))
+        else:
+            configurations.append(())
+            residuals.append(float("nan"))
+    return ExactCircuits(curve, joints, tuple(configurations), tuple(residuals)), ""
