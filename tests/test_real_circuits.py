@@ -196,7 +196,7 @@ def test_acnode_and_circle_at_pi():
 
 
 def four_bar(lengths):
-    joints = "".join(f"\n[[joints]]\nalpha = 0\na = \"{a}\"\nd = 0\n" for a in lengths)
+    joints = "".join(f'\n[[joints]]\nalpha = 0\na = "{a}"\nd = 0\n' for a in lengths)
     text = f'name = "four-bar"\nangle_unit = "rad"\n{joints}\n[closure]\ntype = "rigid"\n'
     mechanism = parse_mechanism(text)
     return find_modes_general(mechanism), mechanism
