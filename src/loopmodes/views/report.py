@@ -359,7 +359,8 @@ def _modes_section(doc, analysis) -> None:
     )
     for note in modes.engine_notes:
         doc.paragraph(note)
-    rows = [["mode", "DOF", "singular", "equations", "locked", "free joints", "driven by"]]
+    rows = [["mode", "DOF", "singular", "real circuits", "equations", "locked", "free joints",
+             "driven by"]]  # fmt: skip
     for m in modes.modes:
         path = analysis.paths.mode(m.id)
         drive = ", ".join(joint_symbol(names[k]) for k in path.drive) if path else "-"
@@ -369,6 +370,7 @@ def _modes_section(doc, analysis) -> None:
                 str(m.id),
                 str(m.dof),
                 "**yes**" if m.singular else "no",
+                _circuits_cell(m),
                 "; ".join(m.equations),
                 locked,
                 ", ".join(map(joint_symbol, m.free)) or "-",
@@ -388,6 +390,15 @@ def _modes_section(doc, analysis) -> None:
         doc.paragraph(f"{len(modes.complex_components)} component(s) without real points.")
     for note in analysis.paths.notes:
         doc.paragraph(f"Not animated: {note}.")
+
+
+def _circuits_cell(mode) -> str:
+    """Real circuits of a mode for the modes table: the count and whether it is exact."""
+    if mode.circuits is None:
+        return "-"
+    isolated = sum(1 for c in mode.circuit_list if c.isolated)
+    extra = f" + {isolated} isolated point(s)" if isolated else ""
+    return f"{mode.circuits}{extra} ({'exact' if mode.circuits_proof else 'traced'})"
 
 
 def _qme_section(doc, analysis, figures) -> None:
