@@ -226,3 +226,49 @@ def test_analysis_reports_exact_circuits(lengths, expected):
             assert lo1 == pytest.approx(hi2, abs=1e-2)
     again = ModeAnalysis.from_json(json.loads(json.dumps(result.to_json())))
     assert again.modes[0].circuit_list == mode.circuit_list
+
+
+def spherical_grid(twists_deg) -> int:
+    """Grid count of the spherical four-bar's closure condition in angles: with
+    R_i = Rz(theta_i) Rx(alpha_i), the loop R1 R2 R3 R4 = I closes iff
+    (Rx(-alpha4) e_z) . (R1 R2 e_z) = cos(alpha3) (derived here; see spherical_condition)."""
+    a1, a2, a3, a4 = np.radians(twists_deg)
+
+    def g(t1_, t2_):
+        # R1 R2 e_z = Rz(t1) Rx(a1) Rz(t2) (0, -sin a2, cos a2)
+        x = np.sin(t2_) * np.sin(a2)
+        y = -np.cos(t2_) * np.sin(a2)
+        z = np.cos(a2)
+        y, z = np.cos(a1) * y - np.sin(a1) * z, np.sin(a1) * y + np.cos(a1) * z
+        x, y = np.cos(t1_) * x - np.sin(t1_) * y, np.sin(t1_) * x + np.cos(t1_) * y
+        return y * np.sin(a4) + z * np.cos(a4) - np.cos(a3)
+
+    return grid_circuits(g)
+
+
+def spherical_in_degrees(twists):
+    joints = "".join(f'\n[[joints]]\nalpha = "{a}"\na = "0"\nd = "0"\n' for a in twists)
+    text = f'name = "spherical"\nangle_unit = "deg"\n{joints}\n[closure]\ntype = "rigid"\n'
+    return parse_mechanism(text)
+
+
+@pytest.mark.parametrize(
+    "twists", [(30, 70, 50, 80), (40, 60, 75, 70), (60, 65, 70, 85), (85, 50, 65, 55)]
+)
+def test_spherical_four_bar_in_degrees_counted_exactly_over_its_field(twists):
+    """Twists in whole degrees put the loop over Q(w), w = 2 cos(pi / 18) or similar; the
+    circuits are still counted exactly, and agree with the grid count and with the
+    spherical Grashof criterion (all twists below 90 deg: two circuits iff s + l < p + q;
+    F. C. Chiang, Kinematics of Spherical Mechanisms, Cambridge 1988, ch. 4)."""
+    mechanism = spherical_in_degrees(twists)
+    result = find_modes_general(mechanism)
+    (mode,) = result.modes
+    assert mode.circuits_proof, mode.notes
+    assert "Q(w)" in mode.circuits_proof
+    expected = spherical_grid(twists)
+    s, p, q, l_ = sorted(twists)
+    assert expected == (2 if s + l_ < p + q else 1)
+    assert mode.circuits == expected
+    for circuit in mode.circuit_list:
+        theta = np.array(circuit.configuration)
+        assert loop_residual(mechanism, theta[None, :])[0] <= 1e-9

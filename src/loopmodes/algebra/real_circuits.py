@@ -35,11 +35,13 @@ counts circuits by tracing).
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import dataclass
 
+import numpy as np
 import sympy as sp
+
+from loopmodes.algebra.real_field import FieldError, RealField
 
 MAX_FIBRE_DEGREE = 2
 """Curves whose degree in one of the two variables is at most this are treated."""
@@ -108,7 +110,7 @@ class CurveCircuits:
         if self.sheets is not None:
             a, b = self.sheets
             x, y = math.tan(theta_x / 2.0), math.tan(theta_y / 2.0)
-            value = 2.0 * float(a.eval(sp.Float(x))) * y + float(b.eval(sp.Float(x)))
+            value = 2.0 * float(np.polyval(a, x)) * y + float(np.polyval(b, x))
             return 0 if value > 0 else 1
         best, where = math.inf, None
         for k, circuit in enumerate(self.circuits):
@@ -130,7 +132,8 @@ class CurveCircuits:
 
 
 def count_circuits(polynomial: str, variables: tuple[str, str], *,
-                   degrees: tuple[int, int] | None = None) -> CurveCircuits:  # fmt: skip
+                   degrees: tuple[int, int] | None = None,
+                   field: RealField | None = None) -> CurveCircuits:  # fmt: skip
     """Count the real circuits of ``F(x, y) = 0`` on ``RP^1 x RP^1``, exactly.
 
     Parameters
@@ -143,6 +146,8 @@ def count_circuits(polynomial: str, variables: tuple[str, str], *,
         Bidegree of the form (default: the degrees of ``F``); larger values add the
         lines at ``oo`` (``theta = pi``), e.g. ``"1"`` with ``(1, 0)`` is the circle
         ``theta_x = pi``.
+    field : RealField, optional
+        The coefficients' field (default Q); over Q(w) the polynomial text names w.
 
     Returns
     -------
@@ -151,32 +156,40 @@ def count_circuits(polynomial: str, variables: tuple[str, str], *,
     Raises
     ------
     NotCounted
-        If a coefficient is not rational or both degrees exceed `MAX_FIBRE_DEGREE`.
+        If a coefficient is not in the field or both degrees exceed `MAX_FIBRE_DEGREE`.
     """
+    field = field if field is not None else RealField.rational()
     x, y = sp.symbols(variables)
+    names = {str(x): x, str(y): y}
+    if field.parameter is not None:
+        names[field.parameter] = sp.Symbol(field.parameter)
     try:
-        expr = sp.sympify(polynomial.replace("^", "**"), locals={str(x): x, str(y): y})
-        poly = sp.Poly(expr, x, y, domain="QQ")
+        expr = sp.sympify(polynomial.replace("^", "**"), locals=names)
+        poly = field.poly(expr, x, y)
     except (sp.SympifyError, sp.PolynomialError, sp.CoercionFailed, TypeError) as exc:
-        raise NotCounted(f"not a polynomial over Q in {variables}: {exc}") from None
+        raise NotCounted(f"not a polynomial over {field.text} in {variables}: {exc}") from None
     dx, dy = degrees if degrees is not None else (poly.degree(x), poly.degree(y))
     if dy > MAX_FIBRE_DEGREE and dx <= MAX_FIBRE_DEGREE:
-        swapped = count_circuits(polynomial, (variables[1], variables[0]), degrees=(dy, dx))
+        swapped = count_circuits(polynomial, (variables[1], variables[0]), degrees=(dy, dx),
+                                 field=field)  # fmt: skip
         return _swap(swapped)
     if dy > MAX_FIBRE_DEGREE:
         raise NotCounted(f"degrees {dx}, {dy}: both exceed {MAX_FIBRE_DEGREE}")
-    coefficients = [sp.Poly(poly.as_expr().coeff(y, k), x, domain="QQ") for k in range(dy + 1)]
+    by_power: list[dict] = [{} for _ in range(dy + 1)]
+    for (i, k), coefficient in poly.rep.to_dict().items():
+        by_power[k][(i,)] = coefficient
+    coefficients = [field.from_dict(d, x) for d in by_power]
     name = _joint_label(str(x))
     if dy == 0:
-        return _vertical(coefficients[0], dx, name)
+        return _vertical(coefficients[0], dx, name, field)
     if dy == 1:
-        return _graph(coefficients, dx, name)
-    return _double_cover(coefficients, dx, name)
+        return _graph(coefficients, dx, name, field)
+    return _double_cover(coefficients, dx, name, field)
 
 
 # ----- the three cases --------------------------------------------------------------
-def _vertical(f: sp.Poly, dx: int, name: str) -> CurveCircuits:
-    roots = _form_roots(f, dx)
+def _vertical(f: sp.Poly, dx: int, name: str, field: RealField) -> CurveCircuits:
+    roots = _form_roots(f, dx, field)
     circuits = tuple(
         Circuit(arcs=((a, a),), sample=(a, 0.0), isolated=False, turns_fully=False)
         for a in (_angle(r) for r in roots)
@@ -185,14 +198,14 @@ def _vertical(f: sp.Poly, dx: int, name: str) -> CurveCircuits:
         circuits, name,
         f"the curve does not involve the other joint: one circle theta = const per real "
         f"root of a form of degree {dx} in {name} ({len(circuits)} real root(s), isolated "
-        "exactly over Q)",
+        f"exactly over {field.text})",
     )  # fmt: skip
 
 
-def _graph(coefficients, dx: int, name: str) -> CurveCircuits:
+def _graph(coefficients, dx: int, name: str, field: RealField) -> CurveCircuits:
     b, a = coefficients
     x0 = sp.Rational(1, 3)
-    sample = (_angle_of(x0), _fibre_angle(a.eval(x0), b.eval(x0)))
+    sample = (_angle_of(x0), _fibre_angle(*(field.value(field.at(p, x0)) for p in (a, b))))
     circuit = Circuit(arcs=((-math.pi, math.pi),), sample=sample, isolated=False,
                       turns_fully=True)  # fmt: skip
     return CurveCircuits(
@@ -203,25 +216,25 @@ def _graph(coefficients, dx: int, name: str) -> CurveCircuits:
     )
 
 
-def _double_cover(coefficients, dx: int, name: str) -> CurveCircuits:
+def _double_cover(coefficients, dx: int, name: str, field: RealField) -> CurveCircuits:
     c, b, a = coefficients
-    x = a.gens[0]
-    disc = sp.Poly(b.as_expr() ** 2 - 4 * a.as_expr() * c.as_expr(), x, domain="QQ")
+    disc = b * b - 4 * a * c
     if disc.is_zero:
         raise NotCounted("the discriminant vanishes identically (the polynomial is a square)")
-    roots = _form_roots(disc, 2 * dx)
+    roots = _form_roots(disc, 2 * dx, field)
+    numeric = [_floats(p, field) for p in (a, b, c)]
     how = (
         f"exact count on the projection to {name}: the fibre degree is 2, the "
         f"discriminant (a form of degree {2 * dx}) has {len(roots)} real root(s) on the "
-        "circle, isolated over Q"
+        f"circle, isolated over {field.text}"
     )
     if not roots:
-        if _sign(disc, 0) < 0:
+        if _sign(disc, 0, field) < 0:
             return CurveCircuits((), name, how + ", and is negative: no real point")
         sheets = 1 if dx % 2 else 2
         circuits = tuple(
             Circuit(arcs=((-math.pi, math.pi),), sample=(0.0, s), isolated=False, turns_fully=True)
-            for s in _fibre_angles(a, b, c, sp.Integer(0))[:sheets]
+            for s in _fibre_angles(numeric, 0.0)[:sheets]
         )
         parity = "odd" if dx % 2 else "even"
         return CurveCircuits(
@@ -229,12 +242,13 @@ def _double_cover(coefficients, dx: int, name: str) -> CurveCircuits:
             name,
             how + f", and is positive: the two sheets {'swap' if dx % 2 else 'do not swap'} "
             f"after a turn (degree {dx} in {name} is {parity}), so {sheets} circuit(s)",
-            sheets=(a, b) if sheets == 2 else None,
+            sheets=(tuple(numeric[0]), tuple(numeric[1])) if sheets == 2 else None,
         )
     # arcs between consecutive roots on the circle (cyclic; oo is the largest root)
     points = roots
     m = len(points)
-    positive = [_sign(disc, _between(points[k], points[(k + 1) % m])) > 0 for k in range(m)]
+    positive = [_sign(disc, _between(points[k], points[(k + 1) % m]), field) > 0
+                for k in range(m)]  # fmt: skip
     group = list(range(m))
 
     def root(k: int) -> int:
@@ -251,13 +265,13 @@ def _double_cover(coefficients, dx: int, name: str) -> CurveCircuits:
         arcs = [k for k in members if positive[k]]
         if not any(positive[k] or positive[k - 1] for k in members):
             r = points[members[0]]
-            sample = (_angle(r), _double_root_angle(a, b, r, dx))
+            sample = (_angle(r), _double_root_angle(numeric, r, dx))
             circuits.append(Circuit(arcs=((sample[0], sample[0]),), sample=sample,
                                     isolated=True, turns_fully=False))  # fmt: skip
             continue
         spans = tuple(_arc(points[k], points[(k + 1) % m]) for k in arcs)
         x0 = _between(points[arcs[0]], points[(arcs[0] + 1) % m])
-        sample = (_angle_of(x0), _fibre_angles(a, b, c, x0)[0])
+        sample = (_angle_of(x0), _fibre_angles(numeric, float(x0))[0])
         circuits.append(Circuit(arcs=spans, sample=sample, isolated=False,
                                 turns_fully=len(arcs) == m))  # fmt: skip
     moving = sum(1 for c in circuits if not c.isolated)
@@ -287,29 +301,14 @@ class _Root:
         return math.inf if self.lo == INFINITY else float((self.lo + self.hi) / 2)
 
 
-def _form_roots(f: sp.Poly, degree: int) -> list[_Root]:
+def _form_roots(f: sp.Poly, degree: int, field: RealField) -> list[_Root]:
     """Real roots on RP^1 of the binary form of ``degree`` whose affine part is ``f``,
     increasing, ``oo`` last, with multiplicities, as disjoint rational isolating
-    intervals (exact, SymPy's real-root isolation of the square-free factors)."""
-    out: list[_Root] = []
-    if f.degree() > 0:
-        _, factors = f.sqf_list()
-        square_free = sp.prod([g for g, _ in factors])
-        square_free = sp.Poly(square_free, f.gens[0], domain="QQ")
-        eps = sp.Rational(1, 10**6)
-        for _ in range(12):
-            intervals = [iv for iv, _ in square_free.intervals(eps=eps)]
-            if all(a[1] < b[0] for a, b in itertools.pairwise(intervals)):
-                break
-            eps /= 10**4
-        else:
-            raise NotCounted("the roots of the discriminant could not be separated")
-        for lo, hi in intervals:
-            multiplicity = next(
-                k for g, k in factors
-                if sp.Poly(g, f.gens[0]).count_roots(lo, hi) > 0
-            )  # fmt: skip
-            out.append(_Root(sp.Rational(lo), sp.Rational(hi), multiplicity))
+    intervals (exact, `RealField.real_roots`)."""
+    try:
+        out = [_Root(lo, hi, m) for lo, hi, m in field.real_roots(f)]
+    except FieldError as exc:
+        raise NotCounted(str(exc)) from None
     at_infinity = degree - max(f.degree(), 0)
     if at_infinity > 0:
         out.append(_Root(INFINITY, INFINITY, at_infinity))
@@ -320,15 +319,20 @@ def _between(lo: _Root, hi: _Root) -> sp.Rational:
     """A rational point on the arc of RP^1 from root ``lo`` to root ``hi`` (increasing,
     through oo when ``hi`` is not above ``lo``)."""
     if lo.lo == INFINITY:
-        return sp.floor(hi.lo) - 1
+        return sp.Integer(0) if hi.lo == INFINITY else sp.floor(hi.lo) - 1
     if hi.lo == INFINITY or hi.lo <= lo.lo:  # up to oo, or through it
         return sp.ceiling(lo.hi) + 1
     return (lo.hi + hi.lo) / 2
 
 
-def _sign(p: sp.Poly, x0) -> int:
+def _sign(p: sp.Poly, x0, field: RealField) -> int:
     """Sign of a polynomial at a rational point (exact)."""
-    return int(sp.sign(p.eval(x0)))
+    return field.sign(field.at(p, x0))
+
+
+def _floats(p: sp.Poly, field: RealField) -> list[float]:
+    """The coefficients of a polynomial as floats, highest power first (numpy order)."""
+    return [field.value(c) for c in field.coefficients(p)]
 
 
 # ----- angles of points -------------------------------------------------------------
@@ -357,11 +361,12 @@ def _fibre_angle(a, b) -> float:
     return math.pi if a == 0 else 2.0 * math.atan(-b / a)
 
 
-def _fibre_angles(a, b, c, x0) -> list[float]:
-    """theta_y of the two real roots of ``a y^2 + b y + c`` at the rational ``x0``
-    (discriminant positive), in a fixed order: ``(-b + sqrt D) / 2a`` first."""
-    av, bv, cv = (float(p.eval(x0)) for p in (a, b, c))
-    root = math.sqrt(bv * bv - 4 * av * cv)
+def _fibre_angles(numeric, x0: float) -> list[float]:
+    """theta_y of the two real roots of ``a y^2 + b y + c`` at ``x0`` (discriminant
+    positive; ``numeric`` the float coefficients of a, b, c), in a fixed order:
+    ``(-b + sqrt D) / 2a`` first."""
+    av, bv, cv = (float(np.polyval(p, x0)) for p in numeric)
+    root = math.sqrt(max(bv * bv - 4 * av * cv, 0.0))
     out = []
     for sign in (1.0, -1.0):
         numerator = -bv + sign * root
@@ -376,15 +381,16 @@ def _fibre_angles(a, b, c, x0) -> list[float]:
     return out
 
 
-def _double_root_angle(a, b, r: _Root, dx: int) -> float:
+def _double_root_angle(numeric, r: _Root, dx: int) -> float:
     """theta_y of the double root ``-b / 2a`` over a root r of the discriminant (at
     ``x = oo`` from the coefficients of ``x^dx``)."""
+    a, b, _ = numeric
     if r.lo == INFINITY:
-        x = a.gens[0]
-        la, lb = a.coeff_monomial(x**dx), b.coeff_monomial(x**dx)
+        la = a[-dx - 1] if len(a) > dx else 0.0
+        lb = b[-dx - 1] if len(b) > dx else 0.0
         return _fibre_angle(2 * la, lb)
-    x0 = sp.Rational(r.lo + r.hi) / 2
-    return _fibre_angle(2 * a.eval(x0), b.eval(x0))
+    x0 = float(r.lo + r.hi) / 2
+    return _fibre_angle(2 * np.polyval(a, x0), np.polyval(b, x0))
 
 
 def _joint_label(variable: str) -> str:

@@ -17,6 +17,7 @@ import numpy as np
 
 from loopmodes.algebra.projection import Projection
 from loopmodes.algebra.real_circuits import CurveCircuits, NotCounted, count_circuits
+from loopmodes.algebra.real_field import FieldError, RealField
 from loopmodes.algebra.realpoints import closed_configurations
 from loopmodes.algebra.torus import ProvedComponent
 from loopmodes.algebra.torus_samples import lifted_configuration
@@ -69,15 +70,12 @@ def exact_circuits(proved: ProvedComponent, projection: Projection,
     """
     if proved.prime.dimension != 1 or len(projection.kept) != 2:
         return None, "circuits are counted exactly for curves on the torus of two joints"
-    if not projection.ring.is_rational:
-        return None, (
-            f"circuits are counted exactly over Q only (this loop's field is "
-            f"{projection.ring.field_text()})"
-        )
+    ring = projection.ring
     kept = projection.kept
     try:
+        field = RealField.of(ring.minpoly, ring.parameter, ring.parameter_value)
         if proved.factor is not None:
-            curve = count_circuits(proved.factor, (f"t{kept[0]}", f"t{kept[1]}"))
+            curve = count_circuits(proved.factor, (f"t{kept[0]}", f"t{kept[1]}"), field=field)
             joints = kept
         elif proved.locked:
             i = proved.locked[0]
@@ -86,7 +84,7 @@ def exact_circuits(proved: ProvedComponent, projection: Projection,
             joints = (i, other)
         else:
             return None, "the component is not a curve of one factor"
-    except NotCounted as exc:
+    except (NotCounted, FieldError) as exc:
         return None, f"circuits not counted exactly: {exc}"
     configurations, residuals = [], []
     mask = np.zeros(mechanism.n_joints, dtype=bool)
