@@ -156,7 +156,8 @@ def modes_figure(analysis) -> Figure:
     labelled: set[int] = set()
     count = len(analysis.paths.modes)
     # earlier modes wider and below, so that modes that project onto one another all show
-    widths = {p.name: 5.0 - 3.4 * k / max(count - 1, 1) for k, p in enumerate(analysis.paths.modes)}
+    # (each casing narrower than the gap to the mode below, which stays visible beside it)
+    widths = {p.name: 6.5 - 4.9 * k / max(count - 1, 1) for k, p in enumerate(analysis.paths.modes)}
     for row, ax in enumerate(axes, start=1):
         ax.grid(True, color="0.88", lw=0.6)
         if revolute[0]:
@@ -167,24 +168,23 @@ def modes_figure(analysis) -> Figure:
             ax.set_yticks(np.arange(-180, 181, 90))
         unit = " (deg)" if revolute[row] else ""
         ax.set_ylabel(f"{joint_symbol(names[row])}{unit}")
+        regions = {grid.mode for grid in analysis.paths.grids}
         for grid in analysis.paths.grids:
-            theta = grid.theta[grid.closes]
-            ax.plot(
-                _shown(theta[:, 0], revolute[0]),
-                _shown(theta[:, row], revolute[row]),
-                ls="none",
-                marker=".",
-                ms=1.5,
-                color=mode_hex(grid.mode),
-                alpha=0.35,
-            )
+            label = None
+            if grid.mode not in labelled and row == 1:
+                label = _mode_label(analysis, grid.mode) + ": region"
+                labelled.add(grid.mode)
+            _draw_region(ax, grid, 0, row, revolute, mode_hex(grid.mode), label)
         for layer, path in enumerate(analysis.paths.modes):
             mode_id = path.modes[0]
+            if mode_id in regions:
+                continue  # a mode of 2 DOF or more is drawn as the region its grid covers
             label = None
             if mode_id not in labelled and row == 1:
                 label = _mode_label(analysis, mode_id)
                 labelled.add(mode_id)
-            for x, y in _segments(path.theta[:, 0], path.theta[:, row], revolute[0], revolute[row]):
+            pieces = _segments(path.theta[:, 0], path.theta[:, row], revolute[0], revolute[row])
+            for x, y in _seam_copies(pieces, revolute[0], revolute[row]):
                 if len(x) == 1 or np.ptp(x) + np.ptp(y) < 1e-6:
                     ax.plot(
                         x[:1],
@@ -198,7 +198,7 @@ def modes_figure(analysis) -> Figure:
                     )
                 else:
                     casing = [
-                        patheffects.Stroke(linewidth=widths[path.name] + 1.4, foreground="white"),
+                        patheffects.Stroke(linewidth=widths[path.name] + 0.8, foreground="white"),
                         patheffects.Normal(),
                     ]
                     ax.plot(
@@ -222,6 +222,40 @@ def modes_figure(analysis) -> Figure:
     if handles:
         fig.legend(handles, labels, loc="outside right upper", fontsize=7.5, frameon=False)
     return fig
+
+
+def _draw_region(ax, grid, i: int, j: int, revolute, color: str, label: str | None) -> None:
+    """The set a mode of 2 DOF covers in the plane of joints i and j: the image of its
+    grid's cells (cells across a +-180 deg seam are left out), edges drawn so that a
+    joint locked or tied to joint i still shows as a band."""
+    from matplotlib.collections import PolyCollection
+
+    x = _shown(grid.theta[..., i].ravel(), revolute[i]).reshape(grid.theta.shape[:2])
+    y = _shown(grid.theta[..., j].ravel(), revolute[j]).reshape(grid.theta.shape[:2])
+    corners = [(slice(None, -1), slice(None, -1)), (slice(1, None), slice(None, -1)),
+               (slice(1, None), slice(1, None)), (slice(None, -1), slice(1, None))]  # fmt: skip
+    xs = np.stack([x[c] for c in corners], axis=-1)
+    ys = np.stack([y[c] for c in corners], axis=-1)
+    keep = np.isfinite(xs).all(axis=-1) & np.isfinite(ys).all(axis=-1)
+    if revolute[i]:
+        keep &= np.ptp(np.nan_to_num(xs), axis=-1) < 180
+    if revolute[j]:
+        keep &= np.ptp(np.nan_to_num(ys), axis=-1) < 180
+    quads = np.stack([xs[keep], ys[keep]], axis=-1)
+    if not len(quads):
+        return
+    x, y = quads[..., 0], quads[..., 1]
+    area = 0.5 * np.abs(np.sum(x * np.roll(y, -1, axis=1) - np.roll(x, -1, axis=1) * y, axis=1))
+    flat = area < 1.0  # deg^2: the joint is locked or tied to joint i there: a band
+    if (~flat).any():
+        ax.add_collection(PolyCollection(quads[~flat], facecolors=color, edgecolors="none",
+                                         alpha=0.3, zorder=1.5, label=label))  # fmt: skip
+        label = None
+    if flat.any():
+        from matplotlib.collections import LineCollection
+
+        ax.add_collection(LineCollection(quads[flat][:, [0, 2]], colors=color, linewidths=3.0,
+                                         alpha=0.6, zorder=1.6, label=label))  # fmt: skip
 
 
 def write_figures(analysis, folder: Path) -> dict[str, list[Path]]:
@@ -372,6 +406,17 @@ def _segments(q1: np.ndarray, q2: np.ndarray, revolute1: bool = True, revolute2:
     for xs, ys in zip(np.split(x, breaks), np.split(y, breaks), strict=True):
         if len(xs):
             yield xs, ys
+
+
+def _seam_copies(pieces, revolute1: bool, revolute2: bool):
+    """The pieces, plus a copy at -180 deg of a piece held at +180 deg (and the other way
+    round) in either coordinate: a joint locked at pi is drawn on both edges."""
+    for x, y in pieces:
+        yield x, y
+        if revolute1 and len(x) and np.all(np.abs(np.abs(x) - 180) < 1e-6):
+            yield -x, y
+        if revolute2 and len(y) and np.all(np.abs(np.abs(y) - 180) < 1e-6):
+            yield x, -y
 
 
 def _save(fig: Figure, path: Path) -> Path:
