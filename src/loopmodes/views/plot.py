@@ -254,8 +254,15 @@ def _draw_region(ax, grid, i: int, j: int, revolute, color: str, label: str | No
     if flat.any():
         from matplotlib.collections import LineCollection
 
-        ax.add_collection(LineCollection(quads[flat][:, [0, 2]], colors=color, linewidths=3.0,
-                                         alpha=0.6, zorder=1.6, label=label))  # fmt: skip
+        bands = quads[flat][:, [0, 2]]
+        for axis, periodic in ((0, revolute[i]), (1, revolute[j])):
+            if periodic:  # a band held at +-180 deg shows on both edges
+                edge = np.all(np.abs(np.abs(bands[..., axis]) - 180) < 1e-6, axis=1)
+                mirrored = bands[edge].copy()
+                mirrored[..., axis] *= -1
+                bands = np.concatenate([bands, mirrored])
+        ax.add_collection(LineCollection(bands, colors=color, linewidths=3.0, alpha=0.6,
+                                         zorder=1.6, label=label))  # fmt: skip
 
 
 def write_figures(analysis, folder: Path) -> dict[str, list[Path]]:
