@@ -1,4 +1,4 @@
-"""What the analysis inside the modes costs: singular configurations and joint limits.
+"""What the analysis inside the modes costs: singular configurations, joint limits, circuits.
 
 Run: ``PYTHONPATH=src .venv/bin/python benchmarks/bench_inside_modes.py [NAME ...]``
 
@@ -6,7 +6,8 @@ For each loop (presets and files; default: the four-bars, spherical and Bennett 
 and the benchmark loops that have them), `find_modes_general` end to end, the time of
 its stage "singular configurations and limits" (`timings["singular"]`), its share of the
 total and the ratio total / (total - stage): the goal is at most 2 (the extra analysis
-does not more than double the time of the analysis).
+does not more than double the time of the analysis). The exact circuit count runs inside
+the elimination route; its processor time (``circuits``) is counted in the stage here.
 """
 
 from __future__ import annotations
@@ -38,22 +39,28 @@ def main() -> None:
     args = parser.parse_args()
     root = Path(__file__).resolve().parent.parent
     names = args.names or [str(root / n) if n.endswith(".toml") else n for n in LOOPS]
-    print(f"{'loop':<28}{'total':>9}{'stage':>9}{'share':>8}{'ratio':>8}  found")
+    print(f"{'loop':<28}{'total':>9}{'stage':>9}{'circuits':>9}{'share':>8}{'ratio':>8}  found")
     print("-" * 96)
     worst = 0.0
     for name in names:
         mechanism = loopmodes.load(name)
         found = find_modes_general(mechanism)
         total, stage = found.timings["total"], found.timings.get("singular", 0.0)
+        circuits = found.timings.get("circuits", 0.0)
+        stage += circuits
         ratio = total / max(total - stage, 1e-9)
         worst = max(worst, ratio)
         cranks = sum(1 for j in found.joint_limits if j.crank)
         what = (
             f"{len(found.singular)} singular, {len(found.joint_limits)} joints "
-            f"({cranks} cranks)" + ("" if found.singular_known else ", singular not computed")
+            f"({cranks} cranks)"
+            + ("" if found.singular_known else ", singular not computed")
+            + f"; circuits {[m.circuits for m in found.modes]}"
+            + (" exact" if any(m.circuits_proof for m in found.modes) else "")
         )
         print(
-            f"{mechanism.name:<28}{total:8.2f}s{stage:8.2f}s{stage / total:8.0%}{ratio:8.2f}  "
+            f"{mechanism.name:<28}{total:8.2f}s{stage:8.2f}s{circuits:8.2f}s{stage / total:8.0%}"
+            f"{ratio:8.2f}  "
             f"{what}"
         )
     print(f"\nlargest ratio total / (total - stage): {worst:.2f} (goal <= 2)")

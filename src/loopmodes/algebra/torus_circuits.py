@@ -11,6 +11,7 @@ eliminated joints from their lifts, checked to close the loop.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,12 +40,15 @@ class ExactCircuits:
         where the lifted sample did not close the loop to the closure tolerance.
     residuals : tuple of float
         Loop residual of each configuration (``nan`` where there is none).
+    seconds : float
+        Processor time of the count and the lifts (for benchmarks).
     """
 
     curve: CurveCircuits
     joints: tuple[int, int]
     configurations: tuple[tuple[float, ...], ...]
     residuals: tuple[float, ...]
+    seconds: float = 0.0
 
     @property
     def count(self) -> int:
@@ -70,6 +74,7 @@ def exact_circuits(proved: ProvedComponent, projection: Projection,
     """
     if proved.prime.dimension != 1 or len(projection.kept) != 2:
         return None, "circuits are counted exactly for curves on the torus of two joints"
+    started = time.process_time()
     ring = projection.ring
     kept = projection.kept
     try:
@@ -99,4 +104,5 @@ def exact_circuits(proved: ProvedComponent, projection: Projection,
         else:
             configurations.append(())
             residuals.append(float("nan"))
-    return ExactCircuits(curve, joints, tuple(configurations), tuple(residuals)), ""
+    seconds = time.process_time() - started
+    return ExactCircuits(curve, joints, tuple(configurations), tuple(residuals), seconds), ""

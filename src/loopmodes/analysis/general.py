@@ -299,6 +299,7 @@ def _assemble(mechanism: Mechanism, ideal, found: Components, notes: list, timin
                                 deadline.share(0.5))  # fmt: skip
     notes += more
     timings["singular"] = time.perf_counter() - t
+    timings["circuits"] = sum(c.circuits.seconds for c in components if c.circuits is not None)
     certified = (
         found.certified
         and all(t.certified for t in transitions)
