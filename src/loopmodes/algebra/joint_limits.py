@@ -22,7 +22,7 @@ collinear).
 from __future__ import annotations
 
 from loopmodes.algebra.polynomials import exact_chain, generator_text
-from loopmodes.kinematics.chain import product
+from loopmodes.algebra.twist_jacobian import twists
 from loopmodes.model.mechanism import Mechanism
 
 JOINTS = 4
@@ -54,7 +54,7 @@ def limit_equations(mechanism: Mechanism, *, values=None) -> dict[int, tuple[str
     if mechanism.n_joints != JOINTS or mechanism.closure.type != "rigid":
         raise ValueError("limit equations are written for four-joint loops with a rigid closure")
     chain = exact_chain(mechanism, values=values)
-    columns = _twists(mechanism, chain)
+    columns = twists(mechanism, chain)
     minpoly = chain.field.minpoly
     out = {}
     for joint in range(1, JOINTS + 1):
@@ -66,26 +66,6 @@ def limit_equations(mechanism: Mechanism, *, values=None) -> dict[int, tuple[str
             if text != "0":
                 minors.append(text)
         out[joint] = tuple(dict.fromkeys(minors))
-    return out
-
-
-def _twists(mechanism: Mechanism, chain) -> list[list]:
-    """Twist of every joint in the base frame, six polynomials each (see the module
-    docstring): frames I, T_1, T_1 T_2 and T_4^-1."""
-    context = chain.context
-    one, zero = context.constant(1), context.constant(0)
-    identity = [[one if r == k else zero for k in range(4)] for r in range(4)]
-    frames = [identity, chain.forward[0], product(chain.forward[:2]), chain.inverse[3]]
-    out = []
-    for frame, kind in zip(frames, mechanism.kinds, strict=True):
-        z = [frame[r][2] for r in range(3)]
-        p = [frame[r][3] for r in range(3)]
-        if kind == "revolute":
-            moment = [p[1] * z[2] - p[2] * z[1], p[2] * z[0] - p[0] * z[2],
-                      p[0] * z[1] - p[1] * z[0]]  # fmt: skip
-            out.append([*z, *moment])
-        else:
-            out.append([zero, zero, zero, *z])
     return out
 
 

@@ -68,6 +68,12 @@ class Component:
         where the component itself is singular (`loopmodes.algebra.singular_locus`);
         ``()`` for a component known to be smooth; None where the route does not give
         them.
+    singular_criterion : str
+        How ``singular_equations`` were obtained: ``""`` (the component's own singular
+        locus, Jacobian criterion) or ``"twist"`` (where the loop's twist Jacobian drops
+        below the rank the component's dimension allows: its singular points, its meetings
+        with other components and the points where the first-order DOF rises on a smooth
+        branch, `loopmodes.algebra.twist_jacobian`).
     circuits : ExactCircuits or None
         The real circuits of a 1-DOF component counted exactly
         (`loopmodes.algebra.torus_circuits`); None where they are not (then they are
@@ -84,6 +90,7 @@ class Component:
     notes: tuple[str, ...] = ()
     certificate: str = ""
     singular_equations: tuple[str, ...] | None = None
+    singular_criterion: str = ""
     circuits: ExactCircuits | None = None
 
     def __post_init__(self) -> None:

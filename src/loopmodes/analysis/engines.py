@@ -333,6 +333,7 @@ class SingularPrimes:
         except SingularError as exc:
             raise EngineDeclined(f"Singular failed: {exc}") from None
         primes = _nonempty(primes, "Singular")
+        drops = rank_drop(mechanism, ideal, {p.dimension for p in primes}, deadline)
         components = tuple(
             Component(
                 index=k,
@@ -346,6 +347,8 @@ class SingularPrimes:
                     f"a minimal associated prime of the loop ideal over "
                     f"{ideal.ring.field_text()} (Singular's {method}, exact)"
                 ),
+                singular_equations=drops.get(p.dimension),
+                singular_criterion="twist" if drops.get(p.dimension) is not None else "",
             )
             for k, p in enumerate(primes, start=1)
         )
@@ -433,6 +436,27 @@ class EliminationRoute:
         )
         return Components(self.name, components, (*notes, summary), True,
                           ideal.ring.field_text(), real)  # fmt: skip
+
+
+RANK_DROP_DOF = 1
+"""Components of this dimension get the twist Jacobian's rank-drop equations on routes
+without their own singular locus (the minors of larger sizes are too many)."""
+
+
+def rank_drop(mechanism: Mechanism, ideal: LoopIdeal, dimensions, deadline: Deadline) -> dict:
+    """Dimension -> the twist Jacobian's rank-drop equations
+    (`loopmodes.algebra.twist_jacobian`) for the 1-DOF components of a rigid loop; no
+    entry where they are not written (other dimensions, spherical closures, time)."""
+    from loopmodes.algebra.twist_jacobian import rank_drop_equations
+
+    if RANK_DROP_DOF not in dimensions or mechanism.closure.type != "rigid":
+        return {}
+    if not 1 <= mechanism.n_joints - RANK_DROP_DOF <= 6:
+        return {}
+    share = deadline.share(0.1)
+    equations = rank_drop_equations(mechanism, RANK_DROP_DOF, values=ideal.values,
+                                    expired=share.expired)  # fmt: skip
+    return {} if equations is None else {RANK_DROP_DOF: equations}
 
 
 def _singular_equations(proved, projection, ideal: LoopIdeal) -> tuple[str, ...] | None:

@@ -90,14 +90,28 @@ def singular_configurations(
                 f"mode {mode}: singular along a set of dimension {locus.dimension}; "
                 f"{locus.real.count} sample(s) of it listed"
             )
+        skipped = 0
         for theta in locus.points:
+            if c.singular_criterion == "twist" and _at_transition(mechanism, theta, transitions):
+                skipped += 1  # the twist Jacobian drops rank where modes meet: a transition
+                continue
             found.append(_examined(mechanism, theta, mode, c.dimension, transitions,
-                                   complete, len(found) + 1, locus.dimension))  # fmt: skip
+                                   complete, len(found) + 1, locus.dimension,
+                                   c.singular_criterion))  # fmt: skip
+        if skipped:
+            notes.append(f"mode {mode}: {skipped} point(s) where the twist Jacobian drops rank "
+                         "are transitions (listed there)")  # fmt: skip
     return tuple(found), known, notes
 
 
+def _at_transition(mechanism: Mechanism, theta, transitions) -> bool:
+    return any(configuration_distance(mechanism, t.theta, theta) < SAME_POINT
+               for t in transitions)  # fmt: skip
+
+
 def _examined(mechanism: Mechanism, theta, mode: int, dof: int, transitions, complete: bool,
-              number: int, dimension: int) -> SingularConfiguration:  # fmt: skip
+              number: int, dimension: int,
+              criterion: str = "") -> SingularConfiguration:  # fmt: skip
     try:
         local = local_mobility(mechanism, theta)
     except np.linalg.LinAlgError:  # the local test's least squares broke down here
@@ -117,11 +131,16 @@ def _examined(mechanism: Mechanism, theta, mode: int, dof: int, transitions, com
         kind = "singular"
     at = tuple(t.id for t in transitions
                if configuration_distance(mechanism, t.theta, theta) < SAME_POINT)  # fmt: skip
+    locus = (
+        "a real point of the mode where the loop's twist Jacobian drops below rank n - DOF "
+        "(its prime plus every minor of that size: the first-order DOF rises there)"
+        if criterion == "twist"
+        else "a real point of the mode's singular locus (its prime plus the tangential "
+        "derivatives of its torus equations: Jacobian criterion)"
+    )
     if complete:
         certificate = (
-            "a real point of the mode's singular locus (its prime plus the tangential "
-            "derivatives of its torus equations: Jacobian criterion), zero-dimensional, "
-            f"listed completely by msolve; {_branches_text(branches)}"
+            f"{locus}, zero-dimensional, listed completely by msolve; {_branches_text(branches)}"
         )
     else:
         certificate = (
