@@ -351,6 +351,9 @@ def _load(args) -> Mechanism:
             raise InputError(f"expected NAME=VALUE, got {item!r}", source="--set")
         overrides[name.strip()] = value.strip()
     text, source = read_source(args.mechanism)  # a missing file is said before SymPy loads
+    from loopmodes.model.file_format import read_toml
+
+    read_toml(text, source=source)  # and so is a typo'd key or a wrong shape
     from loopmodes.kinematics.collapse import collapsed_closure
     from loopmodes.model.mechfile import parse_mechanism
 

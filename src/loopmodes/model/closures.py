@@ -37,8 +37,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-CLOSURE_TYPES = ("spherical", "rigid")
-
 
 @dataclass(frozen=True)
 class SphericalClosure:

@@ -24,10 +24,7 @@ import sympy as sp
 from loopmodes.errors import InputError
 from loopmodes.model.closures import RigidClosure, SphericalClosure
 from loopmodes.model.expressions import check_finite_real, parse_value, substitute
-
-JOINT_KINDS = ("revolute", "prismatic")
-MIN_JOINTS = 3
-MAX_JOINTS = 7
+from loopmodes.model.file_format import JOINT_KINDS, MAX_JOINTS, MIN_JOINTS
 
 Closure = SphericalClosure | RigidClosure
 _ZERO = sp.Integer(0)
