@@ -265,3 +265,36 @@ def test_spherical_linkage_is_drawn_on_a_sphere_about_its_centre():
         tol = 1e-12 if i < 4 else 1e-6
         assert min(np.linalg.norm(ends - radius * z_from, axis=1)) < tol
         assert min(np.linalg.norm(ends - radius * z_to, axis=1)) < tol
+
+
+def test_sarrus_plates_carry_both_hinges_and_stay_parallel():
+    """The Sarrus's top plate (link 3) and base (link 6) are drawn as plates in the plane of
+    the two hinges each carries; along the straight-line motion the top plate translates
+    without turning (Sarrus 1853), so the two plates stay parallel."""
+    from loopmodes.analysis.general import find_modes_general
+    from loopmodes.views.solid import Box, body_poses, solid_parts
+
+    mech = load("sarrus")
+    plates = {
+        p.name: (p.body, prim)
+        for p in solid_parts(mech)
+        for prim in p.primitives
+        if isinstance(prim, Box) and p.kind == "link"
+    }
+    assert set(plates) == {"link3", "link6"}
+    straight = [m for m in find_modes_general(mech).modes if m.dof == 1]
+    assert straight
+    for mode in straight:
+        for sample in mode.samples:
+            theta = np.array(sample.theta)
+            poses = body_poses(mech, theta)
+            frames = chain_frames(rows_of(mech), theta)
+            normals = {}
+            for name, (body, box) in plates.items():
+                normal = poses[body][:3, :3] @ box.rotation[:, 2]
+                i = int(name[-1])
+                for hinge in (i, i % mech.n_joints + 1):  # joint i on frame i-1, i+1 on i
+                    axis = frames[hinge - 1][:3, 2]
+                    assert abs(normal @ axis) < 1e-9
+                normals[name] = normal
+            assert abs(abs(normals["link3"] @ normals["link6"]) - 1) < 1e-9

@@ -432,6 +432,10 @@ def solid_parts(
             far = h_prev - (hi + margin) * z_prev
             near = h_prev - min(0.0, lo - margin) * z_prev
             prims.append(Cylinder(far, near, r_link))
+        elif _is_plate(dh, i, eps):
+            # a corner between two groups of parallel hinges: the axes meet (a = 0) at an
+            # angle, so the link is a plate in their plane carrying both (a Sarrus's plates)
+            prims.append(_plate(o_prev, z_prev, h, style.joint_radius * scale, r_link))
         elif abs(d) > eps:
             prims.append(Cylinder(o_prev, h_prev, r_link))
         if abs(a) > eps and not anchor:
@@ -660,6 +664,36 @@ def _ground(
     )
     prims.append(plate)
     return Part("ground", "ground", 0, style.ground_color, tuple(prims))
+
+
+def _is_plate(dh, i: int, eps: float) -> bool:
+    """Link i (1-based) is a corner plate: its hinges meet at an angle (a_i = 0,
+    alpha_i != 0, d_i != 0), and each is one of a group of parallel hinges (alpha = 0 on
+    the links either side, cyclically): the plates of a Sarrus linkage."""
+    n = dh.n
+    before, after = (i - 2) % n, i % n
+    return bool(
+        abs(dh.a[i - 1]) <= eps and abs(dh.d[i - 1]) > eps and abs(dh.sin_alpha[i - 1]) > 1e-6
+        and dh.revolute[i - 1] and dh.revolute[after]
+        and abs(dh.sin_alpha[before]) <= 1e-9 and abs(dh.sin_alpha[after]) <= 1e-9
+    )  # fmt: skip
+
+
+def _plate(o_prev: np.ndarray, z_prev: np.ndarray, half: float, radius: float,
+           thickness: float) -> Box:  # fmt: skip
+    """A flat plate in the plane of two meeting hinge axes, covering both hinges: the
+    previous hinge through ``o_prev`` along ``z_prev`` and this link's hinge along z at
+    the origin (link frame), each ``half`` long either side, plus the joint radius."""
+    u = z_prev / np.linalg.norm(z_prev)
+    v = _vec(0, 0, 1) - u * u[2]
+    v /= np.linalg.norm(v)
+    w = np.cross(u, v)
+    ends = np.array([o_prev - half * z_prev, o_prev + half * z_prev,
+                     _vec(0, 0, -half), _vec(0, 0, half)])  # fmt: skip
+    cu, cv = ends @ u, ends @ v
+    center = u * (cu.max() + cu.min()) / 2 + v * (cv.max() + cv.min()) / 2
+    extents = _vec((np.ptp(cu) / 2) + radius, (np.ptp(cv) / 2) + radius, thickness)
+    return Box(center, np.column_stack([u, v, w]), extents)
 
 
 def _triads(n: int, style: SolidStyle, scale: float) -> list[Part]:
