@@ -330,11 +330,17 @@ def _mark_points(ax, points, i: int, j: int, revolute, marker: str, label: str,
             zorder=7,
             label=label if k == 0 else None,
         )
+        # inside the axes: below a point near the top edge, left of one near the right
+        (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+        top = y > y1 - 0.08 * (y1 - y0)
+        right = x > x1 - 0.06 * (x1 - x0)
+        dy = -13 if top else (5 if marker == "o" else -11)
         ax.annotate(
             ",".join(f"{prefix}{n}" for n in ids),
             (x, y),
-            xytext=(6, 5) if marker == "o" else (6, -11),
+            xytext=(-6 if right else 6, dy),
             textcoords="offset points",
+            ha="right" if right else "left",
             fontsize=8,
             fontweight="bold",
             color="black",
