@@ -145,6 +145,12 @@ class Analysis:
             parts.append(repr(self.qme))
         return "Analysis(" + "; ".join(parts) + ")"
 
+    def _repr_html_(self) -> str:
+        """HTML for Jupyter: the modes table and the figures (`loopmodes.views.notebook`)."""
+        from loopmodes.views.notebook import analysis_html
+
+        return analysis_html(self)
+
 
 def analyze(
     mechanism: Mechanism,

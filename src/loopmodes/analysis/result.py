@@ -556,6 +556,12 @@ class ModeAnalysis:
             f"complex components; engine {self.engine}{certified}, field {self.field})"
         )
 
+    def _repr_html_(self) -> str:
+        """HTML for Jupyter: the modes table (`loopmodes.views.notebook`)."""
+        from loopmodes.views.notebook import mode_analysis_html
+
+        return mode_analysis_html(self)
+
     # ----- JSON ---------------------------------------------------------------------
     def to_json(self) -> dict:
         """Plain dict (radians) with the contract keys ``engine``, ``modes``,
