@@ -1,10 +1,10 @@
-# Two entry points for a new user: `make demo` and `make test` (see README.md).
+# Entry points for a new user: `make demo`, `make test` and `make docs` (see README.md).
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 OUT    ?= out
 
-.PHONY: demo test lint format bench clean
+.PHONY: demo test docs lint format bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -16,6 +16,10 @@ $(VENV)/.demo-installed: pyproject.toml | $(BIN)/python
 
 $(VENV)/.test-installed: pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet -e '.[test]'
+	touch $@ $(VENV)/.demo-installed
+
+$(VENV)/.docs-installed: pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install --quiet -e '.[docs]'
 	touch $@ $(VENV)/.demo-installed
 
 demo: $(VENV)/.demo-installed
@@ -31,6 +35,14 @@ test: $(VENV)/.test-installed
 	$(BIN)/ruff format --check .
 	$(BIN)/python -m pytest
 
+# The documentation site, offline, warnings as errors; its commands, notebook and
+# pictures run during the build.
+docs: $(VENV)/.docs-installed
+	rm -rf docs/_build docs/_generated docs/generated
+	$(BIN)/python -m sphinx -W --keep-going -b html docs docs/_build/html
+	@echo
+	@echo "The site is in docs/_build/html/ (open docs/_build/html/index.html)."
+
 lint: $(VENV)/.test-installed
 	$(BIN)/ruff check --fix .
 	$(BIN)/ruff format .
@@ -43,4 +55,5 @@ bench: $(VENV)/.demo-installed
 	$(BIN)/python benchmarks/bench_inside_modes.py
 
 clean:
-	rm -rf $(VENV) $(OUT) build src/*.egg-info .pytest_cache .ruff_cache
+	rm -rf $(VENV) $(OUT) build src/*.egg-info .pytest_cache .ruff_cache \
+		docs/_build docs/_generated docs/generated

@@ -239,7 +239,9 @@ class ViewerCell:
     page : str
         The viewer's whole HTML page (`loopmodes.views.viewer.viewer_html`).
     height : int
-        Height of the cell's frame, pixels.
+        Height of the cell's frame, pixels, until the page has loaded; then the frame
+        grows to the page's height where the notebook runs the frame's ``onload``
+        handler (a trusted output), and scrolls otherwise.
     """
 
     page: str = field(repr=False)
@@ -250,10 +252,15 @@ class ViewerCell:
 
     def _repr_html_(self) -> str:
         source = html.escape(self.page, quote=True)
+        # Grows to the page's height once loaded where the notebook runs the handler
+        # (a trusted output); ``height`` otherwise, and the frame scrolls.
+        grow = (
+            "try{var h=this.contentWindow.document.documentElement.scrollHeight;"
+            "if(h>this.clientHeight){this.style.height=(h+4)+'px';}}catch(e){}"
+        )
         return (
             f'<iframe srcdoc="{source}" style="width:100%;height:{self.height}px;'
-            'border:1px solid #d0d7de" sandbox="allow-scripts" '
-            'title="loopmodes viewer"></iframe>'
+            f'border:1px solid #d0d7de" onload="{grow}" title="loopmodes viewer"></iframe>'
         )
 
 
