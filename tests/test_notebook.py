@@ -120,3 +120,49 @@ def test_example_notebook_runs_in_a_kernel():
     assert len(_table(analysis_page, "mode")) == 1
     assert "data:image/png;base64," in analysis_page
     assert viewer_page.startswith("<iframe ")
+
+
+CHROMIUM = Path("/usr/bin/chromium")
+
+
+def test_viewer_cell_runs_offline_in_a_browser(tmp_path):
+    """The cell's HTML in a page as a notebook shows it: the viewer runs inside the frame,
+    requests nothing outside the page, grows to its content and moves with its slider."""
+    if not CHROMIUM.exists():
+        pytest.skip("no /usr/bin/chromium (Debian package 'chromium'): browser test skipped")
+    sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
+    from loopmodes.views.notebook import viewer
+
+    result = analyze(loopmodes.load("planar-parallelogram"))
+    page_path = tmp_path / "cell.html"
+    cell = viewer(result, height=300)._repr_html_()
+    page_path.write_text(f"<!DOCTYPE html><html><body><div>{cell}</div></body></html>")
+    outside = []
+    with sync_api.sync_playwright() as pw:
+        browser = pw.chromium.launch(
+            executable_path=str(CHROMIUM), args=["--no-sandbox", "--disable-gpu"]
+        )
+        context = browser.new_context(viewport={"width": 1280, "height": 800})
+
+        def guard(route):
+            if route.request.url.startswith(("file://", "data:", "about:")):
+                route.continue_()
+            else:
+                outside.append(route.request.url)
+                route.abort()
+
+        context.route("**/*", guard)
+        page = context.new_page()
+        page.goto(page_path.as_uri())
+        frame = page.frames[1]
+        frame.wait_for_function("window.loopmodesViewer && window.loopmodesViewer.ready")
+        page.wait_for_function("document.querySelector('iframe').clientHeight > 300")
+        inner = frame.evaluate("document.documentElement.scrollHeight")
+        assert page.evaluate("document.querySelector('iframe').clientHeight") >= inner
+        last = int(frame.locator("#slider").get_attribute("max"))
+        frame.locator("#slider").fill(str(last // 2))
+        state = frame.evaluate("({...window.loopmodesViewer})")
+        assert state["frame"] == last // 2
+        assert state["residual"] < 1e-9  # the configuration shown closes the loop
+        browser.close()
+    assert outside == []

@@ -162,14 +162,19 @@ def _body(text: str) -> str:
 def _start_all(app) -> None:
     """Scan the sources and start every command, script, gallery job and figure."""
     GENERATED.mkdir(exist_ok=True)
+    found = []
     for path in sorted(Path(app.srcdir).rglob("*.md")):
         if "_build" in path.parts:
             continue
         for match in _DIRECTIVE.finditer(path.read_text(encoding="utf-8")):
             name, argument, body = match.group(1), match.group(2).strip(), _body(match.group(3))
             if name in RUNNERS:
-                kind, key, function, arg = RUNNERS[name](argument, body)
-                JOBS.start((kind, key), function, arg)
+                found.append(RUNNERS[name](argument, body))
+    # the longest first (scripts run several commands, a gallery entry a whole analysis),
+    # so that the two workers finish together
+    order = {"script": 0, "gallery": 1, "figure": 2, "run": 3}
+    for kind, key, function, arg in sorted(found, key=lambda job: order[job[0]]):
+        JOBS.start((kind, key), function, arg)
 
 
 def _finish(app, exception) -> None:
