@@ -37,7 +37,8 @@ def facts(analysis) -> str:
     parts = [
         f"{len(found.modes)} motion mode(s) (DOF {dofs})",
         f"{len(found.transitions)} transition(s)",
-        f"{len(found.singular)} singular configuration(s) inside the modes",
+        f"{len(found.singular)} singular configuration(s) inside the modes"
+        + ("" if found.singular_known else " (not computed for every mode)"),
     ]
     if found.isolated:
         parts.append(f"{len(found.isolated)} isolated configuration(s)")
