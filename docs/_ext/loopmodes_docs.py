@@ -364,7 +364,15 @@ def _plain_text(line: str) -> str:
 def _docstring(app, what, name, obj, options, lines) -> None:
     """Docstrings are written for readers of the source (numpydoc): escape the two habits
     of plain text that reStructuredText would misread."""
-    lines[:] = [_plain_text(line) for line in lines]
+    out, literal_indent = [], None  # inside a literal block (after "::"): as it is
+    for line in lines:
+        indent = len(line) - len(line.lstrip())
+        if literal_indent is not None and line.strip() and indent <= literal_indent:
+            literal_indent = None
+        out.append(line if literal_indent is not None else _plain_text(line))
+        if literal_indent is None and line.rstrip().endswith("::"):
+            literal_indent = indent
+    lines[:] = out
 
 
 def generate_api_stubs(app) -> None:
