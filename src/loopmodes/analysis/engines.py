@@ -70,6 +70,7 @@ from loopmodes.algebra.realpoints import SLICING, RealSampling, every_real_point
 from loopmodes.algebra.singular import SingularError, SingularTimeout
 from loopmodes.algebra.singular_locus import singular_equations
 from loopmodes.algebra.torus import NotTreated, torus_components
+from loopmodes.algebra.torus_circuits import exact_circuits
 from loopmodes.algebra.torus_samples import sample_component
 from loopmodes.algebra.witness import witness_outline
 from loopmodes.analysis.components import Component
@@ -332,6 +333,7 @@ class SingularPrimes:
         except SingularError as exc:
             raise EngineDeclined(f"Singular failed: {exc}") from None
         primes = _nonempty(primes, "Singular")
+        drops = rank_drop(mechanism, ideal, {p.dimension for p in primes}, deadline)
         components = tuple(
             Component(
                 index=k,
@@ -345,6 +347,8 @@ class SingularPrimes:
                     f"a minimal associated prime of the loop ideal over "
                     f"{ideal.ring.field_text()} (Singular's {method}, exact)"
                 ),
+                singular_equations=drops.get(p.dimension),
+                singular_criterion="twist" if drops.get(p.dimension) is not None else "",
             )
             for k, p in enumerate(primes, start=1)
         )
@@ -407,6 +411,7 @@ class EliminationRoute:
                 "the loop equations have no solution, not even complex ones (elimination "
                 "route: " + "; ".join(notes) + ")"
             )
+        circuits = [exact_circuits(c, projection, mechanism) for c in proved]
         components = tuple(
             Component(
                 index=k,
@@ -416,11 +421,13 @@ class EliminationRoute:
                 degree=degrees[k - 1],
                 route="elimination",
                 certified=True,
-                notes=(f"elimination route, certified: {c.proof}",),
+                notes=(f"elimination route, certified: {c.proof}",)
+                + ((why,) if why and c.prime.dimension == 1 else ()),
                 certificate=f"elimination route: {c.proof}",
                 singular_equations=_singular_equations(c, projection, ideal),
+                circuits=counted,
             )
-            for k, c in enumerate(proved, start=1)
+            for k, (c, (counted, why)) in enumerate(zip(proved, circuits, strict=True), start=1)
         )
         summary = (
             f"elimination route (certified): {len(components)} component(s) over "
@@ -429,6 +436,27 @@ class EliminationRoute:
         )
         return Components(self.name, components, (*notes, summary), True,
                           ideal.ring.field_text(), real)  # fmt: skip
+
+
+RANK_DROP_DOF = 1
+"""Components of this dimension get the twist Jacobian's rank-drop equations on routes
+without their own singular locus (the minors of larger sizes are too many)."""
+
+
+def rank_drop(mechanism: Mechanism, ideal: LoopIdeal, dimensions, deadline: Deadline) -> dict:
+    """Dimension -> the twist Jacobian's rank-drop equations
+    (`loopmodes.algebra.twist_jacobian`) for the 1-DOF components of a rigid loop; no
+    entry where they are not written (other dimensions, spherical closures, time)."""
+    from loopmodes.algebra.twist_jacobian import rank_drop_equations
+
+    if RANK_DROP_DOF not in dimensions or mechanism.closure.type != "rigid":
+        return {}
+    if not 1 <= mechanism.n_joints - RANK_DROP_DOF <= 6:
+        return {}
+    share = deadline.share(0.1)
+    equations = rank_drop_equations(mechanism, RANK_DROP_DOF, values=ideal.values,
+                                    expired=share.expired)  # fmt: skip
+    return {} if equations is None else {RANK_DROP_DOF: equations}
 
 
 def _singular_equations(proved, projection, ideal: LoopIdeal) -> tuple[str, ...] | None:
