@@ -236,6 +236,19 @@ def _parser() -> argparse.ArgumentParser:
         type=_finite_float,
         help="input angle(s) in degrees; every configuration there is exported",
     )
+    group.add_argument(
+        "--mode",
+        type=int,
+        metavar="K",
+        help="glTF only: the solid model moving along mode K, as a glTF animation "
+        "(runs the analysis first)",
+    )
+    group.add_argument(
+        "--transition",
+        type=int,
+        metavar="K",
+        help="glTF only: the solid model moving through transition K, as a glTF animation",
+    )
     p.set_defaults(run=_export)
 
     p = sub.add_parser(
@@ -554,20 +567,35 @@ def _export(args) -> int:
             f"unknown output format {suffix or '(none)'!r}: expected .xml (MJCF), .glb or .gltf",
             source=str(out),
         )
+    animated = args.mode is not None or args.transition is not None
+    if animated and suffix not in (".glb", ".gltf"):
+        raise InputError("--mode and --transition write a glTF animation: expected a .glb or "
+                         f".gltf file, got {suffix!r}", source=str(out))  # fmt: skip
     check_file(out)  # before any work: a bad destination fails at once
     mech = _load(args)
+    if animated:
+        return _export_animation(mech, args, out)
     configs = _export_configurations(mech, args)
     if suffix in (".xml", ".mjcf"):
         names = [f"config{k + 1}" for k in range(len(configs))]
         text = mjcf_string(mech, dict(zip(names, configs, strict=True)))
+    if suffix in (".xml", ".mjcf"):
+        _write_atomically(out, lambda tmp: tmp.write_text(text, encoding="utf-8"))
+    else:
+        _write_atomically(out, lambda tmp: write_gltf(mech, configs[0], tmp))
+    what = f"{len(configs)} keyframe(s)" if suffix in (".xml", ".mjcf") else "1 configuration"
+    print(f"{out}: {what}, {out.stat().st_size:,} bytes")
+    return 0
+
+
+def _write_atomically(out: Path, write) -> None:
+    """``write(tmp)`` then rename onto ``out``: no half-written file, whatever fails
+    (an OSError becomes an InputError naming the file)."""
     tmp = out.with_name(f".{out.stem}.tmp{out.suffix}")
     created = not out.parent.exists()
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
-        if suffix in (".xml", ".mjcf"):
-            tmp.write_text(text, encoding="utf-8")
-        else:
-            write_gltf(mech, configs[0], tmp)
+        write(tmp)
         tmp.replace(out)
     except OSError as exc:
         if created:
@@ -578,9 +606,37 @@ def _export(args) -> int:
     finally:
         with contextlib.suppress(OSError):  # e.g. its folder could not be created
             tmp.unlink(missing_ok=True)
-    what = f"{len(configs)} keyframe(s)" if suffix in (".xml", ".mjcf") else "1 configuration"
-    print(f"{out}: {what}, {out.stat().st_size:,} bytes")
+
+
+def _export_animation(mech: Mechanism, args, out: Path) -> int:
+    """glTF of the solid model moving along a mode or through a transition."""
+    from loopmodes.analysis.analyze import analyze
+    from loopmodes.export.gltf import gltf_animation_document, write_gltf_document
+
+    analysis = analyze(mech, progress=_progress(mech.name),
+                       timeout=args.deadline.remaining() / 2,
+                       deadline=args.deadline.share(0.9))  # fmt: skip
+    if args.mode is not None:
+        what, number, path = "mode", args.mode, analysis.paths.mode(args.mode)
+        known = sorted({p.modes[0] for p in analysis.paths.modes})
+    else:
+        what, number = "transition", args.transition
+        path = analysis.paths.transition(args.transition)
+        known = sorted({p.transitions[0] for p in analysis.paths.transitions})
+    if path is None:
+        listed = ", ".join(map(str, known)) or "none"
+        raise InputError(f"no path along {what} {number} (the analysis has {what}s: {listed})",
+                         source=f"--{what}")  # fmt: skip
+    frames = path.resampled(EXPORT_FRAMES, mechanism=mech)
+    document, buffer = gltf_animation_document(mech, frames.theta, name=path.name)
+    _write_atomically(out, lambda tmp: write_gltf_document(document, buffer, tmp))
+    print(f"{out}: {what} {number} animated ({len(frames.theta)} frames), "
+          f"{out.stat().st_size:,} bytes")  # fmt: skip
     return 0
+
+
+EXPORT_FRAMES = 120
+"""Keyframes of an exported glTF animation."""
 
 
 def _export_configurations(mech: Mechanism, args) -> list[np.ndarray]:

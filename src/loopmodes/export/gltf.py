@@ -22,7 +22,14 @@ from pathlib import Path
 import numpy as np
 
 from loopmodes.model.mechanism import Mechanism
-from loopmodes.views.solid import SolidStyle, solid_model
+from loopmodes.views.solid import (
+    Mesh,
+    SolidExtent,
+    SolidStyle,
+    body_poses,
+    solid_model,
+    solid_parts,
+)
 
 _FLOAT, _UINT = 5126, 5125
 _ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER = 34962, 34963
@@ -59,40 +66,171 @@ def gltf_document(
     """
     theta = np.asarray(theta, dtype=float)
     meshes = solid_model(mechanism, theta, style, frames=frames)
-    chunks: list[bytes] = []
-    offset = 0
-    views, accessors, gl_meshes, materials, nodes = [], [], [], [], []
+    buffer = _Buffer()
+    gl_meshes, materials, nodes = _mesh_entries(meshes, buffer)
 
-    def add_view(data: bytes, target: int) -> int:
-        nonlocal offset
-        views.append({"buffer": 0, "byteOffset": offset, "byteLength": len(data), "target": target})
-        chunks.append(data)
-        offset += len(data)
-        return len(views) - 1
+    half = math.sqrt(0.5)
+    root = {
+        "name": mechanism.name,
+        "rotation": [-half, 0.0, 0.0, half],  # base frame Z up -> glTF Y up
+        "children": list(range(1, len(nodes) + 1)),
+    }
+    document = {
+        "asset": {"version": "2.0", "generator": "loopmodes"},
+        "scene": 0,
+        "scenes": [{"name": mechanism.title or mechanism.name, "nodes": [0]}],
+        "nodes": [root, *nodes],
+        "meshes": gl_meshes,
+        "materials": materials,
+        "accessors": buffer.accessors,
+        "bufferViews": buffer.views,
+        "buffers": [{"byteLength": buffer.offset}],
+        "extras": {
+            "mechanism": mechanism.name,
+            "theta_rad": [float(t) for t in theta],
+            "length_scale": mechanism.length_scale,
+        },
+    }
+    return document, buffer.data()
 
+
+def gltf_animation_document(
+    mechanism: Mechanism,
+    thetas: np.ndarray,
+    *,
+    seconds: float = 4.0,
+    name: str = "motion",
+    style: SolidStyle | None = None,
+) -> tuple[dict, bytes]:
+    """The glTF JSON document and buffer of the solid model moving along a path.
+
+    Every part is a mesh in the frame of the body that carries it, on a node whose
+    translation and rotation follow that body's pose frame by frame (one animation,
+    linear interpolation, keyframes evenly spread over ``seconds``).
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    thetas : array_like, shape (F, n)
+        Configurations along the path, radians (lengths for prismatic joints), F >= 2.
+    seconds : float
+        Duration of the animation.
+    name : str
+        Name of the animation (e.g. ``"mode-1"``).
+    style : SolidStyle, optional
+
+    Returns
+    -------
+    document : dict
+    buffer : bytes
+    """
+    from scipy.spatial.transform import Rotation
+
+    thetas = np.asarray(thetas, dtype=float)
+    if thetas.ndim != 2 or len(thetas) < 2 or thetas.shape[1] != mechanism.n_joints:
+        raise ValueError(f"expected frames of shape (F >= 2, {mechanism.n_joints})")
+    style = style or SolidStyle()
+    parts = solid_parts(mechanism, style, extent=SolidExtent.of(mechanism, thetas))
+    meshes = []
+    for part in parts:  # meshes in their body's frame; the nodes carry the poses
+        vertices, faces = part.mesh(style.segments)
+        meshes.append(Mesh(part.name, part.kind, part.body, part.color, vertices,
+                           faces.astype(np.int64)))  # fmt: skip
+    buffer = _Buffer()
+    gl_meshes, materials, nodes = _mesh_entries(meshes, buffer)
+    poses = np.array([body_poses(mechanism, t) for t in thetas])  # (F, n + 1, 4, 4)
+    times = np.linspace(0.0, seconds, len(thetas)).astype("<f4")
+    time_accessor = buffer.accessor(times, "SCALAR", bounds=True)
+    samplers, channels = [], []
+    for k, part in enumerate(parts):
+        moves = poses[:, part.body]
+        translation = moves[:, :3, 3].astype("<f4")
+        quaternion = Rotation.from_matrix(moves[:, :3, :3]).as_quat()  # x, y, z, w
+        for f in range(1, len(quaternion)):  # the shorter way between frames
+            if quaternion[f] @ quaternion[f - 1] < 0:
+                quaternion[f] = -quaternion[f]
+        nodes[k]["translation"] = [float(v) for v in translation[0]]
+        nodes[k]["rotation"] = [float(v) for v in quaternion[0]]
+        for path, values, kind in (("translation", translation, "VEC3"),
+                                   ("rotation", quaternion.astype("<f4"), "VEC4")):  # fmt: skip
+            samplers.append({"input": time_accessor, "output": buffer.accessor(values, kind),
+                             "interpolation": "LINEAR"})  # fmt: skip
+            channels.append({"sampler": len(samplers) - 1, "target": {"node": k + 1, "path": path}})
+    half = math.sqrt(0.5)
+    root = {
+        "name": mechanism.name,
+        "rotation": [-half, 0.0, 0.0, half],  # base frame Z up -> glTF Y up
+        "children": list(range(1, len(nodes) + 1)),
+    }
+    document = {
+        "asset": {"version": "2.0", "generator": "loopmodes"},
+        "scene": 0,
+        "scenes": [{"name": mechanism.title or mechanism.name, "nodes": [0]}],
+        "nodes": [root, *nodes],
+        "meshes": gl_meshes,
+        "materials": materials,
+        "accessors": buffer.accessors,
+        "bufferViews": buffer.views,
+        "buffers": [{"byteLength": buffer.offset}],
+        "animations": [{"name": name, "samplers": samplers, "channels": channels}],
+        "extras": {
+            "mechanism": mechanism.name,
+            "frames": len(thetas),
+            "seconds": seconds,
+            "length_scale": mechanism.length_scale,
+        },
+    }
+    return document, buffer.data()
+
+
+class _Buffer:
+    """The binary buffer of a document being built: views and accessors, 4-byte aligned."""
+
+    def __init__(self) -> None:
+        self.views: list[dict] = []
+        self.accessors: list[dict] = []
+        self.chunks: list[bytes] = []
+        self.offset = 0
+
+    def view(self, data: bytes, target: int | None = None) -> int:
+        entry = {"buffer": 0, "byteOffset": self.offset, "byteLength": len(data)}
+        if target is not None:
+            entry["target"] = target
+        self.views.append(entry)
+        self.chunks.append(data)
+        self.offset += len(data)
+        return len(self.views) - 1
+
+    def accessor(self, values: np.ndarray, kind: str, *, target: int | None = None,
+                 bounds: bool = False) -> int:  # fmt: skip
+        values = np.ascontiguousarray(values)
+        integer = values.dtype.kind in "ui"
+        entry = {
+            "bufferView": self.view(values.tobytes(), target),
+            "componentType": _UINT if integer else _FLOAT,
+            "count": len(values),
+            "type": kind,
+        }
+        if bounds:
+            flat = values.reshape(len(values), -1)
+            cast = int if integer else float
+            entry["min"] = [cast(v) for v in flat.min(axis=0)]
+            entry["max"] = [cast(v) for v in flat.max(axis=0)]
+        self.accessors.append(entry)
+        return len(self.accessors) - 1
+
+    def data(self) -> bytes:
+        return b"".join(self.chunks)
+
+
+def _mesh_entries(meshes, buffer: _Buffer) -> tuple[list, list, list]:
+    """glTF meshes, materials and nodes (one each per part mesh), data into ``buffer``."""
+    gl_meshes, materials, nodes = [], [], []
     for k, mesh in enumerate(meshes):
         positions = np.ascontiguousarray(mesh.vertices, dtype="<f4")
         indices = np.ascontiguousarray(mesh.faces.ravel(), dtype="<u4")
-        accessors.append(
-            {
-                "bufferView": add_view(positions.tobytes(), _ARRAY_BUFFER),
-                "componentType": _FLOAT,
-                "count": len(positions),
-                "type": "VEC3",
-                "min": [float(v) for v in positions.min(axis=0)],
-                "max": [float(v) for v in positions.max(axis=0)],
-            }
-        )
-        accessors.append(
-            {
-                "bufferView": add_view(indices.tobytes(), _ELEMENT_ARRAY_BUFFER),
-                "componentType": _UINT,
-                "count": len(indices),
-                "type": "SCALAR",
-                "min": [int(indices.min())],
-                "max": [int(indices.max())],
-            }
-        )
+        position = buffer.accessor(positions, "VEC3", target=_ARRAY_BUFFER, bounds=True)
+        index = buffer.accessor(indices, "SCALAR", target=_ELEMENT_ARRAY_BUFFER, bounds=True)
         metallic = 0.6 if mesh.kind in ("joint", "spherical") else 0.05
         materials.append(
             {
@@ -109,8 +247,8 @@ def gltf_document(
                 "name": mesh.name,
                 "primitives": [
                     {
-                        "attributes": {"POSITION": len(accessors) - 2},
-                        "indices": len(accessors) - 1,
+                        "attributes": {"POSITION": position},
+                        "indices": index,
                         "material": k,
                         "mode": _TRIANGLES,
                     }
@@ -118,30 +256,7 @@ def gltf_document(
             }
         )
         nodes.append({"name": mesh.name, "mesh": k, "extras": {"kind": mesh.kind}})
-
-    half = math.sqrt(0.5)
-    root = {
-        "name": mechanism.name,
-        "rotation": [-half, 0.0, 0.0, half],  # base frame Z up -> glTF Y up
-        "children": list(range(1, len(nodes) + 1)),
-    }
-    document = {
-        "asset": {"version": "2.0", "generator": "loopmodes"},
-        "scene": 0,
-        "scenes": [{"name": mechanism.title or mechanism.name, "nodes": [0]}],
-        "nodes": [root, *nodes],
-        "meshes": gl_meshes,
-        "materials": materials,
-        "accessors": accessors,
-        "bufferViews": views,
-        "buffers": [{"byteLength": offset}],
-        "extras": {
-            "mechanism": mechanism.name,
-            "theta_rad": [float(t) for t in theta],
-            "length_scale": mechanism.length_scale,
-        },
-    }
-    return document, b"".join(chunks)
+    return gl_meshes, materials, nodes
 
 
 def write_gltf(
@@ -180,10 +295,26 @@ def write_gltf(
     if suffix not in (".glb", ".gltf"):
         raise ValueError(f"glTF file must end in .glb or .gltf, got {path.name!r}")
     document, buffer = gltf_document(mechanism, theta, style=style, frames=frames)
+    return write_gltf_document(document, buffer, path)
+
+
+def write_gltf_document(document: dict, buffer: bytes, path: str | Path) -> Path:
+    """Write a glTF document and its buffer: ``.glb`` (binary container) or ``.gltf``
+    (JSON, the buffer embedded as a base64 data URI).
+
+    Raises
+    ------
+    ValueError
+        If the suffix is neither ``.glb`` nor ``.gltf``.
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in (".glb", ".gltf"):
+        raise ValueError(f"glTF file must end in .glb or .gltf, got {path.name!r}")
     path.parent.mkdir(parents=True, exist_ok=True)
     if suffix == ".gltf":
         uri = "data:application/octet-stream;base64," + base64.b64encode(buffer).decode("ascii")
-        document["buffers"][0]["uri"] = uri
+        document = {**document, "buffers": [{**document["buffers"][0], "uri": uri}]}
         path.write_text(json.dumps(document, indent=1), encoding="utf-8")
     else:
         path.write_bytes(glb_bytes(document, buffer))
