@@ -100,3 +100,92 @@ def test_exported_animation_passes_the_khronos_validator(tmp_path):
     assert report["issues"]["numErrors"] == 0, report["issues"]["messages"]
     assert report["issues"]["numWarnings"] == 0, report["issues"]["messages"]
     assert report["info"]["animationCount"] == 1
+
+
+THREE = VALIDATOR.parent / "three"
+CHROMIUM = Path("/usr/bin/chromium")
+BROWSER_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+PAGE = """<!doctype html><html><head><script type="importmap">
+{"imports": {"three": "/three/build/three.module.js"}}</script></head><body>
+<script type="module">
+import * as THREE from 'three';
+import { GLTFLoader } from '/three/examples/jsm/loaders/GLTFLoader.js';
+new GLTFLoader().load('/model.glb', (gltf) => {
+  const clip = gltf.animations[0];
+  const mixer = new THREE.AnimationMixer(gltf.scene);
+  const action = mixer.clipAction(clip);
+  action.setLoop(THREE.LoopOnce);  // at the end, the last keyframe (not the first again)
+  action.clampWhenFinished = true;
+  action.play();
+  const positions = [];
+  for (const t of TIMES) {
+    mixer.setTime(t);
+    gltf.scene.updateMatrixWorld(true);
+    const p = new THREE.Vector3();
+    gltf.scene.getObjectByName('link2').getWorldPosition(p);
+    positions.push([p.x, p.y, p.z]);
+  }
+  window.RESULT = {tracks: clip.tracks.length, duration: clip.duration, positions};
+}, undefined, (e) => { window.RESULT = {error: String(e)}; });
+</script></body></html>"""
+
+
+NO_BROWSER = "Chromium or the three npm package missing (.ci/run installs them)"
+
+
+@pytest.mark.skipif(not CHROMIUM.exists() or not THREE.exists(), reason=NO_BROWSER)
+def test_animation_plays_in_three_js(tmp_path):
+    """three.js (GLTFLoader, AnimationMixer) in Chromium, served on loopback: link 2's
+    world position at keyframe times is the keyframe's translation turned Z up -> Y up."""
+    import functools
+    import http.server
+    import threading
+
+    sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
+    mech = load("planar-4r-generic")
+    from loopmodes.analysis.general import find_modes_general
+    from loopmodes.export import glb_bytes
+
+    (mode,) = find_modes_general(mech).modes
+    thetas = mode.branches[0].points[::10]
+    document, buffer = gltf_animation_document(mech, thetas, seconds=3.0)
+    (tmp_path / "model.glb").write_bytes(glb_bytes(document, buffer))
+    (tmp_path / "three").symlink_to(THREE)
+    link2 = next(k for k, n in enumerate(document["nodes"]) if n["name"] == "link2")
+    animation = document["animations"][0]
+    channel = next(c for c in animation["channels"]
+                   if c["target"] == {"node": link2, "path": "translation"})  # fmt: skip
+    sampler = animation["samplers"][channel["sampler"]]
+    times = read_accessor(document, buffer, sampler["input"])[:, 0]
+    keys = read_accessor(document, buffer, sampler["output"])
+    picked = [0, len(times) // 3, len(times) - 1]
+    page_text = PAGE.replace("TIMES", json.dumps([float(times[k]) for k in picked]))
+    (tmp_path / "index.html").write_text(page_text, encoding="utf-8")
+    handler = functools.partial(http.server.SimpleHTTPRequestHandler, directory=str(tmp_path))
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    try:
+        with sync_api.sync_playwright() as pw:
+            browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=BROWSER_ARGS)
+            page = browser.new_page()
+            page.goto(f"http://127.0.0.1:{server.server_address[1]}/index.html")
+            page.wait_for_function("window.RESULT !== undefined", timeout=60000)
+            result = page.evaluate("window.RESULT")
+            browser.close()
+    finally:
+        server.shutdown()
+    assert "error" not in result, result
+    assert result["tracks"] == len(animation["channels"])
+    assert result["duration"] == pytest.approx(3.0, abs=1e-5)
+    for k, seen in zip(picked, result["positions"], strict=True):
+        x, y, z = keys[k]
+        assert seen == pytest.approx([x, z, -y], abs=1e-5)  # the root turns Z up to Y up
