@@ -9,9 +9,9 @@ import pytest
 
 from loopmodes import solve
 from loopmodes.export import gltf_document, mjcf_string, write_gltf, write_mjcf
+from loopmodes.geometry.solid import solid_model
 from loopmodes.kinematics.forward import loop_residual
 from loopmodes.model.mechfile import load
-from loopmodes.views.solid import solid_model
 
 from independent import chain_frames, random_rrrrs
 

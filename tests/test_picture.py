@@ -8,9 +8,9 @@ import pytest
 from matplotlib.colors import rgb_to_hsv
 from matplotlib.image import imread
 
+from loopmodes.geometry.solid import solid_model
 from loopmodes.model.mechfile import load
 from loopmodes.views.picture import make_figure, save_picture
-from loopmodes.views.solid import solid_model
 
 from independent import chain_frames
 

@@ -4,8 +4,7 @@ import numpy as np
 import pytest
 from linkages import SPHERICAL_4R_DEG
 
-from loopmodes.model.mechfile import load
-from loopmodes.views.solid import (
+from loopmodes.geometry.solid import (
     Box,
     SolidExtent,
     SolidStyle,
@@ -14,6 +13,7 @@ from loopmodes.views.solid import (
     solid_model,
     solid_scale,
 )
+from loopmodes.model.mechfile import load
 
 from independent import chain_frames, random_rrrrs
 
@@ -272,7 +272,7 @@ def test_sarrus_plates_carry_both_hinges_and_stay_parallel():
     the two hinges each carries; along the straight-line motion the top plate translates
     without turning (Sarrus 1853), so the two plates stay parallel."""
     from loopmodes.analysis.general import find_modes_general
-    from loopmodes.views.solid import Box, body_poses, solid_parts
+    from loopmodes.geometry.solid import Box, body_poses, solid_parts
 
     mech = load("sarrus")
     plates = {

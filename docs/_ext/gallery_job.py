@@ -18,9 +18,9 @@ import numpy as np
 
 import loopmodes
 from loopmodes.analysis.analyze import analyze
+from loopmodes.geometry.solid import SolidExtent
 from loopmodes.views.plot import figure_names, modes_figure, theta2_figure
 from loopmodes.views.raster import RasterScene
-from loopmodes.views.solid import SolidExtent
 from loopmodes.views.still import StillStyle, save_still, still
 
 STILL_STYLE = StillStyle(width=520, height=440, supersample=2)

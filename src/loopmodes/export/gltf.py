@@ -1,6 +1,6 @@
 """glTF 2.0 of the solid model at one configuration, written with json and struct only.
 
-One node and one mesh per part of `loopmodes.views.solid` (ground, joints, links, spherical
+One node and one mesh per part of `loopmodes.geometry.solid` (ground, joints, links, spherical
 joint, optional frame arrows), each with its own material (base colour of the part).
 Vertex positions are in the mechanism's base frame and length unit; glTF's +Y is up, so
 the root node turns the base frame's +Z up (a rotation of -90 degrees about X). Normals
@@ -21,8 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from loopmodes.model.mechanism import Mechanism
-from loopmodes.views.solid import (
+from loopmodes.geometry.solid import (
     Mesh,
     SolidExtent,
     SolidStyle,
@@ -30,6 +29,7 @@ from loopmodes.views.solid import (
     solid_model,
     solid_parts,
 )
+from loopmodes.model.mechanism import Mechanism
 
 _FLOAT, _UINT = 5126, 5125
 _ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER = 34962, 34963

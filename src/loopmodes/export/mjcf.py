@@ -14,7 +14,7 @@ closed by the closure's equality:
 MuJoCo fixes the equality's anchor on ``body2`` from the model's reference configuration
 qpos0, and bodies are placed in the file at that configuration: the bodies are written at
 a closing configuration (``reference``) and every joint's ``ref`` is its value there.
-Geoms are the primitives of `loopmodes.views.solid` (visual only: no contacts), their mass
+Geoms are the primitives of `loopmodes.geometry.solid` (visual only: no contacts), their mass
 from the default density (1000 per cubic length unit). The equality is made stiff (time
 constant two time steps, impedance 0.9999), so that a simulation stays on the loop: under
 gravity the loop residual stays near 1e-5 of the length scale over a simulated second.
@@ -31,11 +31,11 @@ from pathlib import Path
 
 import numpy as np
 
+from loopmodes.geometry.solid import Box, Cylinder, SolidExtent, SolidStyle, Sphere, solid_parts
 from loopmodes.kinematics.forward import dh_transforms, frames, loop_residual
 from loopmodes.kinematics.projection import project_to_loop
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.tolerance import NEAR_CLOSURE
-from loopmodes.views.solid import Box, Cylinder, SolidExtent, SolidStyle, Sphere, solid_parts
 
 """Largest loop residual of a configuration given for export, relative to the length scale."""
 

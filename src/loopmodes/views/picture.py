@@ -1,7 +1,7 @@
 """Static pictures of the solid model at one configuration (PNG, SVG), headless.
 
 The figure is a `matplotlib.figure.Figure` on an Agg canvas; pyplot and the global style
-are never touched. Every facet of the solid model (`loopmodes.views.solid`) is shaded by its
+are never touched. Every facet of the solid model (`loopmodes.geometry.solid`) is shaded by its
 face normal (ambient + key light + head light; the hue is kept), facets turned away from
 the camera are culled, facets inside another primitive are dropped and those crossing
 one are refined, long ones are split, and matplotlib's painter's algorithm does the
@@ -28,8 +28,8 @@ from matplotlib.patches import Patch
 from mpl_toolkits.mplot3d import Axes3D
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
+from loopmodes.geometry.solid import Box, Part, Primitive, SolidStyle, body_poses, placed_parts
 from loopmodes.model.mechanism import Mechanism
-from loopmodes.views.solid import Box, Part, Primitive, SolidStyle, body_poses, placed_parts
 from loopmodes.views.still import joint_label_points
 
 FORMATS = ("png", "svg")
@@ -188,7 +188,7 @@ def make_figure(
         On an Agg canvas, ``view.dpi``; facets stroked with their own colour (no seams
         in vector output). `save_picture` rasterizes it supersampled instead.
     camera : Camera
-    parts : list of loopmodes.views.solid.Part
+    parts : list of loopmodes.geometry.solid.Part
         The parts drawn, primitives in the base frame.
     """
     view = dataclasses.replace(view or View(), **changes)

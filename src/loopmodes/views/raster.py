@@ -2,7 +2,7 @@
 
 `loopmodes.views.picture` draws publication pictures with matplotlib (about a second each);
 an animation needs a hundred frames in seconds. This module rasterizes the same solid
-model (`loopmodes.views.solid.solid_parts`) directly:
+model (`loopmodes.geometry.solid.solid_parts`) directly:
 
 - the parts are meshed once in their body frames (`RasterScene`); a frame only moves
   the meshes by the body poses of its configuration;
@@ -20,9 +20,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from loopmodes.geometry.solid import SolidExtent, SolidStyle, solid_parts, solid_scale
 from loopmodes.kinematics.forward import frames as dh_frames
 from loopmodes.model.mechanism import Mechanism
-from loopmodes.views.solid import SolidExtent, SolidStyle, solid_parts, solid_scale
 
 _DEPTH_BITS = 40
 _INDEX_BITS = 23
@@ -163,9 +163,9 @@ class RasterScene:
         segments : int
             Facets around a cylinder or a sphere.
         max_edge : float
-            Longest triangle edge, relative to `loopmodes.views.solid.solid_scale` (long thin
+            Longest triangle edge, relative to `loopmodes.geometry.solid.solid_scale` (long thin
             facets are split so that shading and depth stay accurate).
-        extent : loopmodes.views.solid.SolidExtent, optional
+        extent : loopmodes.geometry.solid.SolidExtent, optional
             Where the configurations shown go (base plate below them, rails of the
             prismatic joints).
         """

@@ -32,6 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from loopmodes.analysis.paths import degrees_wrapped, joint_symbol, joint_value_text
+from loopmodes.geometry.solid import SolidExtent
 from loopmodes.views.animation import (
     AnimationJob,
     AnimationStyle,
@@ -40,7 +41,6 @@ from loopmodes.views.animation import (
 )
 from loopmodes.views.plot import write_figures
 from loopmodes.views.raster import RasterScene
-from loopmodes.views.solid import SolidExtent
 from loopmodes.views.still import StillStyle, save_still, still
 from loopmodes.views.viewer import write_viewer
 

@@ -19,10 +19,10 @@ from matplotlib import font_manager
 from PIL import Image, ImageDraw, ImageFont
 
 from loopmodes.analysis.paths import joint_value_text
+from loopmodes.geometry.solid import AXIS_COLORS, joint_anchor
 from loopmodes.kinematics.forward import frames
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.views.raster import OrthoCamera, RasterScene, render
-from loopmodes.views.solid import AXIS_COLORS, joint_anchor
 
 INK = (34, 34, 34)
 MUTED = (110, 110, 110)
@@ -173,7 +173,7 @@ def joint_label_points(mechanism: Mechanism, theta: np.ndarray) -> list[tuple[st
     """Labels and base-frame points: joint i at O_{i-1}, S at the centre of a spherical
     closure; labels of coincident points are joined (``"1,S"``)."""
     poses = frames(mechanism.dh, np.asarray(theta, dtype=float))
-    # joint i is drawn at O_{i-1} + anchor Z_{i-1} (`loopmodes.views.solid.joint_anchor`)
+    # joint i is drawn at O_{i-1} + anchor Z_{i-1} (`loopmodes.geometry.solid.joint_anchor`)
     anchored = poses[:-1, :3, 3] + joint_anchor(mechanism) * poses[:-1, :3, 2]
     points = list(anchored)
     names = [str(i) for i in range(1, mechanism.n_joints + 1)]

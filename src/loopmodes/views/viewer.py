@@ -3,7 +3,7 @@
 The file holds everything it needs: the page, its style and its script are inlined
 (`loopmodes/viewer_assets`), and the data is embedded as JSON: the D-H table (revolute
 and prismatic joints) and the closure, the solid model's triangle meshes in their body
-frames (`loopmodes.views.solid`, base64 float32/uint32), and the configurations of the
+frames (`loopmodes.geometry.solid`, base64 float32/uint32), and the configurations of the
 analysis's paths (`loopmodes.analysis.paths`), each closing the loop. The script draws
 the solid model with a small software z-buffer renderer on a 2D canvas (no WebGL, no
 library, no network request), computes the body poses by forward kinematics, and
@@ -35,10 +35,10 @@ from string import Template
 import numpy as np
 
 from loopmodes.analysis.paths import ConfigurationPath, degrees_wrapped, joint_symbol, seam_copies
+from loopmodes.geometry.solid import SolidExtent, SolidStyle, joint_anchor, solid_parts
 from loopmodes.tolerance import CLOSURE_TOLERANCE
 from loopmodes.views.palette import mode_hex
 from loopmodes.views.raster import OrthoCamera, RasterScene
-from loopmodes.views.solid import SolidExtent, SolidStyle, joint_anchor, solid_parts
 from loopmodes.views.still import link_colors
 
 CANVAS = (640, 560)
