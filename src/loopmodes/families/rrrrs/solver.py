@@ -757,8 +757,9 @@ def _pack(theta1, cosines, sines, residual, valid, free, folded, phi, setup, out
     """Angles from (cos, sin), valid candidates first; shape (n, 4, 4) padded with NaN.
 
     Of C candidates per input angle the first `MAX_SOLUTIONS` valid ones are kept (an
-    RRRRS has at most four isolated configurations at one theta_1). With ``out`` (a
-    `Solutions` of preallocated arrays) the results are written there.
+    RRRRS has at most four isolated configurations at one theta_1). Angles are computed
+    for the kept candidates only (arctan2 is the most expensive step of the whole solve).
+    With ``out`` (a `Solutions` of preallocated arrays) the results are written there.
     """
     n = len(theta1)
     count = len(valid)
@@ -774,19 +775,22 @@ def _pack(theta1, cosines, sines, residual, valid, free, folded, phi, setup, out
         source = np.sort(np.stack(key, axis=1), axis=1)[:, :MAX_SOLUTIONS] % count
     flat = source * n + np.arange(n)[:, None]
     ok = np.take(valid.ravel(), flat)
-    padding = np.where(ok, 0.0, np.nan)  # added to every value: NaN in unused slots
-    columns = [_in_range(theta1)[:, None] + padding]
-    for k in range(1, 4):
-        angle = np.take(np.arctan2(sines[k], cosines[k]).ravel(), flat)
-        angle[angle == -np.pi] = np.pi  # atan2 gives -pi for (-1, -0.0); range is (-pi, pi]
-        columns.append(angle + padding)
-    np.stack(columns, axis=-1, out=out.theta)
-    np.add(np.take(residual.ravel(), flat), padding, out=out.residual)
     np.sum(ok, axis=1, out=out.count)
+    slots = np.flatnonzero(ok)  # kept slots of the (n, 4) table, row-major
+    row, slot = slots // MAX_SOLUTIONS, slots % MAX_SOLUTIONS
+    picked = flat.ravel()[slots]  # their candidates, as indices into the (C, n) arrays
+    kept = np.empty((len(slots), 4))
+    kept[:, 0] = _in_range(theta1)[row]
+    for k in range(1, 4):
+        kept[:, k] = np.arctan2(sines[k].ravel()[picked], cosines[k].ravel()[picked])
+    kept[kept == -np.pi] = np.pi  # atan2 gives -pi for (-1, -0.0); range is (-pi, pi]
+    out.theta.fill(np.nan)
+    out.theta[row, slot] = kept
+    out.residual.fill(np.nan)
+    out.residual[row, slot] = residual.ravel()[picked]
+    out.theta3_free.fill(False)
+    out.theta3_free[row, slot] = np.broadcast_to(folded, valid.shape).ravel()[picked]
     out.theta2_free[:] = free
-    np.logical_and(
-        np.take(np.broadcast_to(folded, valid.shape).ravel(), flat), ok, out=out.theta3_free
-    )
     np.stack(phi, axis=-1, out=out.coefficients)
     return out
 
