@@ -94,6 +94,17 @@ PROCESS_MIN = 1 << 18
 _POLISH_ABOVE = 1e-11  # relative residual above which a candidate is polished
 _DUPLICATE = 1e-7  # rad: candidates this close in every joint are one configuration
 _FIBRE_GRID = 64  # theta_2 values tried where the QME vanishes
+_ROW_LAYOUT = {
+    "theta": ((MAX_SOLUTIONS, 4), np.float64),
+    "residual": ((MAX_SOLUTIONS,), np.float64),
+    "count": ((), np.int64),
+    "theta2_free": ((), np.bool_),
+    "theta3_free": ((MAX_SOLUTIONS,), np.bool_),
+    "coefficients": ((5,), np.float64),
+}
+"""The per-input-angle arrays of `Solutions`: shape after the first axis, dtype."""
+_ROW_FIELDS = tuple(_ROW_LAYOUT)
+_DEFER_AT_MOST = 16  # polishing is deferred for at most one input angle in this many
 
 
 @dataclass(frozen=True)
@@ -267,26 +278,22 @@ def solve(
     deadline = deadline or Deadline.none()
     setup = prepare(mechanism, tolerance, vanishing)
     n = len(theta1)
-    out = _allocate(theta1, setup)
-
-    def run(start: int) -> None:
-        deadline.check("solve")
-        stop = start + CHUNK
-        _solve_chunk(setup, theta1[start:stop], out=_slice(out, start, stop))
-
-    starts = range(0, n, CHUNK)
-    workers = workers or os.cpu_count() or 1
-    if workers == 1 or n <= CHUNK:
-        for start in starts:
-            run(start)
+    workers = min(workers or os.cpu_count() or 1, -(-n // CHUNK) or 1)
+    if workers == 1:
+        out = _allocate(theta1, setup)
+        _fill_range(setup, theta1, out, 0, n, deadline)
     elif n >= PROCESS_MIN and sys.platform == "linux":
         # Large batches: forked workers write into shared memory. Threads scale poorly
         # here (much of the work holds the GIL), processes nearly linearly.
         out = _allocate(theta1, setup, shared=True)
         _fill_forked(setup, theta1, out, workers, deadline)
     else:
+        out = _allocate(theta1, setup)
+        bounds = np.linspace(0, n, workers + 1).astype(int)
         with ThreadPoolExecutor(max_workers=workers) as pool:
-            for future in [pool.submit(run, start) for start in starts]:
+            parts = itertools.pairwise(bounds)
+            for future in [pool.submit(_fill_range, setup, theta1, out, lo, hi, deadline)
+                           for lo, hi in parts]:  # fmt: skip
                 future.result()
     return with_fibres(setup, out)
 
@@ -344,10 +351,28 @@ def _fill_range_child(parent: int, *args) -> None:
 def _fill_range(
     setup: SolverSetup, theta1: np.ndarray, out: Solutions, lo: int, hi: int, deadline: Deadline
 ) -> None:
+    """Solve ``theta1[lo:hi]`` into ``out``, chunk by chunk.
+
+    The few input angles whose candidates need Newton polishing (near folds, a handful per
+    chunk on a typical mechanism) are set aside and solved again together at the end:
+    polishing costs mostly per call (its iterations on small arrays), so one call for the
+    whole range instead of one per chunk. Each input angle is solved on its own values
+    only, so the answer does not depend on which chunk it is solved in.
+    """
+    later: list[np.ndarray] = []
     for start in range(lo, hi, CHUNK):
         deadline.check("solve")
         stop = min(start + CHUNK, hi)
-        _solve_chunk(setup, theta1[start:stop], out=_slice(out, start, stop))
+        deferred: list[np.ndarray] = []
+        _solve_chunk(setup, theta1[start:stop], out=_slice(out, start, stop), defer=deferred)
+        later += [start + rows for rows in deferred]
+    rows = np.concatenate(later) if later else np.zeros(0, dtype=np.int64)
+    for start in range(0, len(rows), CHUNK):
+        deadline.check("solve")
+        part = rows[start : start + CHUNK]
+        again = _solve_chunk(setup, theta1[part])
+        for name in _ROW_FIELDS:
+            getattr(out, name)[part] = getattr(again, name)
 
 
 def _allocate(theta1: np.ndarray, setup: SolverSetup, shared: bool = False) -> Solutions:
@@ -357,14 +382,7 @@ def _allocate(theta1: np.ndarray, setup: SolverSetup, shared: bool = False) -> S
     processes can write into them; the arrays keep the mapping alive.
     """
     n = len(theta1)
-    layout = (
-        ("theta", (n, MAX_SOLUTIONS, 4), np.float64),
-        ("residual", (n, MAX_SOLUTIONS), np.float64),
-        ("count", (n,), np.int64),
-        ("theta2_free", (n,), np.bool_),
-        ("theta3_free", (n, MAX_SOLUTIONS), np.bool_),
-        ("coefficients", (n, 5), np.float64),
-    )
+    layout = [(name, (n, *shape), dtype) for name, (shape, dtype) in _ROW_LAYOUT.items()]
     arrays = {}
     if shared:
         sizes = [int(np.prod(shape)) * np.dtype(dtype).itemsize for _, shape, dtype in layout]
@@ -388,17 +406,12 @@ def _allocate(theta1: np.ndarray, setup: SolverSetup, shared: bool = False) -> S
 
 def _slice(solutions: Solutions, start: int, stop: int) -> Solutions:
     """A view of rows start:stop of every array (for chunk workers to write into)."""
+    rows = {name: getattr(solutions, name)[start:stop] for name in ("theta1", *_ROW_FIELDS)}
     return Solutions(
-        theta1=solutions.theta1[start:stop],
-        theta=solutions.theta[start:stop],
-        residual=solutions.residual[start:stop],
-        count=solutions.count[start:stop],
-        theta2_free=solutions.theta2_free[start:stop],
-        theta3_free=solutions.theta3_free[start:stop],
-        coefficients=solutions.coefficients[start:stop],
         tolerance=solutions.tolerance,
         length_scale=solutions.length_scale,
         route=solutions.route,
+        **rows,
     )
 
 
@@ -556,7 +569,15 @@ def _solve_chunk(
     theta1: np.ndarray,
     theta2: np.ndarray | None = None,
     out: Solutions | None = None,
+    defer: list[np.ndarray] | None = None,
 ) -> Solutions:
+    """Solve one chunk of input angles (or complete given theta_2 pairs).
+
+    With ``defer`` (a list), input angles with candidates to polish are not polished when
+    they are few (at most one in `_DEFER_AT_MOST` of the chunk): their row indices are
+    appended to ``defer`` and their rows are left unpolished, for the caller to solve
+    them again together with those of other chunks (`_fill_range`).
+    """
     v = setup.values
     n = len(theta1)
     c1, s1 = np.cos(theta1), np.sin(theta1)
@@ -575,6 +596,11 @@ def _solve_chunk(
         c2, s2, c4, s4, valid = (np.concatenate([b[k] for b in blocks]) for k in range(5))
     c3, s3, folded, residual = _complete(setup, c1, s1, c2, s2, c4, s4)
     polished = valid & ~(residual <= _POLISH_ABOVE * setup.length_scale)
+    if polished.any() and defer is not None:
+        rows = np.flatnonzero(polished.any(axis=0))
+        if len(rows) * _DEFER_AT_MOST <= n:
+            defer.append(rows)
+            polished[:] = False
     if polished.any():
         _polish(setup, theta1, theta2 is None, polished, c2, s2, c3, s3, c4, s4, folded, residual)
     valid &= residual <= setup.tolerance * setup.length_scale
