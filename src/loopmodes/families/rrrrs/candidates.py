@@ -53,24 +53,22 @@ def theta2_from_quartic(trig, phi, phi_scale: float, scale=None):
     c2, s2 : numpy.ndarray, shape (4, n)
     keep : numpy.ndarray of bool, shape (4, n)
     """
-    n = len(trig[0])
     lead = phi[4]
     if scale is None:
         scale = np.maximum.reduce([np.abs(x) for x in phi])
-    cd = np.ones(n)
-    sd = np.zeros(n)
     coeffs = phi
     # Where the leading coefficient g(pi) is small (a root near theta_2 = pi, or T = oo),
     # rotate theta_2 = theta' + delta so that it is not.
     weak = np.abs(lead) < 0.1 * scale
-    if weak.any():
-        idx = np.flatnonzero(weak)
+    idx = np.flatnonzero(weak)
+    if len(idx):
         h = _harmonics(*(x[idx] for x in trig))
-        delta = _best_rotation(h)
-        cd[idx], sd[idx] = np.cos(delta), np.sin(delta)
+        k = _best_rotation(h)
+        cd, sd = _ROTATIONS[0][k], _ROTATIONS[1][k]
         coeffs = [x.copy() for x in phi]
-        for column, rotated in zip(coeffs, quartic_from_harmonics(*_rotate(h, delta)), strict=True):
-            column[idx] = rotated
+        rotated = quartic_from_harmonics(*_rotate(h, *(table[k] for table in _ROTATIONS)))
+        for column, values in zip(coeffs, rotated, strict=True):
+            column[idx] = values
         lead = coeffs[4]
     solvable = np.abs(lead) > 1e-14 * scale
     inv = 1.0 / np.where(solvable, lead, 1.0)
@@ -86,18 +84,18 @@ def theta2_from_quartic(trig, phi, phi_scale: float, scale=None):
     monic = [coeffs[k] * inv for k in range(4)]
     noise = np.finfo(float).eps * phi_scale * np.abs(inv)  # absolute error of monic coeffs
     merged, keep = _merge_sorted(r, monic, noise)
-    c2, s2 = _half_angle(np.stack(merged) * keep, cd, sd, weak.any())  # sentinels * 0 = 0
+    c2, s2 = _half_angle(np.stack(merged) * keep)  # sentinels * 0 = 0
+    if len(idx):  # theta_2 = theta' + delta where the variable was rotated
+        cp, sp_ = c2[:, idx], s2[:, idx]
+        c2[:, idx], s2[:, idx] = cp * cd - sp_ * sd, sp_ * cd + cp * sd
     return c2, s2, keep & solvable
 
 
-def _half_angle(t, cd, sd, rotated: bool = True):
-    """cos and sin of theta_2 = 2 atan(t) + delta (delta = 0 if not ``rotated``)."""
+def _half_angle(t):
+    """cos and sin of 2 atan(t)."""
     t2 = t * t
     denom = 1.0 / (1 + t2)
-    cp, sp_ = (1 - t2) * denom, 2 * t * denom
-    if not rotated:
-        return cp, sp_
-    return cp * cd - sp_ * sd, sp_ * cd + cp * sd
+    return (1 - t2) * denom, 2 * t * denom
 
 
 def _merge_sorted(r: list[np.ndarray], monic: list[np.ndarray], noise: np.ndarray):
@@ -165,24 +163,23 @@ def _harmonics(zeta, b0, b1, b2, b3, b4):
     return zeta + (b0 + b1) / 2, b4, b3, (b1 - b0) / 2, b2 / 2
 
 
+_DELTAS = 2 * np.pi * np.arange(5) / 5
+_ROTATIONS = (np.cos(_DELTAS), np.sin(_DELTAS), np.cos(2 * _DELTAS), np.sin(2 * _DELTAS))
+"""cos delta, sin delta, cos 2 delta, sin 2 delta of the five rotations tried."""
+
+
 def _best_rotation(h) -> np.ndarray:
-    """Among five equispaced delta, the one with the largest |g(pi + delta)|."""
+    """Among five equispaced delta, the index of the one with the largest |g(pi + delta)|."""
     h0, h1c, h1s, h2c, h2s = (x[:, None] for x in h)
-    deltas = 2 * np.pi * np.arange(5) / 5
-    lead = (
-        h0
-        - h1c * np.cos(deltas)
-        - h1s * np.sin(deltas)
-        + h2c * np.cos(2 * deltas)
-        + h2s * np.sin(2 * deltas)
-    )
-    return deltas[np.argmax(np.abs(lead), axis=1)]
+    cd, sd, c2d, s2d = _ROTATIONS
+    lead = h0 - h1c * cd - h1s * sd + h2c * c2d + h2s * s2d
+    return np.argmax(np.abs(lead), axis=1)
 
 
-def _rotate(h, delta: np.ndarray):
-    """Harmonic coefficients of g(theta' + delta) as a function of theta'."""
+def _rotate(h, cd, sd, c2d, s2d):
+    """Harmonic coefficients of g(theta' + delta) as a function of theta', given cos and
+    sin of delta and of 2 delta."""
     h0, h1c, h1s, h2c, h2s = h
-    cd, sd, c2d, s2d = np.cos(delta), np.sin(delta), np.cos(2 * delta), np.sin(2 * delta)
     return (
         h0,
         h1c * cd + h1s * sd,

@@ -26,15 +26,24 @@ def largest_cubic_root(a2: np.ndarray, a1: np.ndarray, a0: np.ndarray) -> np.nda
     p = a1 - a2 * a2 / 3
     q = (2 * a2 * a2 / 27 - a1 / 3) * a2 + a0
     disc = 0.25 * q * q + p * p * p / 27
+    # Each root by the one formula that fits it (their transcendental functions are the
+    # costly part, so each is evaluated only where it is used).
+    shape = np.shape(disc)
+    p, q, disc = np.ravel(p), np.ravel(q), np.ravel(disc)
+    m = np.empty(disc.shape)
+    three = np.flatnonzero(disc <= 0)
+    one = np.flatnonzero(~(disc <= 0))  # NaN too: it propagates
     # Three real roots (disc <= 0, so p <= 0): trigonometric form, largest branch.
-    rad = np.sqrt(np.maximum(-p / 3, 0.0))
-    cos_arg = np.minimum(np.maximum(-q / (2 * rad * rad * rad + 1e-300), -1.0), 1.0)
-    t_trig = 2 * rad * np.cos(np.arccos(cos_arg) / 3)
+    pt, qt = p[three], q[three]
+    rad = np.sqrt(np.maximum(-pt / 3, 0.0))
+    cos_arg = np.minimum(np.maximum(-qt / (2 * rad * rad * rad + 1e-300), -1.0), 1.0)
+    m[three] = 2 * rad * np.cos(np.arccos(cos_arg) / 3)
     # One real root: Cardano in the form that avoids cancellation.
-    big_a = -np.copysign(np.cbrt(np.abs(q) / 2 + np.sqrt(np.maximum(disc, 0.0))), q)
-    t_card = big_a - np.divide(p, 3 * big_a, out=np.zeros_like(p), where=big_a != 0)
-    # Selections are written as blends: np.where is slow on unpredictable masks.
-    m = t_card + (t_trig - t_card) * (disc <= 0) - a2 / 3
+    po, qo = p[one], q[one]
+    big_a = -np.copysign(np.cbrt(np.abs(qo) / 2 + np.sqrt(disc[one])), qo)
+    m[one] = big_a - np.divide(po, 3 * big_a, out=np.zeros_like(po), where=big_a != 0)
+    m = m.reshape(shape)
+    m -= a2 / 3
     # One Newton step; the largest root is simple or a double root where f' = 0.
     f = ((m + a2) * m + a1) * m + a0
     df = (3 * m + 2 * a2) * m + a1
