@@ -4,7 +4,7 @@ Public API (stable names)::
 
     mech = loopmodes.load("rrrrs-perpendicular", r=2)   # preset name or TOML path
     phi = loopmodes.qme_coefficients(mech, theta1)       # (..., 5): phi_0..phi_4
-    sol = loopmodes.solve(mech, theta1)                  # Solutions, (N, 4, 4) angles
+    sol = loopmodes.solve(mech, theta1)                  # any loop: every configuration
     found = loopmodes.find_modes(mech)                   # ModeAnalysis: modes, transitions
     local = loopmodes.local_mobility(mech, theta)        # LocalMobility at one configuration
 """
@@ -13,6 +13,8 @@ from loopmodes.lazy import lazy_exports
 
 __all__ = [
     "AnalysisError",
+    "GeneralBatch",
+    "GeneralSolutions",
     "InputError",
     "LocalMobility",
     "LoopmodesError",
@@ -33,6 +35,8 @@ __getattr__, __dir__ = lazy_exports(
     __name__,
     {
         "AnalysisError": "loopmodes.errors",
+        "GeneralBatch": "loopmodes.analysis.solve",
+        "GeneralSolutions": "loopmodes.analysis.solve",
         "InputError": "loopmodes.errors",
         "LocalMobility": "loopmodes.analysis.local",
         "LoopmodesError": "loopmodes.errors",
@@ -46,7 +50,7 @@ __getattr__, __dir__ = lazy_exports(
         "loop_residual": "loopmodes.kinematics.forward",
         "preset_names": "loopmodes.model.sources",
         "qme_coefficients": "loopmodes.families.rrrrs.qme",
-        "solve": "loopmodes.families.rrrrs.solver",
+        "solve": "loopmodes.solving",
     },
 )
 

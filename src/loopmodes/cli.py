@@ -392,38 +392,40 @@ def _solve(args) -> int:
     mech = _load(args)  # input errors first, before the heavy imports
     import numpy as np
 
-    from loopmodes.families.rrrrs.modes import qme_applies
-    from loopmodes.families.rrrrs.solver import solve
+    from loopmodes.analysis.solve import solve_inputs
+    from loopmodes.families.rrrrs.solver import Solutions
+    from loopmodes.solving import solve
     from loopmodes.views.json_output import solutions_json
-    from loopmodes.views.text_output import solutions_text
+    from loopmodes.views.text_output import general_solutions_text, solutions_text
 
-    if args.input or not qme_applies(mech):
-        return _solve_inputs(mech, args)
-    theta1 = np.radians(np.asarray(args.theta1, dtype=float))
-    result = solve(mech, theta1, deadline=args.deadline)
-    _require_assembly(mech, result, args.deadline)
-    if args.json:
-        print(json.dumps(solutions_json(mech, result), indent=1))
+    if args.input:  # the general solver, certified, for any loop and any inputs
+        found = solve_inputs(mech, _inputs(mech, args.input), deadline=args.deadline)
     else:
-        print(solutions_text(mech, result))
+        theta1 = np.radians(np.asarray(args.theta1, dtype=float))
+        with _flag("--theta1"):
+            found = solve(mech, {"theta1": theta1}, deadline=args.deadline)
+    if isinstance(found, Solutions):  # an RRRRS: the QME solver
+        _require_assembly(mech, found, args.deadline)
+        if args.json:
+            print(json.dumps(solutions_json(mech, found), indent=1))
+        else:
+            print(solutions_text(mech, found))
+    elif args.json:
+        print(json.dumps(found.to_json(), indent=1))
+    else:
+        print("\n\n".join(general_solutions_text(mech, r) for r in found.results))
     return 0
 
 
-def _solve_inputs(mech: Mechanism, args) -> int:
-    """`solve` of any loop at joints held at given values (one solve per --theta1 value)."""
-    from loopmodes.analysis.solve import solve_general
-    from loopmodes.views.text_output import general_solutions_text
-
-    if args.input:
-        sets = [_inputs(mech, args.input)]
-    else:
-        sets = [{"theta1": math.radians(v)} for v in args.theta1]
-    results = [solve_general(mech, given, deadline=args.deadline) for given in sets]
-    if args.json:
-        print(json.dumps([r.to_json() for r in results], indent=1))
-    else:
-        print("\n\n".join(general_solutions_text(mech, r) for r in results))
-    return 0
+@contextlib.contextmanager
+def _flag(flag: str):
+    """Name the command-line flag in input errors the library attributes to its inputs."""
+    try:
+        yield
+    except InputError as exc:
+        if exc.source not in (None, "inputs"):
+            raise
+        raise InputError(exc.message, source=flag) from None
 
 
 def _inputs(mech: Mechanism, items: list[str]) -> dict[str, float]:
@@ -584,23 +586,15 @@ def _export_configurations(mech: Mechanism, args) -> list[np.ndarray]:
     """Closing configurations to export, radians; InputError if none closes the loop."""
     import numpy as np
 
-    from loopmodes.analysis.solve import solve_general
-    from loopmodes.families.rrrrs.modes import qme_applies
-    from loopmodes.families.rrrrs.solver import solve
     from loopmodes.kinematics.projection import onto_loop
+    from loopmodes.solving import solve
 
     if args.theta is not None:
         given = onto_loop(mech, _joint_values(mech, args.theta, "--theta"), source="--theta")
         return [np.array(given.theta[0])]
     theta1 = np.radians(np.asarray(args.theta1 if args.theta1 else [0.0], dtype=float))
-    if qme_applies(mech):
-        configs = list(solve(mech, theta1, deadline=args.deadline).all_configurations())
-    else:
-        configs = [
-            np.array(theta)
-            for value in theta1
-            for theta in solve_general(mech, {"theta1": float(value)}, deadline=args.deadline).theta
-        ]
+    with _flag("--theta1"):
+        configs = list(solve(mech, {"theta1": theta1}, deadline=args.deadline).all_configurations())
     if not configs:
         raise InputError(
             "no configuration closes the loop at these theta1 (try 'loopmodes analyze' to "

@@ -177,7 +177,7 @@ def local_mobility(
     theta = np.asarray(theta, dtype=float)
     if theta.shape != (mechanism.n_joints,):
         raise InputError(
-            f"expected {mechanism.n_joints} joint angles, got {theta.size}", source="--theta"
+            f"expected {mechanism.n_joints} joint angles, got {theta.size}", field="theta"
         )
     return local_mobilities(mechanism, theta[None, :], radius=radius, seed=seed)[0]
 
@@ -200,7 +200,7 @@ def local_mobilities(
     """
     thetas = np.asarray(thetas, dtype=float).reshape(-1, mechanism.n_joints)
     if not np.all(np.isfinite(thetas)):
-        raise InputError("joint angles must be finite numbers", source="--theta")
+        raise InputError("joint angles must be finite numbers", field="theta")
     scale = mechanism.length_scale
     residuals = np.linalg.norm(closure_residual(mechanism, thetas), axis=-1)
     off = residuals > CLOSURE_TOLERANCE * scale
@@ -214,8 +214,8 @@ def local_mobilities(
                 f"theta = [{deg}] deg does not close the loop (residual {residual:.3g}, and "
                 f"the nearest closing configuration found is more than {PROJECTION_LIMIT:g} "
                 "away); local mobility is defined on configurations of the mechanism (e.g. "
-                "from 'loopmodes solve')",
-                source="--theta",
+                "from loopmodes.solve)",
+                field="theta",
             )
         thetas = thetas.copy()
         thetas[off] = moved.theta

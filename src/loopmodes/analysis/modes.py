@@ -21,6 +21,7 @@ from loopmodes.analysis.engines import (
 )
 from loopmodes.analysis.general import find_modes_general
 from loopmodes.analysis.result import ModeAnalysis
+from loopmodes.errors import InputError
 from loopmodes.families.rrrrs.modes import ENGINES as RRRRS_ENGINES
 from loopmodes.families.rrrrs.modes import (
     StructuredEngine,
@@ -75,14 +76,12 @@ def find_modes(
 
     Raises
     ------
-    ValueError
-        If ``engine`` is unknown.
     InputError
-        If ``engine="structured"`` is asked of a loop that is not an RRRRS, or the loop
-        cannot close anywhere.
+        If ``engine`` is unknown, if ``engine="structured"`` is asked of a loop that is not
+        an RRRRS, or if the loop cannot close anywhere.
     """
     if engine not in ENGINES:
-        raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
+        raise InputError(f"expected one of {', '.join(ENGINES)}, got {engine!r}", source="engine")
     if deadline is None:
         deadline = Deadline.after(DEFAULT_TIMEOUT)
     else:
@@ -106,11 +105,9 @@ def find_modes(
             reason = numerical_failure("the structured route", exc).rsplit(";", 1)[0]
             return _general_core(mechanism, reason, deadline, progress)
     if engine == "structured":
-        from loopmodes.errors import InputError
-
         raise InputError(
             "the structured engine treats RRRRS loops only (4 revolute joints and a "
-            "spherical closure); use --engine auto",
+            "spherical closure); engine='auto' chooses a route for any loop",
             source=mechanism.source,
         )
     return find_modes_general(

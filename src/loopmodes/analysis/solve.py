@@ -24,6 +24,7 @@ from fractions import Fraction
 
 import numpy as np
 import sympy as sp
+from numpy.typing import ArrayLike
 
 from loopmodes.algebra.decompose import minimal_primes
 from loopmodes.algebra.msolve import (
@@ -112,6 +113,129 @@ class GeneralSolutions:
             "length_scale": self.length_scale,
             "notes": list(self.notes),
         }
+
+
+@dataclass(frozen=True)
+class GeneralBatch:
+    """The real configurations at each of N input points (`solve_inputs`).
+
+    Attributes
+    ----------
+    inputs : dict of str to numpy.ndarray
+        The given values by joint variable name, each of shape (N,).
+    results : tuple of GeneralSolutions
+        One per input point, in order.
+    tolerance : float
+        Closure tolerance relative to ``length_scale``.
+    length_scale : float
+    n_joints : int
+    """
+
+    inputs: dict[str, np.ndarray]
+    results: tuple[GeneralSolutions, ...]
+    tolerance: float
+    length_scale: float
+    n_joints: int
+
+    def __len__(self) -> int:
+        return len(self.results)
+
+    def __getitem__(self, n: int) -> GeneralSolutions:
+        return self.results[n]
+
+    @property
+    def count(self) -> np.ndarray:
+        """Number of configurations listed at each input point, shape (N,)."""
+        return np.array([len(r) for r in self.results], dtype=np.int64)
+
+    def configurations(self, n: int) -> np.ndarray:
+        """The configurations listed at input point ``n``, shape (count[n], n_joints)."""
+        return self.results[n].theta
+
+    def all_configurations(self) -> np.ndarray:
+        """Every configuration listed, input point after input point.
+
+        Returns
+        -------
+        numpy.ndarray, shape (sum(count), n_joints)
+        """
+        return np.concatenate([np.zeros((0, self.n_joints)), *(r.theta for r in self.results)])
+
+    def to_json(self) -> list[dict]:
+        """One plain dict per input point (radians)."""
+        return [r.to_json() for r in self.results]
+
+
+def solve_inputs(
+    mechanism: Mechanism,
+    inputs: Mapping[str, ArrayLike],
+    *,
+    deadline: Deadline | None = None,
+    samples: int = 8,
+) -> GeneralBatch:
+    """`solve_general` at each of N input points, under one deadline.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    inputs : mapping of str to array_like
+        Joint variable name -> value or values (radians or length units); the values are
+        broadcast together to N input points.
+    deadline : Deadline, optional
+        For all the points together (default `loopmodes.limits.DEFAULT_TIMEOUT` s).
+    samples : int
+        Sample configurations wanted where a fibre is positive-dimensional.
+
+    Returns
+    -------
+    GeneralBatch
+
+    Raises
+    ------
+    InputError
+        For no input, an unknown joint name, a non-finite value or values of shapes that
+        do not broadcast to one axis.
+    AnalysisError
+        If the loop equations are not exact.
+    """
+    if not inputs:
+        raise InputError(
+            "no input joint given; expected joint values by name, e.g. {'theta1': 0.5}",
+            source="inputs",
+        )
+    names = list(inputs)
+    try:
+        values = np.broadcast_arrays(*(np.asarray(inputs[k], dtype=float) for k in names))
+    except (TypeError, ValueError) as exc:
+        raise InputError(
+            f"expected numbers, or arrays of one common length, for {', '.join(names)} ({exc})",
+            source="inputs",
+        ) from None
+    values = [np.atleast_1d(v) for v in values]
+    if values[0].ndim != 1:
+        raise InputError(
+            f"expected a number or a 1-D array per joint, got shape {values[0].shape}",
+            source="inputs",
+        )
+    columns = dict(zip(names, values, strict=True))
+    check_inputs(mechanism, {k: float(v[0]) if len(v) else 0.0 for k, v in columns.items()})
+    for name, column in columns.items():
+        if not np.all(np.isfinite(column)):
+            raise InputError("expected finite numbers", source="inputs", field=name)
+    deadline = deadline or Deadline.after(DEFAULT_TIMEOUT)
+    points = range(len(values[0]))
+    results = tuple(
+        solve_general(mechanism, {k: float(v[n]) for k, v in columns.items()},
+                      deadline=deadline, samples=samples)
+        for n in points
+    )  # fmt: skip
+    return GeneralBatch(
+        inputs=columns,
+        results=results,
+        tolerance=CLOSURE_TOLERANCE,
+        length_scale=mechanism.length_scale,
+        n_joints=mechanism.n_joints,
+    )
 
 
 def check_inputs(mechanism: Mechanism, inputs: Mapping[str, float]) -> dict[str, float]:

@@ -133,7 +133,7 @@ def polish(mechanism: Mechanism, theta) -> np.ndarray:
     return np.where(better[:, None], result.theta, theta)
 
 
-def onto_loop(mechanism: Mechanism, theta, *, source: str = "--theta") -> Projection:
+def onto_loop(mechanism: Mechanism, theta, *, source: str = "theta") -> Projection:
     """A configuration given by a user, projected onto the loop, or refused if far off.
 
     Parameters
@@ -142,7 +142,7 @@ def onto_loop(mechanism: Mechanism, theta, *, source: str = "--theta") -> Projec
     theta : array_like, shape (n,)
         Joint variables (radians; length units at prismatic joints).
     source : str
-        Where the configuration came from, for the message.
+        Where the configuration came from, for the message (the CLI gives its flag).
 
     Returns
     -------

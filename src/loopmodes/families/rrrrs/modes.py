@@ -43,7 +43,8 @@ from loopmodes.families.rrrrs.describe import (
     with_meetings,
 )
 from loopmodes.families.rrrrs.pieces import KINDS, Piece
-from loopmodes.families.rrrrs.qme import qme_degeneracy
+from loopmodes.families.rrrrs.qme import is_rrrrs, qme_degeneracy
+from loopmodes.families.rrrrs.qme import qme_applies as qme_applies  # re-exported
 from loopmodes.families.rrrrs.sampling import sample_pieces
 from loopmodes.families.rrrrs.structured import (
     StructuredDecomposition,
@@ -356,21 +357,6 @@ def _complex_components(decomposition: StructuredDecomposition, samples) -> tupl
             reason = f"{len(keys) - len(real)} of its {len(keys)} conjugate pieces are not real"
         out.append(ComplexComponent(c.index, c.dimension, c.kind, c.equations, reason))
     return tuple(out)
-
-
-def is_rrrrs(mechanism: Mechanism) -> bool:
-    """Four revolute joints closed by a spherical joint: the family of this route."""
-    return (
-        mechanism.n_joints == 4
-        and mechanism.dh.all_revolute
-        and mechanism.closure.type == "spherical"
-    )
-
-
-def qme_applies(mechanism: Mechanism) -> bool:
-    """An RRRRS without an idle joint (`qme.qme_degeneracy`): the paper's QME method, the
-    RRRRS solver and the structured route treat it."""
-    return is_rrrrs(mechanism) and qme_degeneracy(mechanism) is None
 
 
 @dataclass(frozen=True)

@@ -89,21 +89,39 @@ def chain_values(mechanism: Mechanism, *, exact: bool = False) -> ChainValues:
     )
 
 
+def is_rrrrs(mechanism: Mechanism) -> bool:
+    """Four revolute joints closed by a spherical joint: the family of this method."""
+    return (
+        mechanism.n_joints == 4
+        and mechanism.dh.all_revolute
+        and mechanism.closure.type == "spherical"
+    )
+
+
+def qme_applies(mechanism: Mechanism) -> bool:
+    """An RRRRS without an idle joint (`qme_degeneracy`): the paper's QME method, the
+    RRRRS solver and the structured route treat it."""
+    return is_rrrrs(mechanism) and qme_degeneracy(mechanism) is None
+
+
 def check_rrrrs(mechanism: Mechanism) -> None:
     """Raise `InputError` unless the mechanism is an RRRRS the QME method can treat."""
-    if mechanism.n_joints != 4:
+    if not is_rrrrs(mechanism):
+        kinds = "".join("R" if r else "P" for r in mechanism.dh.revolute)
+        closure = mechanism.closure.type
         raise InputError(
-            f"the quartic motion equation needs exactly 4 revolute joints, "
-            f"this mechanism has {mechanism.n_joints}",
+            "the quartic motion equation needs an RRRRS loop, exactly 4 revolute joints "
+            f"closed by a spherical joint; this mechanism is {kinds} with a {closure} "
+            "closure (loopmodes.solve and loopmodes.find_modes treat any loop)",
             source=mechanism.source,
-            field="joints",
+            field="joints" if mechanism.n_joints != 4 or "P" in kinds else "closure.type",
         )
     degenerate = qme_degeneracy(mechanism)
     if degenerate is not None:
         reason, field = degenerate
         raise InputError(
-            f"{reason}: the quartic motion equation does not apply (the general solver does: "
-            "solve --input theta1=VALUE; analyze uses the general core)",
+            f"{reason}: the quartic motion equation does not apply (loopmodes.solve "
+            "answers with the general solver, loopmodes.find_modes with the general core)",
             source=mechanism.source,
             field=field,
         )
