@@ -29,6 +29,7 @@ demo: $(VENV)/.demo-installed
 test: $(VENV)/.test-installed
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
+	$(BIN)/python -m mypy
 	$(BIN)/python -m pytest
 
 lint: $(VENV)/.test-installed
@@ -43,4 +44,4 @@ bench: $(VENV)/.demo-installed
 	$(BIN)/python benchmarks/bench_inside_modes.py
 
 clean:
-	rm -rf $(VENV) $(OUT) build src/*.egg-info .pytest_cache .ruff_cache
+	rm -rf $(VENV) $(OUT) build src/*.egg-info .pytest_cache .ruff_cache .mypy_cache

@@ -12,6 +12,7 @@ here from the loop's forward kinematics.
 from __future__ import annotations
 
 import importlib.resources
+import inspect
 
 import numpy as np
 import pytest
@@ -147,3 +148,14 @@ def test_public_api_errors_are_input_errors_without_command_line_flags(call, mat
 
 def test_the_package_says_it_is_typed():
     assert importlib.resources.files("loopmodes").joinpath("py.typed").is_file()
+
+
+def test_every_public_function_is_annotated():
+    for name in loopmodes.__all__:
+        obj = getattr(loopmodes, name)
+        if not inspect.isfunction(obj):
+            continue
+        signature = inspect.signature(obj)
+        bare = [p for p, v in signature.parameters.items() if v.annotation is v.empty]
+        assert bare == [], f"loopmodes.{name}: parameters without a type: {bare}"
+        assert signature.return_annotation is not signature.empty, f"loopmodes.{name}"

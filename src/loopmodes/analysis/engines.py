@@ -58,7 +58,7 @@ import threading
 import time
 from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, as_completed, wait
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
@@ -77,6 +77,9 @@ from loopmodes.analysis.engine_names import AUTO_ORDER
 from loopmodes.errors import AnalysisError
 from loopmodes.limits import Deadline, ProcessClock, TimeLimitExceeded
 from loopmodes.model.mechanism import Mechanism
+
+if TYPE_CHECKING:
+    from loopmodes.analysis.result import ModeAnalysis
 
 RACE_SHARE = 0.5
 """Share of the time left that the whole race may take, so that the numerical route, if it
@@ -144,12 +147,16 @@ class Components:
 class Engine(Protocol):
     """An engine of the registry."""
 
-    name: str
+    @property
+    def name(self) -> str:
+        """The engine's name, one of `loopmodes.analysis.engine_names.AUTO_ORDER`."""
 
     def supports(self, mechanism: Mechanism, ideal: LoopIdeal | None) -> str | None:
         """None if the engine can treat the mechanism, else the reason it cannot."""
 
-    def run(self, mechanism: Mechanism, ideal: LoopIdeal, deadline: Deadline) -> Components:
+    def run(
+        self, mechanism: Mechanism, ideal: LoopIdeal, deadline: Deadline
+    ) -> Components | ModeAnalysis:
         """Decompose the configuration set (raises `EngineDeclined`, `TimeLimitExceeded`).
 
         An engine that assembles its own modes (the RRRRS structured route, whose
@@ -172,7 +179,9 @@ class MsolveRigidity:
     def supports(self, mechanism: Mechanism, ideal: LoopIdeal | None) -> str | None:
         return "the loop equations are not exact (not algebraic)" if ideal is None else None
 
-    def run(self, mechanism: Mechanism, ideal: LoopIdeal, deadline: Deadline) -> Components:
+    def run(
+        self, mechanism: Mechanism, ideal: LoopIdeal, deadline: Deadline
+    ) -> Components | ModeAnalysis:
         try:
             solutions = ring_real_solutions(
                 ideal.generators, ideal.ring, timeout=_seconds(deadline), parametrize=True
@@ -550,7 +559,9 @@ class WitnessSlice:
     def supports(self, mechanism: Mechanism, ideal: LoopIdeal | None) -> str | None:
         return "the loop equations are not exact (not algebraic)" if ideal is None else None
 
-    def run(self, mechanism: Mechanism, ideal: LoopIdeal, deadline: Deadline) -> Components:
+    def run(
+        self, mechanism: Mechanism, ideal: LoopIdeal, deadline: Deadline
+    ) -> Components | ModeAnalysis:
         try:
             outline = witness_outline(ideal, timeout=_seconds(deadline))
         except MsolveError as exc:

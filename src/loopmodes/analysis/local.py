@@ -33,6 +33,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from loopmodes.errors import InputError
 from loopmodes.kinematics.forward import closure_residual
@@ -151,7 +152,7 @@ class LocalMobility:
 
 
 def local_mobility(
-    mechanism: Mechanism, theta, *, radius: float = RADIUS, seed: int = 0
+    mechanism: Mechanism, theta: ArrayLike, *, radius: float = RADIUS, seed: int = 0
 ) -> LocalMobility:
     """First-order and higher-order local mobility at a configuration.
 
@@ -253,7 +254,7 @@ def local_mobilities(
             # is there a manifold of dimension n - rank (the traces of a branch of
             # dimension >= 3 on the sphere are surfaces the clustering below cannot tell).
             kernel = np.linalg.svd(loop_jacobian(mechanism, theta))[2][ranks[k] :]
-            branches = (LocalBranch(first, kernel),)
+            branches: tuple[LocalBranch, ...] = (LocalBranch(first, kernel),)
         else:
             branches = _branches(theta, points[mine], dofs[mine], radius)
         local = max((b.dimension for b in branches), default=0)
@@ -560,12 +561,12 @@ def _single_linkage(points: np.ndarray, link: float) -> list[np.ndarray]:
     for i in range(n):
         if labels[i] >= 0:
             continue
-        stack = [i]
+        stack: list[int] = [i]
         labels[i] = current
         while stack:
             j = stack.pop()
             for k in np.flatnonzero((distance[j] < link) & (labels < 0)):
                 labels[k] = current
-                stack.append(k)
+                stack.append(int(k))
         current += 1
     return [points[labels == c] for c in range(current)]

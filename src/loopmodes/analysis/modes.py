@@ -12,6 +12,8 @@ structured engine in its registry. Both return the same `loopmodes.analysis.resu
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
+from typing import Any
 
 from loopmodes.analysis.engine_names import ENGINES
 from loopmodes.analysis.engines import (
@@ -44,8 +46,8 @@ def find_modes(
     engine: str = "auto",
     deadline: Deadline | None = None,
     timeout: float = 60.0,
-    progress=None,
-    **rrrrs_options,
+    progress: Callable[[str], object] | None = None,
+    **rrrrs_options: Any,
 ) -> ModeAnalysis:
     """Every motion mode, transition and isolated configuration of a single loop.
 

@@ -205,13 +205,13 @@ def solve_inputs(
         )
     names = list(inputs)
     try:
-        values = np.broadcast_arrays(*(np.asarray(inputs[k], dtype=float) for k in names))
+        broadcast = np.broadcast_arrays(*(np.asarray(inputs[k], dtype=float) for k in names))
     except (TypeError, ValueError) as exc:
         raise InputError(
             f"expected numbers, or arrays of one common length, for {', '.join(names)} ({exc})",
             source="inputs",
         ) from None
-    values = [np.atleast_1d(v) for v in values]
+    values = [np.atleast_1d(v) for v in broadcast]
     if values[0].ndim != 1:
         raise InputError(
             f"expected a number or a 1-D array per joint, got shape {values[0].shape}",

@@ -10,6 +10,7 @@ closure, the pose error of T_1 ... T_n against I for a rigid one.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from loopmodes.kinematics.chain import dh_matrix
 from loopmodes.model.mechanism import DHTable, Mechanism
@@ -196,7 +197,7 @@ def closure_residual(mechanism: Mechanism, theta: np.ndarray) -> np.ndarray:
     return dh.closure.residual(end_pose(dh, theta), mechanism.length_scale)
 
 
-def loop_residual(mechanism: Mechanism, theta: np.ndarray) -> np.ndarray:
+def loop_residual(mechanism: Mechanism, theta: ArrayLike) -> np.ndarray:
     """Norm of the closure residual: by how much the loop fails to close.
 
     Parameters
@@ -210,6 +211,7 @@ def loop_residual(mechanism: Mechanism, theta: np.ndarray) -> np.ndarray:
     numpy.ndarray, shape (...)
         Length units (|O_n - S| for a spherical closure).
     """
+    theta = np.asarray(theta, dtype=float)
     return np.linalg.norm(closure_residual(mechanism, theta), axis=-1)
 
 

@@ -34,6 +34,7 @@ in its numeric view (`Mechanism.dh.closure`); the methods work on either.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar, Literal
 
 import numpy as np
 
@@ -53,7 +54,7 @@ class SphericalClosure:
 
     center: tuple
 
-    type = "spherical"
+    type: ClassVar[Literal["spherical"]] = "spherical"
     conditions = 3
     independent_rows = (0, 1, 2)
 
@@ -115,7 +116,7 @@ class SphericalClosure:
 class RigidClosure:
     """The last frame coincides with the base frame: T_1 ... T_n = I."""
 
-    type = "rigid"
+    type: ClassVar[Literal["rigid"]] = "rigid"
     conditions = 6
     independent_rows = (0, 1, 2, 10, 5, 6)
     """Position, then the entries (2, 1), (0, 2), (1, 0) of R - I: at R = I the derivative

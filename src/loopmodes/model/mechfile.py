@@ -164,6 +164,7 @@ def parse_mechanism(text: str, *, source: str = "<string>") -> Mechanism:
             "closure.type", f"expected one of {', '.join(CLOSURE_TYPES)}, got {kind!r}{suggestion}"
         )
     center = closure_data.get("center")
+    closure: SphericalClosure | RigidClosure
     if kind == "rigid":
         if center is not None:
             raise fail(

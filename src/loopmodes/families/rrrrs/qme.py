@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import sympy as sp
+from numpy.typing import ArrayLike
 
 from loopmodes.errors import InputError
 from loopmodes.model.mechanism import Mechanism
@@ -217,7 +218,7 @@ def quartic_from_trig(zeta, beta0, beta1, beta2, beta3, beta4):
     )
 
 
-def qme_coefficients(mechanism: Mechanism, theta1) -> np.ndarray:
+def qme_coefficients(mechanism: Mechanism, theta1: ArrayLike) -> np.ndarray:
     """Coefficients phi_0..phi_4 of the QME at given input angles.
 
     Parameters

@@ -42,6 +42,7 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from loopmodes.errors import AnalysisError
 from loopmodes.families.rrrrs.candidates import (
@@ -240,7 +241,7 @@ class SolverSetup:
 
 def solve(
     mechanism: Mechanism,
-    theta1,
+    theta1: ArrayLike,
     *,
     tolerance: float = TOLERANCE,
     vanishing: VanishingSet | None = None,
@@ -383,7 +384,7 @@ def _allocate(theta1: np.ndarray, setup: SolverSetup, shared: bool = False) -> S
     """
     n = len(theta1)
     layout = [(name, (n, *shape), dtype) for name, (shape, dtype) in _ROW_LAYOUT.items()]
-    arrays = {}
+    arrays: dict[str, np.ndarray] = {}
     if shared:
         sizes = [int(np.prod(shape)) * np.dtype(dtype).itemsize for _, shape, dtype in layout]
         padded = [(size + 63) // 64 * 64 for size in sizes]
@@ -475,6 +476,7 @@ def prepare(
     dh = mechanism.dh
     scale = mechanism.length_scale
     q3, a3 = abs(float(dh.sin_alpha[2])), abs(float(dh.a[2])) / scale
+    generators: tuple[str, ...]
     if q3 == 0:
         case, generators = "parallel34", ("parallel34",)
     elif a3 == 0:
@@ -886,16 +888,16 @@ def reach(
         length_scale=setup.length_scale,
         deadline=deadline,
     )
-    if result.closes:
+    if result.closes and result.configuration is not None:
         # verified by forward kinematics like every configuration `solve` reports
         theta = result.configuration
         x, y, z = end_position_joints(setup.dh, list(np.cos(theta)), list(np.sin(theta)))
-        residual = float(np.linalg.norm(np.array([x, y, z]) - setup.dh.center))
-        if residual > tolerance * setup.length_scale:
+        distance = float(np.linalg.norm(np.array([x, y, z]) - setup.dh.center))
+        if distance > tolerance * setup.length_scale:
             return Reach(
-                None, None, residual, result.route + "; not confirmed by forward kinematics"
+                None, None, distance, result.route + "; not confirmed by forward kinematics"
             )
-        result = dataclasses.replace(result, distance=residual)
+        result = dataclasses.replace(result, distance=distance)
     return result
 
 

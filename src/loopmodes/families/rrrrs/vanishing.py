@@ -13,6 +13,7 @@ says so (`VanishingSet.method`, `VanishingSet.note`).
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
 
@@ -339,7 +340,7 @@ def limit_quartics(mechanism: Mechanism, vanishing: VanishingSet) -> np.ndarray:
     return np.divide(out, norms, out=np.zeros_like(out), where=norms > 0)
 
 
-def _exact_limit(polys: list[sp.Poly], point: VanishingPoint) -> np.ndarray:
+def _exact_limit(polys: Sequence[sp.Poly], point: VanishingPoint) -> np.ndarray:
     domain = next((p.domain for p in polys if not p.is_zero), sp.QQ)
     if point.u_exact == "oo":
         # u = oo: use v = 1/u, P~(v) = v^8 P(1/v), and the point v = 0.
