@@ -803,7 +803,7 @@ def _pack(theta1, cosines, sines, residual, valid, free, folded, phi, setup, out
         source = np.sort(np.stack(key, axis=1), axis=1)[:, :MAX_SOLUTIONS] % count
     flat = source * n + np.arange(n)[:, None]
     ok = np.take(valid.ravel(), flat)
-    np.sum(ok, axis=1, out=out.count)
+    np.minimum(np.add.reduce(valid, axis=0, dtype=np.int64), MAX_SOLUTIONS, out=out.count)
     slots = np.flatnonzero(ok)  # kept slots of the (n, 4) table, row-major
     row, slot = slots // MAX_SOLUTIONS, slots % MAX_SOLUTIONS
     picked = flat.ravel()[slots]  # their candidates, as indices into the (C, n) arrays
