@@ -9,6 +9,7 @@ Typical use, in a package's ``__init__.py``::
 from __future__ import annotations
 
 import importlib
+import sys
 from collections.abc import Callable, Mapping
 
 
@@ -36,7 +37,12 @@ def lazy_exports(
         module = table.get(name)
         if module is None:
             raise AttributeError(f"module {package!r} has no attribute {name!r}")
-        return getattr(importlib.import_module(module), name)
+        value = getattr(importlib.import_module(module), name)
+        # Kept in the package: where the name is also a submodule's (``analysis.analyze``),
+        # importing that submodule has just bound the name to the module, which ``from
+        # package import name`` would then return instead of the function.
+        setattr(sys.modules[package], name, value)
+        return value
 
     def __dir__() -> list[str]:
         return sorted(table)
