@@ -805,19 +805,20 @@ def _pack(theta1, cosines, sines, residual, valid, free, folded, phi, setup, out
     ok = np.take(valid.ravel(), flat)
     np.minimum(np.add.reduce(valid, axis=0, dtype=np.int64), MAX_SOLUTIONS, out=out.count)
     slots = np.flatnonzero(ok)  # kept slots of the (n, 4) table, row-major
-    row, slot = slots // MAX_SOLUTIONS, slots % MAX_SOLUTIONS
     picked = flat.ravel()[slots]  # their candidates, as indices into the (C, n) arrays
     kept = np.empty((len(slots), 4))
-    kept[:, 0] = _in_range(theta1)[row]
+    kept[:, 0] = _in_range(theta1)[slots // MAX_SOLUTIONS]
     for k in range(1, 4):
         kept[:, k] = np.arctan2(sines[k].ravel()[picked], cosines[k].ravel()[picked])
     kept[kept == -np.pi] = np.pi  # atan2 gives -pi for (-1, -0.0); range is (-pi, pi]
-    out.theta.fill(np.nan)
-    out.theta[row, slot] = kept
-    out.residual.fill(np.nan)
-    out.residual[row, slot] = residual.ravel()[picked]
-    out.theta3_free.fill(False)
-    out.theta3_free[row, slot] = np.broadcast_to(folded, valid.shape).ravel()[picked]
+    # The output arrays are C-contiguous (`_allocate`, `_slice`): reshape gives views.
+    for array, values, empty in (
+        (out.theta.reshape(-1, 4), kept, np.nan),
+        (out.residual.reshape(-1), residual.ravel()[picked], np.nan),
+        (out.theta3_free.reshape(-1), np.broadcast_to(folded, valid.shape).ravel()[picked], 0),
+    ):
+        array.fill(empty)
+        array[slots] = values
     out.theta2_free[:] = free
     np.stack(phi, axis=-1, out=out.coefficients)
     return out
