@@ -31,6 +31,7 @@ bounded and both cores are used.
 
 from __future__ import annotations
 
+import ctypes
 import dataclasses
 import itertools
 import mmap
@@ -319,7 +320,11 @@ def solve_prepared(setup: SolverSetup, theta1) -> Solutions:
 def _fill_forked(
     setup: SolverSetup, theta1: np.ndarray, out: Solutions, workers: int, deadline: Deadline
 ) -> None:
-    """Solve contiguous parts of ``theta1`` in forked processes writing into ``out``."""
+    """Solve contiguous parts of ``theta1`` in forked processes writing into ``out``.
+
+    This process only waits: the workers tune their own memory allocator (`_keep_heap`),
+    which this process, the caller's, must not.
+    """
     bounds = np.linspace(0, len(theta1), workers + 1).astype(int)
     context = multiprocessing.get_context("fork")
     children = [
@@ -328,15 +333,15 @@ def _fill_forked(
             args=(os.getpid(), setup, theta1, out, lo, hi, deadline),
             daemon=True,
         )
-        for lo, hi in itertools.pairwise(bounds[1:])
+        for lo, hi in itertools.pairwise(bounds)
     ]
-    for child in children:
-        child.start()
     try:
-        _fill_range(setup, theta1, out, bounds[0], bounds[1], deadline)
+        for child in children:
+            child.start()
     finally:
         for child in children:
-            child.join()
+            if child.pid is not None:
+                child.join()
     deadline.check("solve")
     failed = [c.exitcode for c in children if c.exitcode != 0]
     if failed:
@@ -346,7 +351,30 @@ def _fill_forked(
 def _fill_range_child(parent: int, *args) -> None:
     """`_fill_range` in a forked worker that dies with its parent (process id ``parent``)."""
     die_with_parent(parent)
+    _keep_heap()
     _fill_range(*args)
+
+
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3  # glibc's mallopt parameters
+
+
+def _keep_heap() -> None:
+    """In a forked worker (a process of our own that ends with its job): let the C
+    allocator keep freed memory for reuse instead of returning it to the system.
+
+    Each chunk allocates and frees tens of megabytes of temporaries; by default glibc
+    gives arrays of 128 KiB and more their own mappings and trims the heap as they are
+    freed, so every chunk faults its memory in again (in a forked worker, after
+    copy-on-write faults on the heap it inherited). This tripled the page faults of a
+    worker (79,000 instead of 29,600 for 500,000 input angles, a third of its time on a
+    virtual machine). Without glibc (no mallopt) nothing is changed.
+    """
+    try:
+        mallopt = ctypes.CDLL(None).mallopt
+    except (OSError, AttributeError):
+        return
+    mallopt(_M_MMAP_THRESHOLD, 32 << 20)  # glibc's largest: arrays below it share the heap
+    mallopt(_M_TRIM_THRESHOLD, 1 << 30)
 
 
 def _fill_range(
