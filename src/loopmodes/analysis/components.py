@@ -32,6 +32,7 @@ from functools import cached_property
 
 from loopmodes.algebra.evaluate import NumericPolynomial, numeric_polynomial
 from loopmodes.algebra.ring import Ring
+from loopmodes.algebra.torus_circuits import ExactCircuits
 
 ROUTES = ("singular", "elimination", "modular", "msolve", "witness", "structured", "numerical")
 
@@ -67,6 +68,16 @@ class Component:
         where the component itself is singular (`loopmodes.algebra.singular_locus`);
         ``()`` for a component known to be smooth; None where the route does not give
         them.
+    singular_criterion : str
+        How ``singular_equations`` were obtained: ``""`` (the component's own singular
+        locus, Jacobian criterion) or ``"twist"`` (where the loop's twist Jacobian drops
+        below the rank the component's dimension allows: its singular points, its meetings
+        with other components and the points where the first-order DOF rises on a smooth
+        branch, `loopmodes.algebra.twist_jacobian`).
+    circuits : ExactCircuits or None
+        The real circuits of a 1-DOF component counted exactly
+        (`loopmodes.algebra.torus_circuits`); None where they are not (then they are
+        counted by tracing).
     """
 
     index: int
@@ -79,6 +90,8 @@ class Component:
     notes: tuple[str, ...] = ()
     certificate: str = ""
     singular_equations: tuple[str, ...] | None = None
+    singular_criterion: str = ""
+    circuits: ExactCircuits | None = None
 
     def __post_init__(self) -> None:
         if self.route not in ROUTES:

@@ -38,8 +38,6 @@ from typing import ClassVar, Literal
 
 import numpy as np
 
-CLOSURE_TYPES = ("spherical", "rigid")
-
 
 @dataclass(frozen=True)
 class SphericalClosure:
