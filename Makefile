@@ -33,6 +33,7 @@ demo: $(VENV)/.demo-installed
 test: $(VENV)/.test-installed
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
+	$(BIN)/python -m mypy
 	$(BIN)/python -m pytest
 
 # The documentation site, offline, warnings as errors; its commands, notebook and
@@ -55,5 +56,5 @@ bench: $(VENV)/.demo-installed
 	$(BIN)/python benchmarks/bench_inside_modes.py
 
 clean:
-	rm -rf $(VENV) $(OUT) build src/*.egg-info .pytest_cache .ruff_cache \
+	rm -rf $(VENV) $(OUT) build src/*.egg-info .pytest_cache .ruff_cache .mypy_cache \
 		docs/_build docs/_generated docs/generated

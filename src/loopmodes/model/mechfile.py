@@ -26,6 +26,7 @@ Every problem is reported as an `InputError` naming the file and the field.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 
 import sympy as sp
@@ -102,6 +103,7 @@ def parse_mechanism(text: str, *, source: str = "<string>") -> Mechanism:
     joints = [_joint(row, f"joints[{i}]", unit, value, fail) for i, row in enumerate(rows, 1)]
 
     closure_data = data["closure"]
+    closure: SphericalClosure | RigidClosure
     if closure_data["type"] == "rigid":
         closure = RigidClosure()
     else:
@@ -133,7 +135,7 @@ def _joint(row: dict, where: str, unit: str, value, fail) -> Joint:
     return Joint(alpha=alpha, a=a, d=sp.Integer(0), theta=theta, kind="prismatic")
 
 
-def _parameters(raw: object, fail) -> dict[str, sp.Expr]:
+def _parameters(raw: Mapping[str, object], fail) -> dict[str, sp.Expr]:
     values: dict[str, sp.Expr] = {}
     for name, item in raw.items():
         if not name.isidentifier() or name in CONSTANTS or name in FUNCTIONS:

@@ -31,6 +31,7 @@ bounded and both cores are used.
 
 from __future__ import annotations
 
+import ctypes
 import dataclasses
 import itertools
 import mmap
@@ -42,6 +43,7 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from loopmodes.errors import AnalysisError
 from loopmodes.families.rrrrs.candidates import (
@@ -94,6 +96,17 @@ PROCESS_MIN = 1 << 18
 _POLISH_ABOVE = 1e-11  # relative residual above which a candidate is polished
 _DUPLICATE = 1e-7  # rad: candidates this close in every joint are one configuration
 _FIBRE_GRID = 64  # theta_2 values tried where the QME vanishes
+_ROW_LAYOUT = {
+    "theta": ((MAX_SOLUTIONS, 4), np.float64),
+    "residual": ((MAX_SOLUTIONS,), np.float64),
+    "count": ((), np.int64),
+    "theta2_free": ((), np.bool_),
+    "theta3_free": ((MAX_SOLUTIONS,), np.bool_),
+    "coefficients": ((5,), np.float64),
+}
+"""The per-input-angle arrays of `Solutions`: shape after the first axis, dtype."""
+_ROW_FIELDS = tuple(_ROW_LAYOUT)
+_DEFER_AT_MOST = 16  # polishing is deferred for at most one input angle in this many
 
 
 @dataclass(frozen=True)
@@ -229,7 +242,7 @@ class SolverSetup:
 
 def solve(
     mechanism: Mechanism,
-    theta1,
+    theta1: ArrayLike,
     *,
     tolerance: float = TOLERANCE,
     vanishing: VanishingSet | None = None,
@@ -267,26 +280,22 @@ def solve(
     deadline = deadline or Deadline.none()
     setup = prepare(mechanism, tolerance, vanishing)
     n = len(theta1)
-    out = _allocate(theta1, setup)
-
-    def run(start: int) -> None:
-        deadline.check("solve")
-        stop = start + CHUNK
-        _solve_chunk(setup, theta1[start:stop], out=_slice(out, start, stop))
-
-    starts = range(0, n, CHUNK)
-    workers = workers or os.cpu_count() or 1
-    if workers == 1 or n <= CHUNK:
-        for start in starts:
-            run(start)
+    workers = min(workers or os.cpu_count() or 1, -(-n // CHUNK) or 1)
+    if workers == 1:
+        out = _allocate(theta1, setup)
+        _fill_range(setup, theta1, out, 0, n, deadline)
     elif n >= PROCESS_MIN and sys.platform == "linux":
         # Large batches: forked workers write into shared memory. Threads scale poorly
         # here (much of the work holds the GIL), processes nearly linearly.
         out = _allocate(theta1, setup, shared=True)
         _fill_forked(setup, theta1, out, workers, deadline)
     else:
+        out = _allocate(theta1, setup)
+        bounds = np.linspace(0, n, workers + 1).astype(int)
         with ThreadPoolExecutor(max_workers=workers) as pool:
-            for future in [pool.submit(run, start) for start in starts]:
+            parts = itertools.pairwise(bounds)
+            for future in [pool.submit(_fill_range, setup, theta1, out, lo, hi, deadline)
+                           for lo, hi in parts]:  # fmt: skip
                 future.result()
     return with_fibres(setup, out)
 
@@ -311,7 +320,11 @@ def solve_prepared(setup: SolverSetup, theta1) -> Solutions:
 def _fill_forked(
     setup: SolverSetup, theta1: np.ndarray, out: Solutions, workers: int, deadline: Deadline
 ) -> None:
-    """Solve contiguous parts of ``theta1`` in forked processes writing into ``out``."""
+    """Solve contiguous parts of ``theta1`` in forked processes writing into ``out``.
+
+    This process only waits: the workers tune their own memory allocator (`_keep_heap`),
+    which this process, the caller's, must not.
+    """
     bounds = np.linspace(0, len(theta1), workers + 1).astype(int)
     context = multiprocessing.get_context("fork")
     children = [
@@ -320,15 +333,15 @@ def _fill_forked(
             args=(os.getpid(), setup, theta1, out, lo, hi, deadline),
             daemon=True,
         )
-        for lo, hi in itertools.pairwise(bounds[1:])
+        for lo, hi in itertools.pairwise(bounds)
     ]
-    for child in children:
-        child.start()
     try:
-        _fill_range(setup, theta1, out, bounds[0], bounds[1], deadline)
+        for child in children:
+            child.start()
     finally:
         for child in children:
-            child.join()
+            if child.pid is not None:
+                child.join()
     deadline.check("solve")
     failed = [c.exitcode for c in children if c.exitcode != 0]
     if failed:
@@ -338,16 +351,57 @@ def _fill_forked(
 def _fill_range_child(parent: int, *args) -> None:
     """`_fill_range` in a forked worker that dies with its parent (process id ``parent``)."""
     die_with_parent(parent)
+    _keep_heap()
     _fill_range(*args)
+
+
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3  # glibc's mallopt parameters
+
+
+def _keep_heap() -> None:
+    """In a forked worker (a process of our own that ends with its job): let the C
+    allocator keep freed memory for reuse instead of returning it to the system.
+
+    Each chunk allocates and frees tens of megabytes of temporaries; by default glibc
+    gives arrays of 128 KiB and more their own mappings and trims the heap as they are
+    freed, so every chunk faults its memory in again (in a forked worker, after
+    copy-on-write faults on the heap it inherited). This tripled the page faults of a
+    worker (79,000 instead of 29,600 for 500,000 input angles, a third of its time on a
+    virtual machine). Without glibc (no mallopt) nothing is changed.
+    """
+    try:
+        mallopt = ctypes.CDLL(None).mallopt
+    except (OSError, AttributeError):
+        return
+    mallopt(_M_MMAP_THRESHOLD, 32 << 20)  # glibc's largest: arrays below it share the heap
+    mallopt(_M_TRIM_THRESHOLD, 1 << 30)
 
 
 def _fill_range(
     setup: SolverSetup, theta1: np.ndarray, out: Solutions, lo: int, hi: int, deadline: Deadline
 ) -> None:
+    """Solve ``theta1[lo:hi]`` into ``out``, chunk by chunk.
+
+    The few input angles whose candidates need Newton polishing (near folds, a handful per
+    chunk on a typical mechanism) are set aside and solved again together at the end:
+    polishing costs mostly per call (its iterations on small arrays), so one call for the
+    whole range instead of one per chunk. Each input angle is solved on its own values
+    only, so the answer does not depend on which chunk it is solved in.
+    """
+    later: list[np.ndarray] = []
     for start in range(lo, hi, CHUNK):
         deadline.check("solve")
         stop = min(start + CHUNK, hi)
-        _solve_chunk(setup, theta1[start:stop], out=_slice(out, start, stop))
+        deferred: list[np.ndarray] = []
+        _solve_chunk(setup, theta1[start:stop], out=_slice(out, start, stop), defer=deferred)
+        later += [start + rows for rows in deferred]
+    rows = np.concatenate(later) if later else np.zeros(0, dtype=np.int64)
+    for start in range(0, len(rows), CHUNK):
+        deadline.check("solve")
+        part = rows[start : start + CHUNK]
+        again = _solve_chunk(setup, theta1[part])
+        for name in _ROW_FIELDS:
+            getattr(out, name)[part] = getattr(again, name)
 
 
 def _allocate(theta1: np.ndarray, setup: SolverSetup, shared: bool = False) -> Solutions:
@@ -357,15 +411,8 @@ def _allocate(theta1: np.ndarray, setup: SolverSetup, shared: bool = False) -> S
     processes can write into them; the arrays keep the mapping alive.
     """
     n = len(theta1)
-    layout = (
-        ("theta", (n, MAX_SOLUTIONS, 4), np.float64),
-        ("residual", (n, MAX_SOLUTIONS), np.float64),
-        ("count", (n,), np.int64),
-        ("theta2_free", (n,), np.bool_),
-        ("theta3_free", (n, MAX_SOLUTIONS), np.bool_),
-        ("coefficients", (n, 5), np.float64),
-    )
-    arrays = {}
+    layout = [(name, (n, *shape), dtype) for name, (shape, dtype) in _ROW_LAYOUT.items()]
+    arrays: dict[str, np.ndarray] = {}
     if shared:
         sizes = [int(np.prod(shape)) * np.dtype(dtype).itemsize for _, shape, dtype in layout]
         padded = [(size + 63) // 64 * 64 for size in sizes]
@@ -388,17 +435,12 @@ def _allocate(theta1: np.ndarray, setup: SolverSetup, shared: bool = False) -> S
 
 def _slice(solutions: Solutions, start: int, stop: int) -> Solutions:
     """A view of rows start:stop of every array (for chunk workers to write into)."""
+    rows = {name: getattr(solutions, name)[start:stop] for name in ("theta1", *_ROW_FIELDS)}
     return Solutions(
-        theta1=solutions.theta1[start:stop],
-        theta=solutions.theta[start:stop],
-        residual=solutions.residual[start:stop],
-        count=solutions.count[start:stop],
-        theta2_free=solutions.theta2_free[start:stop],
-        theta3_free=solutions.theta3_free[start:stop],
-        coefficients=solutions.coefficients[start:stop],
         tolerance=solutions.tolerance,
         length_scale=solutions.length_scale,
         route=solutions.route,
+        **rows,
     )
 
 
@@ -462,6 +504,7 @@ def prepare(
     dh = mechanism.dh
     scale = mechanism.length_scale
     q3, a3 = abs(float(dh.sin_alpha[2])), abs(float(dh.a[2])) / scale
+    generators: tuple[str, ...]
     if q3 == 0:
         case, generators = "parallel34", ("parallel34",)
     elif a3 == 0:
@@ -556,7 +599,15 @@ def _solve_chunk(
     theta1: np.ndarray,
     theta2: np.ndarray | None = None,
     out: Solutions | None = None,
+    defer: list[np.ndarray] | None = None,
 ) -> Solutions:
+    """Solve one chunk of input angles (or complete given theta_2 pairs).
+
+    With ``defer`` (a list), input angles with candidates to polish are not polished when
+    they are few (at most one in `_DEFER_AT_MOST` of the chunk): their row indices are
+    appended to ``defer`` and their rows are left unpolished, for the caller to solve
+    them again together with those of other chunks (`_fill_range`).
+    """
     v = setup.values
     n = len(theta1)
     c1, s1 = np.cos(theta1), np.sin(theta1)
@@ -575,6 +626,11 @@ def _solve_chunk(
         c2, s2, c4, s4, valid = (np.concatenate([b[k] for b in blocks]) for k in range(5))
     c3, s3, folded, residual = _complete(setup, c1, s1, c2, s2, c4, s4)
     polished = valid & ~(residual <= _POLISH_ABOVE * setup.length_scale)
+    if polished.any() and defer is not None:
+        rows = np.flatnonzero(polished.any(axis=0))
+        if len(rows) * _DEFER_AT_MOST <= n:
+            defer.append(rows)
+            polished[:] = False
     if polished.any():
         _polish(setup, theta1, theta2 is None, polished, c2, s2, c3, s3, c4, s4, folded, residual)
     valid &= residual <= setup.tolerance * setup.length_scale
@@ -757,8 +813,9 @@ def _pack(theta1, cosines, sines, residual, valid, free, folded, phi, setup, out
     """Angles from (cos, sin), valid candidates first; shape (n, 4, 4) padded with NaN.
 
     Of C candidates per input angle the first `MAX_SOLUTIONS` valid ones are kept (an
-    RRRRS has at most four isolated configurations at one theta_1). With ``out`` (a
-    `Solutions` of preallocated arrays) the results are written there.
+    RRRRS has at most four isolated configurations at one theta_1). Angles are computed
+    for the kept candidates only (arctan2 is the most expensive step of the whole solve).
+    With ``out`` (a `Solutions` of preallocated arrays) the results are written there.
     """
     n = len(theta1)
     count = len(valid)
@@ -774,19 +831,23 @@ def _pack(theta1, cosines, sines, residual, valid, free, folded, phi, setup, out
         source = np.sort(np.stack(key, axis=1), axis=1)[:, :MAX_SOLUTIONS] % count
     flat = source * n + np.arange(n)[:, None]
     ok = np.take(valid.ravel(), flat)
-    padding = np.where(ok, 0.0, np.nan)  # added to every value: NaN in unused slots
-    columns = [_in_range(theta1)[:, None] + padding]
+    np.minimum(np.add.reduce(valid, axis=0, dtype=np.int64), MAX_SOLUTIONS, out=out.count)
+    slots = np.flatnonzero(ok)  # kept slots of the (n, 4) table, row-major
+    picked = flat.ravel()[slots]  # their candidates, as indices into the (C, n) arrays
+    kept = np.empty((len(slots), 4))
+    kept[:, 0] = _in_range(theta1)[slots // MAX_SOLUTIONS]
     for k in range(1, 4):
-        angle = np.take(np.arctan2(sines[k], cosines[k]).ravel(), flat)
-        angle[angle == -np.pi] = np.pi  # atan2 gives -pi for (-1, -0.0); range is (-pi, pi]
-        columns.append(angle + padding)
-    np.stack(columns, axis=-1, out=out.theta)
-    np.add(np.take(residual.ravel(), flat), padding, out=out.residual)
-    np.sum(ok, axis=1, out=out.count)
+        kept[:, k] = np.arctan2(sines[k].ravel()[picked], cosines[k].ravel()[picked])
+    kept[kept == -np.pi] = np.pi  # atan2 gives -pi for (-1, -0.0); range is (-pi, pi]
+    # The output arrays are C-contiguous (`_allocate`, `_slice`): reshape gives views.
+    for array, values, empty in (
+        (out.theta.reshape(-1, 4), kept, np.nan),
+        (out.residual.reshape(-1), residual.ravel()[picked], np.nan),
+        (out.theta3_free.reshape(-1), np.broadcast_to(folded, valid.shape).ravel()[picked], 0),
+    ):
+        array.fill(empty)
+        array[slots] = values
     out.theta2_free[:] = free
-    np.logical_and(
-        np.take(np.broadcast_to(folded, valid.shape).ravel(), flat), ok, out=out.theta3_free
-    )
     np.stack(phi, axis=-1, out=out.coefficients)
     return out
 
@@ -856,16 +917,16 @@ def reach(
         length_scale=setup.length_scale,
         deadline=deadline,
     )
-    if result.closes:
+    if result.closes and result.configuration is not None:
         # verified by forward kinematics like every configuration `solve` reports
         theta = result.configuration
         x, y, z = end_position_joints(setup.dh, list(np.cos(theta)), list(np.sin(theta)))
-        residual = float(np.linalg.norm(np.array([x, y, z]) - setup.dh.center))
-        if residual > tolerance * setup.length_scale:
+        distance = float(np.linalg.norm(np.array([x, y, z]) - setup.dh.center))
+        if distance > tolerance * setup.length_scale:
             return Reach(
-                None, None, residual, result.route + "; not confirmed by forward kinematics"
+                None, None, distance, result.route + "; not confirmed by forward kinematics"
             )
-        result = dataclasses.replace(result, distance=residual)
+        result = dataclasses.replace(result, distance=distance)
     return result
 
 
