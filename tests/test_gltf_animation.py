@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from browser import ARGS, CHROMIUM
 from scipy.spatial.transform import Rotation
 
 from loopmodes.export import gltf_animation_document
@@ -103,17 +104,6 @@ def test_exported_animation_passes_the_khronos_validator(tmp_path):
 
 
 THREE = VALIDATOR.parent / "three"
-CHROMIUM = Path("/usr/bin/chromium")
-BROWSER_ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-]
 PAGE = """<!doctype html><html><head><script type="importmap">
 {"imports": {"three": "/three/build/three.module.js"}}</script></head><body>
 <script type="module">
@@ -175,7 +165,7 @@ def test_animation_plays_in_three_js(tmp_path):
     threading.Thread(target=server.serve_forever, daemon=True).start()
     try:
         with sync_api.sync_playwright() as pw:
-            browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=BROWSER_ARGS)
+            browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
             page = browser.new_page()
             page.goto(f"http://127.0.0.1:{server.server_address[1]}/index.html")
             page.wait_for_function("window.RESULT !== undefined", timeout=60000)

@@ -18,6 +18,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from browser import ARGS, CHROMIUM
 from PIL import Image
 
 import loopmodes
@@ -122,9 +123,6 @@ def test_example_notebook_runs_in_a_kernel():
     assert viewer_page.startswith("<iframe ")
 
 
-CHROMIUM = Path("/usr/bin/chromium")
-
-
 def test_viewer_cell_runs_offline_in_a_browser(tmp_path):
     """The cell's HTML in a page as a notebook shows it: the viewer runs inside the frame,
     requests nothing outside the page, grows to its content and moves with its slider."""
@@ -139,9 +137,7 @@ def test_viewer_cell_runs_offline_in_a_browser(tmp_path):
     page_path.write_text(f"<!DOCTYPE html><html><body><div>{cell}</div></body></html>")
     outside = []
     with sync_api.sync_playwright() as pw:
-        browser = pw.chromium.launch(
-            executable_path=str(CHROMIUM), args=["--no-sandbox", "--disable-gpu"]
-        )
+        browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
         context = browser.new_context(viewport={"width": 1280, "height": 800})
 
         def guard(route):

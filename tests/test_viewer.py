@@ -7,24 +7,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from browser import ARGS, CHROMIUM
 from linkages import parallelogram, slider_loop
 
 from loopmodes.analysis.analyze import analyze, from_modes
 from loopmodes.kinematics.forward import loop_residual
 from loopmodes.model.mechfile import load
 from loopmodes.views.viewer import write_viewer
-
-CHROMIUM = Path("/usr/bin/chromium")
-ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-]
 
 
 @pytest.fixture(scope="module")

@@ -69,28 +69,8 @@ def gltf_document(
     buffer = _Buffer()
     gl_meshes, materials, nodes = _mesh_entries(meshes, buffer)
 
-    half = math.sqrt(0.5)
-    root = {
-        "name": mechanism.name,
-        "rotation": [-half, 0.0, 0.0, half],  # base frame Z up -> glTF Y up
-        "children": list(range(1, len(nodes) + 1)),
-    }
-    document = {
-        "asset": {"version": "2.0", "generator": "loopmodes"},
-        "scene": 0,
-        "scenes": [{"name": mechanism.title or mechanism.name, "nodes": [0]}],
-        "nodes": [root, *nodes],
-        "meshes": gl_meshes,
-        "materials": materials,
-        "accessors": buffer.accessors,
-        "bufferViews": buffer.views,
-        "buffers": [{"byteLength": buffer.offset}],
-        "extras": {
-            "mechanism": mechanism.name,
-            "theta_rad": [float(t) for t in theta],
-            "length_scale": mechanism.length_scale,
-        },
-    }
+    extras = {"theta_rad": [float(t) for t in theta]}
+    document = _document(mechanism, gl_meshes, materials, nodes, buffer, extras)
     return document, buffer.data()
 
 
@@ -156,31 +136,33 @@ def gltf_animation_document(
             samplers.append({"input": time_accessor, "output": buffer.accessor(values, kind),
                              "interpolation": "LINEAR"})  # fmt: skip
             channels.append({"sampler": len(samplers) - 1, "target": {"node": k + 1, "path": path}})
+    extras = {"frames": len(thetas), "seconds": seconds}
+    document = _document(mechanism, gl_meshes, materials, nodes, buffer, extras)
+    document["animations"] = [{"name": name, "samplers": samplers, "channels": channels}]
+    return document, buffer.data()
+
+
+def _document(mechanism: Mechanism, meshes, materials, nodes, buffer, extras: dict) -> dict:
+    """The glTF document: one scene, a root node turning the base frame's Z up to glTF's
+    Y up over the part nodes, the mechanism's name and length scale in ``extras``."""
     half = math.sqrt(0.5)
     root = {
         "name": mechanism.name,
         "rotation": [-half, 0.0, 0.0, half],  # base frame Z up -> glTF Y up
         "children": list(range(1, len(nodes) + 1)),
     }
-    document = {
+    return {
         "asset": {"version": "2.0", "generator": "loopmodes"},
         "scene": 0,
         "scenes": [{"name": mechanism.title or mechanism.name, "nodes": [0]}],
         "nodes": [root, *nodes],
-        "meshes": gl_meshes,
+        "meshes": meshes,
         "materials": materials,
         "accessors": buffer.accessors,
         "bufferViews": buffer.views,
         "buffers": [{"byteLength": buffer.offset}],
-        "animations": [{"name": name, "samplers": samplers, "channels": channels}],
-        "extras": {
-            "mechanism": mechanism.name,
-            "frames": len(thetas),
-            "seconds": seconds,
-            "length_scale": mechanism.length_scale,
-        },
+        "extras": {"mechanism": mechanism.name, **extras, "length_scale": mechanism.length_scale},
     }
-    return document, buffer.data()
 
 
 class _Buffer:
