@@ -272,10 +272,7 @@ def write_gltf(
     ValueError
         If the suffix is neither ``.glb`` nor ``.gltf``.
     """
-    path = Path(path)
-    suffix = path.suffix.lower()
-    if suffix not in (".glb", ".gltf"):
-        raise ValueError(f"glTF file must end in .glb or .gltf, got {path.name!r}")
+    _suffix(path)  # before the work
     document, buffer = gltf_document(mechanism, theta, style=style, frames=frames)
     return write_gltf_document(document, buffer, path)
 
@@ -290,9 +287,7 @@ def write_gltf_document(document: dict, buffer: bytes, path: str | Path) -> Path
         If the suffix is neither ``.glb`` nor ``.gltf``.
     """
     path = Path(path)
-    suffix = path.suffix.lower()
-    if suffix not in (".glb", ".gltf"):
-        raise ValueError(f"glTF file must end in .glb or .gltf, got {path.name!r}")
+    suffix = _suffix(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     if suffix == ".gltf":
         uri = "data:application/octet-stream;base64," + base64.b64encode(buffer).decode("ascii")
@@ -301,6 +296,14 @@ def write_gltf_document(document: dict, buffer: bytes, path: str | Path) -> Path
     else:
         path.write_bytes(glb_bytes(document, buffer))
     return path
+
+
+def _suffix(path: str | Path) -> str:
+    """``.glb`` or ``.gltf`` (lower case); ValueError for any other suffix."""
+    suffix = Path(path).suffix.lower()
+    if suffix not in (".glb", ".gltf"):
+        raise ValueError(f"glTF file must end in .glb or .gltf, got {Path(path).name!r}")
+    return suffix
 
 
 def glb_bytes(document: dict, buffer: bytes) -> bytes:
