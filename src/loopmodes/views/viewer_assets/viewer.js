@@ -362,6 +362,21 @@
       pctx.fill();
     }
   }
+  // a curve held at +-180 deg in a revolute coordinate, drawn on the other edge too
+  function seamCopies(points) {
+    const out = [];
+    for (let axis = 0; axis < 2; axis++) {
+      if (!PL.revolute[axis] || !points.length) continue;
+      if (points.every(function (p) { return Math.abs(Math.abs(p[axis]) - 180) < 1e-6; })) {
+        out.push(points.map(function (p) {
+          const q = p.slice();
+          q[axis] = -q[axis];
+          return q;
+        }));
+      }
+    }
+    return out;
+  }
   function drawPlot(points, k) {
     pctx.clearRect(0, 0, plot.width, plot.height);
     pctx.fillStyle = "#fff";
@@ -414,18 +429,28 @@
     }
     PL.modes.forEach(function (m) {
       strokeCurve(m.points, m.color, 2);
+      for (const copy of seamCopies(m.points)) strokeCurve(copy, m.color, 2);
     });
     pctx.font = "bold 10px sans-serif";
+    // transitions at one place share a marker ("1,3"); numbers stay inside the plot
+    const marks = new Map();
     for (const t of PL.transitions) {
-      const q = toPlot(t.x, t.y);
+      const key = t.x.toFixed(4) + "," + t.y.toFixed(4);
+      if (!marks.has(key)) marks.set(key, { x: t.x, y: t.y, ids: [] });
+      marks.get(key).ids.push(t.id);
+    }
+    for (const mark of marks.values()) {
+      const q = toPlot(mark.x, mark.y);
       pctx.strokeStyle = "#111";
       pctx.lineWidth = 1.3;
       pctx.beginPath();
       pctx.arc(q[0], q[1], 5, 0, 2 * Math.PI);
       pctx.stroke();
       pctx.fillStyle = "#111";
-      pctx.textAlign = "left";
-      pctx.fillText(String(t.id), q[0] + 6, q[1] - 6);
+      const right = q[0] > plot.width - margin.right - 24;
+      const top = q[1] < margin.top + 14;
+      pctx.textAlign = right ? "right" : "left";
+      pctx.fillText(mark.ids.join(","), q[0] + (right ? -7 : 6), q[1] + (top ? 15 : -6));
     }
     for (const c of PL.singular || []) {
       const q = toPlot(c.x, c.y);
