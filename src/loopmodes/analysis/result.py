@@ -19,9 +19,10 @@ general loops have defaults, so JSON written before them still reads.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from types import MappingProxyType
 
 import numpy as np
@@ -491,7 +492,8 @@ class ModeAnalysis:
     tolerance: float
     length_scale: float
     local_radius: float = RADIUS
-    timings: Mapping[str, float] = field(default_factory=dict)
+    # dataclasses.field by its full name: this class has an attribute called field
+    timings: Mapping[str, float] = dataclasses.field(default_factory=dict)
     route: str = "exact"
     isolated: tuple[IsolatedConfiguration, ...] = ()
     variables: tuple[str, ...] = ()
@@ -568,14 +570,14 @@ class ModeAnalysis:
             lines += ["", "No singular configurations inside the modes: every mode is smooth."]
         if self.isolated:
             lines += ["", f"{len(self.isolated)} isolated configuration(s) (rigid assemblies):"]
-            for c in self.isolated:
-                deg = self._values_text(c.theta)
+            for iso in self.isolated:
+                deg = self._values_text(iso.theta)
                 on = (
-                    f"; an isolated real point of a {c.dimension}-dimensional complex component"
-                    if c.dimension
+                    f"; an isolated real point of a {iso.dimension}-dimensional complex component"
+                    if iso.dimension
                     else ""
                 )
-                lines.append(f"- {c.id}: {deg} deg (local DOF {c.local_dof}{on})")
+                lines.append(f"- {iso.id}: {deg} deg (local DOF {iso.local_dof}{on})")
         if self.complex_components:
             lines += ["", f"{len(self.complex_components)} component(s) without real points."]
         if self.outline:
@@ -804,7 +806,7 @@ def _branch_from_json(d: Mapping) -> TracedBranch:
         closed=bool(d["closed"]),
         input=int(d["input"]),
         max_step=float(d["max_step"]),
-        ends=tuple(str(e) for e in d["ends"]),
+        ends=(str(d["ends"][0]), str(d["ends"][1])),
     )
 
 
@@ -828,7 +830,7 @@ def _mode_from_json(d: Mapping) -> Mode:
         locked={k: float(v) for k, v in d["locked"].items()},
         locked_exact={k: str(v) for k, v in d.get("locked_exact", {}).items()},
         free=tuple(d["free"]),
-        ranges={k: tuple(tuple(float(x) for x in a) for a in v) for k, v in d["ranges"].items()},
+        ranges={k: tuple((float(a[0]), float(a[1])) for a in v) for k, v in d["ranges"].items()},
         samples=samples,
         singular=bool(d["singular"]),
         first_order_dof=int(d.get("first_order_dof", -1)),
@@ -850,7 +852,7 @@ def _mode_from_json(d: Mapping) -> Mode:
                 residual=float("nan") if c["residual"] is None else float(c["residual"]),
                 isolated=bool(c["isolated"]),
                 ranges={
-                    k: tuple(tuple(float(x) for x in a) for a in v) for k, v in c["ranges"].items()
+                    k: tuple((float(a[0]), float(a[1])) for a in v) for k, v in c["ranges"].items()
                 },
             )
             for c in d.get("circuit_list", ())
