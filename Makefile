@@ -54,6 +54,7 @@ bench: $(VENV)/.demo-installed
 	$(BIN)/python benchmarks/bench_sweep.py
 	$(BIN)/python benchmarks/bench_certify.py
 	$(BIN)/python benchmarks/bench_inside_modes.py
+	$(BIN)/python benchmarks/bench_process_clock.py
 
 clean:
 	rm -rf $(VENV) $(OUT) build src/*.egg-info .pytest_cache .ruff_cache .mypy_cache \

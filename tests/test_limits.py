@@ -179,15 +179,17 @@ def test_process_clock_counts_processor_time_not_waiting():
     finally:
         busy.kill()
         busy.wait()
-    start = time.monotonic()
-    idle = _child("import time\ntime.sleep(0.6)\nprint('done', flush=True)\ntime.sleep(30)")
+    idle = _child(
+        "import time\ntime.sleep(0.6)\nprint(time.process_time(), flush=True)\ntime.sleep(30)"
+    )
     clock = ProcessClock()
     clock.start(idle.pid)
-    assert idle.stdout.readline().strip() == "done"
-    elapsed = time.monotonic() - start
+    own = float(idle.stdout.readline())  # the child's own processor clock after its sleep
     reading = clock.seconds()
     idle.kill()
     _, _, usage = os.wait4(idle.pid, 0)  # the kernel's own account, once it is reaped
     idle.returncode = -9
     assert reading == pytest.approx(usage.ru_utime + usage.ru_stime, abs=0.05)
-    assert reading <= elapsed - 0.5  # the 0.6 s asleep are not counted, whatever the load
+    # the 0.6 s asleep are not counted: the reading is the child's own processor time
+    # (the comparison with the wall clock is in benchmarks/bench_process_clock.py)
+    assert reading == pytest.approx(own, abs=0.05)

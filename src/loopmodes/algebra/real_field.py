@@ -127,9 +127,7 @@ class RealField:
         raise FieldError("the sign of a nonzero element could not be decided")
 
     def _halve(self, lo, hi):
-        mid = (lo + hi) / 2
-        if self.minpoly.eval(mid) == 0:  # w rational is impossible for a minimal
-            return mid, mid  # polynomial of degree > 1, but stay exact
+        mid = (lo + hi) / 2  # not a root: a minimal polynomial of degree > 1 has none in Q
         if self.minpoly.count_roots(lo, mid) > 0:
             return lo, mid
         return mid, hi

@@ -596,22 +596,16 @@ def build_modes(
         )
         first = max((s.first_order_dof for s in samples), default=c.dimension)
         circuits = circuit_count(branches, mechanism.dh.revolute) if c.dimension == 1 else None
-        circuit_list, circuits_proof = (), ""
-        if c.circuits is not None:
-            traced = circuits
-            circuits, circuits_proof = c.circuits.count, c.circuits.curve.proof
+        circuit_list, circuits_proof, disagreement = (), "", []
+        if c.circuits is not None:  # counted exactly: it replaces the traced count
+            traced, circuits = circuits, c.circuits.count
+            circuits_proof = c.circuits.curve.proof
             circuit_list = mode_circuits(c.circuits, runs, mechanism, description.locked)
-            if traced is not None and traced != circuits:
-                mode_notes_extra = (
-                    f"tracing joined its branches into {traced} circuit(s); the exact count "
-                    f"({circuits}) is reported",
-                )
-            else:
-                mode_notes_extra = ()
-        else:
-            mode_notes_extra = ()
+            if traced != circuits:
+                disagreement.append(f"tracing joined its branches into {traced} circuit(s); "
+                                    f"the exact count ({circuits}) is reported")  # fmt: skip
         mode_notes = [*c.notes, *description.notes, f"real points: {real.search}; {how}",
-                      *mode_notes_extra]  # fmt: skip
+                      *disagreement]  # fmt: skip
         if any(s.local_dof != c.dimension for s in samples):
             mode_notes.append(
                 f"local test disagrees at some samples: local DOF "
@@ -657,12 +651,10 @@ def build_modes(
 def mode_circuits(exact, runs, mechanism, locked) -> tuple[ModeCircuit, ...]:
     """The exactly counted circuits of a mode, each with its configuration and the
     joint ranges of the traced points that lie on it (`ExactCircuits.locate`)."""
-    points = np.concatenate(runs) if runs else np.zeros((0, mechanism.n_joints))
-    where = np.array([exact.locate(p) for p in points], dtype=object)
+    where = [np.array([exact.locate(p) for p in run]) for run in runs]
     out = []
     for k, circuit in enumerate(exact.curve.circuits):
-        mine = [run[where_run == k] for run, where_run in _split(runs, where)]
-        mine = [r for r in mine if len(r)]
+        mine = [run[at == k] for run, at in zip(runs, where, strict=True) if np.any(at == k)]
         ranges = (
             joint_ranges(mine, mechanism.variable_names, mechanism.dh.revolute, locked)
             if mine else {}
@@ -677,14 +669,6 @@ def mode_circuits(exact, runs, mechanism, locked) -> tuple[ModeCircuit, ...]:
             )
         )
     return tuple(out)
-
-
-def _split(runs, where):
-    """Pairs (run, the circuit index of each of its points)."""
-    start = 0
-    for run in runs:
-        yield run, where[start : start + len(run)]
-        start += len(run)
 
 
 @dataclass(frozen=True)

@@ -92,7 +92,7 @@ def singular_configurations(
             )
         skipped = 0
         for theta in locus.points:
-            if c.singular_criterion == "twist" and _at_transition(mechanism, theta, transitions):
+            if c.singular_criterion == "twist" and _transitions_at(mechanism, theta, transitions):
                 skipped += 1  # the twist Jacobian drops rank where modes meet: a transition
                 continue
             found.append(_examined(mechanism, theta, mode, c.dimension, transitions,
@@ -104,9 +104,10 @@ def singular_configurations(
     return tuple(found), known, notes
 
 
-def _at_transition(mechanism: Mechanism, theta, transitions) -> bool:
-    return any(configuration_distance(mechanism, t.theta, theta) < SAME_POINT
-               for t in transitions)  # fmt: skip
+def _transitions_at(mechanism: Mechanism, theta, transitions) -> tuple[int, ...]:
+    """Ids of the transitions at the configuration (within `SAME_POINT`)."""
+    return tuple(t.id for t in transitions
+                 if configuration_distance(mechanism, t.theta, theta) < SAME_POINT)  # fmt: skip
 
 
 def _examined(mechanism: Mechanism, theta, mode: int, dof: int, transitions, complete: bool,
@@ -129,8 +130,7 @@ def _examined(mechanism: Mechanism, theta, mode: int, dof: int, transitions, com
         kind = "acnode"
     else:
         kind = "singular"
-    at = tuple(t.id for t in transitions
-               if configuration_distance(mechanism, t.theta, theta) < SAME_POINT)  # fmt: skip
+    at = _transitions_at(mechanism, theta, transitions)
     locus = (
         "a real point of the mode where the loop's twist Jacobian drops below rank n - DOF "
         "(its prime plus every minor of that size: the first-order DOF rises there)"

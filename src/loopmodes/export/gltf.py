@@ -22,7 +22,6 @@ from pathlib import Path
 import numpy as np
 
 from loopmodes.geometry.solid import (
-    Mesh,
     SolidExtent,
     SolidStyle,
     body_poses,
@@ -111,11 +110,8 @@ def gltf_animation_document(
         raise ValueError(f"expected frames of shape (F >= 2, {mechanism.n_joints})")
     style = style or SolidStyle()
     parts = solid_parts(mechanism, style, extent=SolidExtent.of(mechanism, thetas))
-    meshes = []
-    for part in parts:  # meshes in their body's frame; the nodes carry the poses
-        vertices, faces = part.mesh(style.segments)
-        meshes.append(Mesh(part.name, part.kind, part.body, part.color, vertices,
-                           faces.astype(np.int64)))  # fmt: skip
+    # meshes in their body's frame; the nodes carry the poses
+    meshes = [part.triangulated(style.segments) for part in parts]
     buffer = _Buffer()
     gl_meshes, materials, nodes = _mesh_entries(meshes, buffer)
     poses = np.array([body_poses(mechanism, t) for t in thetas])  # (F, n + 1, 4, 4)

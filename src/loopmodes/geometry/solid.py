@@ -322,6 +322,13 @@ class Part:
     color: RGBA
     primitives: tuple[Primitive, ...]
 
+    def triangulated(self, segments: int) -> Mesh:
+        """The part as a `Mesh`, in the frame its primitives are given in (the body's, or
+        the base frame after `placed_parts`)."""
+        vertices, faces = self.mesh(segments)
+        return Mesh(self.name, self.kind, self.body, self.color, vertices,
+                    faces.astype(np.int64))  # fmt: skip
+
     def mesh(self, segments: int) -> tuple[np.ndarray, np.ndarray]:
         """All primitives as one mesh: vertices (V, 3) and faces (F, 3), part frame."""
         verts, faces, offset = [], [], 0
@@ -518,20 +525,8 @@ def solid_model(
         the part's primitives.
     """
     style = style or SolidStyle()
-    out = []
-    for part in placed_parts(mechanism, theta, style, frames=frames, extent=extent):
-        vertices, faces = part.mesh(style.segments)
-        out.append(
-            Mesh(
-                name=part.name,
-                kind=part.kind,
-                body=part.body,
-                color=part.color,
-                vertices=vertices,
-                faces=faces.astype(np.int64),
-            )
-        )
-    return out
+    parts = placed_parts(mechanism, theta, style, frames=frames, extent=extent)
+    return [part.triangulated(style.segments) for part in parts]
 
 
 def joint_anchor(mechanism: Mechanism) -> float:

@@ -22,7 +22,7 @@ from matplotlib import patheffects
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from loopmodes.analysis.paths import degrees_wrapped, joint_symbol, seam_copies
+from loopmodes.analysis.paths import SEAM, degrees_wrapped, joint_symbol, seam_copies
 from loopmodes.views.palette import distinct_colors, mode_hex
 
 COEFFICIENT_COLORS = ("#1b9e77", "#d95f02", "#7570b3", "#e7298a", "#66a61e")
@@ -254,13 +254,8 @@ def _draw_region(ax, grid, i: int, j: int, revolute, color: str, label: str | No
     if flat.any():
         from matplotlib.collections import LineCollection
 
-        bands = quads[flat][:, [0, 2]]
-        for axis, periodic in ((0, revolute[i]), (1, revolute[j])):
-            if periodic:  # a band held at +-180 deg shows on both edges
-                edge = np.all(np.abs(np.abs(bands[..., axis]) - 180) < 1e-6, axis=1)
-                mirrored = bands[edge].copy()
-                mirrored[..., axis] *= -1
-                bands = np.concatenate([bands, mirrored])
+        segments = [(b[:, 0], b[:, 1]) for b in quads[flat][:, [0, 2]]]
+        bands = [np.column_stack(p) for p in _seam_copies(segments, revolute[i], revolute[j])]
         ax.add_collection(LineCollection(bands, colors=color, linewidths=3.0, alpha=0.6,
                                          zorder=1.6, label=label))  # fmt: skip
 
@@ -426,10 +421,15 @@ def _seam_copies(pieces, revolute1: bool, revolute2: bool):
     round) in either coordinate: a joint locked at pi is drawn on both edges."""
     for x, y in pieces:
         yield x, y
-        if revolute1 and len(x) and np.all(np.abs(np.abs(x) - 180) < 1e-6):
+        if revolute1 and _on_seam(x):
             yield -x, y
-        if revolute2 and len(y) and np.all(np.abs(np.abs(y) - 180) < 1e-6):
+        if revolute2 and _on_seam(y):
             yield x, -y
+
+
+def _on_seam(values: np.ndarray) -> bool:
+    """True if every value (degrees) lies on the +-180 deg seam (`SEAM`)."""
+    return bool(len(values)) and bool(np.all(np.abs(np.abs(values) - 180.0) < SEAM))
 
 
 def _save(fig: Figure, path: Path) -> Path:
