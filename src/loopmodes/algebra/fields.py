@@ -248,13 +248,13 @@ def _groups(mechanism: Mechanism) -> dict[str, tuple[sp.Expr, tuple[sp.Expr, ...
     for i, row in enumerate(rows, start=1):
         if i < n or not spherical:
             alpha = sp.sympify(row.alpha)
-            out[f"alpha_{i}"] = (alpha, _cos_sin(alpha))
+            out[f"alpha_{i}"] = (alpha, exact_cos_sin(alpha))
         out[f"a_{i}"] = (sp.sympify(row.a), (_exact_number(row.a),))
         if row.revolute:
             out[f"d_{i}"] = (sp.sympify(row.d), (_exact_number(row.d),))
         else:
             theta = sp.sympify(row.theta)
-            out[f"theta_{i}"] = (theta, _cos_sin(theta))
+            out[f"theta_{i}"] = (theta, exact_cos_sin(theta))
     if spherical:
         for axis, value in zip("xyz", mechanism.exact_center(), strict=True):
             out[f"S_{axis}"] = (sp.sympify(value), (_exact_number(value),))
@@ -324,7 +324,7 @@ def _maybe_transcendental(value: sp.Expr) -> bool:
     return bool(value.has(sp.E))
 
 
-def _cos_sin(alpha) -> tuple[sp.Expr, sp.Expr]:
+def exact_cos_sin(alpha) -> tuple[sp.Expr, sp.Expr]:
     """Exact cos and sin of a twist (multiple angles of acos, asin, atan expanded)."""
     alpha = sp.sympify(alpha)
     if alpha.has(sp.Float):

@@ -60,15 +60,18 @@ def lean_signature(mechanism: Mechanism) -> Signature:
     return general_signature(mechanism)
 
 
-def general_signature(mechanism: Mechanism) -> Signature:
+def general_signature(mechanism: Mechanism, deadline: Deadline | None = None) -> Signature:
     """The mode signature of any loop by the general core
-    (`loopmodes.analysis.general.find_modes_general`; its time limit is the sweep's, kept
-    by the forked child that runs it)."""
+    (`loopmodes.analysis.general.find_modes_general`). Its time limit is ``deadline``
+    (raising `TimeLimitExceeded`), or in a sweep none here: the forked child that runs it
+    keeps the sweep's."""
     from loopmodes.analysis.engines import LoopCannotClose, default_engines
     from loopmodes.analysis.general import find_modes_general, raise_if_unanswered
 
     try:
-        found = find_modes_general(mechanism, deadline=Deadline.none(), engines=default_engines())
+        found = find_modes_general(
+            mechanism, deadline=deadline or Deadline.none(), engines=default_engines()
+        )
     except (NotAssemblable, LoopCannotClose) as exc:  # a class of its own, not a failure
         return Signature(dofs=(), isolated=0, transitions=0, residual=0.0,
                          length_scale=mechanism.length_scale, notes=(str(exc),),
@@ -240,12 +243,17 @@ def classify_many(
             continue
         ok, value, elapsed = next(exact)
         if ok:
-            yield _classification(_exact_route(value), value, elapsed, [])
+            yield exact_classification(value, elapsed)
         elif isinstance(value, TimeLimitExceeded):
             note = f"the exact route did not finish within {value.seconds:.3g} s"
             yield _fallback(mechanism, [note], timeout, elapsed)
         else:
             yield _failure(value, elapsed, [])
+
+
+def exact_classification(signature: Signature, seconds: float) -> Classification:
+    """The classification of an answer of the exact route (`general_signature`)."""
+    return _classification(_exact_route(signature), signature, seconds, [])
 
 
 def _exact_route(signature: Signature) -> str:

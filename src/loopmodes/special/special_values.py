@@ -1,0 +1,367 @@
+"""The exact special values of a one-parameter family and the signature between them.
+
+`special_values` proves what it lists, in three steps:
+
+1. the family's curve (`family_curve`) and its exceptional set (`candidates`): outside
+   the finitely many exceptional values, each member's configuration curve is smooth
+   and absolutely irreducible, and the signature is constant on every interval between
+   consecutive exceptional values (the argument is in `loopmodes.special.candidates`);
+2. each exceptional value in the interval (an algebraic number, exact) is analysed by
+   the exact core at that very value (`loopmodes.sweep.classify.general_signature`);
+3. each open interval between them is analysed at one rational member; the answer must
+   be the one the smoothness argument allows (one 1-DOF mode or none, no transitions,
+   no isolated or singular configurations), which checks steps 1 and 3 against each
+   other.
+
+An exceptional value whose signature equals both neighbours' is a *candidate without
+change* (listed in the proof, not among the special values); intervals it separates
+are merged.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, replace
+
+import sympy as sp
+
+from loopmodes.limits import Deadline
+from loopmodes.model.mechanism import Mechanism
+from loopmodes.special.candidates import CHARTS, Exceptional, exceptional_set
+from loopmodes.special.family_curve import FamilyCurve, family_curve
+from loopmodes.special.roots import RealRoot, compare, number, rational_between, real_roots
+
+
+@dataclass(frozen=True)
+class Member:
+    """The exact analysis of one member of the family.
+
+    Attributes
+    ----------
+    value : str
+        The parameter's exact value (e.g. ``"5"``, ``"sqrt(2)"``, ``"2*atan(1/3)*180/pi"``).
+    decimal : float
+        The same value in decimals.
+    signature : str
+        As a sweep writes it (`loopmodes.sweep.classify.Classification.signature`).
+    dofs, circuits : tuple of int
+        DOF and real circuits of each mode (None where not counted).
+    isolated, transitions : int
+    singular : int or None
+        Singular configurations inside the modes (None: not computed).
+    certified : bool
+        True when the member's analysis is certified (every step exact).
+    route : str
+        The route that answered.
+    seconds : float
+    """
+
+    value: str
+    decimal: float
+    signature: str
+    dofs: tuple[int, ...]
+    circuits: tuple[int | None, ...]
+    isolated: int
+    transitions: int
+    singular: int | None
+    certified: bool
+    route: str
+    seconds: float
+
+    def to_json(self) -> dict:
+        """Plain data for JSON."""
+        return {
+            "value": self.value,
+            "decimal": self.decimal,
+            "signature": self.signature,
+            "dofs": list(self.dofs),
+            "circuits": list(self.circuits),
+            "isolated": self.isolated,
+            "transitions": self.transitions,
+            "singular": self.singular,
+            "certified": self.certified,
+            "route": self.route,
+            "seconds": round(self.seconds, 3),
+        }
+
+
+@dataclass(frozen=True)
+class SpecialValue:
+    """An exceptional value of the family inside the interval, with its member.
+
+    Attributes
+    ----------
+    polynomial : str
+        Its minimal polynomial over Q in the family coordinate u (`FamilyCurve.describe`).
+    member : Member
+    changes : bool
+        True when its signature differs from an open interval next to it (a special
+        value); False for a candidate without change.
+    """
+
+    polynomial: str
+    member: Member
+    changes: bool
+
+    def to_json(self) -> dict:
+        """Plain data for JSON."""
+        return {"polynomial_in_u": self.polynomial, "changes": self.changes,
+                **self.member.to_json()}  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Interval:
+    """An open interval of parameter values on which the signature is constant.
+
+    Attributes
+    ----------
+    low, high : str
+        Its ends, exact.
+    low_decimal, high_decimal : float
+    member : Member
+        The member analysed inside it.
+    consistent : bool
+        True when that member's answer is one the smoothness argument allows.
+    """
+
+    low: str
+    high: str
+    low_decimal: float
+    high_decimal: float
+    member: Member
+    consistent: bool
+
+    def to_json(self) -> dict:
+        """Plain data for JSON."""
+        return {"low": self.low, "high": self.high, "low_decimal": self.low_decimal,
+                "high_decimal": self.high_decimal, "consistent": self.consistent,
+                "sample": self.member.to_json()}  # fmt: skip
+
+
+@dataclass(frozen=True)
+class FamilyValues:
+    """The exact special values of a one-parameter family over an interval.
+
+    Attributes
+    ----------
+    family : str
+        The family's name.
+    parameter : str
+    low, high : str
+        The interval, exact (closed).
+    fixed : tuple of (str, str)
+        The other parameters and their values.
+    curve : str
+        How the family's curve was built (`FamilyCurve.describe`).
+    exceptional : tuple of str
+        The irreducible polynomials in u whose roots form the exceptional set.
+    values : tuple of SpecialValue
+        Every exceptional value in the closed interval, increasing (special ones have
+        ``changes``).
+    intervals : tuple of Interval
+        The open intervals between consecutive special values (candidates without change
+        merged), increasing.
+    certified : bool
+        True when every member's analysis is certified and every interval consistent.
+    seconds : float
+        Wall time of the whole analysis.
+    """
+
+    family: str
+    parameter: str
+    low: str
+    high: str
+    fixed: tuple[tuple[str, str], ...]
+    curve: str
+    exceptional: tuple[str, ...]
+    values: tuple[SpecialValue, ...]
+    intervals: tuple[Interval, ...]
+    certified: bool
+    seconds: float
+
+    @property
+    def special(self) -> tuple[SpecialValue, ...]:
+        """The exceptional values where the signature changes."""
+        return tuple(v for v in self.values if v.changes)
+
+    def proof(self) -> str:
+        """What the lists prove and how, in a few sentences."""
+        unchanged = [v.member.value for v in self.values if not v.changes]
+        lines = [
+            f"The family's configuration curves are one polynomial G ({self.curve}).",
+            "Outside the real roots of "
+            + ", ".join(self.exceptional or ("(none)",))
+            + " (the values where G's curve is singular on one of the charts "
+            + ", ".join(CHARTS)
+            + " of P1 x P1, computed by Singular's eliminate, and where the construction "
+            "changes), every member's curve is smooth, so absolutely irreducible, with "
+            "no transitions, singular or isolated configurations, and its real circuits "
+            "move by isotopy: the signature is constant between consecutive roots.",
+            "Each root in the interval was analysed exactly at its own value, and each "
+            "interval at one rational member, by the exact core"
+            + ("; every answer is certified." if self.certified else
+               "; NOT every answer is certified (see the routes)."),  # fmt: skip
+        ]
+        if unchanged:
+            lines.append(
+                "Candidates where nothing changes (same signature on both sides): "
+                + ", ".join(unchanged) + "."
+            )
+        if not all(i.consistent for i in self.intervals):
+            lines.append(
+                "WARNING: an interval's member does not have the answer the smoothness "
+                "argument allows; the list is not proved."
+            )
+        return " ".join(lines)
+
+    def to_json(self) -> dict:
+        """Plain data for JSON."""
+        return {
+            "family": self.family,
+            "parameter": self.parameter,
+            "interval": [self.low, self.high],
+            "fixed": dict(self.fixed),
+            "curve": self.curve,
+            "exceptional_polynomials_in_u": list(self.exceptional),
+            "special_values": [v.to_json() for v in self.values if v.changes],
+            "candidates_without_change": [v.to_json() for v in self.values if not v.changes],
+            "intervals": [i.to_json() for i in self.intervals],
+            "certified": self.certified,
+            "proof": self.proof(),
+            "seconds": round(self.seconds, 3),
+        }
+
+
+def special_values(mechanism: Mechanism, parameter: str, low: sp.Expr, high: sp.Expr, *,
+                   deadline: Deadline, family: str = "") -> FamilyValues:  # fmt: skip
+    """The exact special values of ``parameter`` in ``[low, high]`` and the signatures.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+        A member of the family (the other parameters at their fixed values).
+    parameter : str
+    low, high : sympy.Expr
+        The interval (exact, low < high).
+    deadline : Deadline
+        For the whole analysis (every member's analysis takes what is left).
+    family : str, optional
+        The family's name, for the result.
+
+    Raises
+    ------
+    loopmodes.special.family_curve.NotTreated, loopmodes.special.candidates.EverySingular
+        When the method does not apply (the message says why).
+    loopmodes.limits.TimeLimitExceeded
+        When the deadline passes.
+    """
+    start = time.perf_counter()
+    curve = family_curve(mechanism, parameter)
+    deadline.check("the family's curve")
+    exceptional = exceptional_set(curve, timeout=deadline.remaining())
+    lo, hi = number(curve.coordinate(low)), number(curve.coordinate(high))
+    roots = _roots_between(exceptional, lo, hi)
+    at_roots = [_member(mechanism, curve, r.expr(), deadline) for r in roots]
+    ends = [lo, *roots, hi]
+    pieces = []
+    for a, b in zip(ends, ends[1:], strict=False):
+        if compare(a, b) < 0:
+            pieces.append((a, b, _member(mechanism, curve, rational_between(a, b), deadline)))
+    values, intervals = _merge(curve, roots, at_roots, pieces)
+    certified = all(v.member.certified for v in values) and all(
+        i.member.certified and i.consistent for i in intervals
+    )
+    fixed = tuple((k, str(v)) for k, v in mechanism.parameters.items() if k != parameter)
+    return FamilyValues(
+        family=family or mechanism.name,
+        parameter=parameter,
+        low=str(low),
+        high=str(high),
+        fixed=fixed,
+        curve=curve.describe(),
+        exceptional=tuple(str(f.as_expr()) for f in exceptional.factors),
+        values=values,
+        intervals=intervals,
+        certified=certified,
+        seconds=time.perf_counter() - start,
+    )
+
+
+def _roots_between(exceptional: Exceptional, lo: RealRoot, hi: RealRoot) -> list[RealRoot]:
+    """The real roots of the exceptional factors in [lo, hi], increasing."""
+    import functools
+
+    inside = [r for f in exceptional.factors for r in real_roots(f)
+              if compare(r, lo) >= 0 and compare(r, hi) <= 0]  # fmt: skip
+    return sorted(inside, key=functools.cmp_to_key(compare))
+
+
+def _member(mechanism: Mechanism, curve: FamilyCurve, u: sp.Expr, deadline: Deadline) -> Member:
+    """The exact analysis of the member at family coordinate u."""
+    from loopmodes.sweep.classify import exact_classification, general_signature
+
+    value = sp.simplify(curve.parameter_value(u))
+    parameters = dict(mechanism.parameters)
+    parameters[curve.parameter] = value
+    member = replace(mechanism, parameters=parameters)
+    deadline.check(f"the member {curve.parameter} = {value}")
+    start = time.perf_counter()
+    signature = general_signature(member, deadline)
+    seconds = time.perf_counter() - start
+    row = exact_classification(signature, seconds)
+    return Member(
+        value=str(value),
+        decimal=float(sp.N(value, 20)),
+        signature=row.signature,
+        dofs=row.dofs,
+        circuits=row.circuits,
+        isolated=row.isolated,
+        transitions=row.transitions,
+        singular=row.singular,
+        certified=signature.certified,
+        route=signature.route,
+        seconds=seconds,
+    )
+
+
+def _consistent(member: Member) -> bool:
+    """The answer a smooth, absolutely irreducible curve allows."""
+    return (
+        member.dofs in ((), (1,))
+        and member.isolated == 0
+        and member.transitions == 0
+        and not member.singular
+    )
+
+
+def _merge(curve: FamilyCurve, roots, at_roots, pieces):
+    """Special values (signature differs from a neighbouring interval) and the intervals
+    between them, merged across candidates without change."""
+    values = []
+    for k, (root, member) in enumerate(zip(roots, at_roots, strict=True)):
+        left = [p for p in pieces if compare(p[1], root) == 0]
+        right = [p for p in pieces if compare(p[0], root) == 0]
+        neighbours = [p[2].signature for p in left + right]
+        changes = any(s != member.signature for s in neighbours) or not neighbours
+        values.append(SpecialValue(str(root.polynomial.as_expr()), member, changes))
+    intervals: list[Interval] = []
+    for a, b, member in pieces:
+        consistent = _consistent(member)
+        if intervals and intervals[-1].member.signature == member.signature and not any(
+            v.changes and compare(r, a) == 0 for r, v in zip(roots, values, strict=True)
+        ):
+            last = intervals[-1]
+            intervals[-1] = replace(last, high=_text(curve, b), high_decimal=_decimal(curve, b),
+                                    consistent=last.consistent and consistent)  # fmt: skip
+            continue
+        intervals.append(Interval(_text(curve, a), _text(curve, b), _decimal(curve, a),
+                                  _decimal(curve, b), member, consistent))  # fmt: skip
+    return tuple(values), tuple(intervals)
+
+
+def _text(curve: FamilyCurve, root: RealRoot) -> str:
+    return str(sp.simplify(curve.parameter_value(root.expr())))
+
+
+def _decimal(curve: FamilyCurve, root: RealRoot) -> float:
+    return float(sp.N(curve.parameter_value(root.expr()), 20))
