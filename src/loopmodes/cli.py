@@ -263,6 +263,7 @@ def _parser() -> argparse.ArgumentParser:
     _output_arguments(p)
     p.set_defaults(run=_paper)
     _add_sweep_command(sub)
+    _add_family_command(sub)
     return parser
 
 
@@ -977,6 +978,54 @@ def _sweep(args) -> int:
         print(report.summary.text())
         print()
         print("written: " + ", ".join(str(path) for path in report.files))
+    return 0
+
+
+def _add_family_command(sub) -> None:
+    """The ``family`` command (logic in `loopmodes.special`)."""
+    p = sub.add_parser(
+        "family",
+        help="the exact parameter values where a one-parameter family changes",
+        description=(
+            "For a family file with one free parameter (a range: its from and to give the "
+            "interval), find exactly every value where the mode signature (modes, real "
+            "circuits, transitions, isolated and singular configurations) changes, the "
+            "signature at each and on each interval between them, with a proof. Treated: "
+            "planar and spherical four-bar families over a length or a twist."
+        ),
+    )
+    _timeout_argument(p)
+    p.add_argument("family", metavar="FAMILY", help="family file (TOML)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument(
+        "--plot",
+        type=Path,
+        metavar="FILE",
+        help="draw the signatures along the parameter into FILE (.png or .svg)",
+    )
+    p.set_defaults(run=_family)
+
+
+def _family(args) -> int:
+    if args.plot:
+        check_file(args.plot)
+        if args.plot.suffix.lower() not in (".png", ".svg"):
+            raise InputError(f"expected a .png or .svg file, got {args.plot.suffix or 'no suffix'}",
+                             source=str(args.plot), field="--plot")  # fmt: skip
+    from loopmodes.special.special_values import family_special_values
+    from loopmodes.special.text import family_values_text
+
+    result = family_special_values(args.family, deadline=args.deadline)
+    if args.plot:
+        from loopmodes.views.special_figure import draw_family_values
+
+        _write_atomically(args.plot, lambda path: draw_family_values(result, path))
+    if args.json:
+        print(json.dumps(result.to_json(), indent=1))
+    else:
+        print(family_values_text(result))
+        if args.plot:
+            print(f"\nwritten: {args.plot}")
     return 0
 
 

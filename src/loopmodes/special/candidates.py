@@ -33,10 +33,10 @@ from loopmodes.algebra.parse import parse_polynomial
 from loopmodes.algebra.singular import SingularFailed, run_singular
 from loopmodes.algebra.terms import terms_text
 from loopmodes.errors import AnalysisError
-from loopmodes.special.family_curve import U, X, Y, FamilyCurve
+from loopmodes.special.family_curve import FamilyCurve, U, X, Y
 
 _BEGIN, _END = "@@BEGIN", "@@END"
-CHARTS = ("x, y", "1/x, y", "x, 1/y", "1/x, 1/y")
+CHARTS = ("(x, y)", "(1/x, y)", "(x, 1/y)", "(1/x, 1/y)")
 
 
 class EverySingular(AnalysisError):

@@ -45,6 +45,10 @@ class NotTreated(AnalysisError):
     length or a twist as its free parameter."""
 
 
+class ParameterUnused(NotTreated):
+    """The free parameter does not enter the loop's D-H table."""
+
+
 @dataclass(frozen=True)
 class FamilyCurve:
     """The configuration curves of a one-parameter family, as one polynomial.
@@ -98,13 +102,13 @@ class FamilyCurve:
 
     def describe(self) -> str:
         """One sentence for the proof: the coordinates and the cut."""
-        u = self.parameter if self.kind == "length" else f"tan({self.parameter}'/2)"
+        half = self.scale * sp.Symbol(self.parameter) / 2
+        u = self.parameter if self.kind == "length" else f"tan({half})"
         i, j = self.kept
         k, k1 = self.eliminated
-        lift = "E_zz = cos(alpha_%d)" % k if self.geometry == "spherical" else (
-            "|E_xy| = a_%d" % k)  # fmt: skip
+        lift = f"E_zz = cos(alpha_{k})" if self.geometry == "spherical" else f"|E_xy| = a_{k}"
         return (
-            f"{self.geometry} 4R loop; x = tan(theta{i}/2), y = tan(theta{j}/2), u = {u}; "
+            f"{self.geometry} 4R loop; x = tan(theta{i}/2), y = tan(theta{j}/2) and u = {u}; "
             f"joints {k} and {k1} lifted ({lift}); G of bidegree "
             f"{self.bidegree} on P1 x P1"
         )
@@ -141,7 +145,10 @@ def family_curve(mechanism: Mechanism, parameter: str) -> FamilyCurve:
     in_twist = [alpha.has(p) for alpha, _, _ in rows]
     in_length = [a.has(p) or d.has(p) for _, a, d in rows]
     if not any(in_twist) and not any(in_length):
-        raise NotTreated(f"the parameter {parameter!r} does not enter the loop's D-H table")
+        raise ParameterUnused(
+            f"the parameter {parameter!r} does not enter the loop's D-H table (the family "
+            f"would not change)"
+        )
     if any(in_twist) and any(in_length):
         raise NotTreated(
             f"the parameter {parameter!r} enters both a twist and a length; the exact special "
@@ -222,7 +229,8 @@ def _geometry(cos_sin, lengths) -> str:
 
 def _cut(cos_sin, lengths, geometry: str) -> int:
     """The joint k lifted with k + 1: its lift quantity free of u if possible."""
-    quantities = [s if geometry == "spherical" else a for (_, s), (a, _) in zip(cos_sin, lengths)]
+    pairs = zip(cos_sin, lengths, strict=True)
+    quantities = [s if geometry == "spherical" else a for (_, s), (a, _) in pairs]
     for k in (3, 4, 1, 2):
         q = sp.simplify(quantities[k - 1])
         if q != 0 and not q.has(U):

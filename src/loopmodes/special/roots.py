@@ -101,7 +101,8 @@ def compare(a: RealRoot, b: RealRoot) -> int:
     """-1, 0 or 1 as a < b, a == b, a > b, exactly."""
     if a.polynomial == b.polynomial:
         if a.rational:
-            return int(bool(a.interval[0] > b.interval[0])) - int(bool(a.interval[0] < b.interval[0]))
+            x, y = a.interval[0], b.interval[0]
+            return int(bool(x > y)) - int(bool(x < y))
         # distinct roots of one polynomial have disjoint isolating intervals
         if a.interval[1] >= b.interval[0] and b.interval[1] >= a.interval[0]:
             return 0 if _same(a, b) else _separate(a, b)
@@ -136,8 +137,16 @@ def _separate(a: RealRoot, b: RealRoot) -> int:
 
 
 def rational_between(a: RealRoot, b: RealRoot) -> sp.Rational:
-    """A short rational strictly between a < b (the simplest one found by continued
-    fractions of the gap)."""
+    """A short rational strictly between a < b: the one of smallest denominator in a gap
+    between their isolating intervals.
+
+    Raises
+    ------
+    ValueError
+        Unless a < b.
+    """
+    if compare(a, b) >= 0:
+        raise ValueError("rational_between needs a < b")
     width = sp.Rational(1, 10)
     while True:
         a, b = a.refined(width), b.refined(width)

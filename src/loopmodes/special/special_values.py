@@ -20,6 +20,7 @@ are merged.
 
 from __future__ import annotations
 
+import itertools
 import time
 from dataclasses import dataclass, replace
 
@@ -199,13 +200,17 @@ class FamilyValues:
             "move by isotopy: the signature is constant between consecutive roots.",
             "Each root in the interval was analysed exactly at its own value, and each "
             "interval at one rational member, by the exact core"
-            + ("; every answer is certified." if self.certified else
-               "; NOT every answer is certified (see the routes)."),  # fmt: skip
+            + (
+                "; every answer is certified."
+                if self.certified
+                else "; NOT every answer is certified (see the routes)."
+            ),
         ]
         if unchanged:
             lines.append(
                 "Candidates where nothing changes (same signature on both sides): "
-                + ", ".join(unchanged) + "."
+                + ", ".join(unchanged)
+                + "."
             )
         if not all(i.consistent for i in self.intervals):
             lines.append(
@@ -264,7 +269,7 @@ def special_values(mechanism: Mechanism, parameter: str, low: sp.Expr, high: sp.
     at_roots = [_member(mechanism, curve, r.expr(), deadline) for r in roots]
     ends = [lo, *roots, hi]
     pieces = []
-    for a, b in zip(ends, ends[1:], strict=False):
+    for a, b in itertools.pairwise(ends):
         if compare(a, b) < 0:
             pieces.append((a, b, _member(mechanism, curve, rational_between(a, b), deadline)))
     values, intervals = _merge(curve, roots, at_roots, pieces)
@@ -338,7 +343,7 @@ def _merge(curve: FamilyCurve, roots, at_roots, pieces):
     """Special values (signature differs from a neighbouring interval) and the intervals
     between them, merged across candidates without change."""
     values = []
-    for k, (root, member) in enumerate(zip(roots, at_roots, strict=True)):
+    for root, member in zip(roots, at_roots, strict=True):
         left = [p for p in pieces if compare(p[1], root) == 0]
         right = [p for p in pieces if compare(p[0], root) == 0]
         neighbours = [p[2].signature for p in left + right]
@@ -347,8 +352,12 @@ def _merge(curve: FamilyCurve, roots, at_roots, pieces):
     intervals: list[Interval] = []
     for a, b, member in pieces:
         consistent = _consistent(member)
-        if intervals and intervals[-1].member.signature == member.signature and not any(
-            v.changes and compare(r, a) == 0 for r, v in zip(roots, values, strict=True)
+        if (
+            intervals
+            and intervals[-1].member.signature == member.signature
+            and not any(
+                v.changes and compare(r, a) == 0 for r, v in zip(roots, values, strict=True)
+            )
         ):
             last = intervals[-1]
             intervals[-1] = replace(last, high=_text(curve, b), high_decimal=_decimal(curve, b),
@@ -365,3 +374,68 @@ def _text(curve: FamilyCurve, root: RealRoot) -> str:
 
 def _decimal(curve: FamilyCurve, root: RealRoot) -> float:
     return float(sp.N(curve.parameter_value(root.expr()), 20))
+
+
+def family_special_values(path, *, deadline: Deadline) -> FamilyValues:
+    """`special_values` of a family file whose one free parameter is a range, a list or a
+    uniform distribution: its interval is from ``from`` to ``to`` (a list: its smallest
+    to its largest value).
+
+    Raises
+    ------
+    InputError
+        For a family with no free parameter or more than one, an empty interval, or a
+        parameter that does not enter the loop's D-H table (naming the file and field).
+    """
+    from loopmodes.errors import InputError
+    from loopmodes.special.family_curve import ParameterUnused
+    from loopmodes.sweep.family import load_family
+
+    family = load_family(path)
+    source = str(path)
+    if len(family.axes) != 1:
+        count = len(family.axes)
+        raise InputError(
+            "the exact special values need exactly one free parameter (a range, list or "
+            f"uniform distribution); this family has {count}"
+            + (
+                " (two-parameter maps are not computed exactly yet; fix one of them)"
+                if count == 2
+                else ""
+            ),
+            source=source,
+            field="parameters",
+        )
+    [axis] = family.axes
+    field = f"parameters.{axis.name}"
+    if axis.kind == "normal":
+        raise InputError("a normal distribution is unbounded; give the interval as a range "
+                         "(from, to, count)", source=source, field=field)  # fmt: skip
+    low, high = _bounds(axis)
+    if compare(number(low), number(high)) == 0:
+        raise InputError(f"the interval is empty ({low} to {low}); give from < to",
+                         source=source, field=field)  # fmt: skip
+    if compare(number(low), number(high)) > 0:
+        low, high = high, low
+    mechanism = replace(family.mechanism, parameters={**family.mechanism.parameters,
+                                                      axis.name: low})  # fmt: skip
+    try:
+        return special_values(mechanism, axis.name, low, high, deadline=deadline,
+                              family=family.name)  # fmt: skip
+    except ParameterUnused as exc:
+        raise InputError(str(exc), source=source, field=field) from None
+
+
+def _bounds(axis) -> tuple[sp.Expr, sp.Expr]:
+    """The closed interval an axis spans, exact."""
+    if axis.kind == "range":
+        return axis.start, axis.stop
+    if axis.kind == "values":
+        import functools
+
+        ordered = sorted(axis.values, key=functools.cmp_to_key(
+            lambda a, b: compare(number(a), number(b))))  # fmt: skip
+        return ordered[0], ordered[-1]
+    if axis.kind == "uniform":
+        return tuple(sp.nsimplify(v, rational=True) for v in axis.distribution)
+    raise ValueError(f"a {axis.kind} axis has no interval")

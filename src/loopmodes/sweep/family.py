@@ -91,6 +91,8 @@ class Axis:
         when ``divisor`` is 0).
     divisor, count : int
         See ``start``; ``count`` is the number of values of a range.
+    stop : sympy.Expr
+        A range's ``to`` as written (its last value with ``step`` may fall short of it).
     """
 
     name: str
@@ -102,6 +104,7 @@ class Axis:
     delta: sp.Expr = _ZERO
     divisor: int = 0
     count: int = 0
+    stop: sp.Expr = _ZERO
 
     @property
     def random(self) -> bool:
@@ -476,8 +479,9 @@ def _range(name: str, raw: dict, where: str, fail) -> Axis:
         if count == 1:
             if sp.simplify(stop - start) != 0:
                 raise fail(f"{where}.count", "count = 1 needs from = to")
-            return Axis(name, "range", start=start, count=1)
-        return Axis(name, "range", start=start, delta=stop - start, divisor=count - 1, count=count)
+            return Axis(name, "range", start=start, count=1, stop=stop)
+        return Axis(name, "range", start=start, delta=stop - start, divisor=count - 1,
+                    count=count, stop=stop)  # fmt: skip
     step = _constant(raw["step"], f"{where}.step", fail)
     if not float(step) > 0:
         raise fail(f"{where}.step", f"expected a step > 0, got {raw['step']!r}")
@@ -486,7 +490,7 @@ def _range(name: str, raw: dict, where: str, fail) -> Axis:
     if count > MAX_MEMBERS:
         raise fail(f"{where}.step", f"the step gives {count:,} values; at most {MAX_MEMBERS:,}")
     sign = 1 if span >= 0 else -1
-    return Axis(name, "range", start=start, delta=sign * step, count=count)
+    return Axis(name, "range", start=start, delta=sign * step, count=count, stop=stop)
 
 
 def _sampling(settings: dict, axes: list[Axis], fail) -> tuple[int | None, int]:

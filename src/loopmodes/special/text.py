@@ -1,0 +1,83 @@
+"""The special values of a family as text a designer reads."""
+
+from __future__ import annotations
+
+from loopmodes.special.special_values import FamilyValues, Member
+
+
+def family_values_text(result: FamilyValues) -> str:
+    """The special values, the intervals between them, a summary in sentences and the
+    proof."""
+    p = result.parameter
+    lines = [f"{result.family}: exact special values of {p} in [{result.low}, {result.high}]"]
+    if result.fixed:
+        lines.append("  fixed: " + ", ".join(f"{k} = {v}" for k, v in result.fixed))
+    special = result.special
+    lines += ["", f"Special values ({len(special)}):"]
+    width = max([len(v.member.value) for v in special] + [4])
+    for v in special:
+        m = v.member
+        lines.append(f"  {p} = {m.value:<{width}}  ({m.decimal:.10g})  {m.signature}")
+    if not special:
+        lines.append("  none: the signature is the same over the whole interval")
+    lines += ["", "Between them:"]
+    for interval in result.intervals:
+        span = f"{interval.low} < {p} < {interval.high}"
+        lines.append(f"  {span:<{width * 2 + len(p) + 6}}  {interval.member.signature}"
+                     f"   (checked at {p} = {interval.member.value})")  # fmt: skip
+    lines += ["", "In words:"]
+    lines += ["  " + sentence for sentence in _sentences(result)]
+    lines += ["", "Proof: " + result.proof()]
+    routes = sorted({v.member.route for v in result.values}
+                    | {i.member.route for i in result.intervals})  # fmt: skip
+    lines.append(
+        f"Certified: {'yes' if result.certified else 'no'} (routes: {', '.join(routes)}); "
+        f"{len(result.values)} exceptional values and {len(result.intervals)} intervals "
+        f"analysed in {result.seconds:.1f} s"
+    )
+    return "\n".join(lines)
+
+
+def _sentences(result: FamilyValues) -> list[str]:
+    p = result.parameter
+    out = []
+    intervals = list(result.intervals)
+    special = {v.member.value: v for v in result.special}
+    for k, interval in enumerate(intervals):
+        phrase = _phrase(interval.member)
+        out.append(f"between {interval.low} and {interval.high} the loop {phrase};")
+        if interval.high in special and k + 1 <= len(intervals):
+            out.append(f"at {p} = {interval.high} it {_phrase(special[interval.high].member)};")
+    first = intervals[0].low if intervals else None
+    if first in special:
+        out.insert(0, f"at {p} = {first} it {_phrase(special[first].member)};")
+    if out:
+        out[-1] = out[-1].rstrip(";") + "."
+    return out
+
+
+def _phrase(member: Member) -> str:
+    """``has 1 mode (1 DOF) with 2 circuits``, ``cannot be assembled``, ..."""
+    if not member.dofs and not member.isolated:
+        return "cannot be assembled"
+    parts = []
+    if member.dofs:
+        n = len(member.dofs)
+        dofs = ", ".join(map(str, member.dofs))
+        text = f"has {n} mode{'s' if n > 1 else ''} ({dofs} DOF)"
+        counted = [c for c in member.circuits if c is not None]
+        if counted and len(counted) == len(member.circuits):
+            total = sum(counted)
+            text += f" with {total} real circuit{'s' if total != 1 else ''}"
+        parts.append(text)
+    if member.isolated:
+        k = member.isolated
+        parts.append(f"{'has ' if not parts else ''}{k} isolated (rigid) assembl"
+                     f"{'ies' if k > 1 else 'y'}")  # fmt: skip
+    if member.transitions:
+        k = member.transitions
+        parts.append(f"{k} transition{'s' if k > 1 else ''} between modes")
+    if member.singular:
+        k = member.singular
+        parts.append(f"{k} singular configuration{'s' if k > 1 else ''} inside a mode")
+    return ", ".join(parts)

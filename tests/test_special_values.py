@@ -1,0 +1,220 @@
+"""Exact special values of one-parameter families, against answers known by construction.
+
+A planar four-bar with links a, b, c, x folds flat (its configuration curve is singular)
+exactly where some signed sum +-a +-b +-c +-x vanishes; between those lengths Grashof's
+rule gives the circuits: s + l < p + q two, s + l > p + q one; a loop whose longest link
+exceeds the sum of the others cannot be assembled and one whose longest link equals it
+closes only stretched flat (one rigid assembly). Equal opposite links make a
+parallelogram: two modes meeting at two configurations. A spherical four-bar obeys the
+same rules with the twists in place of the lengths (twists below 90 degrees here).
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import sympy as sp
+
+from loopmodes.limits import Deadline
+from loopmodes.model.mechfile import parse_mechanism
+from loopmodes.special.candidates import exceptional_set
+from loopmodes.special.family_curve import NotTreated, U, family_curve
+from loopmodes.special.roots import compare, number, rational_between, real_roots
+from loopmodes.special.special_values import special_values
+from loopmodes.special.text import family_values_text
+
+
+def _four_bar(links, free: str = "x", angle_unit: str = "rad", spherical: bool = False) -> str:
+    rows = []
+    for value in links:
+        if spherical:
+            rows.append(f'[[joints]]\nalpha = "{value}"\na = 0\nd = 0\n')
+        else:
+            rows.append(f'[[joints]]\nalpha = 0\na = "{value}"\nd = 0\n')
+    return (
+        f'name = "family"\nangle_unit = "{angle_unit}"\n[parameters]\n{free} = 1\n'
+        + "\n".join(rows)
+        + '\n[closure]\ntype = "rigid"\n'
+    )
+
+
+def _folding(fixed) -> set[float]:
+    """x > 0 with +-a +-b +-c +-x = 0."""
+    out = set()
+    for signs in itertools.product((1, -1), repeat=len(fixed)):
+        x = abs(sum(s * v for s, v in zip(signs, fixed, strict=True)))
+        if x > 0:
+            out.add(round(x, 12))
+    return out
+
+
+def _grashof_circuits(lengths) -> int | None:
+    """2 (Grashof), 1 (non-Grashof), 0 (cannot be assembled), None on a boundary."""
+    s = sorted(lengths)
+    if s[3] > s[0] + s[1] + s[2]:
+        return 0
+    shortest_longest, others = s[0] + s[3], s[1] + s[2]
+    if math.isclose(shortest_longest, others):
+        return None
+    return 2 if shortest_longest < others else 1
+
+
+def test_exceptional_set_of_a_four_bar_is_its_folding_lengths():
+    mechanism = parse_mechanism(_four_bar([2, 3, 4, "x"]))
+    curve = family_curve(mechanism, "x")
+    assert curve.bidegree == (2, 2)
+    found = exceptional_set(curve, timeout=60)
+    roots = {round(r.decimal(), 12) for f in found.factors for r in real_roots(f)}
+    expected = _folding([2, 3, 4])
+    assert {r for r in roots if r > 0} == expected  # 1, 3, 5, 9
+    assert roots - expected <= {0.0} | {-v for v in expected}
+
+
+@pytest.mark.parametrize("fixed", [(2, 3, 4), (2, 3, 2)])
+def test_four_bar_family_special_values_and_grashof_intervals(fixed):
+    mechanism = parse_mechanism(_four_bar([*fixed, "x"]))
+    low, high = sp.Rational(1, 2), sp.Integer(10)
+    result = special_values(mechanism, "x", low, high, deadline=Deadline.after(300))
+    assert result.certified
+    special = [v.member.decimal for v in result.special]
+    assert special == sorted(v for v in _folding(fixed) if 0.5 <= v <= 10)
+    for interval in result.intervals:
+        x = interval.member.decimal
+        assert interval.low_decimal < x < interval.high_decimal
+        expected = _grashof_circuits([*fixed, x])
+        member = interval.member
+        if expected == 0:
+            assert member.signature == "cannot be assembled"
+        else:
+            assert member.dofs == (1,) and member.circuits == (expected,)
+            assert member.transitions == member.isolated == 0
+    stretched = sum(fixed)  # the longest link equals the sum of the others
+    [at_stretched] = [v.member for v in result.special if v.member.decimal == stretched]
+    assert at_stretched.dofs == () and at_stretched.isolated == 1
+    if fixed == (2, 3, 2):  # x = 3: a parallelogram, two modes meeting twice
+        [parallelogram] = [v.member for v in result.special if v.member.decimal == 3]
+        assert parallelogram.dofs == (1, 1) and parallelogram.transitions == 2
+    text = family_values_text(result)
+    assert "Special values (" in text and "Proof:" in text
+
+
+def test_spherical_four_bar_over_a_twist_in_degrees():
+    # twists 2 atan(1/2), 2 atan(1/3), 2 atan(1/4) (rational cosines), the fourth free
+    fixed = [2 * math.atan(1 / 2), 2 * math.atan(1 / 3), 2 * math.atan(1 / 4)]
+    texts = [f"2*atan(1/{k})*180/pi" for k in (2, 3, 4)]
+    mechanism = parse_mechanism(_four_bar([*texts, "b"], free="b", angle_unit="deg",
+                                          spherical=True))  # fmt: skip
+    result = special_values(mechanism, "b", sp.Integer(10), sp.Integer(170),
+                            deadline=Deadline.after(300))  # fmt: skip
+    assert result.certified
+    expected = sorted(math.degrees(v) for v in _folding(fixed) if 10 <= math.degrees(v) <= 170)
+    assert [v.member.decimal for v in result.special] == pytest.approx(expected, abs=1e-9)
+    # every special value is exact: 2 atan of a rational, in degrees
+    assert all("atan" in v.member.value for v in result.special)
+    for interval in result.intervals:
+        twist = math.radians(interval.member.decimal)
+        circuits = _grashof_circuits([*fixed, twist])
+        if circuits == 0:
+            assert interval.member.signature == "cannot be assembled"
+        else:
+            assert interval.member.circuits == (circuits,)
+
+
+def test_spatial_and_unused_parameters_are_refused():
+    bennett = parse_mechanism(
+        'name = "b"\nangle_unit = "rad"\n[parameters]\nx = 1\n'
+        '[[joints]]\nalpha = "pi/2"\na = "x"\nd = 0\n'
+        '[[joints]]\nalpha = "pi/3"\na = 2\nd = 0\n'
+        * 1
+        + '[[joints]]\nalpha = "pi/2"\na = 1\nd = 0\n[[joints]]\nalpha = "pi/3"\na = 2\nd = 0\n'
+        + '[closure]\ntype = "rigid"\n'
+    )
+    with pytest.raises(NotTreated, match="spatial"):
+        family_curve(bennett, "x")
+    four_bar = parse_mechanism(_four_bar([2, 3, 4, 5]))
+    with pytest.raises(NotTreated, match="does not enter"):
+        family_curve(four_bar, "x")
+
+
+def test_exact_comparisons_of_algebraic_numbers():
+    sqrt2 = number(sp.sqrt(2))
+    assert compare(sqrt2, number(sp.Rational(141421356, 100000000))) == 1
+    assert compare(number(sp.tan(sp.pi / 12)), number(2 - sp.sqrt(3))) == 0
+    [cube] = real_roots(sp.Poly(U**3 - 2, U))
+    assert compare(cube, number(sp.Rational(126, 100))) == -1
+    between = rational_between(cube, sqrt2)
+    assert sp.root(2, 3) < between < sp.sqrt(2)
+    with pytest.raises(ValueError):
+        rational_between(sqrt2, cube)
+
+
+FAMILY = """name = "ground"
+angle_unit = "rad"
+[parameters]
+{parameters}
+[[joints]]
+alpha = 0
+a = 2
+d = 0
+[[joints]]
+alpha = 0
+a = 3
+d = 0
+[[joints]]
+alpha = 0
+a = "{third}"
+d = 0
+[[joints]]
+alpha = 0
+a = "x"
+d = 0
+[closure]
+type = "rigid"
+"""
+
+
+def _cli(*args: str, cwd: Path):
+    return subprocess.run([sys.executable, "-m", "loopmodes", *args], capture_output=True,
+                          text=True, timeout=300, cwd=cwd)  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("parameters", "third", "message"),
+    [
+        ("x = 1", "4", "at least one varied parameter"),
+        (
+            "x = { from = 1, to = 2, count = 3 }\ny = { from = 1, to = 2, count = 3 }",
+            "y",
+            "two-parameter maps",
+        ),
+        ("x = { from = 2, to = 2, count = 1 }", "4", "interval is empty"),
+        ("x = { normal = [1, 2] }\n[family]\nsamples = 3", "4", "unbounded"),
+        ("x = 1\nz = { from = 1, to = 2, count = 3 }", "4", "no joint or closure value uses it"),
+    ],
+)
+def test_family_command_bad_input(tmp_path, parameters, third, message):
+    path = tmp_path / "family.toml"
+    path.write_text(FAMILY.format(parameters=parameters, third=third))
+    proc = _cli("family", str(path), cwd=tmp_path)
+    assert proc.returncode == 2, proc.stderr
+    assert message in proc.stderr and str(path) in proc.stderr
+    assert "Traceback" not in proc.stderr
+
+
+def test_family_command_json_and_plot(tmp_path):
+    path = tmp_path / "family.toml"
+    path.write_text(FAMILY.format(parameters="x = { from = 1, to = 8, count = 8 }", third="4"))
+    plot = tmp_path / "values.png"
+    proc = _cli("family", str(path), "--json", "--plot", str(plot), cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(proc.stdout)
+    assert [v["value"] for v in data["special_values"]] == ["1", "3", "5"]
+    assert data["certified"] is True
+    assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert not list(tmp_path.glob(".*tmp*"))
