@@ -21,10 +21,11 @@ from pathlib import Path
 import pytest
 import sympy as sp
 
+from loopmodes.algebra.parametric import NotTreated, U
 from loopmodes.limits import Deadline
 from loopmodes.model.mechfile import parse_mechanism
 from loopmodes.special.candidates import exceptional_set
-from loopmodes.special.family_curve import NotTreated, U, family_curve
+from loopmodes.special.family_curve import family_curve
 from loopmodes.special.roots import compare, number, rational_between, real_roots
 from loopmodes.special.special_values import special_values
 from loopmodes.special.text import family_values_text
@@ -140,6 +141,34 @@ def test_spatial_and_unused_parameters_are_refused():
     four_bar = parse_mechanism(_four_bar([2, 3, 4, 5]))
     with pytest.raises(NotTreated, match="does not enter"):
         family_curve(four_bar, "x")
+
+
+def test_rrrrs_families_are_refused_with_the_reason():
+    rrrrs = parse_mechanism(
+        'name = "r"\nangle_unit = "rad"\n[parameters]\nt = 1\n'
+        + '[[joints]]\nalpha = "t"\na = 1\nd = 0\n'
+        + '[[joints]]\nalpha = "pi/3"\na = 2\nd = 1\n' * 3
+        + '[closure]\ntype = "spherical"\ncenter = [1, 2, 3]\n'
+    )
+    with pytest.raises(NotTreated, match="spherical closure"):
+        family_curve(rrrrs, "t")
+
+
+def test_four_bar_family_over_a_number_field():
+    # links sqrt(2), 3, 2, x: folding at x = 1 + sqrt(2), 5 - sqrt(2), 5 + sqrt(2)
+    mechanism = parse_mechanism(_four_bar(["sqrt(2)", 3, 2, "x"]))
+    result = special_values(mechanism, "x", sp.Rational(1, 2), sp.Integer(8),
+                            deadline=Deadline.after(300))  # fmt: skip
+    assert result.certified
+    fixed = [math.sqrt(2), 3, 2]
+    assert [v.member.decimal for v in result.special] == pytest.approx(
+        sorted(v for v in _folding(fixed) if 0.5 <= v <= 8), abs=1e-12
+    )
+    assert {v.member.value for v in result.special} == {"1 + sqrt(2)", "5 - sqrt(2)",
+                                                        "sqrt(2) + 5"}  # fmt: skip
+    for interval in result.intervals:
+        expected = _grashof_circuits([*fixed, interval.member.decimal])
+        assert interval.member.circuits == (() if expected == 0 else (expected,))
 
 
 def test_exact_comparisons_of_algebraic_numbers():

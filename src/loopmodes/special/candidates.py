@@ -20,6 +20,10 @@ construction changes (`FamilyCurve.exceptional`). The singular values are the ze
 the eliminants ``(G, G_x, G_y) ∩ Q[u]`` on the four affine charts of P^1 x P^1 (x or
 1/x, y or 1/y), computed by Singular (``eliminate``), exactly. The exceptional set is
 the zero set of their product with the construction's polynomials, factored over Q.
+Over a number field Q(w) (fixed values such as sqrt(2)) Singular works in Q(w)[x, y, u];
+each polynomial in u it returns is replaced by its norm to Q[u] (the resultant with the
+minimal polynomial of w), whose roots contain the original ones: the exceptional set
+only grows, and the analysis at each value decides whether anything changes there.
 """
 
 from __future__ import annotations
@@ -33,7 +37,7 @@ from loopmodes.algebra.parse import parse_polynomial
 from loopmodes.algebra.singular import SingularFailed, run_singular
 from loopmodes.algebra.terms import terms_text
 from loopmodes.errors import AnalysisError
-from loopmodes.special.family_curve import FamilyCurve, U, X, Y
+from loopmodes.special.family_curve import FamilyCurve, U, W, X, Y
 
 _BEGIN, _END = "@@BEGIN", "@@END"
 CHARTS = ("(x, y)", "(1/x, y)", "(x, 1/y)", "(1/x, 1/y)")
@@ -78,17 +82,19 @@ def exceptional_set(curve: FamilyCurve, *, timeout: float, cancel=None) -> Excep
     SingularError
         From the Singular run (a time-out included).
     """
-    charts = [_chart(curve.polynomial, curve.bidegree, flip) for flip in
-              ((False, False), (True, False), (False, True), (True, True))]  # fmt: skip
-    run = run_singular(_script(charts), timeout=timeout, cancel=cancel)
-    eliminants = _read(run.output)
+    flips = ((False, False), (True, False), (False, True), (True, True))
+    systems = [[_chart(curve.polynomial, curve.bidegree, flip), "diff(g,x)", "diff(g,y)"]
+               for flip in flips]  # fmt: skip
+    minpoly = curve.minpoly
+    run = run_singular(_script(systems, minpoly), timeout=timeout, cancel=cancel)
+    eliminants = [_norm(e, minpoly) for e in _read(run.output, len(systems))]
     if any(e.is_zero for e in eliminants):
         raise EverySingular(
             "every member's curve is singular (for instance a family in which a "
             "parallelogram or a folded link persists), so the smoothness argument for the "
             "exact special values does not apply"
         )
-    pieces = [*eliminants, *curve.exceptional]
+    pieces = [*eliminants, *(_norm(_in_w(e), minpoly) for e in curve.exceptional)]
     factors: dict[sp.Expr, sp.Poly] = {}
     for piece in pieces:
         if piece.degree() <= 0:
@@ -100,49 +106,85 @@ def exceptional_set(curve: FamilyCurve, *, timeout: float, cancel=None) -> Excep
     return Exceptional(factors=tuple(ordered), singular=tuple(eliminants))
 
 
-def _chart(poly: sp.Poly, bidegree: tuple[int, int], flip: tuple[bool, bool]) -> sp.Poly:
-    """G on one affine chart: ``x^d1 G(1/x, y)`` for a flipped x, and so on."""
-    expr = poly.as_expr()
+def _chart(poly: sp.Poly, bidegree: tuple[int, int], flip: tuple[bool, bool]) -> str:
+    """A polynomial on one affine chart (``x^d1 f(1/x, y)`` for a flipped x, ...), as
+    Singular text over (x, y, u) and w."""
+    expr = _in_w(poly).as_expr()
     d1, d2 = bidegree
     if flip[0]:
         expr = sp.expand(expr.subs(X, 1 / X) * X**d1)
     if flip[1]:
         expr = sp.expand(expr.subs(Y, 1 / Y) * Y**d2)
-    return sp.Poly(expr, X, Y, U, domain=sp.QQ)
+    terms = {m: Fraction(int(c.p), int(c.q)) for m, c in
+             sp.Poly(expr, X, Y, U, W, domain=sp.QQ).terms()}  # fmt: skip
+    return terms_text(terms, ["x", "y", "u", "w"])
 
 
-def _script(charts) -> str:
-    lines = ["ring R=0,(x,y,u),dp;", "short=0;", "poly g; ideal E; int j;", f'print("{_BEGIN}");']
-    for chart in charts:
-        terms = {m: Fraction(int(c.p), int(c.q)) for m, c in chart.terms()}
-        lines.append(f"g={terms_text(terms, ['x', 'y', 'u'])};")
-        lines.append("E=eliminate(ideal(g,diff(g,x),diff(g,y)),x*y);")
+def _in_w(poly: sp.Poly) -> sp.Poly:
+    """A polynomial over QQ or QQ<w> as one over QQ in its variables and the symbol w."""
+    gens = (*poly.gens, W)
+    if poly.domain == sp.QQ:
+        return sp.Poly(poly.as_expr(), *gens, domain=sp.QQ)
+    out: dict = {}
+    for monomial, c in poly.rep.to_dict().items():
+        coefficients = c.to_list()
+        top = len(coefficients) - 1
+        for k, q in enumerate(coefficients):
+            if q:
+                key = (*monomial, top - k)
+                out[key] = out.get(key, 0) + sp.Rational(int(q.numerator), int(q.denominator))
+    return sp.Poly.from_dict(out, *gens, domain=sp.QQ) if out else sp.Poly(0, *gens)
+
+
+def _norm(poly: sp.Poly, minpoly: sp.Poly | None) -> sp.Poly:
+    """A polynomial in u (and w) as one over Q in u: itself, or its norm
+    ``res_w(f, minpoly)`` (zero only when f is)."""
+    expr = poly.as_expr()
+    if minpoly is None or not expr.has(W):
+        return sp.Poly(expr, U, domain=sp.QQ)
+    return sp.Poly(sp.resultant(expr, minpoly.as_expr(), W), U, domain=sp.QQ)
+
+
+def _script(systems, minpoly: sp.Poly | None) -> str:
+    if minpoly is None:
+        ring = "ring R=0,(x,y,u),dp;"
+    else:
+        text = terms_text({(e,): Fraction(int(c.p), int(c.q)) for (e,), c in minpoly.terms()},
+                          ["w"])  # fmt: skip
+        ring = f"ring R=(0,w),(x,y,u),dp; minpoly={text};"
+    lines = [ring, "short=0;", "poly g; ideal E; int j;", f'print("{_BEGIN}");']
+    for first, *others in systems:
+        lines.append(f"g={first};")
+        lines.append(f"E=eliminate(ideal(g,{','.join(others)}),x*y);")
         lines.append('print("@@CHART");')
         lines.append('for (j=1; j<=ncols(E); j++) { print("@@E "+string(E[j])); }')
     lines.append(f'print("{_END}");')
     return "\n".join(lines)
 
 
-def _read(output: str) -> list[sp.Poly]:
+def _read(output: str, count: int) -> list[sp.Poly]:
     lines = [line.strip() for line in output.splitlines()]
     try:
         body = lines[lines.index(_BEGIN) + 1 : lines.index(_END)]
     except ValueError:
         raise SingularFailed("special values: incomplete Singular output", output=output) from None
-    names = {"u": U}
+    names = {"u": U, "w": W}
     out: list[list[sp.Expr]] = []
     for line in body:
         if line == "@@CHART":
             out.append([])
         elif line.startswith("@@E ") and out:
             out[-1].append(parse_polynomial(line[4:], names))
-    if len(out) != len(CHARTS):
+    if len(out) != count:
         raise SingularFailed("special values: unreadable Singular output", output=output)
     eliminants = []
     for generators in out:
-        g = sp.Integer(0)
-        for generator in generators:
-            g = sp.gcd(g, generator)
-        poly = sp.Poly(g, U, domain=sp.QQ)
-        eliminants.append(poly.monic() if not poly.is_zero and poly.degree() > 0 else poly)
+        nonzero = [g for g in generators if g != 0]
+        if any(g.has(W) for g in nonzero):  # over Q(w): one generator (its roots contain
+            g = min(nonzero, key=lambda f: sp.degree(f, U))  # the ideal's zeros)
+        else:
+            g = sp.Integer(0)
+            for generator in nonzero:
+                g = sp.gcd(g, generator)
+        eliminants.append(sp.Poly(g, U, W, domain=sp.QQ))
     return eliminants

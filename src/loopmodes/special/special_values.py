@@ -255,7 +255,7 @@ def special_values(mechanism: Mechanism, parameter: str, low: sp.Expr, high: sp.
 
     Raises
     ------
-    loopmodes.special.family_curve.NotTreated, loopmodes.special.candidates.EverySingular
+    loopmodes.algebra.parametric.NotTreated, loopmodes.special.candidates.EverySingular
         When the method does not apply (the message says why).
     loopmodes.limits.TimeLimitExceeded
         When the deadline passes.
@@ -387,8 +387,8 @@ def family_special_values(path, *, deadline: Deadline) -> FamilyValues:
         For a family with no free parameter or more than one, an empty interval, or a
         parameter that does not enter the loop's D-H table (naming the file and field).
     """
+    from loopmodes.algebra.parametric import ParameterUnused
     from loopmodes.errors import InputError
-    from loopmodes.special.family_curve import ParameterUnused
     from loopmodes.sweep.family import load_family
 
     family = load_family(path)
