@@ -31,7 +31,8 @@ from loopmodes.special.special_values import special_values
 from loopmodes.special.text import family_values_text
 
 
-def _four_bar(links, free: str = "x", angle_unit: str = "rad", spherical: bool = False) -> str:
+def _four_bar(links, free: str = "x", angle_unit: str = "rad", spherical: bool = False,
+              parameters: str | None = None) -> str:  # fmt: skip
     rows = []
     for value in links:
         if spherical:
@@ -39,7 +40,8 @@ def _four_bar(links, free: str = "x", angle_unit: str = "rad", spherical: bool =
         else:
             rows.append(f'[[joints]]\nalpha = 0\na = "{value}"\nd = 0\n')
     return (
-        f'name = "family"\nangle_unit = "{angle_unit}"\n[parameters]\n{free} = 1\n'
+        f'name = "family"\nangle_unit = "{angle_unit}"\n'
+        f"[parameters]\n{parameters or free + ' = 1'}\n"
         + "\n".join(rows)
         + '\n[closure]\ntype = "rigid"\n'
     )
@@ -183,31 +185,6 @@ def test_exact_comparisons_of_algebraic_numbers():
         rational_between(sqrt2, cube)
 
 
-FAMILY = """name = "ground"
-angle_unit = "rad"
-[parameters]
-{parameters}
-[[joints]]
-alpha = 0
-a = 2
-d = 0
-[[joints]]
-alpha = 0
-a = 3
-d = 0
-[[joints]]
-alpha = 0
-a = "{third}"
-d = 0
-[[joints]]
-alpha = 0
-a = "x"
-d = 0
-[closure]
-type = "rigid"
-"""
-
-
 def _cli(*args: str, cwd: Path):
     return subprocess.run([sys.executable, "-m", "loopmodes", *args], capture_output=True,
                           text=True, timeout=300, cwd=cwd)  # fmt: skip
@@ -229,7 +206,7 @@ def _cli(*args: str, cwd: Path):
 )
 def test_family_command_bad_input(tmp_path, parameters, third, message):
     path = tmp_path / "family.toml"
-    path.write_text(FAMILY.format(parameters=parameters, third=third))
+    path.write_text(_four_bar([2, 3, third, "x"], parameters=parameters))
     proc = _cli("family", str(path), cwd=tmp_path)
     assert proc.returncode == 2, proc.stderr
     assert message in proc.stderr and str(path) in proc.stderr
@@ -238,7 +215,7 @@ def test_family_command_bad_input(tmp_path, parameters, third, message):
 
 def test_family_command_json_and_plot(tmp_path):
     path = tmp_path / "family.toml"
-    path.write_text(FAMILY.format(parameters="x = { from = 1, to = 8, count = 8 }", third="4"))
+    path.write_text(_four_bar([2, 3, 4, "x"], parameters="x = { from = 1, to = 8, count = 8 }"))
     plot = tmp_path / "values.png"
     proc = _cli("family", str(path), "--json", "--plot", str(plot), cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
