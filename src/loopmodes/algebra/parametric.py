@@ -21,8 +21,9 @@ from loopmodes.errors import AnalysisError
 from loopmodes.model.expressions import substitute
 from loopmodes.model.mechanism import Mechanism
 
-X, Y, U = sp.symbols("x y u")
-"""The half-angle variables of two joints and the family coordinate."""
+X, Y, U, V = sp.symbols("x y u v")
+"""The half-angle variables of two joints and the family coordinates (one or two)."""
+SYMBOLS = (U, V)
 
 
 class NotTreated(AnalysisError):
@@ -35,15 +36,49 @@ class ParameterUnused(NotTreated):
 
 
 @dataclass(frozen=True)
-class FamilyData:
-    """The D-H values of a family in the coordinate u.
+class Coordinate:
+    """One free parameter and its family coordinate.
 
     Attributes
     ----------
     parameter : str
     kind : {"length", "twist"}
+        ``"length"``: the coordinate is the parameter; ``"twist"``: it is
+        ``tan(scale * parameter / 2)``.
     scale : sympy.Expr
-        For a twist family: radians of twist per unit of the parameter; 1 for lengths.
+        Radians of twist per unit of the parameter; 1 for a length.
+    symbol : sympy.Symbol
+        ``u`` (first parameter) or ``v`` (second).
+    """
+
+    parameter: str
+    kind: str
+    scale: sp.Expr
+    symbol: sp.Symbol
+
+    def value(self, t: sp.Expr) -> sp.Expr:
+        """The parameter's exact value at coordinate ``t``."""
+        return t if self.kind == "length" else 2 * sp.atan(t) / self.scale
+
+    def of(self, value: sp.Expr) -> sp.Expr:
+        """The coordinate of a parameter value (exact)."""
+        value = sp.sympify(value)
+        return value if self.kind == "length" else sp.tan(value * self.scale / 2)
+
+    def text(self) -> str:
+        """``u = a4`` or ``u = tan(pi*b/360)``."""
+        half = self.scale * sp.Symbol(self.parameter) / 2
+        return f"{self.symbol} = " + (self.parameter if self.kind == "length" else f"tan({half})")
+
+
+@dataclass(frozen=True)
+class FamilyData:
+    """The D-H values of a family in its coordinates.
+
+    Attributes
+    ----------
+    coordinates : tuple of Coordinate
+        One per free parameter.
     cos_sin : tuple of (sympy.Expr, sympy.Expr)
         cos(alpha_i), sin(alpha_i) per joint (rational functions of u, or numbers).
     lengths : tuple of (sympy.Expr, sympy.Expr)
@@ -51,12 +86,11 @@ class FamilyData:
     center : tuple of sympy.Expr or None
         The spherical joint's centre, or None for a rigid closure.
     denominators : tuple of sympy.Expr
-        Polynomials in u that the twists' cosines and sines divide by (``1 + u^2``).
+        Polynomials in the coordinates that the twists' cosines and sines divide by
+        (``1 + u^2``).
     """
 
-    parameter: str
-    kind: str
-    scale: sp.Expr
+    coordinates: tuple[Coordinate, ...]
     cos_sin: tuple[tuple[sp.Expr, sp.Expr], ...]
     lengths: tuple[tuple[sp.Expr, sp.Expr], ...]
     center: tuple[sp.Expr, ...] | None
@@ -95,21 +129,24 @@ class CurveParts:
     geometry: str
 
 
-def family_data(mechanism: Mechanism, parameter: str) -> FamilyData:
-    """The mechanism's D-H values with ``parameter`` as the family coordinate.
+def family_data(mechanism: Mechanism, parameters) -> FamilyData:
+    """The mechanism's D-H values with ``parameters`` (one or two names) as coordinates.
 
     Raises
     ------
     ParameterUnused
-        If the parameter enters no D-H value.
+        If a parameter enters no D-H value.
     NotTreated
-        If it enters both a twist and a length, or a twist not of the form
-        ``+-scale * parameter``, or a revolute joint is not the only kind of joint.
+        If a parameter enters both a twist and a length, a twist is not of the form
+        ``+-scale * parameter``, a twist depends on both parameters, or a joint is not
+        revolute.
     """
     if not all(j.revolute for j in mechanism.joints):
         raise NotTreated("the exact special values are computed for revolute joints only")
-    p = sp.Symbol(parameter, real=True)
-    fixed = {k: v for k, v in mechanism.parameters.items() if k != parameter}
+    if isinstance(parameters, str):
+        parameters = (parameters,)
+    names = tuple(parameters)
+    fixed = {k: v for k, v in mechanism.parameters.items() if k not in names}
     rows = [
         tuple(sp.simplify(substitute(getattr(j, key), fixed)) for key in ("alpha", "a", "d"))
         for j in mechanism.joints
@@ -117,43 +154,54 @@ def family_data(mechanism: Mechanism, parameter: str) -> FamilyData:
     center = None
     if mechanism.closure.type == "spherical":
         center = tuple(sp.simplify(substitute(c, fixed)) for c in mechanism.closure.center)
-    in_twist = any(alpha.has(p) for alpha, _, _ in rows)
-    in_length = any(a.has(p) or d.has(p) for _, a, d in rows) or any(c.has(p) for c in center or ())
-    if not in_twist and not in_length:
-        raise ParameterUnused(
-            f"the parameter {parameter!r} does not enter the loop's D-H table (the family "
-            f"would not change)"
+    cos_sin = [exact_cos_sin(alpha) if not alpha.free_symbols else None
+               for alpha, _, _ in rows]  # fmt: skip
+    coordinates, denominators, replace = [], [], {}
+    for name, symbol in zip(names, SYMBOLS, strict=False):
+        p = sp.Symbol(name, real=True)
+        in_twist = any(alpha.has(p) for alpha, _, _ in rows)
+        in_length = any(a.has(p) or d.has(p) for _, a, d in rows) or any(
+            c.has(p) for c in center or ()
         )
-    if in_twist and in_length:
-        raise NotTreated(
-            f"the parameter {parameter!r} enters both a twist and a length; the exact special "
-            f"values need one kind"
-        )
-    if in_twist:
-        scale, cos_sin = _twists(rows, p)
-        denominators: tuple[sp.Expr, ...] = (1 + U**2,)
-    else:
-        scale, cos_sin, denominators = sp.Integer(1), [exact_cos_sin(a) for a, _, _ in rows], ()
-    lengths = tuple((a.subs(p, U), d.subs(p, U)) for _, a, d in rows)
+        if not in_twist and not in_length:
+            raise ParameterUnused(
+                f"the parameter {name!r} does not enter the loop's D-H table (the family "
+                f"would not change)"
+            )
+        if in_twist and in_length:
+            raise NotTreated(
+                f"the parameter {name!r} enters both a twist and a length; the exact "
+                f"special values need one kind"
+            )
+        if in_twist:
+            scale = _twists(rows, p, symbol, cos_sin)
+            denominators.append(1 + symbol**2)
+        else:
+            scale = sp.Integer(1)
+            replace[p] = symbol
+        coordinates.append(Coordinate(name, "twist" if in_twist else "length", scale, symbol))
+    if any(pair is None for pair in cos_sin):
+        raise NotTreated("a twist depends on more than one free parameter")
+    lengths = tuple((a.xreplace(replace), d.xreplace(replace)) for _, a, d in rows)
     if center is not None:
-        center = tuple(c.subs(p, U) for c in center)
+        center = tuple(c.xreplace(replace) for c in center)
     return FamilyData(
-        parameter=parameter,
-        kind="twist" if in_twist else "length",
-        scale=scale,
+        coordinates=tuple(coordinates),
         cos_sin=tuple(cos_sin),
         lengths=lengths,
         center=center,
-        denominators=denominators,
+        denominators=tuple(denominators),
     )
 
 
-def _twists(rows, p: sp.Symbol):
+def _twists(rows, p: sp.Symbol, symbol: sp.Symbol, cos_sin: list) -> sp.Expr:
+    """Fill ``cos_sin`` for the twists that depend on p (in the coordinate ``symbol``);
+    return the scale."""
     scales = set()
     for alpha, _, _ in rows:
         if alpha.has(p):
             ratio = sp.simplify(alpha / p)
-            if ratio.has(p):
+            if ratio.free_symbols:
                 raise NotTreated(
                     f"the twist {alpha} is not a multiple of {p}; the exact special values "
                     f"need twists equal to +-c * {p}"
@@ -161,12 +209,8 @@ def _twists(rows, p: sp.Symbol):
             scales.add(sp.Abs(ratio))
     if len(scales) != 1:
         raise NotTreated(f"the twists that depend on {p} must all be +-c * {p}, one c")
-    scale = scales.pop()
-    cos_u, sin_u = (1 - U**2) / (1 + U**2), 2 * U / (1 + U**2)
-    pairs = []
-    for alpha, _, _ in rows:
+    cos_t, sin_t = (1 - symbol**2) / (1 + symbol**2), 2 * symbol / (1 + symbol**2)
+    for k, (alpha, _, _) in enumerate(rows):
         if alpha.has(p):
-            pairs.append((cos_u, sp.sign(sp.simplify(alpha / p)) * sin_u))
-        else:
-            pairs.append(exact_cos_sin(alpha))
-    return scale, pairs
+            cos_sin[k] = (cos_t, sp.sign(sp.simplify(alpha / p)) * sin_t)
+    return scales.pop()

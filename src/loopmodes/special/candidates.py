@@ -33,11 +33,12 @@ from fractions import Fraction
 
 import sympy as sp
 
+from loopmodes.algebra.parametric import U, X, Y
 from loopmodes.algebra.parse import parse_polynomial
 from loopmodes.algebra.singular import SingularFailed, run_singular
 from loopmodes.algebra.terms import terms_text
 from loopmodes.errors import AnalysisError
-from loopmodes.special.family_curve import FamilyCurve, U, W, X, Y
+from loopmodes.special.family_curve import FamilyCurve, W
 
 _BEGIN, _END = "@@BEGIN", "@@END"
 CHARTS = ("(x, y)", "(1/x, y)", "(x, 1/y)", "(1/x, 1/y)")
@@ -82,19 +83,15 @@ def exceptional_set(curve: FamilyCurve, *, timeout: float, cancel=None) -> Excep
     SingularError
         From the Singular run (a time-out included).
     """
-    flips = ((False, False), (True, False), (False, True), (True, True))
-    systems = [[_chart(curve.polynomial, curve.bidegree, flip), "diff(g,x)", "diff(g,y)"]
-               for flip in flips]  # fmt: skip
+    eliminants = singular_eliminants(curve, timeout=timeout, cancel=cancel)
     minpoly = curve.minpoly
-    run = run_singular(_script(systems, minpoly), timeout=timeout, cancel=cancel)
-    eliminants = [_norm(e, minpoly) for e in _read(run.output, len(systems))]
     if any(e.is_zero for e in eliminants):
         raise EverySingular(
             "every member's curve is singular (for instance a family in which a "
             "parallelogram or a folded link persists), so the smoothness argument for the "
             "exact special values does not apply"
         )
-    pieces = [*eliminants, *(_norm(_in_w(e), minpoly) for e in curve.exceptional)]
+    pieces = [*eliminants, *(_norm(_in_w(e), minpoly, (U,)) for e in curve.exceptional)]
     factors: dict[sp.Expr, sp.Poly] = {}
     for piece in pieces:
         if piece.degree() <= 0:
@@ -106,7 +103,21 @@ def exceptional_set(curve: FamilyCurve, *, timeout: float, cancel=None) -> Excep
     return Exceptional(factors=tuple(ordered), singular=tuple(eliminants))
 
 
-def _chart(poly: sp.Poly, bidegree: tuple[int, int], flip: tuple[bool, bool]) -> str:
+def singular_eliminants(curve: FamilyCurve, *, timeout: float, cancel=None) -> list[sp.Poly]:
+    """The eliminants ``(G, G_x, G_y) ∩ Q[coordinates]`` on the four charts (`CHARTS`),
+    normed to Q; over one coordinate the gcd of each elimination ideal, over two its
+    generators' gcd (see `loopmodes.special.plane`)."""
+    flips = ((False, False), (True, False), (False, True), (True, True))
+    symbols = curve.symbols
+    systems = [[_chart(curve.polynomial, curve.bidegree, flip, symbols), "diff(g,x)",
+                "diff(g,y)"] for flip in flips]  # fmt: skip
+    names = [str(s) for s in symbols]
+    run = run_singular(_script(systems, curve.minpoly, names), timeout=timeout, cancel=cancel)
+    return [_norm(e, curve.minpoly, symbols) for e in _read(run.output, len(systems), symbols)]
+
+
+def _chart(poly: sp.Poly, bidegree: tuple[int, int], flip: tuple[bool, bool],
+           symbols=(U,)) -> str:  # fmt: skip
     """A polynomial on one affine chart (``x^d1 f(1/x, y)`` for a flipped x, ...), as
     Singular text over (x, y, u) and w."""
     expr = _in_w(poly).as_expr()
@@ -116,8 +127,8 @@ def _chart(poly: sp.Poly, bidegree: tuple[int, int], flip: tuple[bool, bool]) ->
     if flip[1]:
         expr = sp.expand(expr.subs(Y, 1 / Y) * Y**d2)
     terms = {m: Fraction(int(c.p), int(c.q)) for m, c in
-             sp.Poly(expr, X, Y, U, W, domain=sp.QQ).terms()}  # fmt: skip
-    return terms_text(terms, ["x", "y", "u", "w"])
+             sp.Poly(expr, X, Y, *symbols, W, domain=sp.QQ).terms()}  # fmt: skip
+    return terms_text(terms, ["x", "y", *(str(s) for s in symbols), "w"])
 
 
 def _in_w(poly: sp.Poly) -> sp.Poly:
@@ -136,22 +147,23 @@ def _in_w(poly: sp.Poly) -> sp.Poly:
     return sp.Poly.from_dict(out, *gens, domain=sp.QQ) if out else sp.Poly(0, *gens)
 
 
-def _norm(poly: sp.Poly, minpoly: sp.Poly | None) -> sp.Poly:
-    """A polynomial in u (and w) as one over Q in u: itself, or its norm
+def _norm(poly: sp.Poly, minpoly: sp.Poly | None, symbols) -> sp.Poly:
+    """A polynomial in the coordinates (and w) as one over Q: itself, or its norm
     ``res_w(f, minpoly)`` (zero only when f is)."""
     expr = poly.as_expr()
     if minpoly is None or not expr.has(W):
-        return sp.Poly(expr, U, domain=sp.QQ)
-    return sp.Poly(sp.resultant(expr, minpoly.as_expr(), W), U, domain=sp.QQ)
+        return sp.Poly(expr, *symbols, domain=sp.QQ)
+    return sp.Poly(sp.resultant(expr, minpoly.as_expr(), W), *symbols, domain=sp.QQ)
 
 
-def _script(systems, minpoly: sp.Poly | None) -> str:
+def _script(systems, minpoly: sp.Poly | None, names) -> str:
+    variables = ",".join(["x", "y", *names])
     if minpoly is None:
-        ring = "ring R=0,(x,y,u),dp;"
+        ring = f"ring R=0,({variables}),dp;"
     else:
         text = terms_text({(e,): Fraction(int(c.p), int(c.q)) for (e,), c in minpoly.terms()},
                           ["w"])  # fmt: skip
-        ring = f"ring R=(0,w),(x,y,u),dp; minpoly={text};"
+        ring = f"ring R=(0,w),({variables}),dp; minpoly={text};"
     lines = [ring, "short=0;", "poly g; ideal E; int j;", f'print("{_BEGIN}");']
     for first, *others in systems:
         lines.append(f"g={first};")
@@ -162,13 +174,13 @@ def _script(systems, minpoly: sp.Poly | None) -> str:
     return "\n".join(lines)
 
 
-def _read(output: str, count: int) -> list[sp.Poly]:
+def _read(output: str, count: int, symbols) -> list[sp.Poly]:
     lines = [line.strip() for line in output.splitlines()]
     try:
         body = lines[lines.index(_BEGIN) + 1 : lines.index(_END)]
     except ValueError:
         raise SingularFailed("special values: incomplete Singular output", output=output) from None
-    names = {"u": U, "w": W}
+    names = {str(s): s for s in symbols} | {"w": W}
     out: list[list[sp.Expr]] = []
     for line in body:
         if line == "@@CHART":
@@ -181,10 +193,10 @@ def _read(output: str, count: int) -> list[sp.Poly]:
     for generators in out:
         nonzero = [g for g in generators if g != 0]
         if any(g.has(W) for g in nonzero):  # over Q(w): one generator (its roots contain
-            g = min(nonzero, key=lambda f: sp.degree(f, U))  # the ideal's zeros)
+            g = min(nonzero, key=lambda f: sp.Poly(f, *symbols).total_degree())
         else:
             g = sp.Integer(0)
             for generator in nonzero:
                 g = sp.gcd(g, generator)
-        eliminants.append(sp.Poly(g, U, W, domain=sp.QQ))
+        eliminants.append(sp.Poly(g, *symbols, W, domain=sp.QQ))
     return eliminants

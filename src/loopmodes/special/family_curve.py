@@ -29,10 +29,10 @@ from dataclasses import dataclass
 import sympy as sp
 
 from loopmodes.algebra.parametric import (
+    Coordinate,
     CurveParts,
     FamilyData,
     NotTreated,
-    U,
     X,
     Y,
     family_data,
@@ -49,30 +49,36 @@ class FamilyCurve:
 
     Attributes
     ----------
-    parameter : str
-        The free parameter's name.
-    kind : {"length", "twist"}
-        ``"length"``: u is the parameter; ``"twist"``: u = tan(scale * parameter / 2).
-    scale : sympy.Expr
-        Radians of twist per unit of the parameter (1 for a length family).
+    coordinates : tuple of Coordinate
+        The free parameters and their coordinates u (and v).
     polynomial : sympy.Poly
-        G in x, y, u over QQ or an algebraic field QQ<w>: primitive in x, y.
+        G in x, y and the coordinates, over QQ or an algebraic field QQ<w>; primitive in
+        x, y.
     bidegree : (int, int)
         Degrees of G as a form on P^1 x P^1, in x and in y.
     exceptional : tuple of sympy.Poly
-        Polynomials in u (same domain) whose zeros are values where the construction
-        itself changes: the content of G, the quantities it divides by, its denominators.
+        Polynomials in the coordinates (same domain) whose zeros are values where the
+        construction itself changes: the content of G, the quantities it divides by, its
+        denominators.
     parts : CurveParts
         The construction (joints, description).
     """
 
-    parameter: str
-    kind: str
-    scale: sp.Expr
+    coordinates: tuple[Coordinate, ...]
     polynomial: sp.Poly
     bidegree: tuple[int, int]
     exceptional: tuple[sp.Poly, ...]
     parts: CurveParts
+
+    @property
+    def parameter(self) -> str:
+        """The (first) free parameter's name."""
+        return self.coordinates[0].parameter
+
+    @property
+    def symbols(self) -> tuple[sp.Symbol, ...]:
+        """The coordinates' symbols (u, or u and v)."""
+        return tuple(c.symbol for c in self.coordinates)
 
     @property
     def minpoly(self) -> sp.Poly | None:
@@ -83,34 +89,33 @@ class FamilyCurve:
         return sp.Poly(domain.mod.to_list(), W, domain=sp.QQ)
 
     def parameter_value(self, u: sp.Expr) -> sp.Expr:
-        """The parameter's exact value at family coordinate ``u``."""
-        return u if self.kind == "length" else 2 * sp.atan(u) / self.scale
+        """The (first) parameter's exact value at family coordinate ``u``."""
+        return self.coordinates[0].value(u)
 
     def coordinate(self, value: sp.Expr) -> sp.Expr:
-        """The family coordinate u of a parameter value (exact)."""
-        value = sp.sympify(value)
-        return value if self.kind == "length" else sp.tan(value * self.scale / 2)
+        """The family coordinate u of a (first) parameter value (exact)."""
+        return self.coordinates[0].of(value)
 
     def describe(self) -> str:
         """One sentence for the proof: the coordinates and the construction."""
-        half = self.scale * sp.Symbol(self.parameter) / 2
-        u = self.parameter if self.kind == "length" else f"tan({half})"
         i, j = self.parts.kept
+        coordinates = " and ".join(c.text() for c in self.coordinates)
         return (
-            f"{self.parts.geometry} loop; x = tan(theta{i}/2), y = tan(theta{j}/2) and "
-            f"u = {u}; {self.parts.construction}; G of bidegree {self.bidegree} on P1 x P1"
+            f"{self.parts.geometry} loop; x = tan(theta{i}/2), y = tan(theta{j}/2), "
+            f"{coordinates}; {self.parts.construction}; G of bidegree {self.bidegree} "
+            f"on P1 x P1"
         )
 
 
-def family_curve(mechanism: Mechanism, parameter: str) -> FamilyCurve:
+def family_curve(mechanism: Mechanism, parameter) -> FamilyCurve:
     """The family polynomial G of a one-parameter family.
 
     Parameters
     ----------
     mechanism : Mechanism
         Any member of the family (its other parameters fixed at their values).
-    parameter : str
-        The free parameter.
+    parameter : str or tuple of str
+        The free parameter (or two).
 
     Raises
     ------
@@ -131,22 +136,21 @@ def family_curve(mechanism: Mechanism, parameter: str) -> FamilyCurve:
             f"this is a {mechanism.n_joints}-joint loop with a {mechanism.closure.type} "
             "closure (use 'loopmodes sweep' for a grid of members)"
         )
-    domain = _domain(data, parts)
-    polynomial, bidegree, content, cleared = _polynomial(parts, domain)
+    symbols = tuple(c.symbol for c in data.coordinates)
+    domain = _domain(parts, symbols)
+    polynomial, bidegree, content, cleared = _polynomial(parts, domain, symbols)
     if 0 in bidegree:
         raise NotTreated(
             "the family's curve is a set of circles of one joint for every value (a joint "
             "locked or free); its special values are not computed"
         )
     exceptional = [content, *cleared]
-    exceptional += [_numerator(q, domain) for q in (*parts.nonzero, *data.denominators)]
+    exceptional += [_numerator(q, domain, symbols) for q in (*parts.nonzero, *data.denominators)]
     return FamilyCurve(
-        parameter=parameter,
-        kind=data.kind,
-        scale=data.scale,
+        coordinates=data.coordinates,
         polynomial=polynomial,
         bidegree=bidegree,
-        exceptional=tuple(e for e in exceptional if e.degree() > 0),
+        exceptional=tuple(e for e in exceptional if e.total_degree() > 0),
         parts=parts,
     )
 
@@ -165,7 +169,7 @@ def four_bar_parts(data: FamilyData) -> CurveParts:
             "pi) and spherical four-bars (every a and d zero); this loop is a spatial 4R "
             "(use 'loopmodes sweep' for a grid of members)"
         )
-    k = _cut(cos_sin, lengths, geometry)
+    k = _cut(cos_sin, lengths, geometry, {c.symbol for c in data.coordinates})
     n = 4
     k1 = k % n + 1
     i, j = k1 % n + 1, (k1 + 1) % n + 1
@@ -187,13 +191,13 @@ def four_bar_parts(data: FamilyData) -> CurveParts:
                       kept=(i, j), construction=how, geometry=f"{geometry} 4R")  # fmt: skip
 
 
-def _cut(cos_sin, lengths, geometry: str) -> int:
+def _cut(cos_sin, lengths, geometry: str, symbols) -> int:
     """The joint k lifted with k + 1: its lift quantity free of u if possible."""
     pairs = zip(cos_sin, lengths, strict=True)
     quantities = [s if geometry == "spherical" else a for (_, s), (a, _) in pairs]
     for k in (3, 4, 1, 2):
         q = sp.simplify(quantities[k - 1])
-        if q != 0 and not q.has(U):
+        if q != 0 and not q.free_symbols & symbols:
             return k
     for k in (3, 4, 1, 2):
         if sp.simplify(quantities[k - 1]) != 0:
@@ -238,11 +242,11 @@ def _check_planar(e: sp.Matrix, m_k: sp.Matrix, scale: sp.Expr) -> None:
 
 
 # ----- the polynomial over the field of the fixed values -------------------------------
-def _domain(data: FamilyData, parts: CurveParts):
+def _domain(parts: CurveParts, symbols):
     """QQ, or QQ<w> generated by the irrational numbers the curve's equation uses."""
     numbers = set()
     for expr in (parts.main, *parts.nonzero):
-        for coefficient in sp.Poly(sp.fraction(sp.together(expr))[0], X, Y, U).coeffs():
+        for coefficient in sp.Poly(sp.fraction(sp.together(expr))[0], X, Y, *symbols).coeffs():
             if not coefficient.is_Rational:
                 numbers.add(coefficient)
     if not numbers:
@@ -254,22 +258,23 @@ def _domain(data: FamilyData, parts: CurveParts):
     return sp.QQ.algebraic_field(*sorted(generators, key=str))
 
 
-def _poly(expr: sp.Expr, domain) -> sp.Poly:
-    return sp.Poly(sp.expand(expr), X, Y, U, domain=domain)
+def _poly(expr: sp.Expr, domain, symbols) -> sp.Poly:
+    return sp.Poly(sp.expand(expr), X, Y, *symbols, domain=domain)
 
 
-def _polynomial(parts: CurveParts, domain):
-    """G, its bidegree, its content and the denominators cleared (polynomials in u)."""
+def _polynomial(parts: CurveParts, domain, symbols):
+    """G, its bidegree, its content and the denominators cleared (polynomials in the
+    coordinates)."""
     numerator, denominator = sp.fraction(sp.together(parts.main))
     cleared = []
-    if denominator.has(U):
-        for factor, _ in sp.factor_list(denominator, U)[1]:
-            if factor.has(U):
-                cleared.append(sp.Poly(factor, U, domain=domain))
-    poly = _poly(numerator, domain)
+    if denominator.free_symbols & set(symbols):
+        for factor, _ in sp.factor_list(denominator, *symbols)[1]:
+            if factor.free_symbols & set(symbols):
+                cleared.append(sp.Poly(factor, *symbols, domain=domain))
+    poly = _poly(numerator, domain, symbols)
     dx, dy = parts.formal
     for var, index in ((X, 0), (Y, 1)):
-        unit = _poly(1 + var**2, domain)
+        unit = _poly(1 + var**2, domain, symbols)
         while not poly.is_zero:
             quotient, remainder = sp.div(poly, unit)
             if not remainder.is_zero:
@@ -281,24 +286,27 @@ def _polynomial(parts: CurveParts, domain):
                 dy -= 2
     if poly.is_zero:
         raise NotTreated("the loop closes for every value of the joints (a 2-DOF family)")
-    content = _content(poly, domain)
-    poly = _poly(sp.quo(poly.as_expr(), content.as_expr()), domain)
+    content = _content(poly, domain, symbols)
+    poly = _poly(sp.quo(poly.as_expr(), content.as_expr()), domain, symbols)
     return poly, (dx, dy), content, cleared
 
 
-def _content(poly: sp.Poly, domain) -> sp.Poly:
-    """The gcd over K[u] of G's coefficients in x, y (monic)."""
+def _content(poly: sp.Poly, domain, symbols) -> sp.Poly:
+    """The gcd over K[coordinates] of G's coefficients in x, y (monic)."""
     by_xy: dict = {}
-    for (i, j, k), c in poly.terms():
-        by_xy[(i, j)] = by_xy.get((i, j), 0) + c * U**k
-    g = sp.Poly(0, U, domain=domain)
+    for (i, j, *rest), c in poly.terms():
+        term = c * sp.Mul(*(s**e for s, e in zip(symbols, rest, strict=True)))
+        by_xy[(i, j)] = by_xy.get((i, j), 0) + term
+    g = sp.Poly(0, *symbols, domain=domain)
     for coefficient in by_xy.values():
-        g = sp.gcd(g, sp.Poly(coefficient, U, domain=domain))
-    return g.monic() if g.degree() > 0 else sp.Poly(1, U, domain=domain)
+        g = sp.gcd(g, sp.Poly(coefficient, *symbols, domain=domain))
+    if g.total_degree() > 0:
+        return sp.Poly(g.as_expr() / g.LC(), *symbols, domain=domain)
+    return sp.Poly(1, *symbols, domain=domain)
 
 
-def _numerator(value: sp.Expr, domain) -> sp.Poly:
+def _numerator(value: sp.Expr, domain, symbols) -> sp.Poly:
     numerator, _ = sp.fraction(sp.together(sp.sympify(value)))
-    if not numerator.has(U):
-        return sp.Poly(1, U, domain=domain)
-    return sp.Poly(numerator, U, domain=domain)
+    if not numerator.free_symbols & set(symbols):
+        return sp.Poly(1, *symbols, domain=domain)
+    return sp.Poly(numerator, *symbols, domain=domain)

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from loopmodes.special.family_curve import U
+from loopmodes.algebra.parametric import U
 
 
 @dataclass(frozen=True)
