@@ -990,8 +990,10 @@ def _add_family_command(sub) -> None:
             "For a family file with one free parameter (a range: its from and to give the "
             "interval), find exactly every value where the mode signature (modes, real "
             "circuits, transitions, isolated and singular configurations) changes, the "
-            "signature at each and on each interval between them, with a proof. Treated: "
-            "planar and spherical four-bar families over a length or a twist."
+            "signature at each and on each interval between them, with a proof. With two "
+            "free parameters: the special curves in their plane and the signature of every "
+            "region between them. Treated: planar and spherical four-bar families over "
+            "lengths or twists."
         ),
     )
     _timeout_argument(p)
@@ -1016,14 +1018,18 @@ def _family(args) -> int:
     from loopmodes.special.text import family_values_text
 
     result = family_special_values(args.family, deadline=args.deadline)
+    plane = not hasattr(result, "intervals")
     if args.plot:
-        from loopmodes.views.special_figure import draw_family_values
+        from loopmodes.views.special_figure import draw_family_plane, draw_family_values
 
-        _write_atomically(args.plot, lambda path: draw_family_values(result, path))
+        draw = draw_family_plane if plane else draw_family_values
+        _write_atomically(args.plot, lambda path: draw(result, path))
     if args.json:
         print(json.dumps(result.to_json(), indent=1))
     else:
-        print(family_values_text(result))
+        from loopmodes.special.text import family_plane_text
+
+        print(family_plane_text(result) if plane else family_values_text(result))
         if args.plot:
             print(f"\nwritten: {args.plot}")
     return 0

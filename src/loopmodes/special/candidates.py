@@ -42,6 +42,8 @@ from loopmodes.special.family_curve import FamilyCurve, W
 
 _BEGIN, _END = "@@BEGIN", "@@END"
 CHARTS = ("(x, y)", "(1/x, y)", "(x, 1/y)", "(1/x, 1/y)")
+FLIPS = ((False, False), (True, False), (False, True), (True, True))
+"""For each chart of `CHARTS`: whether x and y are replaced by their inverses."""
 
 
 class EverySingular(AnalysisError):
@@ -107,16 +109,15 @@ def singular_eliminants(curve: FamilyCurve, *, timeout: float, cancel=None) -> l
     """The eliminants ``(G, G_x, G_y) ∩ Q[coordinates]`` on the four charts (`CHARTS`),
     normed to Q; over one coordinate the gcd of each elimination ideal, over two its
     generators' gcd (see `loopmodes.special.plane`)."""
-    flips = ((False, False), (True, False), (False, True), (True, True))
     symbols = curve.symbols
-    systems = [[_chart(curve.polynomial, curve.bidegree, flip, symbols), "diff(g,x)",
-                "diff(g,y)"] for flip in flips]  # fmt: skip
+    systems = [[chart_text(curve.polynomial, curve.bidegree, flip, symbols), "diff(g,x)",
+                "diff(g,y)"] for flip in FLIPS]  # fmt: skip
     names = [str(s) for s in symbols]
     run = run_singular(_script(systems, curve.minpoly, names), timeout=timeout, cancel=cancel)
     return [_norm(e, curve.minpoly, symbols) for e in _read(run.output, len(systems), symbols)]
 
 
-def _chart(poly: sp.Poly, bidegree: tuple[int, int], flip: tuple[bool, bool],
+def chart_text(poly: sp.Poly, bidegree: tuple[int, int], flip: tuple[bool, bool],
            symbols=(U,)) -> str:  # fmt: skip
     """A polynomial on one affine chart (``x^d1 f(1/x, y)`` for a flipped x, ...), as
     Singular text over (x, y, u) and w."""

@@ -303,20 +303,31 @@ def _roots_between(exceptional: Exceptional, lo: RealRoot, hi: RealRoot) -> list
 
 def _member(mechanism: Mechanism, curve: FamilyCurve, u: sp.Expr, deadline: Deadline) -> Member:
     """The exact analysis of the member at family coordinate u."""
+    value = sp.simplify(curve.parameter_value(u))
+    member = replace(mechanism, parameters={**mechanism.parameters, curve.parameter: value})
+    return analyse_member(member, {curve.parameter: value}, deadline)
+
+
+def analyse_member(member: Mechanism, values: dict, deadline: Deadline) -> Member:
+    """The exact core's signature of one member, whose free parameters have ``values``.
+
+    Raises
+    ------
+    loopmodes.limits.TimeLimitExceeded
+        When the deadline passes.
+    """
     from loopmodes.sweep.classify import exact_classification, general_signature
 
-    value = sp.simplify(curve.parameter_value(u))
-    parameters = dict(mechanism.parameters)
-    parameters[curve.parameter] = value
-    member = replace(mechanism, parameters=parameters)
-    deadline.check(f"the member {curve.parameter} = {value}")
+    text = ", ".join(f"{k} = {v}" for k, v in values.items())
+    deadline.check(f"the member {text}")
     start = time.perf_counter()
     signature = general_signature(member, deadline)
     seconds = time.perf_counter() - start
     row = exact_classification(signature, seconds)
+    first = next(iter(values.values()))
     return Member(
-        value=str(value),
-        decimal=float(sp.N(value, 20)),
+        value=str(first) if len(values) == 1 else text,
+        decimal=float(sp.N(first, 20)),
         signature=row.signature,
         dofs=row.dofs,
         circuits=row.circuits,
@@ -376,15 +387,20 @@ def _decimal(curve: FamilyCurve, root: RealRoot) -> float:
     return float(sp.N(curve.parameter_value(root.expr()), 20))
 
 
-def family_special_values(path, *, deadline: Deadline) -> FamilyValues:
+def family_special_values(path, *, deadline: Deadline):
     """`special_values` of a family file whose one free parameter is a range, a list or a
     uniform distribution: its interval is from ``from`` to ``to`` (a list: its smallest
-    to its largest value).
+    to its largest value); with two free parameters `loopmodes.special.plane.special_curves`
+    over the box of their intervals.
+
+    Returns
+    -------
+    FamilyValues or loopmodes.special.plane.FamilyPlane
 
     Raises
     ------
     InputError
-        For a family with no free parameter or more than one, an empty interval, or a
+        For a family with no free parameter or more than two, an empty interval, or a
         parameter that does not enter the loop's D-H table (naming the file and field).
     """
     from loopmodes.algebra.parametric import ParameterUnused
@@ -393,37 +409,38 @@ def family_special_values(path, *, deadline: Deadline) -> FamilyValues:
 
     family = load_family(path)
     source = str(path)
-    if len(family.axes) != 1:
-        count = len(family.axes)
+    if len(family.axes) > 2:
         raise InputError(
-            "the exact special values need exactly one free parameter (a range, list or "
-            f"uniform distribution); this family has {count}"
-            + (
-                " (two-parameter maps are not computed exactly yet; fix one of them)"
-                if count == 2
-                else ""
-            ),
+            "the exact special values need one or two free parameters (ranges, lists or "
+            f"uniform distributions); this family has {len(family.axes)}",
             source=source,
             field="parameters",
         )
-    [axis] = family.axes
-    field = f"parameters.{axis.name}"
-    if axis.kind == "normal":
-        raise InputError("a normal distribution is unbounded; give the interval as a range "
-                         "(from, to, count)", source=source, field=field)  # fmt: skip
-    low, high = _bounds(axis)
-    if compare(number(low), number(high)) == 0:
-        raise InputError(f"the interval is empty ({low} to {low}); give from < to",
-                         source=source, field=field)  # fmt: skip
-    if compare(number(low), number(high)) > 0:
-        low, high = high, low
-    mechanism = replace(family.mechanism, parameters={**family.mechanism.parameters,
-                                                      axis.name: low})  # fmt: skip
+    box = []
+    for axis in family.axes:
+        field = f"parameters.{axis.name}"
+        if axis.kind == "normal":
+            raise InputError("a normal distribution is unbounded; give the interval as a "
+                             "range (from, to, count)", source=source, field=field)  # fmt: skip
+        low, high = _bounds(axis)
+        if compare(number(low), number(high)) == 0:
+            raise InputError(f"the interval is empty ({low} to {low}); give from < to",
+                             source=source, field=field)  # fmt: skip
+        box.append((low, high) if compare(number(low), number(high)) < 0 else (high, low))
+    names = tuple(axis.name for axis in family.axes)
+    values = {name: low for name, (low, _) in zip(names, box, strict=True)}
+    mechanism = replace(family.mechanism, parameters={**family.mechanism.parameters, **values})
     try:
-        return special_values(mechanism, axis.name, low, high, deadline=deadline,
+        if len(names) == 2:
+            from loopmodes.special.plane import special_curves
+
+            return special_curves(mechanism, names, tuple(box), deadline=deadline,
+                                  family=family.name)  # fmt: skip
+        [(low, high)] = box
+        return special_values(mechanism, names[0], low, high, deadline=deadline,
                               family=family.name)  # fmt: skip
     except ParameterUnused as exc:
-        raise InputError(str(exc), source=source, field=field) from None
+        raise InputError(str(exc), source=source) from None
 
 
 def _bounds(axis) -> tuple[sp.Expr, sp.Expr]:

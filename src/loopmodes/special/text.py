@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from loopmodes.special.plane import FamilyPlane
 from loopmodes.special.special_values import FamilyValues, Member
 
 
@@ -81,3 +82,26 @@ def _phrase(member: Member) -> str:
         k = member.singular
         parts.append(f"{k} singular configuration{'s' if k > 1 else ''} inside a mode")
     return ", ".join(parts)
+
+
+def family_plane_text(result: FamilyPlane) -> str:
+    """The special curves of two parameters, the signatures of the regions, the proof."""
+    (a, b), (c, d) = result.box
+    p, q = result.parameters
+    lines = [f"{result.family}: special curves of ({p}, {q}) in [{a}, {b}] x [{c}, {d}]", ""]
+    lines.append(f"Special curves in the box ({len(result.curves)}):")
+    width = max([len(k.polynomial) for k in result.curves] + [4])
+    for curve in result.curves:
+        m = curve.member
+        lines.append(f"  {curve.polynomial:<{width}}  {m.signature}   (checked at {m.value})")
+    regions = result.regions()
+    lines += ["", f"Regions ({len(result.cells)} cells, {len(regions)} signatures):"]
+    for signature, count in regions.items():
+        example = next(cell for cell in result.cells if cell.member.signature == signature)
+        lines.append(f"  {signature}   {count} cell{'s' if count > 1 else ''}, e.g. at "
+                     f"{example.member.value} (the loop {_phrase(example.member)})")  # fmt: skip
+    lines += ["", "Proof: " + result.proof()]
+    lines.append(f"Certified: {'yes' if result.certified else 'no'}; "
+                 f"{len(result.cells) + len(result.curves)} members analysed in "
+                 f"{result.seconds:.1f} s")  # fmt: skip
+    return "\n".join(lines)

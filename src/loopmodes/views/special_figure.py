@@ -71,3 +71,95 @@ def draw_family_values(result, path: str | Path) -> None:
     fmt = "svg" if name.lower().endswith(".svg") else "png"
     fig.savefig(path, format=fmt, dpi=150)
     plt.close(fig)
+
+
+def draw_family_plane(result, path: str | Path, *, resolution: int = 300) -> None:
+    """Write the map of a `loopmodes.special.plane.FamilyPlane`: each cell of the
+    decomposition filled with its signature's colour, the special curves drawn on it.
+
+    The cells' shapes come from the exact decomposition: at each column of the picture
+    (a value of the first parameter, inside one slab) the special curves' roots in the
+    second coordinate are computed (numpy) and a pixel takes the colour of the cell whose
+    sector holds it. The curves are drawn as the zero contours of their polynomials.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+    import sympy as sp
+    from matplotlib.colors import ListedColormap
+
+    cu, cv = result.curve.coordinates
+    (a, b), (c, d) = ((float(sp.N(sp.sympify(lo))), float(sp.N(sp.sympify(hi))))
+                      for lo, hi in result.box)  # fmt: skip
+    signatures = list(result.regions())
+    for curve in result.curves:
+        if curve.member.signature not in signatures:
+            signatures.append(curve.member.signature)
+    colour = dict(zip(signatures, distinct_colors(len(signatures)), strict=True))
+    xs = np.linspace(a, b, resolution)
+    ys = np.linspace(c, d, resolution)
+    to_u = _coordinate_function(cu)
+    to_v = _coordinate_function(cv)
+    grid = np.full((resolution, resolution), -1, dtype=int)
+    polys = [sp.Poly(f.as_expr(), sp.Symbol("v")) for f in result.factors]
+    u_symbol = sp.Symbol("u")
+    for col, x in enumerate(xs):
+        slab = next((k for k, (lo, hi) in enumerate(result.slabs) if lo <= x <= hi), None)
+        if slab is None:
+            continue
+        u = to_u(x)
+        roots = []
+        for poly in polys:
+            if poly.degree() <= 0:
+                continue
+            coefficients = [float(sp.N(cf.subs(u_symbol, u))) for cf in poly.all_coeffs()]
+            for r in np.roots(coefficients):
+                if abs(r.imag) < 1e-9:
+                    roots.append(r.real)
+        cells = {cell.index: cell for cell in result.cells if cell.slab == result.slabs[slab]}
+        for row, y in enumerate(ys):
+            v = to_v(y)
+            index = sum(1 for r in roots if to_v(c) < r < v)
+            cell = cells.get(index)
+            if cell is not None:
+                grid[row, col] = signatures.index(cell.member.signature)
+    fig, ax = plt.subplots(figsize=(8, 6.4), layout="constrained")
+    cmap = ListedColormap([colour[s] for s in signatures])
+    masked = np.ma.masked_less(grid, 0)
+    top = len(signatures) - 0.5
+    ax.imshow(masked, origin="lower", extent=(a, b, c, d), aspect="auto", cmap=cmap,
+              vmin=-0.5, vmax=top, alpha=0.7, interpolation="nearest")  # fmt: skip
+    gx, gy = np.meshgrid(np.linspace(a, b, 600), np.linspace(c, d, 600))
+    gu, gv = to_u(gx), to_v(gy)
+    for f, curve in zip(result.factors, result.curves, strict=True):
+        function = sp.lambdify((sp.Symbol("u"), sp.Symbol("v")), f.as_expr(), "numpy")
+        values = np.broadcast_to(function(gu, gv), gu.shape)
+        ax.contour(gx, gy, values, levels=[0], colors=[colour[curve.member.signature]],
+                   linewidths=2.2)  # fmt: skip
+    handles = [plt.Rectangle((0, 0), 1, 1, color=colour[s], alpha=0.7) for s in result.regions()]
+    labels = list(result.regions())
+    for curve in result.curves:
+        handles.append(plt.Line2D([], [], color=colour[curve.member.signature], lw=2.2))
+        labels.append(f"{curve.polynomial}: {curve.member.signature}")
+    ax.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=1,
+              fontsize=8, frameon=False)  # fmt: skip
+    ax.set_xlabel(cu.parameter)
+    ax.set_ylabel(cv.parameter)
+    certified = "certified" if result.certified else "NOT certified"
+    ax.set_title(f"{result.family}: special curves of ({cu.parameter}, {cv.parameter}), "
+                 f"exact; {len(result.cells)} cells ({certified})", fontsize=10)  # fmt: skip
+    name = Path(path).name
+    fig.savefig(path, format="svg" if name.lower().endswith(".svg") else "png", dpi=150)
+    plt.close(fig)
+
+
+def _coordinate_function(coordinate):
+    """The parameter value (float or array) to its coordinate (u = p, or tan(scale p/2))."""
+    import numpy as np
+
+    if coordinate.kind == "length":
+        return lambda value: value
+    scale = float(coordinate.scale)
+    return lambda value: np.tan(scale * np.asarray(value) / 2)

@@ -1,0 +1,374 @@
+"""Two free parameters: the special curves in the parameter plane and the regions between.
+
+The argument of `loopmodes.special.candidates` holds with two coordinates (u, v): where a
+member's curve is smooth its signature is locally constant, so it is constant on each
+connected component of the box minus the *exceptional set* E. Here E is the zero set of
+the eliminants ``J = (G, G_x, G_y) ∩ Q[u, v]`` on the four charts of P^1 x P^1 and of
+the construction's polynomials. Each eliminant ideal is checked to be principal up to
+nothing: with g the gcd of its generators, ``J : g = (1)`` (Singular ``quotient``), so
+E is exactly the curve of the product of the irreducible factors f_i of the g's and
+the construction's polynomials (no isolated exceptional points; otherwise the method
+refuses).
+
+The regions are found by a cylindrical decomposition over u: the *critical* values of u
+are the real roots of the leading coefficients in v, the discriminants in v and the
+pairwise resultants in v of the f_i, of the f_i on the box's edges v = v_lo, v_hi, and
+of the f_i that do not involve v. Over each open slab between consecutive critical
+values the real roots in v of the f_i inside the box never meet, cross an edge or go to
+infinity, so the box minus E is, slab by slab, a stack of open *cells* (sectors), each
+connected and free of E: one rational member per cell decides its signature. Each
+special curve is labelled by one member on it (checked there, not proved constant along
+the curve: a point where it meets another curve can differ).
+"""
+
+from __future__ import annotations
+
+import functools
+import itertools
+import time
+from dataclasses import dataclass, replace
+
+import sympy as sp
+
+from loopmodes.algebra.parametric import NotTreated, U, V
+from loopmodes.algebra.singular import SingularFailed, run_singular
+from loopmodes.limits import Deadline
+from loopmodes.model.mechanism import Mechanism
+from loopmodes.special.candidates import FLIPS, EverySingular, chart_text
+from loopmodes.special.family_curve import FamilyCurve, family_curve
+from loopmodes.special.roots import RealRoot, compare, number, rational_between, real_roots
+from loopmodes.special.special_values import Member, analyse_member
+
+_BEGIN, _END = "@@BEGIN", "@@END"
+
+
+@dataclass(frozen=True)
+class SpecialCurve:
+    """One irreducible curve of the exceptional set, with a member on it.
+
+    Attributes
+    ----------
+    polynomial : str
+        ``f(u, v) = 0``, u and v as in `FamilyPlane.coordinates`.
+    member : Member or None
+        One member on the curve inside the box (None if the curve misses the box).
+    """
+
+    polynomial: str
+    member: Member | None
+
+    def to_json(self) -> dict:
+        """Plain data for JSON."""
+        return {"polynomial": self.polynomial,
+                "member": None if self.member is None else self.member.to_json()}  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Cell:
+    """An open cell of the decomposition: a slab of u and a sector of v inside it.
+
+    Attributes
+    ----------
+    slab : (float, float)
+        The slab's u-range, as parameter values (decimals).
+    point : (float, float)
+        The member's two parameter values (decimals).
+    index : int
+        The sector's position from the bottom of the box in its slab (0-based).
+    member : Member
+        The member analysed inside it (its value is ``"u_value, v_value"``).
+    """
+
+    slab: tuple[float, float]
+    point: tuple[float, float]
+    index: int
+    member: Member
+
+    def to_json(self) -> dict:
+        """Plain data for JSON."""
+        return {"slab": list(self.slab), "sector": self.index, "point": list(self.point),
+                "sample": self.member.to_json()}  # fmt: skip
+
+
+@dataclass(frozen=True)
+class FamilyPlane:
+    """The special curves and regions of a two-parameter family over a box.
+
+    Attributes
+    ----------
+    family : str
+    parameters : (str, str)
+    box : ((str, str), (str, str))
+        The intervals of the two parameters, exact.
+    coordinates : str
+        What u and v are.
+    curves : tuple of SpecialCurve
+        The special curves that meet the box.
+    cells : tuple of Cell
+        Every cell, slab by slab from the left, sectors from the bottom.
+    slabs : tuple of (float, float)
+        The slabs' parameter ranges.
+    certified : bool
+    seconds : float
+    curve : FamilyCurve
+        The family's curve (for drawing: its factors and coordinates).
+    factors : tuple of sympy.Poly
+        The special curves' polynomials in u, v (same order as ``curves``).
+    """
+
+    family: str
+    parameters: tuple[str, str]
+    box: tuple[tuple[str, str], tuple[str, str]]
+    coordinates: str
+    curves: tuple[SpecialCurve, ...]
+    cells: tuple[Cell, ...]
+    slabs: tuple[tuple[float, float], ...]
+    certified: bool
+    seconds: float
+    curve: FamilyCurve
+    factors: tuple[sp.Poly, ...]
+
+    def regions(self) -> dict[str, int]:
+        """Each signature met in a cell and how many cells have it."""
+        out: dict[str, int] = {}
+        for cell in self.cells:
+            out[cell.member.signature] = out.get(cell.member.signature, 0) + 1
+        return out
+
+    def proof(self) -> str:
+        """What the map proves, in a few sentences."""
+        return (
+            f"The members' curves are one polynomial G ({self.coordinates}). Outside the "
+            "special curves (the zero sets of the eliminants of (G, G_x, G_y) on the four "
+            "charts of P1 x P1, each checked to have no isolated points, and of the "
+            "construction's polynomials) every member's curve is smooth, so the signature "
+            "is constant on each connected piece of the box without them. A cylindrical "
+            f"decomposition over {self.parameters[0]} (slabs between the critical values: "
+            "leading coefficients, discriminants, resultants, edges) splits that set into "
+            f"{len(self.cells)} connected cells; each was analysed at one rational member "
+            "by the exact core"
+            + (
+                "; every answer is certified."
+                if self.certified
+                else "; NOT every answer is certified."
+            )
+            + " Each special curve's signature is that of one member on it."
+        )
+
+    def to_json(self) -> dict:
+        """Plain data for JSON."""
+        return {
+            "family": self.family,
+            "parameters": list(self.parameters),
+            "box": [list(self.box[0]), list(self.box[1])],
+            "coordinates": self.coordinates,
+            "special_curves": [c.to_json() for c in self.curves],
+            "cells": [c.to_json() for c in self.cells],
+            "regions": self.regions(),
+            "certified": self.certified,
+            "proof": self.proof(),
+            "seconds": round(self.seconds, 3),
+        }
+
+
+def special_curves(mechanism: Mechanism, parameters: tuple[str, str], box, *,
+                   deadline: Deadline, family: str = "") -> FamilyPlane:  # fmt: skip
+    """The special curves of two parameters over ``box`` and the signature of every cell.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    parameters : (str, str)
+    box : ((low, high), (low, high))
+        Exact intervals of the two parameters (low < high).
+    deadline : Deadline
+
+    Raises
+    ------
+    loopmodes.algebra.parametric.NotTreated, loopmodes.special.candidates.EverySingular
+        When the method does not apply.
+    """
+    start = time.perf_counter()
+    curve = family_curve(mechanism, parameters)
+    if curve.minpoly is not None:
+        raise NotTreated(
+            "two free parameters are computed for rational fixed values only (this family's "
+            "fixed values need a number field)"
+        )
+    deadline.check("the family's curve")
+    factors = _factors(curve, deadline)
+    cu, cv = curve.coordinates
+    (ulo, uhi), (vlo, vhi) = ((number(c.of(a)), number(c.of(b))) for c, (a, b) in
+                              zip((cu, cv), box, strict=True))  # fmt: skip
+    slab_ends = [ulo, *_critical(factors, ulo, uhi, vlo, vhi), uhi]
+    cells, slabs, points = [], [], []
+    for a, b in itertools.pairwise(slab_ends):
+        if compare(a, b) >= 0:
+            continue
+        u = rational_between(a, b)
+        slab = (float(sp.N(cu.value(a.expr()))), float(sp.N(cu.value(b.expr()))))
+        slabs.append(slab)
+        roots = _roots_at(factors, u, vlo, vhi)
+        points.append((u, roots))
+        ends = [vlo, *(r for _, r in roots), vhi]
+        for index, (lo, hi) in enumerate(itertools.pairwise(ends)):
+            v = rational_between(lo, hi)
+            point = (float(sp.N(cu.value(u))), float(sp.N(cv.value(v))))
+            cells.append(Cell(slab, point, index, _member(mechanism, curve, u, v, deadline)))
+    curves, inside = [], []
+    for k, f in enumerate(factors):
+        on = _point_on(k, f, points, slab_ends, vlo, vhi)
+        if on is not None:
+            member = _member(mechanism, curve, *on, deadline)
+            curves.append(SpecialCurve(_text(f, curve), member))
+            inside.append(f)
+    certified = all(c.member.certified for c in cells) and all(
+        c.member is None or c.member.certified for c in curves
+    )
+    return FamilyPlane(
+        family=family or mechanism.name,
+        parameters=parameters,
+        box=tuple((str(a), str(b)) for a, b in box),  # type: ignore[arg-type]
+        coordinates=curve.describe(),
+        curves=tuple(curves),
+        cells=tuple(cells),
+        slabs=tuple(slabs),
+        certified=certified,
+        seconds=time.perf_counter() - start,
+        curve=curve,
+        factors=tuple(inside),
+    )
+
+
+def _factors(curve: FamilyCurve, deadline: Deadline) -> list[sp.Poly]:
+    """The irreducible polynomials in u, v whose zero sets form the exceptional set."""
+    run = run_singular(_script(curve), timeout=deadline.remaining())
+    lines = [line.strip() for line in run.output.splitlines()]
+    try:
+        body = lines[lines.index(_BEGIN) + 1 : lines.index(_END)]
+    except ValueError:
+        raise SingularFailed("special curves: incomplete Singular output",
+                             output=run.output) from None  # fmt: skip
+    pieces = [f.as_expr() for f in curve.exceptional]
+    names = {"u": U, "v": V}
+    from loopmodes.algebra.parse import parse_polynomial
+
+    for line in body:
+        tag, _, text = line.partition(" ")
+        if tag == "@@G":
+            g = parse_polynomial(text, names)
+            if g == 0:
+                raise EverySingular(
+                    "every member's curve is singular, so the smoothness argument for the "
+                    "special curves does not apply"
+                )
+            pieces.append(g)
+        elif tag == "@@POINTS" and text != "0":
+            raise NotTreated(
+                "the exceptional set has isolated points besides its curves; the special "
+                "curves of this family are not computed"
+            )
+    found: dict[sp.Expr, sp.Poly] = {}
+    for piece in pieces:
+        for factor, _ in sp.factor_list(sp.expand(piece), U, V)[1]:
+            f = sp.Poly(factor, U, V, domain=sp.QQ)
+            if f.total_degree() > 0:
+                f = sp.Poly(f.as_expr() / f.LC(), U, V, domain=sp.QQ)
+                found.setdefault(f.as_expr(), f)
+    return sorted(found.values(), key=lambda f: (f.total_degree(), str(f.as_expr())))
+
+
+def _script(curve: FamilyCurve) -> str:
+    lines = ["ring R=0,(x,y,u,v),dp;", "short=0;", "option(redSB);",
+             "poly g; poly h; ideal E; ideal K; int j;", f'print("{_BEGIN}");']  # fmt: skip
+    for flip in FLIPS:
+        lines.append(f"g={chart_text(curve.polynomial, curve.bidegree, flip, (U, V))};")
+        lines.append("E=eliminate(ideal(g,diff(g,x),diff(g,y)),x*y);")
+        lines.append("h=0; for (j=1; j<=ncols(E); j++) { h=gcd(h,E[j]); }")
+        lines.append('print("@@G "+string(h));')
+        lines.append('if (h!=0) { K=std(quotient(E,h)); print("@@POINTS "+string(K[1]!=1)); }')
+    lines.append(f'print("{_END}");')
+    return "\n".join(lines)
+
+
+def _critical(factors, ulo, uhi, vlo, vhi) -> list[RealRoot]:
+    """The critical values of u strictly inside the box, increasing."""
+    pieces = []
+    for k, f in enumerate(factors):
+        if sp.degree(f, V) == 0:
+            pieces.append(f.as_expr())
+            continue
+        pieces.append(sp.Poly(f, V).LC())
+        if sp.degree(f, V) >= 2:
+            pieces.append(sp.discriminant(f.as_expr(), V))
+        for edge in (vlo, vhi):
+            pieces.append(_at_v(f, edge))
+        for g in factors[k + 1 :]:
+            if sp.degree(g, V) > 0:
+                pieces.append(sp.resultant(f.as_expr(), g.as_expr(), V))
+    values: list[RealRoot] = []
+    for piece in pieces:
+        piece = sp.expand(piece)
+        if piece == 0 or not piece.has(U):
+            continue
+        for factor, _ in sp.factor_list(piece, U)[1]:
+            if factor.has(U):
+                values += [r for r in real_roots(sp.Poly(factor, U))
+                           if compare(r, ulo) > 0 and compare(r, uhi) < 0]  # fmt: skip
+    values.sort(key=functools.cmp_to_key(compare))
+    out: list[RealRoot] = []
+    for r in values:
+        if not out or compare(out[-1], r) != 0:
+            out.append(r)
+    return out
+
+
+def _at_v(f: sp.Poly, edge: RealRoot) -> sp.Expr:
+    """f(u, edge) as a polynomial in u over Q (the norm when the edge is irrational)."""
+    if edge.rational:
+        return f.as_expr().subs(V, edge.interval[0])
+    return sp.resultant(f.as_expr(), edge.polynomial.as_expr().subs(U, V), V)
+
+
+def _roots_at(factors, u: sp.Rational, vlo, vhi) -> list[tuple[int, RealRoot]]:
+    """The real roots in v of the factors at u inside (vlo, vhi): (factor index, root),
+    increasing."""
+    out = []
+    for k, f in enumerate(factors):
+        if sp.degree(f, V) == 0:
+            continue
+        at = sp.expand(f.as_expr().subs(U, u))
+        for factor, _ in sp.factor_list(at, V)[1]:
+            if factor.has(V):
+                poly = sp.Poly(factor.subs(V, U), U)
+                out += [(k, r) for r in real_roots(poly)
+                        if compare(r, vlo) > 0 and compare(r, vhi) < 0]  # fmt: skip
+    out.sort(key=functools.cmp_to_key(lambda a, b: compare(a[1], b[1])))
+    return out
+
+
+def _point_on(k, f, points, slab_ends, vlo, vhi):
+    """(u, v) exact on curve k inside the box, or None."""
+    if sp.degree(f, V) == 0:
+        for r in real_roots(sp.Poly(f.as_expr(), U)):
+            if compare(r, slab_ends[0]) > 0 and compare(r, slab_ends[-1]) < 0:
+                return r.expr(), rational_between(vlo, vhi)
+        return None
+    for u, roots in points:
+        for index, r in roots:
+            if index == k:
+                return u, r.expr()
+    return None
+
+
+def _member(mechanism: Mechanism, curve: FamilyCurve, u, v, deadline: Deadline) -> Member:
+    cu, cv = curve.coordinates
+    values = {cu.parameter: sp.simplify(cu.value(u)), cv.parameter: sp.simplify(cv.value(v))}
+    member = replace(mechanism, parameters={**mechanism.parameters, **values})
+    return analyse_member(member, values, deadline)
+
+
+def _text(f: sp.Poly, curve: FamilyCurve) -> str:
+    """``p + q - 7 = 0`` (a length coordinate by its parameter's name)."""
+    names = {c.symbol: sp.Symbol(c.parameter) for c in curve.coordinates if c.kind == "length"}
+    return f"{sp.expand(f.as_expr().xreplace(names))} = 0"
