@@ -195,9 +195,10 @@ def _cli(*args: str, cwd: Path):
     [
         ("x = 1", "4", "at least one varied parameter"),
         (
-            "x = { from = 1, to = 2, count = 3 }\ny = { from = 1, to = 2, count = 3 }",
-            "y",
-            "two-parameter maps",
+            "x = { from = 1, to = 2, count = 3 }\ny = { from = 1, to = 2, count = 3 }\n"
+            "z = { from = 1, to = 2, count = 3 }",
+            "y*z",
+            "one or two free parameters",
         ),
         ("x = { from = 2, to = 2, count = 1 }", "4", "interval is empty"),
         ("x = { normal = [1, 2] }\n[family]\nsamples = 3", "4", "unbounded"),
@@ -224,3 +225,44 @@ def test_family_command_json_and_plot(tmp_path):
     assert data["certified"] is True
     assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert not list(tmp_path.glob(".*tmp*"))
+
+
+def test_two_link_lengths_give_the_grashof_lines_and_regions():
+    from loopmodes.special.plane import special_curves
+
+    mechanism = parse_mechanism(_four_bar(["p", 3, 4, "q"], parameters="p = 1\nq = 1"))
+    box = ((sp.Rational(1, 2), sp.Integer(6)), (sp.Rational(1, 2), sp.Integer(6)))
+    result = special_curves(mechanism, ("p", "q"), box, deadline=Deadline.after(600))
+    assert result.certified
+    p, q = sp.symbols("p q")
+    found = {sp.expand(sp.sympify(c.polynomial.removesuffix(" = 0"))) for c in result.curves}
+    # folding lines +-p +-3 +-4 +-q = 0 that meet the box, up to sign
+    expected = set()
+    for s3, s4, sq in itertools.product((1, -1), repeat=3):
+        line = p + s3 * 3 + s4 * 4 + sq * q
+        corners = [line.subs({p: x, q: y}) for x in (0.5, 6) for y in (0.5, 6)]
+        if min(corners) < 0 < max(corners):
+            expected.add(line if line.coeff(p) == 1 else -line)
+    assert {f if f.coeff(p) == 1 else -f for f in found} == expected
+    for curve in result.curves:
+        assert curve.member.singular == 1  # a change point: the circuit crosses itself
+    for cell in result.cells:
+        x, y = cell.point
+        assert cell.member.circuits == (_grashof_circuits([x, 3, 4, y]),)
+    assert set(result.regions()) == {
+        "modes 1; circuits 1; transitions 0",
+        "modes 1; circuits 2; transitions 0",
+    }
+
+
+def test_family_command_two_parameters_text_and_map(tmp_path):
+    path = tmp_path / "plane.toml"
+    box = "p = { from = 0.5, to = 3, count = 2 }\nq = { from = 0.5, to = 3, count = 2 }"
+    path.write_text(_four_bar(["p", 3, 4, "q"], parameters=box))
+    plot = tmp_path / "plane.svg"
+    proc = _cli("family", str(path), "--plot", str(plot), cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    # in [1/2, 3]^2 only q = p + 1 and q = p - 1 cross the box (p + 4 = q + 3 and back)
+    assert "p - q + 1 = 0" in proc.stdout and "p - q - 1 = 0" in proc.stdout
+    assert "p + q - 7" not in proc.stdout
+    assert plot.read_text().lstrip().startswith("<?xml")

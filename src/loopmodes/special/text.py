@@ -101,7 +101,7 @@ def family_plane_text(result: FamilyPlane) -> str:
         lines.append(f"  {signature}   {count} cell{'s' if count > 1 else ''}, e.g. at "
                      f"{example.member.value} (the loop {_phrase(example.member)})")  # fmt: skip
     lines += ["", "Proof: " + result.proof()]
-    lines.append(f"Certified: {'yes' if result.certified else 'no'}; "
-                 f"{len(result.cells) + len(result.curves)} members analysed in "
-                 f"{result.seconds:.1f} s")  # fmt: skip
+    count = len(result.cells) + len(result.curves)
+    lines.append(f"Certified: {'yes' if result.certified else 'no'}; {count} member"
+                 f"{'s' if count != 1 else ''} analysed in {result.seconds:.1f} s")  # fmt: skip
     return "\n".join(lines)
