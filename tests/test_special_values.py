@@ -179,6 +179,13 @@ def test_exact_comparisons_of_algebraic_numbers():
     assert compare(number(sp.tan(sp.pi / 12)), number(2 - sp.sqrt(3))) == 0
     [cube] = real_roots(sp.Poly(U**3 - 2, U))
     assert compare(cube, number(sp.Rational(126, 100))) == -1
+    # every root of a polynomial with several real roots keeps its own exact value
+    sextic = sp.Poly(299811 * U**6 - 7124112 * U**5 + 6557085 * U**4 + 23747040 * U**3
+                     - 2872335 * U**2 - 7124112 * U + 928439, U)  # fmt: skip
+    roots = real_roots(sextic)
+    assert len(roots) >= 3
+    for root in roots:
+        assert float(sp.N(root.expr(), 30)) == pytest.approx(root.decimal(), abs=1e-9)
     between = rational_between(cube, sqrt2)
     assert sp.root(2, 3) < between < sp.sqrt(2)
     with pytest.raises(ValueError):

@@ -43,8 +43,11 @@ class RealRoot:
             return self.interval[0]
         if self.polynomial.degree() == 2:
             return _quadratic(self)
-        below = sum(bool(r.interval[1] < self.interval[0]) for r in real_roots(self.polynomial))
-        return sp.CRootOf(self.polynomial.as_expr(), below)
+        lo, hi = self.interval
+        for candidate in sp.Poly(self.polynomial.as_expr(), U).real_roots():
+            if bool(lo <= candidate) and bool(candidate <= hi):  # exact: CRootOf refines
+                return candidate
+        raise ValueError("no root in the isolating interval")  # cannot happen
 
     def refined(self, width: sp.Rational) -> RealRoot:
         """The same root with an isolating interval narrower than ``width``."""

@@ -90,6 +90,9 @@ def family_plane_text(result: FamilyPlane) -> str:
     p, q = result.parameters
     lines = [f"{result.family}: special curves of ({p}, {q}) in [{a}, {b}] x [{c}, {d}]", ""]
     lines.append(f"Special curves in the box ({len(result.curves)}):")
+    twists = [c.text() for c in result.curve.coordinates if c.kind == "twist"]
+    if twists:
+        lines.append(f"  (with {', '.join(twists)})")
     width = max([len(k.polynomial) for k in result.curves] + [4])
     for curve in result.curves:
         m = curve.member

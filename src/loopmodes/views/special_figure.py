@@ -143,8 +143,10 @@ def draw_family_plane(result, path: str | Path, *, resolution: int = 300) -> Non
     for curve in result.curves:
         handles.append(plt.Line2D([], [], color=colour[curve.member.signature], lw=2.2))
         labels.append(f"{curve.polynomial}: {curve.member.signature}")
+    twists = [c.text() for c in (cu, cv) if c.kind == "twist"]
     ax.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=1,
-              fontsize=8, frameon=False)  # fmt: skip
+              fontsize=8, frameon=False, title=", ".join(twists) or None,
+              title_fontsize=8)  # fmt: skip
     ax.set_xlabel(cu.parameter)
     ax.set_ylabel(cv.parameter)
     certified = "certified" if result.certified else "NOT certified"
