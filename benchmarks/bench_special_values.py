@@ -2,7 +2,8 @@
 
 Run: ``PYTHONPATH=src .venv/bin/python benchmarks/bench_special_values.py [--members N]``
 
-For each family (the docs' four-bar over its ground link and `benchmarks/families/`):
+For each family (the docs' four-bar families and `benchmarks/families/`; a family of two
+free parameters is timed to its whole map, its special curves counted as "special"):
 the wall time of `family_special_values` (the complete exact answer), and the wall time
 of classifying N members of the same interval one by one as a sweep does
 (`loopmodes.sweep.classify.classify_many`, in this process, N = 40 by default), scaled to
@@ -13,6 +14,7 @@ of classifying N members of the same interval one by one as a sweep does
 from __future__ import annotations
 
 import argparse
+import itertools
 import time
 from pathlib import Path
 
@@ -26,6 +28,7 @@ from loopmodes.sweep.family import load_family
 ROOT = Path(__file__).resolve().parent.parent
 FAMILIES = (
     ROOT / "docs" / "examples" / "four-bar-family.toml",
+    ROOT / "docs" / "examples" / "four-bar-two-links.toml",
     *sorted((ROOT / "benchmarks" / "families").glob("*.toml")),
 )
 
@@ -41,16 +44,21 @@ def main() -> None:
         result = family_special_values(path, deadline=Deadline.after(300))
         exact = time.perf_counter() - start
         family = load_family(path)
-        [axis] = family.axes
-        low, high = sp.N(axis.start), sp.N(axis.stop)
-        values = [low + (high - low) * (k + 0.5) / args.members for k in range(args.members)]
-        members = [family.mechanism.with_parameters(**{axis.name: f"{float(v):.6g}"})
-                   for v in values]  # fmt: skip
+        grids = []
+        side = args.members if len(family.axes) == 1 else max(2, round(args.members**0.5))
+        for axis in family.axes:
+            low, high = sp.N(axis.start), sp.N(axis.stop)
+            grids.append([f"{float(low + (high - low) * (k + 0.5) / side):.6g}"
+                          for k in range(side)])  # fmt: skip
+        members = [family.mechanism.with_parameters(**dict(zip(family.parameters, values,
+                                                                strict=True)))
+                   for values in itertools.product(*grids)]  # fmt: skip
+        special = len(result.special) if hasattr(result, "special") else len(result.curves)
         start = time.perf_counter()
         list(classify_many(members, timeout=20))
-        per_member = (time.perf_counter() - start) / args.members
+        per_member = (time.perf_counter() - start) / len(members)
         sweep = 1000 * per_member
-        print(f"{path.stem:<26} {exact:>7.2f}s {len(result.special):>7} {per_member:>11.3f}s "
+        print(f"{path.stem:<26} {exact:>7.2f}s {special:>7} {per_member:>11.3f}s "
               f"{sweep:>11.0f}s {exact / sweep:>6.3f}")  # fmt: skip
 
 
