@@ -79,7 +79,7 @@ def test_exceptional_set_of_a_four_bar_is_its_folding_lengths():
     assert roots - expected <= {0.0} | {-v for v in expected}
 
 
-@pytest.mark.parametrize("fixed", [(2, 3, 4), (2, 3, 2)])
+@pytest.mark.parametrize("fixed", [(2, 3, 4), (2, 3, 2), (2, 2, 3)])
 def test_four_bar_family_special_values_and_grashof_intervals(fixed):
     mechanism = parse_mechanism(_four_bar([*fixed, "x"]))
     low, high = sp.Rational(1, 2), sp.Integer(10)
@@ -100,9 +100,9 @@ def test_four_bar_family_special_values_and_grashof_intervals(fixed):
     stretched = sum(fixed)  # the longest link equals the sum of the others
     [at_stretched] = [v.member for v in result.special if v.member.decimal == stretched]
     assert at_stretched.dofs == () and at_stretched.isolated == 1
-    if fixed == (2, 3, 2):  # x = 3: a parallelogram, two modes meeting twice
-        [parallelogram] = [v.member for v in result.special if v.member.decimal == 3]
-        assert parallelogram.dofs == (1, 1) and parallelogram.transitions == 2
+    if fixed in ((2, 3, 2), (2, 2, 3)):  # x = 3: a parallelogram or a kite, two modes
+        [equal] = [v.member for v in result.special if v.member.decimal == 3]  # meeting twice
+        assert equal.dofs == (1, 1) and equal.transitions == 2
     text = family_values_text(result)
     assert "Special values (" in text and "Proof:" in text
 
