@@ -273,3 +273,30 @@ def test_family_command_two_parameters_text_and_map(tmp_path):
     assert "p - q + 1 = 0" in proc.stdout and "p - q - 1 = 0" in proc.stdout
     assert "p + q - 7" not in proc.stdout
     assert plot.read_text().lstrip().startswith("<?xml")
+
+
+def test_sweep_map_gets_the_exact_special_values():
+    import numpy as np
+
+    from loopmodes.special.sweep_curves import sweep_curves
+    from loopmodes.sweep.family import parse_family
+
+    text = _four_bar([2, 3, 4, "a4"], parameters="a4 = { from = 1, to = 9, step = 1 }")
+    family = parse_family(text)
+    functions, note = sweep_curves(family, "a4", None)
+    assert "drawn" in note
+    xs = np.linspace(0.55, 9.45, 8901)  # steps of 0.001: every crossing is seen
+    crossings = set()
+    for f in functions:
+        values = np.asarray(f(xs, np.zeros_like(xs)), dtype=float)
+        for k in np.nonzero(np.sign(values[:-1]) * np.sign(values[1:]) <= 0)[0]:
+            crossings.add(round(float(xs[k]), 2))
+    assert {round(x) for x in crossings} == {1, 3, 5, 9}  # the folding lengths
+    # a parameter off the map: nothing is drawn, and the note says why
+    two = parse_family(
+        _four_bar(
+            [2, 3, "b", "a4"],
+            parameters=("a4 = { from = 1, to = 9, step = 1 }\nb = { from = 1, to = 2, count = 2 }"),
+        )
+    )
+    assert sweep_curves(two, "a4", None)[0] == []

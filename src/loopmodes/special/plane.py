@@ -196,7 +196,7 @@ def special_curves(mechanism: Mechanism, parameters: tuple[str, str], box, *,
             "fixed values need a number field)"
         )
     deadline.check("the family's curve")
-    factors = _factors(curve, deadline)
+    factors = exceptional_curves(curve, deadline)
     cu, cv = curve.coordinates
     (ulo, uhi), (vlo, vhi) = ((number(c.of(a)), number(c.of(b))) for c, (a, b) in
                               zip((cu, cv), box, strict=True))  # fmt: skip
@@ -240,8 +240,14 @@ def special_curves(mechanism: Mechanism, parameters: tuple[str, str], box, *,
     )
 
 
-def _factors(curve: FamilyCurve, deadline: Deadline) -> list[sp.Poly]:
-    """The irreducible polynomials in u, v whose zero sets form the exceptional set."""
+def exceptional_curves(curve: FamilyCurve, deadline: Deadline) -> list[sp.Poly]:
+    """The irreducible polynomials in u, v whose zero sets form the exceptional set.
+
+    Raises
+    ------
+    EverySingular, NotTreated
+        Every member singular; isolated exceptional points.
+    """
     run = run_singular(_script(curve), timeout=deadline.remaining())
     lines = [line.strip() for line in run.output.splitlines()]
     try:

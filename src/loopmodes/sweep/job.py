@@ -49,6 +49,7 @@ def sweep(
     timeout: float = TIMEOUT,
     retry_failed: bool = False,
     axes: str | None = None,
+    curves=(),
 ) -> SweepReport:
     """Classify a family into a results folder (resuming it), then summarise and map it.
 
@@ -71,6 +72,9 @@ def sweep(
         Compute again the members stored as failed or timed out.
     axes : str, optional
         The map's parameters, ``"X,Y"`` or ``"X"`` (default: the first two varied).
+    curves : sequence of callable, optional
+        Exact special curves drawn on the map (`signature_map`; the CLI computes them
+        with `loopmodes.special.sweep_curves` when the family is one it treats).
 
     Raises
     ------
@@ -106,7 +110,12 @@ def sweep(
     (folder / "summary.txt").write_text(summary.text() + "\n", "utf-8")
     (folder / "summary.json").write_text(json.dumps(summary.to_json(), indent=2) + "\n", "utf-8")
     figure = signature_map(
-        outcome.table, x, y, degrees=dict(family.angle_parameters), title=family.name
+        outcome.table,
+        x,
+        y,
+        degrees=dict(family.angle_parameters),
+        title=family.name,
+        curves=curves,
     )
     maps = write_map(figure, folder)
     files = (folder / "results.parquet", folder / "summary.txt", folder / "summary.json", *maps)

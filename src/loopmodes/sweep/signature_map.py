@@ -20,6 +20,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import PatchCollection
 from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
 
 from loopmodes.errors import InputError
@@ -65,6 +66,7 @@ def signature_map(
     *,
     degrees: dict[str, float] | None = None,
     title: str = "",
+    curves=(),
 ) -> Figure:
     """The map of signatures over parameters ``x`` (and ``y``) of a results table.
 
@@ -77,6 +79,10 @@ def signature_map(
     degrees : dict of str to float, optional
         Factor from a parameter's value to degrees, for twists.
     title : str
+    curves : sequence of callable, optional
+        Exact special curves to draw: each ``f(X, Y) -> array`` of the plotted values
+        (degrees for twists) whose zero set is the curve (for a strip, ``Y`` is ignored
+        and the zeros are vertical lines); drawn as black dashed lines.
     """
     degrees = degrees or {}
     xs = np.asarray(table[x].to_numpy(zero_copy_only=False), dtype=float) * degrees.get(x, 1.0)
@@ -99,6 +105,8 @@ def signature_map(
         _draw_cells(ax, cells, ux, uy, codes, colors, order, kinematotropic)
     else:
         _draw_points(ax, cells, codes, colors, order, kinematotropic)
+    if curves:
+        _draw_curves(ax, curves)
     counts = Counter(labels)
     handles = [
         Patch(
@@ -111,6 +119,9 @@ def signature_map(
         )
         for label in order
     ]
+    if curves:
+        handles.append(Line2D([], [], color="black", linestyle="--", linewidth=1.2,
+                              label="exact special values (loopmodes family)"))  # fmt: skip
     ax.legend(
         handles=handles,
         loc="upper left",
@@ -263,6 +274,19 @@ def _draw_points(ax, cells, codes, colors, order, kinematotropic) -> None:
             ax.scatter(px, py, s=18, marker="x", color="0.4", zorder=2)
         else:
             ax.scatter(px, py, s=14, color=colors[label], edgecolors="none", zorder=1)
+
+
+def _draw_curves(ax, curves) -> None:
+    """The zero sets of ``curves`` inside the axes' limits, as black dashed lines."""
+    (left, right), (bottom, top) = ax.get_xlim(), ax.get_ylim()
+    grid_x, grid_y = np.meshgrid(np.linspace(left, right, 800), np.linspace(bottom, top, 400))
+    for f in curves:
+        values = np.broadcast_to(np.asarray(f(grid_x, grid_y), dtype=float), grid_x.shape)
+        if np.nanmin(values) < 0 < np.nanmax(values):
+            ax.contour(grid_x, grid_y, values, levels=[0], colors="black",
+                       linestyles="--", linewidths=1.2)  # fmt: skip
+    ax.set_xlim(left, right)
+    ax.set_ylim(bottom, top)
 
 
 def _axis_label(name: str, degrees: dict[str, float]) -> str:

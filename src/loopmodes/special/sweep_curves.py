@@ -1,0 +1,76 @@
+"""The exact special values of a family as curves on a sweep's signature map.
+
+When every varied parameter of a sweep's family is one of the map's axes and the family
+is one `loopmodes.special.family_curve` treats, the exceptional set (without analysing
+any member: the chart eliminants only, `candidates`, `plane`) is drawn on the map:
+vertical lines on a strip, curves on a two-parameter map. Each is a function of the
+plotted coordinates (degrees for twists, as the map draws them).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import sympy as sp
+
+from loopmodes.algebra.parametric import NotTreated, U, V
+from loopmodes.algebra.singular import SingularError
+from loopmodes.limits import Deadline
+from loopmodes.special.candidates import EverySingular, exceptional_set
+from loopmodes.special.family_curve import family_curve
+
+TIMEOUT = 30.0
+"""Seconds for the eliminations (they take well under one for a four-bar)."""
+
+
+def sweep_curves(family, x: str, y: str | None) -> tuple[list, str]:
+    """The special curves of a sweep's map, and a note saying what was drawn or why not.
+
+    Parameters
+    ----------
+    family : loopmodes.sweep.family.Family
+    x, y : str
+        The map's axes (``y`` None for a strip).
+
+    Returns
+    -------
+    (list of callable, str)
+        Functions ``f(X, Y)`` of the plotted coordinates whose zero sets are the special
+        values; empty when the family is not treated.
+    """
+    names = (x,) if y is None else (x, y)
+    if set(family.parameters) != set(names):
+        return [], "special values not drawn: the family varies parameters off the map"
+    values = {axis.name: axis.start for axis in family.axes}
+    mechanism = replace(family.mechanism, parameters={**family.mechanism.parameters, **values})
+    try:
+        curve = family_curve(mechanism, names)
+        if y is None:
+            polynomials = list(exceptional_set(curve, timeout=TIMEOUT).factors)
+        else:
+            from loopmodes.special.plane import exceptional_curves
+
+            polynomials = exceptional_curves(curve, Deadline.after(TIMEOUT))
+    except (NotTreated, EverySingular, SingularError) as exc:
+        return [], f"special values not drawn: {exc}"
+    degrees = dict(family.angle_parameters)
+    to_u = _to_coordinate(curve.coordinates[0], degrees)
+    to_v = _to_coordinate(curve.coordinates[1], degrees) if y is not None else None
+    functions = []
+    for f in polynomials:
+        numeric = sp.lambdify((U, V), f.as_expr(), "numpy")
+        if to_v is None:
+            functions.append(lambda gx, gy, g=numeric: g(to_u(gx), 0.0) + 0 * gy)
+        else:
+            functions.append(lambda gx, gy, g=numeric: g(to_u(gx), to_v(gy)))
+    return functions, f"exact special values drawn on the map ({len(functions)} polynomials)"
+
+
+def _to_coordinate(coordinate, degrees: dict):
+    """Plotted value (degrees for twists) -> family coordinate."""
+    factor = degrees.get(coordinate.parameter, 1.0)
+    if coordinate.kind == "length":
+        return lambda value: np.asarray(value) / factor
+    scale = float(coordinate.scale)
+    return lambda value: np.tan(scale * (np.asarray(value) / factor) / 2)
