@@ -963,15 +963,11 @@ def _sweep(args) -> int:
             source="sweep",
         ) from None
     from loopmodes.special.sweep_curves import sweep_curves
-    from loopmodes.sweep.family import load_family
-    from loopmodes.sweep.signature_map import map_axes
 
-    family = load_family(args.family)  # a bad file is said here, before the sweep starts
-    curves, note = sweep_curves(family, *map_axes(family.parameters, args.map_axes))
     report = sweep(
         args.family,
         args.out,
-        curves=curves,
+        curves=sweep_curves,
         scheduler=args.scheduler,
         workers=args.workers,
         chunk=args.chunk,
@@ -984,7 +980,8 @@ def _sweep(args) -> int:
     else:
         print(report.summary.text())
         print()
-        print(note)
+        if report.map_note:
+            print(report.map_note)
         print("written: " + ", ".join(str(path) for path in report.files))
     return 0
 

@@ -65,6 +65,13 @@ class Coordinate:
         value = sp.sympify(value)
         return value if self.kind == "length" else sp.tan(value * self.scale / 2)
 
+    def numeric(self, value):
+        """`of` for floats or arrays of parameter values (numpy)."""
+        import numpy as np
+
+        value = np.asarray(value, dtype=float)
+        return value if self.kind == "length" else np.tan(float(self.scale) * value / 2)
+
     def text(self) -> str:
         """``u = a4`` or ``u = tan(pi*b/360)``."""
         half = self.scale * sp.Symbol(self.parameter) / 2

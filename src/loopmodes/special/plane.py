@@ -26,11 +26,12 @@ from __future__ import annotations
 import functools
 import itertools
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import sympy as sp
 
 from loopmodes.algebra.parametric import NotTreated, U, V
+from loopmodes.algebra.parse import parse_polynomial
 from loopmodes.algebra.singular import SingularFailed, run_singular
 from loopmodes.limits import Deadline
 from loopmodes.model.mechanism import Mechanism
@@ -257,8 +258,6 @@ def exceptional_curves(curve: FamilyCurve, deadline: Deadline) -> list[sp.Poly]:
                              output=run.output) from None  # fmt: skip
     pieces = [f.as_expr() for f in curve.exceptional]
     names = {"u": U, "v": V}
-    from loopmodes.algebra.parse import parse_polynomial
-
     for line in body:
         tag, _, text = line.partition(" ")
         if tag == "@@G":
@@ -370,8 +369,7 @@ def _point_on(k, f, points, slab_ends, vlo, vhi):
 def _member(mechanism: Mechanism, curve: FamilyCurve, u, v, deadline: Deadline) -> Member:
     cu, cv = curve.coordinates
     values = {cu.parameter: sp.simplify(cu.value(u)), cv.parameter: sp.simplify(cv.value(v))}
-    member = replace(mechanism, parameters={**mechanism.parameters, **values})
-    return analyse_member(member, values, deadline)
+    return analyse_member(mechanism, values, deadline)
 
 
 def _text(f: sp.Poly, curve: FamilyCurve) -> str:

@@ -304,12 +304,12 @@ def _roots_between(exceptional: Exceptional, lo: RealRoot, hi: RealRoot) -> list
 def _member(mechanism: Mechanism, curve: FamilyCurve, u: sp.Expr, deadline: Deadline) -> Member:
     """The exact analysis of the member at family coordinate u."""
     value = sp.simplify(curve.parameter_value(u))
-    member = replace(mechanism, parameters={**mechanism.parameters, curve.parameter: value})
-    return analyse_member(member, {curve.parameter: value}, deadline)
+    return analyse_member(mechanism, {curve.parameter: value}, deadline)
 
 
-def analyse_member(member: Mechanism, values: dict, deadline: Deadline) -> Member:
-    """The exact core's signature of one member, whose free parameters have ``values``.
+def analyse_member(mechanism: Mechanism, values: dict, deadline: Deadline) -> Member:
+    """The exact core's signature of the member of ``mechanism``'s family whose free
+    parameters have ``values`` (exact).
 
     Raises
     ------
@@ -318,6 +318,7 @@ def analyse_member(member: Mechanism, values: dict, deadline: Deadline) -> Membe
     """
     from loopmodes.sweep.classify import exact_classification, general_signature
 
+    member = replace(mechanism, parameters={**mechanism.parameters, **values})
     text = ", ".join(f"{k} = {v}" for k, v in values.items())
     deadline.check(f"the member {text}")
     start = time.perf_counter()

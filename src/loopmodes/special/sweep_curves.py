@@ -55,22 +55,20 @@ def sweep_curves(family, x: str, y: str | None) -> tuple[list, str]:
     except (NotTreated, EverySingular, SingularError) as exc:
         return [], f"special values not drawn: {exc}"
     degrees = dict(family.angle_parameters)
-    to_u = _to_coordinate(curve.coordinates[0], degrees)
-    to_v = _to_coordinate(curve.coordinates[1], degrees) if y is not None else None
+    cu = curve.coordinates[0]
+    cv = curve.coordinates[1] if y is not None else None
+
+    def to_u(value):  # plotted values are degrees for twists
+        return cu.numeric(np.asarray(value) / degrees.get(cu.parameter, 1.0))
+
+    def to_v(value):
+        return cv.numeric(np.asarray(value) / degrees.get(cv.parameter, 1.0))
+
     functions = []
     for f in polynomials:
         numeric = sp.lambdify((U, V), f.as_expr(), "numpy")
-        if to_v is None:
+        if cv is None:
             functions.append(lambda gx, gy, g=numeric: g(to_u(gx), 0.0) + 0 * gy)
         else:
             functions.append(lambda gx, gy, g=numeric: g(to_u(gx), to_v(gy)))
     return functions, f"exact special values drawn on the map ({len(functions)} polynomials)"
-
-
-def _to_coordinate(coordinate, degrees: dict):
-    """Plotted value (degrees for twists) -> family coordinate."""
-    factor = degrees.get(coordinate.parameter, 1.0)
-    if coordinate.kind == "length":
-        return lambda value: np.asarray(value) / factor
-    scale = float(coordinate.scale)
-    return lambda value: np.tan(scale * (np.asarray(value) / factor) / 2)

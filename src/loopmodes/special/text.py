@@ -44,10 +44,10 @@ def _sentences(result: FamilyValues) -> list[str]:
     out = []
     intervals = list(result.intervals)
     special = {v.member.value: v for v in result.special}
-    for k, interval in enumerate(intervals):
+    for interval in intervals:
         phrase = _phrase(interval.member)
         out.append(f"between {interval.low} and {interval.high} the loop {phrase};")
-        if interval.high in special and k + 1 <= len(intervals):
+        if interval.high in special:
             out.append(f"at {p} = {interval.high} it {_phrase(special[interval.high].member)};")
     first = intervals[0].low if intervals else None
     if first in special:

@@ -32,11 +32,14 @@ class SweepReport:
     summary : Summary
     files : tuple of Path
         The results table, the summary and the map.
+    map_note : str
+        What the ``curves`` function said about the map's special values ("" without).
     """
 
     outcome: SweepOutcome
     summary: Summary
     files: tuple[Path, ...]
+    map_note: str = ""
 
 
 def sweep(
@@ -49,7 +52,7 @@ def sweep(
     timeout: float = TIMEOUT,
     retry_failed: bool = False,
     axes: str | None = None,
-    curves=(),
+    curves=None,
 ) -> SweepReport:
     """Classify a family into a results folder (resuming it), then summarise and map it.
 
@@ -72,9 +75,10 @@ def sweep(
         Compute again the members stored as failed or timed out.
     axes : str, optional
         The map's parameters, ``"X,Y"`` or ``"X"`` (default: the first two varied).
-    curves : sequence of callable, optional
-        Exact special curves drawn on the map (`signature_map`; the CLI computes them
-        with `loopmodes.special.sweep_curves` when the family is one it treats).
+    curves : callable, optional
+        ``curves(family, x, y) -> (functions, note)``: exact special curves to draw on
+        the map (`signature_map`) and a note on them; the CLI passes
+        `loopmodes.special.sweep_curves.sweep_curves`.
 
     Raises
     ------
@@ -109,14 +113,15 @@ def sweep(
     summary = summarize(outcome.table, family.name)
     (folder / "summary.txt").write_text(summary.text() + "\n", "utf-8")
     (folder / "summary.json").write_text(json.dumps(summary.to_json(), indent=2) + "\n", "utf-8")
+    drawn, note = curves(family, x, y) if curves is not None else ((), "")
     figure = signature_map(
         outcome.table,
         x,
         y,
         degrees=dict(family.angle_parameters),
         title=family.name,
-        curves=curves,
+        curves=drawn,
     )
     maps = write_map(figure, folder)
     files = (folder / "results.parquet", folder / "summary.txt", folder / "summary.json", *maps)
-    return SweepReport(outcome, summary, files)
+    return SweepReport(outcome, summary, files, note)

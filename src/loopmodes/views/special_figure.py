@@ -100,11 +100,13 @@ def draw_family_plane(result, path: str | Path, *, resolution: int = 300) -> Non
     colour = dict(zip(signatures, distinct_colors(len(signatures)), strict=True))
     xs = np.linspace(a, b, resolution)
     ys = np.linspace(c, d, resolution)
-    to_u = _coordinate_function(cu)
-    to_v = _coordinate_function(cv)
+    to_u, to_v = cu.numeric, cv.numeric
+    bottom = to_v(c)
     grid = np.full((resolution, resolution), -1, dtype=int)
     polys = [sp.Poly(f.as_expr(), sp.Symbol("v")) for f in result.factors]
     u_symbol = sp.Symbol("u")
+    sectors = [{cell.index: cell for cell in result.cells if cell.slab == slab}
+               for slab in result.slabs]  # fmt: skip
     for col, x in enumerate(xs):
         slab = next((k for k, (lo, hi) in enumerate(result.slabs) if lo <= x <= hi), None)
         if slab is None:
@@ -118,11 +120,10 @@ def draw_family_plane(result, path: str | Path, *, resolution: int = 300) -> Non
             for r in np.roots(coefficients):
                 if abs(r.imag) < 1e-9:
                     roots.append(r.real)
-        cells = {cell.index: cell for cell in result.cells if cell.slab == result.slabs[slab]}
         for row, y in enumerate(ys):
             v = to_v(y)
-            index = sum(1 for r in roots if to_v(c) < r < v)
-            cell = cells.get(index)
+            index = sum(1 for r in roots if bottom < r < v)
+            cell = sectors[slab].get(index)
             if cell is not None:
                 grid[row, col] = signatures.index(cell.member.signature)
     fig, ax = plt.subplots(figsize=(8, 6.4), layout="constrained")
@@ -155,13 +156,3 @@ def draw_family_plane(result, path: str | Path, *, resolution: int = 300) -> Non
     name = Path(path).name
     fig.savefig(path, format="svg" if name.lower().endswith(".svg") else "png", dpi=150)
     plt.close(fig)
-
-
-def _coordinate_function(coordinate):
-    """The parameter value (float or array) to its coordinate (u = p, or tan(scale p/2))."""
-    import numpy as np
-
-    if coordinate.kind == "length":
-        return lambda value: value
-    scale = float(coordinate.scale)
-    return lambda value: np.tan(scale * np.asarray(value) / 2)
