@@ -1,4 +1,5 @@
-"""Where a joint stops along a 1-DOF mode of a four-joint loop: its limit positions.
+"""Where a joint stops along a 1-DOF mode of a loop with a rigid closure: its limit
+positions.
 
 Along a 1-DOF component the joint rates are the null vector of the loop's twist Jacobian
 J (6 x n, column i the twist of joint i in the base frame: ``(z, p x z)`` for a revolute
@@ -12,70 +13,62 @@ are told apart afterwards. A joint without such a real point turns fully on ever
 circuit (a crank): on a closed circuit its angle is then a local diffeomorphism onto the
 circle.
 
-For four joints every column is written in the joint variables of joints 1 and 2 only:
-the axis of joint 1 is the base's z, those of joints 2 and 3 follow from T_1 and T_1 T_2,
-and the axis of joint 4 is fixed in the base (its frame is T_4^-1 on the loop), so the
-minors are small (a planar four-bar's joint stops where the other three joints are
-collinear).
+Every column is written in the frame that keeps its entries of lowest degree
+(`loopmodes.algebra.twist_jacobian.twists`: for four joints the columns depend on joints 1
+and 2 only, and a planar four-bar's joint stops where the other three joints are
+collinear). For seven joints there is one minor per joint (6 x 6), for six joints six.
 """
 
 from __future__ import annotations
 
+import itertools
+
 from loopmodes.algebra.polynomials import exact_chain, generator_text
-from loopmodes.algebra.twist_jacobian import twists
+from loopmodes.algebra.twist_jacobian import TWIST_ROWS, minors, twists
 from loopmodes.model.mechanism import Mechanism
 
-JOINTS = 4
-"""Loops of this many joints (rigid closure) get their limit equations."""
 
-
-def limit_equations(mechanism: Mechanism, *, values=None) -> dict[int, tuple[str, ...]]:
+def limit_equations(mechanism: Mechanism, *, values=None, joints=None,
+                    expired=None) -> dict[int, tuple[str, ...]] | None:  # fmt: skip
     """Per joint, equations whose common zeros on a 1-DOF component are that joint's limit
     positions (and the points where the twist Jacobian drops rank further).
 
     Parameters
     ----------
     mechanism : Mechanism
-        Four joints, rigid closure.
+        Rigid closure, 3 to 7 joints.
     values : tuple of (str, sympy.Expr), optional
         The exact values the components were computed with (``LoopIdeal.values``).
+    joints : sequence of int, optional
+        The joints (1-based) to write equations for; all if omitted.
+    expired : callable, optional
+        Returns True when the time is up: the computation then stops and returns None.
 
     Returns
     -------
-    dict of int to tuple of str
+    dict of int to tuple of str, or None
         Joint (1-based) -> the non-zero minors, over the loop ideal's ring (integer
-        coefficients).
+        coefficients); None when time ran out.
 
     Raises
     ------
     ValueError
-        If the loop does not have four joints and a rigid closure.
+        If the closure is not rigid.
     """
-    if mechanism.n_joints != JOINTS or mechanism.closure.type != "rigid":
-        raise ValueError("limit equations are written for four-joint loops with a rigid closure")
+    if mechanism.closure.type != "rigid":
+        raise ValueError("limit equations are written for loops with a rigid closure")
+    n = mechanism.n_joints
     chain = exact_chain(mechanism, values=values)
-    columns = twists(mechanism, chain)
-    minpoly = chain.field.minpoly
+    minor = minors(twists(mechanism, chain), chain.context)
     out = {}
-    for joint in range(1, JOINTS + 1):
-        others = [columns[i] for i in range(JOINTS) if i != joint - 1]
-        minors = []
-        for rows in _triples(6):
-            minor = _determinant([[others[c][r] for c in range(3)] for r in rows])
-            text = generator_text(minor, chain.names, minpoly)
+    for joint in range(1, n + 1) if joints is None else joints:
+        others = tuple(i for i in range(n) if i != joint - 1)
+        found = []
+        for rows in itertools.combinations(range(TWIST_ROWS), n - 1):
+            if expired is not None and expired():
+                return None
+            text = generator_text(minor(rows, others), chain.names, chain.field.minpoly)
             if text != "0":
-                minors.append(text)
-        out[joint] = tuple(dict.fromkeys(minors))
+                found.append(text)
+        out[joint] = tuple(dict.fromkeys(found))
     return out
-
-
-def _triples(n: int) -> list[tuple[int, int, int]]:
-    return [(a, b, c) for a in range(n) for b in range(a + 1, n) for c in range(b + 1, n)]
-
-
-def _determinant(m) -> object:
-    return (
-        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
-        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
-        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
-    )

@@ -81,6 +81,9 @@ class RealSampling:
         True when the points are isolated real points of a component of positive
         dimension (its real part has dimension 0: found off every generic slice, each
         confirmed rigid by the local test).
+    every_circuit : bool
+        True when the points include one on every compact real circuit of a 1-dimensional
+        component (`loopmodes.analysis.cranks.reach_every_circuit`).
     """
 
     points: np.ndarray
@@ -90,6 +93,7 @@ class RealSampling:
     complete: bool
     search: str
     isolated: bool = False
+    every_circuit: bool = False
 
     @property
     def count(self) -> int:

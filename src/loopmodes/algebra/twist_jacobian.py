@@ -87,11 +87,38 @@ def rank_drop_equations(mechanism: Mechanism, dof: int, *, values=None,
     if not 1 <= size <= TWIST_ROWS:
         raise ValueError(f"no minors of size {size} in a 6 x {n} matrix")
     chain = exact_chain(mechanism, values=values)
-    columns = twists(mechanism, chain)
-    minpoly = chain.field.minpoly
+    minor = minors(twists(mechanism, chain), chain.context)
+    out = []
+    for rows in itertools.combinations(range(TWIST_ROWS), size):
+        for cols in itertools.combinations(range(n), size):
+            if expired is not None and expired():
+                return None
+            text = generator_text(minor(rows, cols), chain.names, chain.field.minpoly)
+            if text != "0":
+                out.append(text)
+    return tuple(dict.fromkeys(out))
+
+
+def minors(columns: list[list], context):
+    """The minors of a matrix given by its columns, by cofactor expansion along the last
+    column with every smaller minor computed once.
+
+    Parameters
+    ----------
+    columns : list of list
+        ``columns[c][r]``: the entry in row r of column c (python-flint polynomials of
+        ``context``, e.g. `twists`).
+    context
+        The polynomials' context (its ``constant(0)`` is the zero).
+
+    Returns
+    -------
+    callable
+        ``minor(rows, cols)`` for tuples of row and column indices of the same length.
+    """
     memo: dict = {}
 
-    def det(rows: tuple[int, ...], cols: tuple[int, ...]):
+    def minor(rows: tuple[int, ...], cols: tuple[int, ...]):
         key = (rows, cols)
         if key in memo:
             return memo[key]
@@ -99,21 +126,13 @@ def rank_drop_equations(mechanism: Mechanism, dof: int, *, values=None,
             value = columns[cols[0]][rows[0]]
         else:
             last, rest = cols[-1], cols[:-1]
-            value = chain.context.constant(0)
+            value = context.constant(0)
             for k, r in enumerate(rows):
                 entry = columns[last][r]
                 if entry != 0:
-                    term = entry * det(rows[:k] + rows[k + 1 :], rest)
+                    term = entry * minor(rows[:k] + rows[k + 1 :], rest)
                     value = value + term if (len(rows) - 1 - k) % 2 == 0 else value - term
         memo[key] = value
         return value
 
-    out = []
-    for rows in itertools.combinations(range(TWIST_ROWS), size):
-        for cols in itertools.combinations(range(n), size):
-            if expired is not None and expired():
-                return None
-            text = generator_text(det(rows, cols), chain.names, minpoly)
-            if text != "0":
-                out.append(text)
-    return tuple(dict.fromkeys(out))
+    return minor

@@ -48,7 +48,7 @@ from loopmodes.analysis.result import (
 )
 from loopmodes.kinematics.forward import loop_residual
 from loopmodes.kinematics.joint_space import wrap_configuration
-from loopmodes.kinematics.tracing import TracedBranch, on_branches, trace_branch
+from loopmodes.kinematics.tracing import TracedBranch, on_branches, spliced, trace_branch
 from loopmodes.limits import Deadline
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.tolerance import closure_limit
@@ -376,10 +376,15 @@ def mode_runs(
     singles = [p[None, :] for p in real.points]
     if dof == 1:
         branches: list[TracedBranch] = []
+        left = []  # points neither on a traced branch nor traced from (time)
         for p in real.points:
             if deadline.expired():
-                break
-            if branches and on_branches(branches, p[None, :], revolute, 0.1)[0]:
+                left.append(p[None, :])
+                continue
+            near = [on_branches([b], p[None, :], revolute, 0.1)[0] for b in branches]
+            if any(near):  # on a branch: spliced in, so that its ranges reach the point
+                k = near.index(True)
+                branches[k] = spliced(branches[k], p, revolute)
                 continue
             branches.append(
                 trace_branch(equations, p, revolute=revolute, deadline=deadline,
@@ -387,7 +392,7 @@ def mode_runs(
             )  # fmt: skip
         closed = sum(b.closed for b in branches)
         how = f"{len(branches)} branch(es) traced ({closed} closed circuit(s))"
-        return tuple(branches), [b.points for b in branches] + singles, how
+        return tuple(branches), [b.points for b in branches] + left, how
     if dof == 2:
         fibres = []
         starts = spread_samples(mechanism, real.points, np.zeros((0, len(names))), 6)
@@ -642,6 +647,7 @@ def build_modes(
                 circuits=circuits,
                 certificate=c.certificate,
                 circuits_proof=circuits_proof,
+                circuits_reached=real.every_circuit,
                 circuit_list=circuit_list,
             )
         )

@@ -13,12 +13,14 @@ through them (the dead-centre positions of a crank-rocker's rocker).
 from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import replace
 
 import numpy as np
 
 from loopmodes.algebra.evaluate import joint_equations
-from loopmodes.algebra.joint_limits import JOINTS, limit_equations
-from loopmodes.algebra.meetings import meeting
+from loopmodes.algebra.joint_limits import limit_equations
+from loopmodes.algebra.meetings import Meeting, meeting
+from loopmodes.algebra.realpoints import RealSampling
 from loopmodes.analysis.local import local_mobility
 from loopmodes.analysis.result import JointLimits, SingularConfiguration
 from loopmodes.kinematics.joint_space import configuration_distance, wrap_configuration
@@ -46,9 +48,10 @@ def joint_limits(
     transitions,
     locked: dict[int, tuple[str, ...]],
     deadline: Deadline,
+    known: dict[tuple[int, int], Meeting] | None = None,
 ) -> tuple[tuple[JointLimits, ...], list[str]]:
-    """Cranks and limit positions of every joint of every exact 1-DOF mode of a loop of
-    `JOINTS` joints with a rigid closure (others: none, and a note).
+    """Cranks and limit positions of every joint of every exact 1-DOF mode of a loop with
+    a rigid closure (others: none, and a note).
 
     Parameters
     ----------
@@ -66,6 +69,9 @@ def joint_limits(
     locked : dict of int to tuple of str
         Mode id -> the joints it holds fixed (nothing to say about them).
     deadline : Deadline
+    known : dict of (int, int) to Meeting, optional
+        (component index, joint) -> its limit positions, already solved
+        (`reach_every_circuit`).
 
     Returns
     -------
@@ -80,11 +86,14 @@ def joint_limits(
               and c.exact and c.route != "numerical"]  # fmt: skip
     if not curves:
         return (), notes
-    if mechanism.n_joints != JOINTS or mechanism.closure.type != "rigid":
-        notes.append(f"cranks and limit positions not computed (written for loops of {JOINTS} "
-                     "joints with a rigid closure)")  # fmt: skip
+    if mechanism.closure.type != "rigid":
+        notes.append("cranks and limit positions not computed (written for loops with a "
+                     "rigid closure)")  # fmt: skip
         return (), notes
-    equations_of = limit_equations(mechanism, values=values)
+    equations_of = limit_equations(mechanism, values=values, expired=deadline.expired)
+    if equations_of is None:
+        notes.append("cranks and limit positions not computed (time)")
+        return (), notes
     for c in curves:
         mode = mode_of[c.index]
         points = [(s.theta, s.tangents) for s in singular if s.mode == mode]
@@ -95,6 +104,8 @@ def joint_limits(
                   if e and names[j - 1] not in locked.get(mode, ())]  # fmt: skip
 
         def solve(item, c=c):
+            if known and (c.index, item[0]) in known:
+                return known[(c.index, item[0])]
             return meeting(c.generators, item[1], c.ring, mechanism,
                            pair=(c.index, c.index), deadline=deadline)  # fmt: skip
 
@@ -121,6 +132,63 @@ def joint_limits(
             limits.sort(key=lambda q: q[joint - 1])
             out.append(_joint_limits(mode, names[joint - 1], joint, limits, c.certified, excused))
     return tuple(out), notes
+
+
+def reach_every_circuit(
+    mechanism: Mechanism, values, component, real: RealSampling, deadline: Deadline
+) -> tuple[RealSampling, Meeting | None]:
+    """Real points of a 1-DOF component completed to one on every compact real circuit.
+
+    The slices of ``real`` hold one joint k at chosen values. On a compact real circuit
+    joint k either turns fully (every slice meets the circuit) or takes a largest value
+    there, where its velocity along the mode vanishes or the mode is singular: a limit
+    position of joint k (`loopmodes.algebra.joint_limits`), all of which msolve lists
+    exactly. The slices' points and these together lie on every compact real circuit.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+        Rigid closure.
+    values : tuple of (str, sympy.Expr) or None
+        The exact values of the component (``LoopIdeal.values``).
+    component : Component
+        Exact, of dimension 1.
+    real : RealSampling
+        Its points found on slices (one input joint).
+    deadline : Deadline
+
+    Returns
+    -------
+    sampling : RealSampling
+        ``real`` with the limit positions added, and ``every_circuit`` set, when they were
+        found; else ``real`` with the reason in its search text.
+    limits : Meeting or None
+        The limit positions of joint k (to be reused by `joint_limits`), None if not found.
+    """
+    (name,) = real.inputs
+    joint = mechanism.variable_names.index(name) + 1
+    equations = limit_equations(mechanism, values=values, joints=(joint,),
+                                expired=deadline.expired)  # fmt: skip
+    missing = f"; limit positions of {name} not found (time), so a circuit may be missed"
+    if equations is None:
+        return replace(real, search=real.search + missing), None
+    found = meeting(component.generators, equations[joint], component.ring, mechanism,
+                    pair=(component.index, component.index), deadline=deadline)  # fmt: skip
+    if found.dimension is None:
+        return replace(real, search=real.search + missing), None
+    if found.dimension > 0:
+        why = f"; {name} stops along a set of dimension {found.dimension}: a circuit may be missed"
+        return replace(real, search=real.search + why), None
+    points = found.points if found.real is not None else np.zeros((0, mechanism.n_joints))
+    residuals = found.real.residuals if found.real is not None else np.zeros(0)
+    search = (
+        f"{real.search}; with the {len(points)} real limit position(s) of {name} (twist "
+        "Jacobian minors with the prime, msolve, exact) a point on every compact real circuit"
+    )
+    sampling = replace(real, points=np.concatenate([real.points, points]),
+                       residuals=np.concatenate([real.residuals, residuals]), search=search,
+                       every_circuit=True)  # fmt: skip
+    return sampling, found
 
 
 def _mode_tangents(mechanism: Mechanism, component, theta, local=None) -> list[np.ndarray]:

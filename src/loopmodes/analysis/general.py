@@ -55,7 +55,7 @@ from loopmodes.analysis.assembly import (
     without_real_points,
 )
 from loopmodes.analysis.components import Component
-from loopmodes.analysis.cranks import joint_limits
+from loopmodes.analysis.cranks import joint_limits, reach_every_circuit
 from loopmodes.analysis.engine_names import ENGINES
 from loopmodes.analysis.engines import (
     AUTO_ORDER,
@@ -227,6 +227,7 @@ def _assemble(mechanism: Mechanism, ideal, found: Components, notes: list, timin
     say("real points of every component")
     t = time.perf_counter()
     exact = [c for c in components if c.exact and c.index not in reals]
+    limits_solved: dict = {}  # (component, joint) -> its limit positions
     for k, c in enumerate(exact):
         share = deadline.share(min(0.5, 1.0 / (len(exact) - k + 1)))
         try:
@@ -236,6 +237,19 @@ def _assemble(mechanism: Mechanism, ideal, found: Components, notes: list, timin
             )  # fmt: skip
         except (MsolveError, TimeLimitExceeded) as exc:
             notes.append(f"component {c.index}: real points not searched ({exc})")
+            continue
+        if (
+            c.dimension == 1
+            and mechanism.closure.type == "rigid"
+            and len(reals[c.index].inputs) == 1
+        ):
+            reals[c.index], solved = reach_every_circuit(
+                mechanism, ideal.values if ideal is not None else None, c, reals[c.index], share
+            )
+            if solved is not None:
+                limits_solved[
+                    (c.index, mechanism.variable_names.index(reals[c.index].inputs[0]) + 1)
+                ] = solved
     numeric, hits, smallest = _closure_search(mechanism, _NUMERIC_STARTS, seed)
     notes += _numeric_real_points(mechanism, components, reals, numeric)
     components, rigid = _rigid_points(mechanism, ideal, found, components, reals, numeric,
@@ -296,7 +310,7 @@ def _assemble(mechanism: Mechanism, ideal, found: Components, notes: list, timin
     limits, more = joint_limits(mechanism, ideal.values if ideal is not None else None,
                                 components, mode_of, singular, transitions,
                                 {m.id: tuple(m.locked) for m in modes},
-                                deadline.share(0.5))  # fmt: skip
+                                deadline.share(0.5), limits_solved)  # fmt: skip
     notes += more
     timings["singular"] = time.perf_counter() - t
     timings["circuits"] = sum(c.circuits.seconds for c in components if c.circuits is not None)

@@ -150,6 +150,10 @@ class Mode:
         How the component was proved (route and check), or what is not proved.
     circuits_proof : str
         How ``circuits`` was counted exactly (empty: by tracing, not proved).
+    circuits_reached : bool
+        True when tracing started from a point on every compact real circuit (exact limit
+        positions of the slice joint), so that no circuit is missed; the joins of the
+        traced pieces into circuits are still numerical.
     circuit_list : tuple of ModeCircuit
         Each real circuit (and isolated real point) with a configuration on it and its
         joint ranges, where the circuits are counted exactly.
@@ -177,6 +181,7 @@ class Mode:
     circuits: int | None = None
     certificate: str = ""
     circuits_proof: str = ""
+    circuits_reached: bool = False
     circuit_list: tuple[ModeCircuit, ...] = ()
 
     def __post_init__(self) -> None:
@@ -775,6 +780,7 @@ def _mode_json(m: Mode) -> dict:
         "circuits": m.circuits,
         "certificate": m.certificate,
         "circuits_proof": m.circuits_proof,
+        "circuits_reached": m.circuits_reached,
         "circuit_list": [
             {
                 "index": c.index,
@@ -845,6 +851,7 @@ def _mode_from_json(d: Mapping) -> Mode:
         circuits=None if d.get("circuits") is None else int(d["circuits"]),
         certificate=str(d.get("certificate", "")),
         circuits_proof=str(d.get("circuits_proof", "")),
+        circuits_reached=bool(d.get("circuits_reached", False)),
         circuit_list=tuple(
             ModeCircuit(
                 index=int(c["index"]),

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -247,3 +247,30 @@ def on_branches(branches, theta: np.ndarray, revolute: np.ndarray, distance: flo
         difference[..., revolute] = np.angle(np.exp(1j * difference[..., revolute]))
         near |= np.linalg.norm(difference, axis=-1).min(axis=-1) < distance
     return near
+
+
+def spliced(branch: TracedBranch, theta: np.ndarray, revolute: np.ndarray) -> TracedBranch:
+    """The branch with one configuration on it inserted beside its nearest point (on the
+    side of the nearer neighbour), its angles shifted by whole turns to run on continuously:
+    e.g. an exact limit position, so that the branch's ranges reach it.
+
+    Parameters
+    ----------
+    branch : TracedBranch
+    theta : numpy.ndarray, shape (n,)
+        A configuration near the branch (`on_branches`).
+    revolute : numpy.ndarray of bool, shape (n,)
+    """
+    points = branch.points
+    difference = theta[None, :] - points
+    difference[:, revolute] = np.angle(np.exp(1j * difference[:, revolute]))
+    distance = np.linalg.norm(difference, axis=-1)
+    i = int(np.argmin(distance))
+    point = points[i] + difference[i]
+    if i == 0:
+        at = 0 if len(points) == 1 or distance[1] > np.linalg.norm(points[1] - points[0]) else 1
+    elif i == len(points) - 1:
+        at = i if distance[i - 1] < np.linalg.norm(points[i] - points[i - 1]) else i + 1
+    else:
+        at = i if distance[i - 1] < distance[i + 1] else i + 1
+    return replace(branch, points=np.insert(points, at, point, axis=0))

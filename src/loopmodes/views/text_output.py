@@ -383,7 +383,13 @@ def _circuits_text(mode) -> list[str]:
     configuration and the ranges of each."""
     if mode.circuits is None:
         return []
-    how = "counted exactly" if mode.circuits_proof else "counted by tracing, not proved"
+    if mode.circuits_proof:
+        how = "counted exactly"
+    elif mode.circuits_reached:
+        how = ("counted by tracing from a point on every circuit (exact limit positions); "
+               "the joins are numerical")  # fmt: skip
+    else:
+        how = "counted by tracing, not proved"
     lines = [f"        real circuits: {mode.circuits} ({how})"]
     for c in mode.circuit_list:
         what = "isolated real point (cannot move)" if c.isolated else f"circuit {c.index}"
