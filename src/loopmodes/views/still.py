@@ -83,7 +83,12 @@ def still(
     style = style or StillStyle()
     mech = scene.mechanism
     theta = np.asarray(theta, dtype=float)
-    top = 46 if title else 26
+    values = _value_lines(
+        [joint_value_text(name, v) for name, v in zip(mech.variable_names, theta, strict=True)],
+        font(12),
+        style.width - 20,
+    )
+    top = 6 + (20 if title else 0) + 16 * len(values) + 4
     bottom = 30 if style.legend else 8
     if camera is None:
         inner = OrthoCamera.fit(
@@ -110,12 +115,24 @@ def still(
     if title:
         draw.text((10, y), title, font=font(15, bold=True), fill=INK)
         y += 20
-    values = "   ".join(
-        joint_value_text(name, v) for name, v in zip(mech.variable_names, theta, strict=True)
-    )
-    draw.text((10, y), values, font=font(12), fill=MUTED)
+    for line in values:
+        draw.text((10, y), line, font=font(12), fill=MUTED)
+        y += 16
     annotate(image, scene, theta, camera, offset=(0, top), style=style)
     return image
+
+
+def _value_lines(texts: list[str], face, width: int) -> list[str]:
+    """The joint values, three spaces apart, broken into lines of at most ``width``
+    pixels (a seven-joint loop's values do not fit on one)."""
+    lines = [texts[0]] if texts else [""]
+    for text in texts[1:]:
+        longer = f"{lines[-1]}   {text}"
+        if face.getlength(longer) <= width:
+            lines[-1] = longer
+        else:
+            lines.append(text)
+    return lines
 
 
 def save_still(image: Image.Image, path: str | Path) -> Path:
