@@ -52,6 +52,12 @@ def test_elliptic_trammel():
     (mode,) = found.modes
     assert mode.dof == 1 and mode.circuits == 1 and found.certified
     assert mode.ranges["theta2"] == ((-math.pi, math.pi),)  # the rod turns fully
+    # the shown equations cut the curve out: three of them, every variable in one
+    shown = " ".join(mode.equations)
+    assert len(mode.equations) == 3
+    assert all(
+        any(v in shown for v in (f"d{k}", f"theta{k}", f"c{k}", f"s{k}")) for k in range(1, 5)
+    )
     for s in mode.samples:
         d1, theta2, theta3, d4 = s.theta
         assert d1**2 + d4**2 == pytest.approx(4.0, abs=1e-9)

@@ -231,9 +231,20 @@ def describe(
 def _cutting(component, equations: JointEquations, probe, dof, rows) -> list[str]:
     """Generators (shortest first) whose gradients, with the relation rows, reach the
     codimension at a smooth sample: a readable subset that cuts the mode out locally."""
+    generators = component.generators
     candidates = sorted(
-        (k for k, g in enumerate(component.generators) if not _trivial(g, component)),
-        key=lambda k: len(component.generators[k]),
+        (k for k, g in enumerate(generators) if not _trivial(g, component)),
+        key=lambda k: len(generators[k]),
+    )
+    # then the linear ones in two joints (usually what the relations say, but not always:
+    # a trammel's d1 + 2*c3), the rank test below keeps only those that cut
+    candidates += sorted(
+        (
+            k
+            for k, g in enumerate(generators)
+            if _trivial(g, component) and not _circle(g, component)
+        ),
+        key=lambda k: len(generators[k]),
     )
     n = probe.shape[1]
     _, jac = equations(probe)
@@ -302,18 +313,26 @@ def _relation_text(first: str, second: str, sign: int, constant: float) -> str:
 
 def _trivial(generator: str, component: Component) -> bool:
     """A circle equation, or a generator of degree 1 in the variables of at most two
-    joints (what locked joints and relations already say)."""
+    joints (what locked joints and relations usually already say)."""
+    _, used, degree = _shape(generator, component)
+    return _circle(generator, component) or (degree == 1 and len({joint_of(v) for v in used}) <= 2)
+
+
+def _circle(generator: str, component: Component) -> bool:
+    """A circle equation c_i^2 + s_i^2 - 1 (up to a factor)."""
+    terms, used, degree = _shape(generator, component)
+    joints = {joint_of(v) for v in used}
+    return len(joints) == 1 and degree == 2 and len(terms) == 3 and all(v[0] in "cs" for v in used)
+
+
+def _shape(generator: str, component: Component):
+    """The generator's terms, the loop variables it uses and its total degree in them."""
     ring = component.ring
     names = list(ring.variables) + ([] if ring.is_rational else [ring.parameter])
     terms = polynomial_terms(generator, names)
     width = len(ring.variables)
     used = {ring.variables[k] for m in terms for k in range(width) if m[k]}
-    joints = {joint_of(v) for v in used}
-    degree = max(sum(m[:width]) for m in terms)
-    circle = (
-        len(joints) == 1 and degree == 2 and len(terms) == 3 and all(v[0] in "cs" for v in used)
-    )
-    return circle or (degree == 1 and len(joints) <= 2)
+    return terms, used, max(sum(m[:width]) for m in terms)
 
 
 def fibre_equations(equations: JointEquations, joint, value):
