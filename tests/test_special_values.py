@@ -145,6 +145,70 @@ def test_spatial_and_unused_parameters_are_refused():
         family_curve(four_bar, "x")
 
 
+def _bennett_family(twist: str, length: str) -> str:
+    """Links (length, 4, length, 4), twists (pi/2, twist, pi/2, twist), no offsets."""
+    rows = [("pi/2", length), (twist, "4")] * 2
+    body = "".join(f'[[joints]]\nalpha = "{t}"\na = "{a}"\nd = 0\n' for t, a in rows)
+    free = "p = 1" if twist == "p" else "x = 1"
+    return (f'name = "bennett-family"\nangle_unit = "rad"\n[parameters]\n{free}\n{body}'
+            '[closure]\ntype = "rigid"\n')  # fmt: skip
+
+
+def _assemblies(twists, links, starts: int = 400) -> int:
+    """Real assemblies of a rigid 4R counted numerically, independently of loopmodes:
+    least squares on the entries of T_1 T_2 T_3 T_4 - I (standard D-H, written here) from
+    random starts, distinct solutions."""
+    import numpy as np
+    from scipy.optimize import least_squares
+
+    def residual(q):
+        total = np.eye(4)
+        for theta, alpha, a in zip(q, twists, links, strict=True):
+            c, s, ca, sa = np.cos(theta), np.sin(theta), np.cos(alpha), np.sin(alpha)
+            total = total @ np.array([[c, -s * ca, s * sa, a * c], [s, c * ca, -c * sa, a * s],
+                                      [0, sa, ca, 0], [0, 0, 0, 1]])  # fmt: skip
+        return (total - np.eye(4))[:3].ravel()
+
+    rng = np.random.default_rng(7)
+    found: list[np.ndarray] = []
+    for _ in range(starts):
+        fit = least_squares(residual, rng.uniform(-np.pi, np.pi, 4), xtol=1e-15, ftol=1e-15,
+                            gtol=1e-15)  # fmt: skip
+        if np.abs(residual(fit.x)).max() < 1e-9:
+            q = np.angle(np.exp(1j * fit.x))
+            if all(np.abs(np.angle(np.exp(1j * (q - f)))).max() > 1e-4 for f in found):
+                found.append(q)
+    return len(found)
+
+
+def test_bennett_family_is_mobile_only_at_the_bennett_condition():
+    # a1 / sin(alpha1) = a2 / sin(alpha2) (Bennett 1903): 5 / 1 = 4 / sin(p), so
+    # sin(p) = 4/5: p = asin(4/5) and pi - asin(4/5); tan(p/2) = 1/2 and 2
+    mechanism = parse_mechanism(_bennett_family("p", "5"))
+    found = special_values(mechanism, "p", sp.Rational(1, 10), sp.Integer(3),
+                           deadline=Deadline.after(120))  # fmt: skip
+    assert found.argument == "rigid" and found.certified
+    expected = [math.asin(4 / 5), math.pi - math.asin(4 / 5)]
+    assert [v.member.decimal for v in found.special] == pytest.approx(expected, abs=1e-12)
+    assert [v.member.value for v in found.special] == ["2*atan(1/2)", "2*atan(2)"]
+    for v in found.special:
+        assert v.member.dofs == (1,)
+    assert found.intervals[0].low == "1/10" and found.intervals[-1].high == "3"
+    for interval in found.intervals:
+        assert interval.member.dofs == () and interval.consistent
+    # the rigid members' assemblies, counted numerically at the member checked
+    middle = found.intervals[1]
+    assert middle.member.value == "pi/2"
+    right = math.pi / 2
+    assert middle.member.isolated == _assemblies([right] * 4, [5, 4, 5, 4]) == 2
+    # over a length: x / 1 = 4 / (4/5), only x = 5
+    by_length = parse_mechanism(_bennett_family("acos(3/5)", "x"))
+    lengths = special_values(by_length, "x", sp.Integer(1), sp.Integer(8),
+                             deadline=Deadline.after(120))  # fmt: skip
+    assert [v.member.value for v in lengths.special] == ["5"]
+    assert lengths.special[0].member.dofs == (1,)
+
+
 def test_rrrrs_families_are_refused_with_the_reason():
     rrrrs = parse_mechanism(
         'name = "r"\nangle_unit = "rad"\n[parameters]\nt = 1\n'

@@ -31,6 +31,11 @@ class NotTreated(AnalysisError):
     which ones are)."""
 
 
+class SpatialLoop(NotTreated):
+    """A spatial four-joint loop: neither planar nor spherical (its members are treated as
+    rigid loops, `loopmodes.special.rigid_family`)."""
+
+
 class ParameterUnused(NotTreated):
     """The free parameter does not enter the loop's D-H table."""
 

@@ -33,6 +33,7 @@ from loopmodes.algebra.parametric import (
     CurveParts,
     FamilyData,
     NotTreated,
+    SpatialLoop,
     X,
     Y,
     family_data,
@@ -164,26 +165,22 @@ def four_bar_parts(data: FamilyData) -> CurveParts:
     elif all(sp.simplify(a) == 0 and sp.simplify(d) == 0 for a, d in lengths):
         geometry = "spherical"
     else:
-        raise NotTreated(
-            "the exact special values are computed for planar four-bars (every twist 0 or "
-            "pi) and spherical four-bars (every a and d zero); this loop is a spatial 4R "
-            "(use 'loopmodes sweep' for a grid of members)"
+        raise SpatialLoop(
+            "the exact special values of a one-parameter family are computed for planar "
+            "four-bars (every twist 0 or pi), spherical four-bars (every a and d zero) and "
+            "spatial four-joint loops that are rigid for all but finitely many values; "
+            "this loop is a spatial 4R"
         )
-    k = _cut(cos_sin, lengths, geometry, {c.symbol for c in data.coordinates})
-    n = 4
-    k1 = k % n + 1
-    i, j = k1 % n + 1, (k1 + 1) % n + 1
-    m = [_transform(cos_sin, lengths, q) for q in range(n)]
-    # E = A^-1 M_{k+1}^-1, A = Rz(theta_i) M_i Rz(theta_j) M_j
-    e = _inverse(m[j - 1]) * _rz_inverse_half(Y) * _inverse(m[i - 1]) * _rz_inverse_half(X)
-    e = e * _inverse(m[k1 - 1])
+    k = cut_joint(cos_sin, lengths, geometry, {c.symbol for c in data.coordinates})
+    e, (i, j) = cut_matrix(cos_sin, lengths, k)
+    k1 = k % 4 + 1
     scale = (1 + X**2) * (1 + Y**2)
     if geometry == "spherical":
         main = e[2, 2] - cos_sin[k - 1][0] * scale
         formal, lift = (2, 2), cos_sin[k - 1][1]
         how = f"joints {k} and {k1} lifted (E_zz = cos(alpha_{k}))"
     else:
-        _check_planar(e, m[k - 1], scale)
+        _check_planar(e, _transform(cos_sin, lengths, k - 1), scale)
         main = e[0, 3] ** 2 + e[1, 3] ** 2 - lengths[k - 1][0] ** 2 * scale**2
         formal, lift = (4, 4), lengths[k - 1][0]
         how = f"joints {k} and {k1} lifted (|E_xy| = a_{k})"
@@ -191,7 +188,25 @@ def four_bar_parts(data: FamilyData) -> CurveParts:
                       kept=(i, j), construction=how, geometry=f"{geometry} 4R")  # fmt: skip
 
 
-def _cut(cos_sin, lengths, geometry: str, symbols) -> int:
+def cut_matrix(cos_sin, lengths, k: int) -> tuple[sp.Matrix, tuple[int, int]]:
+    """``E = A^-1 M_{k+1}^-1`` of a four-joint loop cut at joints k, k + 1 (module
+    docstring), ``A = Rz(theta_i) M_i Rz(theta_j) M_j`` over the kept joints i, j, every
+    rotation scaled by ``1 + t^2`` (entries polynomial in x, y of degree <= 2 in each).
+
+    Returns
+    -------
+    e : sympy.Matrix, shape (4, 4)
+    kept : (int, int)
+        The joints i, j (x = tan(theta_i / 2), y = tan(theta_j / 2)).
+    """
+    k1 = k % 4 + 1
+    i, j = k1 % 4 + 1, (k1 + 1) % 4 + 1
+    m = [_transform(cos_sin, lengths, q) for q in range(4)]
+    e = _inverse(m[j - 1]) * _rz_inverse_half(Y) * _inverse(m[i - 1]) * _rz_inverse_half(X)
+    return e * _inverse(m[k1 - 1]), (i, j)
+
+
+def cut_joint(cos_sin, lengths, geometry: str, symbols) -> int:
     """The joint k lifted with k + 1: its lift quantity free of u if possible."""
     pairs = zip(cos_sin, lengths, strict=True)
     quantities = [s if geometry == "spherical" else a for (_, s), (a, _) in pairs]

@@ -100,6 +100,38 @@ def number(value: sp.Expr) -> RealRoot:
     raise ValueError(f"{value} is not a real algebraic number")
 
 
+def end_number(value: sp.Expr, roots) -> RealRoot:
+    """An end of a family's interval as a `RealRoot`: the number itself if it is
+    algebraic; otherwise (tan(1/20) for a twist of 1/10 rad, say) a rational within
+    1e-50 of it such that none of ``roots`` lies between the two, so that the interval
+    holds the same roots (an algebraic root never equals a transcendental end; SymPy's
+    evalf gives the end to the digits asked for).
+
+    Parameters
+    ----------
+    value : sympy.Expr
+        Real.
+    roots : sequence of RealRoot
+    """
+    try:
+        return number(value)
+    except sp.polys.polyerrors.NotAlgebraic:
+        pass
+    for digits in (60, 120, 240):
+        near = sp.Rational(sp.N(value, digits))
+        margin = sp.Rational(1, 10 ** (digits - 10))
+        low, high = near - margin, near + margin
+        clear = True
+        for root in roots:
+            refined = root.refined(margin)
+            if refined.interval[0] <= high and low <= refined.interval[1]:
+                clear = False
+                break
+        if clear:
+            return RealRoot(sp.Poly(U - near, U, domain=sp.QQ), (near, near))
+    raise ValueError(f"the interval's end {value} could not be told apart from a root")
+
+
 def compare(a: RealRoot, b: RealRoot) -> int:
     """-1, 0 or 1 as a < b, a == b, a > b, exactly."""
     if a.polynomial == b.polynomial:

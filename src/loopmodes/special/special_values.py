@@ -6,6 +6,9 @@
    the finitely many exceptional values, each member's configuration curve is smooth
    and absolutely irreducible, and the signature is constant on every interval between
    consecutive exceptional values (the argument is in `loopmodes.special.candidates`);
+   for a spatial four-joint loop, its conditions (`rigid_family`): outside the
+   exceptional values every member is rigid with the same number of real assemblies
+   (the argument is in `loopmodes.special.rigid_family`);
 2. each exceptional value in the interval (an algebraic number, exact) is analysed by
    the exact core at that very value (`loopmodes.sweep.classify.general_signature`);
 3. each open interval between them is analysed at one rational member; the answer must
@@ -26,11 +29,20 @@ from dataclasses import dataclass, replace
 
 import sympy as sp
 
+from loopmodes.algebra.parametric import SpatialLoop
 from loopmodes.limits import Deadline
 from loopmodes.model.mechanism import Mechanism
-from loopmodes.special.candidates import CHARTS, Exceptional, exceptional_set
+from loopmodes.special.candidates import CHARTS, exceptional_set
 from loopmodes.special.family_curve import FamilyCurve, family_curve
-from loopmodes.special.roots import RealRoot, compare, number, rational_between, real_roots
+from loopmodes.special.rigid_family import RigidFamily, rigid_exceptional, rigid_family
+from loopmodes.special.roots import (
+    RealRoot,
+    compare,
+    end_number,
+    number,
+    rational_between,
+    real_roots,
+)
 
 
 @dataclass(frozen=True)
@@ -153,7 +165,7 @@ class FamilyValues:
     fixed : tuple of (str, str)
         The other parameters and their values.
     curve : str
-        How the family's curve was built (`FamilyCurve.describe`).
+        How the family's curve was built (`FamilyCurve.describe`, `RigidFamily.describe`).
     exceptional : tuple of str
         The irreducible polynomials in u whose roots form the exceptional set.
     values : tuple of SpecialValue
@@ -179,6 +191,7 @@ class FamilyValues:
     intervals: tuple[Interval, ...]
     certified: bool
     seconds: float
+    argument: str = "curve"
 
     @property
     def special(self) -> tuple[SpecialValue, ...]:
@@ -188,7 +201,48 @@ class FamilyValues:
     def proof(self) -> str:
         """What the lists prove and how, in a few sentences."""
         unchanged = [v.member.value for v in self.values if not v.changes]
-        lines = [
+        if self.argument == "rigid":
+            lines = [
+                f"The family's configuration sets are the common zeros W of four conditions "
+                f"({self.curve}).",
+                "Outside the real roots of "
+                + ", ".join(self.exceptional or ("(none)",))
+                + " (the values over which a minimal prime of W lies, where a prime "
+                "dominating the parameter is singular or tangent to a member, or two "
+                "primes meet, on each of the charts "
+                + ", ".join(CHARTS)
+                + " of P1 x P1, computed by Singular's minAssGTZ and eliminate, and where "
+                "the construction changes), W is a disjoint union of smooth curves, each a "
+                "local graph over the parameter: every member is rigid, with the same "
+                "number of real assemblies between consecutive roots.",
+            ]
+        else:
+            lines = self._curve_argument()
+        lines.append(
+            "Each root in the interval was analysed exactly at its own value, and each "
+            "interval at one rational member, by the exact core"
+            + (
+                "; every answer is certified."
+                if self.certified
+                else "; NOT every answer is certified (see the routes)."
+            )
+        )
+        if unchanged:
+            lines.append(
+                "Candidates where nothing changes (same signature on both sides): "
+                + ", ".join(unchanged)
+                + "."
+            )
+        if not all(i.consistent for i in self.intervals):
+            lines.append(
+                "WARNING: an interval's member does not have the answer the "
+                + ("rigidity" if self.argument == "rigid" else "smoothness")
+                + " argument allows; the list is not proved."
+            )
+        return " ".join(lines)
+
+    def _curve_argument(self) -> list[str]:
+        return [
             f"The family's configuration curves are one polynomial G ({self.curve}).",
             "Outside the real roots of "
             + ", ".join(self.exceptional or ("(none)",))
@@ -198,26 +252,7 @@ class FamilyValues:
             "changes), every member's curve is smooth, so absolutely irreducible, with "
             "no transitions, singular or isolated configurations, and its real circuits "
             "move by isotopy: the signature is constant between consecutive roots.",
-            "Each root in the interval was analysed exactly at its own value, and each "
-            "interval at one rational member, by the exact core"
-            + (
-                "; every answer is certified."
-                if self.certified
-                else "; NOT every answer is certified (see the routes)."
-            ),
         ]
-        if unchanged:
-            lines.append(
-                "Candidates where nothing changes (same signature on both sides): "
-                + ", ".join(unchanged)
-                + "."
-            )
-        if not all(i.consistent for i in self.intervals):
-            lines.append(
-                "WARNING: an interval's member does not have the answer the smoothness "
-                "argument allows; the list is not proved."
-            )
-        return " ".join(lines)
 
     def to_json(self) -> dict:
         """Plain data for JSON."""
@@ -232,6 +267,7 @@ class FamilyValues:
             "candidates_without_change": [v.to_json() for v in self.values if not v.changes],
             "intervals": [i.to_json() for i in self.intervals],
             "certified": self.certified,
+            "argument": self.argument,
             "proof": self.proof(),
             "seconds": round(self.seconds, 3),
         }
@@ -261,18 +297,33 @@ def special_values(mechanism: Mechanism, parameter: str, low: sp.Expr, high: sp.
         When the deadline passes.
     """
     start = time.perf_counter()
-    curve = family_curve(mechanism, parameter)
-    deadline.check("the family's curve")
-    exceptional = exceptional_set(curve, timeout=deadline.remaining())
-    lo, hi = number(curve.coordinate(low)), number(curve.coordinate(high))
-    roots = _roots_between(exceptional, lo, hi)
+    curve: FamilyCurve | RigidFamily
+    try:
+        curve, argument = family_curve(mechanism, parameter), "curve"
+        deadline.check("the family's curve")
+        exceptional = exceptional_set(curve, timeout=deadline.remaining())
+    except SpatialLoop:
+        curve, argument = rigid_family(mechanism, parameter), "rigid"
+        deadline.check("the family's conditions")
+        exceptional = rigid_exceptional(curve, timeout=deadline.remaining())
+    every = [r for f in exceptional.factors for r in real_roots(f)]
+    lo, hi = (end_number(curve.coordinate(v), every) for v in (low, high))
+    roots = _roots_between(every, lo, hi)
     at_roots = [_member(mechanism, curve, r.expr(), deadline) for r in roots]
     ends = [lo, *roots, hi]
     pieces = []
     for a, b in itertools.pairwise(ends):
         if compare(a, b) < 0:
             pieces.append((a, b, _member(mechanism, curve, rational_between(a, b), deadline)))
-    values, intervals = _merge(curve, roots, at_roots, pieces)
+    values, intervals = _merge(curve, roots, at_roots, pieces, argument)
+    # the interval's own ends as given (an end that is not algebraic, e.g. of a twist in
+    # radians, is held by a nearby rational: `end_number`)
+    if pieces and pieces[0][0] is lo:
+        first = replace(intervals[0], low=str(low), low_decimal=float(sp.N(low, 20)))
+        intervals = (first, *intervals[1:])
+    if pieces and pieces[-1][1] is hi:
+        last = replace(intervals[-1], high=str(high), high_decimal=float(sp.N(high, 20)))
+        intervals = (*intervals[:-1], last)
     certified = all(v.member.certified for v in values) and all(
         i.member.certified and i.consistent for i in intervals
     )
@@ -289,19 +340,19 @@ def special_values(mechanism: Mechanism, parameter: str, low: sp.Expr, high: sp.
         intervals=intervals,
         certified=certified,
         seconds=time.perf_counter() - start,
+        argument=argument,
     )
 
 
-def _roots_between(exceptional: Exceptional, lo: RealRoot, hi: RealRoot) -> list[RealRoot]:
-    """The real roots of the exceptional factors in [lo, hi], increasing."""
+def _roots_between(every: list[RealRoot], lo: RealRoot, hi: RealRoot) -> list[RealRoot]:
+    """The roots in [lo, hi], increasing."""
     import functools
 
-    inside = [r for f in exceptional.factors for r in real_roots(f)
-              if compare(r, lo) >= 0 and compare(r, hi) <= 0]  # fmt: skip
+    inside = [r for r in every if compare(r, lo) >= 0 and compare(r, hi) <= 0]
     return sorted(inside, key=functools.cmp_to_key(compare))
 
 
-def _member(mechanism: Mechanism, curve: FamilyCurve, u: sp.Expr, deadline: Deadline) -> Member:
+def _member(mechanism: Mechanism, curve, u: sp.Expr, deadline: Deadline) -> Member:
     """The exact analysis of the member at family coordinate u."""
     value = sp.simplify(curve.parameter_value(u))
     return analyse_member(mechanism, {curve.parameter: value}, deadline)
@@ -341,17 +392,18 @@ def analyse_member(mechanism: Mechanism, values: dict, deadline: Deadline) -> Me
     )
 
 
-def _consistent(member: Member) -> bool:
-    """The answer a smooth, absolutely irreducible curve allows."""
+def _consistent(member: Member, argument: str) -> bool:
+    """The answer the argument allows: a smooth, absolutely irreducible curve (one 1-DOF
+    mode or none), or a rigid member (no mode)."""
     return (
-        member.dofs in ((), (1,))
-        and member.isolated == 0
+        member.dofs in (((),) if argument == "rigid" else ((), (1,)))
+        and (member.isolated == 0 or argument == "rigid")
         and member.transitions == 0
         and not member.singular
     )
 
 
-def _merge(curve: FamilyCurve, roots, at_roots, pieces):
+def _merge(curve, roots, at_roots, pieces, argument: str):
     """Special values (signature differs from a neighbouring interval) and the intervals
     between them, merged across candidates without change."""
     values = []
@@ -363,7 +415,7 @@ def _merge(curve: FamilyCurve, roots, at_roots, pieces):
         values.append(SpecialValue(str(root.polynomial.as_expr()), member, changes))
     intervals: list[Interval] = []
     for a, b, member in pieces:
-        consistent = _consistent(member)
+        consistent = _consistent(member, argument)
         if (
             intervals
             and intervals[-1].member.signature == member.signature
@@ -380,11 +432,11 @@ def _merge(curve: FamilyCurve, roots, at_roots, pieces):
     return tuple(values), tuple(intervals)
 
 
-def _text(curve: FamilyCurve, root: RealRoot) -> str:
+def _text(curve, root: RealRoot) -> str:
     return str(sp.simplify(curve.parameter_value(root.expr())))
 
 
-def _decimal(curve: FamilyCurve, root: RealRoot) -> float:
+def _decimal(curve, root: RealRoot) -> float:
     return float(sp.N(curve.parameter_value(root.expr()), 20))
 
 
