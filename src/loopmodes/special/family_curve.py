@@ -121,7 +121,8 @@ def family_curve(mechanism: Mechanism, parameter) -> FamilyCurve:
     Raises
     ------
     loopmodes.algebra.parametric.NotTreated
-        For loops other than planar and spherical four-bars, for a
+        For loops other than four-joint loops with a rigid closure (`SpatialLoop` for a
+        spatial one: `loopmodes.special.rigid_family` treats it), for a
         parameter entering both twists and lengths or twists other than
         ``+-scale * parameter``, and when the curve degenerates (G of bidegree (d, 0) or
         (0, d) for every value).
@@ -133,8 +134,8 @@ def family_curve(mechanism: Mechanism, parameter) -> FamilyCurve:
         parts = four_bar_parts(data)
     else:
         raise NotTreated(
-            "the exact special values are computed for planar and spherical four-bars; "
-            f"this is a {mechanism.n_joints}-joint loop with a {mechanism.closure.type} "
+            "the exact special values are computed for four-joint loops with a rigid "
+            f"closure (planar, spherical, spatial); this is a {mechanism.n_joints}-joint loop with a {mechanism.closure.type} "
             "closure (use 'loopmodes sweep' for a grid of members)"
         )
     symbols = tuple(c.symbol for c in data.coordinates)
