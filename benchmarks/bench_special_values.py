@@ -29,6 +29,7 @@ ROOT = Path(__file__).resolve().parent.parent
 FAMILIES = (
     ROOT / "docs" / "examples" / "four-bar-family.toml",
     ROOT / "docs" / "examples" / "four-bar-two-links.toml",
+    ROOT / "docs" / "examples" / "bennett-family.toml",
     *sorted((ROOT / "benchmarks" / "families").glob("*.toml")),
 )
 
