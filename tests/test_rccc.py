@@ -39,8 +39,7 @@ angle_unit = "rad"
 [closure]
 type = "rigid"
 """ + "".join(
-    f'[[joints]]\nalpha = "acos({c})"\na = 0\nd = 0\n'
-    for c in ("12/13", "3/5", "5/13", "8/17")
+    f'[[joints]]\nalpha = "acos({c})"\na = 0\nd = 0\n' for c in ("12/13", "3/5", "5/13", "8/17")
 )
 
 
