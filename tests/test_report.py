@@ -150,3 +150,24 @@ def test_both_assembly_circuits_of_a_grashof_four_bar_are_animated(tmp_path):
     one, two = (np.asarray(p.theta) for p in analysis.paths.modes[:2])
     gap = np.abs(np.angle(np.exp(1j * (one[:, None, :] - two[None, :, :])))).max(axis=2)
     assert gap.min() > 0.1
+
+
+def test_every_structured_mode_says_what_proves_it(perpendicular):
+    """The RRRRS structured route leaves its modes' own certificate empty: the text and
+    the report say what the route proves for each kind of mode, never an empty line."""
+    from loopmodes.views.text_output import analysis_text
+
+    analysis, report = perpendicular
+    text = analysis_text(analysis)
+    assert not re.search(r"^\s+mode \d+:\s*$", text, re.MULTILINE)
+    md = report.markdown.read_text("utf-8")
+    assert "## Certificate" in md
+    kinds = {m.id: m.kind for m in analysis.modes.modes}
+    assert set(kinds.values()) == {"surface", "fibre", "point", "curve"}
+    for mode_id in kinds:
+        line = next(x for x in md.splitlines() if x.startswith(f"- mode {mode_id}: "))
+        assert line.startswith(f"- mode {mode_id}: structured route: ")
+        assert f"exact factorisation over {analysis.modes.field}" in line or "exactly" in line
+        assert f"mode {mode_id}: structured route: " in " ".join(text.split())
+    fibre = next(m for m in analysis.modes.modes if m.kind == "fibre")
+    assert "every QME coefficient vanishes" in md.split(f"- mode {fibre.id}: ")[1].split("\n")[0]

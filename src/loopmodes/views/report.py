@@ -14,7 +14,9 @@ Contents: the mechanism and its D-H table (with the RECONSTRUCTION notice where 
 table is not the source's own), the motion modes and transitions, the modes figure,
 for an RRRRS the QME summary, the angles where every coefficient vanishes, its figures,
 the branches (each with its mode) and the paper's claims beside the findings, then
-every mode with its picture and animation and every transition with its animation.
+every mode with its picture and animation, every isolated configuration (a real
+configuration that cannot move) with its picture, every transition with its animation,
+and the certificate: how each answer was proved, or what is not proved.
 Nothing here computes a configuration: every one shown comes from the analysis's paths
 (`loopmodes.analysis.paths`).
 """
@@ -42,6 +44,7 @@ from loopmodes.views.animation import (
 from loopmodes.views.plot import write_figures
 from loopmodes.views.raster import RasterScene
 from loopmodes.views.still import StillStyle, save_still, still
+from loopmodes.views.text_output import certificate_entries, certificate_verdict, isolated_kind
 from loopmodes.views.viewer import write_viewer
 
 ANIMATION_FRAMES = 36
@@ -190,7 +193,9 @@ def write_report(
         clock = now
 
     mech = analysis.mechanism
+    isolated = analysis.modes.isolated if analysis.modes is not None else ()
     shown = [p.theta for p in analysis.paths.all()] + list(analysis.paths.pictures.values())
+    shown += [np.asarray(c.theta, dtype=float)[None, :] for c in isolated]
     extent = SolidExtent.of(mech, np.vstack(shown)) if shown else None
     scene = RasterScene.build(mech, segments=16, max_edge=np.inf, extent=extent)
     done: dict[str, object] = {}
@@ -201,6 +206,7 @@ def write_report(
         lap("figures")
         say("solid-model pictures")
         done["pictures"] = _pictures(analysis, scene, folder / "pictures", svg, extent)
+        done["isolated"] = _isolated_pictures(analysis, scene, folder / "pictures", svg)
         lap("pictures")
         done["viewer"] = None
         if analysis.paths.all():
@@ -236,9 +242,11 @@ def write_report(
     else:
         still_parts()
     figures, pictures, viewer = done["figures"], done["pictures"], done["viewer"]
+    isolated_pictures = done["isolated"]
     say("report")
     doc = _Document(folder)
     _contents(doc, analysis, figures, pictures, movies, viewer, animation_frames)
+    _isolated_gallery(doc, analysis, isolated_pictures)
     md_path = _write(folder / "report.md", doc.markdown())
     html_path = _write(
         folder / "report.html", doc.html(f"{mech.title or mech.name}: loopmodes report")
@@ -249,7 +257,7 @@ def write_report(
         markdown=md_path,
         viewer=viewer,
         figures=[p for paths in figures.values() for p in paths],
-        pictures=[p for paths in pictures.values() for p in paths],
+        pictures=[p for paths in [*pictures.values(), *isolated_pictures.values()] for p in paths],
         animations=[p for _, r in movies.values() for p in r.paths.values()],
         timings=timings,
     )
@@ -270,20 +278,35 @@ def _pictures(analysis, scene, folder: Path, svg: bool, extent) -> dict[int, lis
     for mode_id, theta in analysis.paths.pictures.items():
         mode = modes.mode(mode_id) if modes is not None else None
         title = f"mode {mode_id}" + (f" ({mode.dof}-DOF)" if mode is not None else "")
-        image = still(scene, theta, title=title, style=PICTURE_STYLE)
-        paths = [save_still(image, folder / f"mode-{mode_id}.png")]
-        if svg:
-            from loopmodes.views.picture import View, save_picture  # matplotlib: slow
-
-            pic = save_picture(
-                analysis.mechanism,
-                theta,
-                folder / f"mode-{mode_id}.svg",
-                view=View(title=title, size=(5.5, 5.0)),
-            )
-            paths += list(pic.paths.values())
-        out[mode_id] = paths
+        out[mode_id] = _picture(analysis, scene, theta, title, folder / f"mode-{mode_id}", svg)
     return out
+
+
+def _isolated_pictures(analysis, scene, folder: Path, svg: bool) -> dict[int, list[Path]]:
+    """One picture of every isolated configuration."""
+    isolated = analysis.modes.isolated if analysis.modes is not None else ()
+    return {
+        c.id: _picture(analysis, scene, np.asarray(c.theta, dtype=float),
+                       f"isolated configuration {c.id}", folder / f"isolated-{c.id}", svg)
+        for c in isolated
+    }  # fmt: skip
+
+
+def _picture(analysis, scene, theta, title: str, stem: Path, svg: bool) -> list[Path]:
+    """The solid model at one configuration: ``stem.png`` (and ``stem.svg``)."""
+    image = still(scene, theta, title=title, style=PICTURE_STYLE)
+    paths = [save_still(image, stem.with_suffix(".png"))]
+    if svg:
+        from loopmodes.views.picture import View, save_picture  # matplotlib: slow
+
+        pic = save_picture(
+            analysis.mechanism,
+            theta,
+            stem.with_suffix(".svg"),
+            view=View(title=title, size=(5.5, 5.0)),
+        )
+        paths += list(pic.paths.values())
+    return paths
 
 
 # ----- contents ---------------------------------------------------------------------------
@@ -336,6 +359,7 @@ def _contents(doc, analysis, figures, pictures, movies, viewer, frames) -> None:
             _png(figures["modes"]),
             "Every joint along every mode (mode colours); transitions marked and numbered",
         )
+    _certificate_section(doc, analysis)
     if analysis.qme is not None:
         _qme_section(doc, analysis, figures)
     _paper_section(doc, analysis)
@@ -349,19 +373,73 @@ def _modes_section(doc, analysis) -> None:
     if modes is None:
         doc.paragraph(f"Motion modes not computed: {analysis.modes_error or 'not asked for'}.")
         return
-    dofs = ", ".join(str(m.dof) for m in modes.modes)
-    doc.paragraph(
-        f"{len(modes.modes)} motion modes (DOF {dofs}): the irreducible components of the "
-        f"configuration set that have real points ({modes.engine} route, exact over "
-        f"{modes.field}). Singular: the first-order DOF exceeds the DOF all along the mode. "
-        "Driven by: the joints stepped in the animation and the viewer (the others follow "
-        "by projection onto the loop, locked joints held)."
-    )
+    if modes.engine == "none":
+        doc.paragraph(
+            "Motion modes **NOT KNOWN**: no engine answered within the time limit (each "
+            "declined, ran out of time or failed numerically, as the notes say); what is "
+            "known is listed below."
+        )
+    elif modes.modes:
+        count = len(modes.modes)
+        dofs = ", ".join(str(m.dof) for m in modes.modes)
+        doc.paragraph(
+            f"{count} motion mode{'s' if count > 1 else ''} (DOF {dofs}): the irreducible "
+            f"components of the configuration set that have real points ({_route(modes)}). "
+            "Singular: the first-order DOF exceeds the DOF all along the mode. Driven by: the "
+            "joints stepped in the animation and the viewer (the others follow by projection "
+            "onto the loop, locked joints held)."
+        )
+    elif modes.certified:
+        doc.paragraph(f"No motion mode: no component with real points moves ({_route(modes)}).")
+    else:
+        doc.paragraph(
+            f"No motion mode found ({_route(modes)}: components known only modulo a prime "
+            "were not searched for real points)."
+        )
     for note in modes.engine_notes:
         doc.paragraph(note)
+    if modes.outline:
+        doc.paragraph("What is known and what is not:")
+        doc.bullets(list(modes.outline))
+    if modes.modes:
+        _modes_table(doc, analysis)
+        if modes.transitions:
+            rows = [["transition", "modes", "configuration", "residual"]]
+            for t in modes.transitions:
+                where = ", ".join(
+                    joint_value_text(n, v) for n, v in zip(names, t.theta, strict=True)
+                )
+                rows.append([str(t.id), ", ".join(map(str, t.modes)), where, f"{t.residual:.1e}"])
+            doc.table(rows)
+        else:
+            doc.paragraph("No transitions: no two modes meet.")
+    if modes.complex_components:
+        doc.paragraph(f"{len(modes.complex_components)} component(s) without real points.")
+    _isolated_section(doc, analysis)
+    for note in analysis.paths.notes:
+        doc.paragraph(f"Not animated: {note}.")
+
+
+def _route(modes) -> str:
+    """Which route answered and whether the answer is certified, e.g. ``"elimination
+    route, exact over Q"``."""
+    if modes.certified:
+        text = f"{modes.engine} route, exact over {modes.field}"
+    else:
+        text = (
+            f"{modes.engine} route over {modes.field}, **NOT CERTIFIED**: a modular, witness "
+            "or numerical outline; the certificate below says what is not proved"
+        )
+    if modes.route != "exact":
+        text += ", on rational approximations of some values"
+    return text
+
+
+def _modes_table(doc, analysis) -> None:
+    names = analysis.mechanism.variable_names
     rows = [["mode", "DOF", "singular", "real circuits", "equations", "locked", "free joints",
              "driven by"]]  # fmt: skip
-    for m in modes.modes:
+    for m in analysis.modes.modes:
         path = analysis.paths.mode(m.id)
         drive = ", ".join(joint_symbol(names[k]) for k in path.drive) if path else "-"
         locked = ", ".join(f"{joint_symbol(k)} = {v}" for k, v in m.locked_exact.items()) or "-"
@@ -378,18 +456,67 @@ def _modes_section(doc, analysis) -> None:
             ]
         )
     doc.table(rows)
-    if modes.transitions:
-        rows = [["transition", "modes", "configuration", "residual"]]
-        for t in modes.transitions:
-            where = ", ".join(joint_value_text(n, v) for n, v in zip(names, t.theta, strict=True))
-            rows.append([str(t.id), ", ".join(map(str, t.modes)), where, f"{t.residual:.1e}"])
-        doc.table(rows)
-    else:
-        doc.paragraph("No transitions: no two modes meet.")
-    if modes.complex_components:
-        doc.paragraph(f"{len(modes.complex_components)} component(s) without real points.")
-    for note in analysis.paths.notes:
-        doc.paragraph(f"Not animated: {note}.")
+
+
+def _isolated_section(doc, analysis) -> None:
+    """Every isolated configuration: its joint values, residual, local test, what it is
+    and whether it is certified (how: the certificate section)."""
+    modes = analysis.modes
+    if not modes.isolated:
+        return
+    mech = analysis.mechanism
+    of = f" of {modes.complex_count} complex" if modes.complex_count is not None else ""
+    doc.heading(3, f"Isolated configurations ({len(modes.isolated)}{of})")
+    doc.paragraph(
+        "Real configurations that cannot move. Revolute joints in degrees, prismatic joints "
+        "in length units; each closes the loop (residual by forward kinematics); local DOF "
+        "by the higher-order test, first-order DOF from the loop Jacobian. How each is "
+        "proved: the certificate below; pictures at the end."
+    )
+    rows = [["#", "configuration", "residual", "local DOF", "first-order DOF", "what it is",
+             "certified"]]  # fmt: skip
+    for c in modes.isolated:
+        rows.append(
+            [
+                str(c.id),
+                _configuration_cell(mech, c.theta),
+                f"{c.residual:.1e}",
+                str(c.local_dof),
+                str(c.first_order_dof),
+                isolated_kind(c),
+                "yes" if c.certified else "**no**",
+            ]
+        )
+    doc.table(rows)
+
+
+def _configuration_cell(mechanism, theta) -> str:
+    """Joint values to check by hand: ``"θ1 = 180.0000°, ..., d4 = 1.93649"`` (degrees in
+    (-180, 180] to 4 decimals, lengths to 6 significant digits)."""
+    parts = []
+    for name, value, revolute in zip(
+        mechanism.variable_names, theta, mechanism.dh.revolute, strict=True
+    ):
+        if revolute:
+            parts.append(f"{joint_symbol(name)} = {round(degrees_wrapped(value), 4) + 0.0:.4f}°")
+        else:
+            parts.append(f"{name} = {float(value):.6g}")
+    return ", ".join(parts)
+
+
+def _certificate_section(doc, analysis) -> None:
+    """How each answer was proved (the text output's certificate), and the verdict."""
+    modes = analysis.modes
+    if modes is None or modes.engine == "none":
+        return
+    doc.heading(2, "Certificate")
+    entries = certificate_entries(modes)
+    if entries:
+        doc.bullets([text for text, _ in entries])
+    head, _, rest = certificate_verdict(modes, entries).partition(":")
+    doc.paragraph(f"**{head}**:{rest}.")
+    if modes.unproved:
+        doc.bullets([f"not proved: {claim}" for claim in modes.unproved])
 
 
 def _circuits_cell(mode) -> str:
@@ -531,6 +658,22 @@ def _mode_gallery(doc, analysis, pictures, movies, frames) -> None:
         doc.heading(2, "Every transition: from one mode into another")
         for movie in transitions:
             _movie(doc, *movie)
+
+
+def _isolated_gallery(doc, analysis, pictures: dict[int, list[Path]]) -> None:
+    """A picture of every isolated configuration."""
+    if not pictures:
+        return
+    doc.heading(2, "Every isolated configuration: picture")
+    for c in analysis.modes.isolated:
+        if c.id in pictures:
+            doc.heading(3, f"Isolated configuration {c.id}")
+            values = _configuration_cell(analysis.mechanism, c.theta)
+            doc.image(
+                pictures[c.id][0],
+                f"Isolated configuration {c.id}: {isolated_kind(c)}. Configuration: {values} "
+                f"(residual {c.residual:.1e}).",
+            )
 
 
 def _movie(doc, path, result) -> None:

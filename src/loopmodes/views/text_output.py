@@ -63,7 +63,7 @@ def configuration_text(mechanism: Mechanism, q) -> str:
     prismatic ones."""
     q = wrap_configuration(mechanism, np.atleast_1d(np.asarray(q, dtype=float)))
     parts = [
-        f"{np.degrees(v):9.4f}" if rev else f"{v:9.4g}"
+        f"{np.round(np.degrees(v), 4) + 0.0:9.4f}" if rev else f"{v:9.4g}"
         for v, rev in zip(q, mechanism.dh.revolute, strict=True)
     ]
     return "[" + ", ".join(parts) + "]"
@@ -248,10 +248,8 @@ def modes_text(analysis: Analysis) -> list[str]:
             "known is listed below)"
         )
     else:
-        lines.append(
-            f"Motion modes: {len(m.modes)} (components with real points; {m.engine} route, "
-            f"{exactness} over {m.field})"
-        )
+        what = f"{len(m.modes)} (components with real points; " if m.modes else "none ("
+        lines.append(f"Motion modes: {what}{m.engine} route, {exactness} over {m.field})")
     for note in m.engine_notes:
         lines += textwrap.wrap(note, 92, initial_indent="  ", subsequent_indent="    ")
     for note in m.outline:
@@ -261,15 +259,22 @@ def modes_text(analysis: Analysis) -> list[str]:
     if m.isolated:
         count = f" of {m.complex_count} complex" if m.complex_count is not None else ""
         lines.append("")
-        lines.append(
+        kinds = {isolated_kind(c) for c in m.isolated}
+        each = ""
+        if len(kinds) == 1:
+            each = f"{', each' if len(m.isolated) > 1 else ':'} {next(iter(kinds))}"
+        lines += textwrap.wrap(
             f"Isolated configurations ({len(m.isolated)}{count}): real configurations that "
-            "cannot move (0-DOF components)"
+            f"cannot move{each}",
+            92,
+            subsequent_indent="    ",
         )
         for c in m.isolated:
+            kind = "" if each else f"; {isolated_kind(c)}"
             lines.append(
                 f"  {c.id:4d}  {_values_prefix(mech)} {configuration_text(mech, c.theta)}  "
                 f"residual {c.residual:.1e}  local DOF {c.local_dof}, first-order "
-                f"{c.first_order_dof}"
+                f"{c.first_order_dof}{kind}"
             )
     if not m.modes:
         lines.append("")
@@ -378,6 +383,20 @@ def modes_text(analysis: Analysis) -> list[str]:
     return lines
 
 
+def isolated_kind(configuration) -> str:
+    """What an isolated configuration is: a rigid assembly (a point of a zero-dimensional
+    component) or an isolated real point of a component of positive dimension."""
+    dimension = configuration.dimension
+    if dimension == 0:
+        return "a rigid assembly (a point of a zero-dimensional component)"
+    if dimension is None:
+        return "rigid here (its component not known)"
+    return (
+        f"an isolated real point of a {dimension}-dimensional complex component (no real "
+        "motion through it)"
+    )
+
+
 def _circuits_text(mode) -> list[str]:
     """The real circuits of a 1-DOF mode: how many, how they were counted, one
     configuration and the ranges of each."""
@@ -433,7 +452,16 @@ def singular_text(m: ModeAnalysis, mech) -> list[str]:
         return []
     if not m.singular:
         if m.singular_known:
-            return ["Singular configurations inside the modes: none (every mode is smooth)", ""]
+            meet = (
+                "; at the transitions above two modes meet, each of them smooth there"
+                if m.transitions
+                else ""
+            )
+            return [
+                "Singular configurations inside the modes: none (every mode is smooth at every "
+                f"real point{meet})",
+                "",
+            ]
         return [
             "Singular configurations inside the modes: not computed for all the modes (the "
             "elimination route gives their equations for planar, spherical and four-joint "
@@ -457,6 +485,74 @@ def singular_text(m: ModeAnalysis, mech) -> list[str]:
     return [*lines, ""]
 
 
+def mode_certificate(m: ModeAnalysis, mode) -> str:
+    """How a mode was proved: its own certificate, else the route's name, or empty when
+    nothing is known."""
+    if mode.certificate:
+        return mode.certificate
+    return f"{mode.route} route" if mode.route else ""
+
+
+def certificate_entries(m: ModeAnalysis) -> list[tuple[str, bool]]:
+    """How each mode, isolated configuration, transition, circuit count, limit position
+    and singular configuration was proved: ``(text, certified)`` pairs; entries that say
+    the same of several objects are joined (``"transitions 1-4: each ..."``)."""
+    out = []
+    for mode in m.modes:
+        text = mode_certificate(m, mode)
+        if text:
+            out.append((f"mode {mode.id}: {text}", mode.certified))
+    out += _joined("isolated configuration", [c for c in m.isolated if c.certificate])
+    out += _joined(
+        "transition",
+        [t for t in m.transitions if t.certificate],
+        together=all(t.dimension == 0 for t in m.transitions),
+    )
+    for mode in m.modes:
+        if mode.circuits_proof:
+            out.append((f"mode {mode.id}, real circuits: {mode.circuits_proof}", True))
+    for j in m.joint_limits:
+        out.append((f"mode {j.mode}, {j.joint}: {j.certificate}", j.certified))
+    out += _joined("singular configuration", [c for c in m.singular if c.certificate])
+    return out
+
+
+def _joined(what: str, items: list, together: bool = True) -> list[tuple[str, bool]]:
+    """One entry per item, or one for all of them when they share one certificate."""
+    texts = {item.certificate for item in items}
+    if together and len(texts) == 1 and len(items) > 1:
+        ids = [item.id for item in items]
+        span = f"{ids[0]}-{ids[-1]}" if ids == list(range(ids[0], ids[-1] + 1)) else str(ids)
+        certified = all(item.certified for item in items)
+        return [(f"{what}s {span}: each {next(iter(texts))}", certified)]
+    return [(f"{what} {item.id}: {item.certificate}", item.certified) for item in items]
+
+
+def certificate_verdict(m: ModeAnalysis, entries: list[tuple[str, bool]]) -> str:
+    """The verdict on the whole answer, and what it does not cover."""
+    if not m.certified:
+        return "NOT CERTIFIED: see the lines above for what is not proved"
+    text = (
+        "certified: every component (its dimension and equations), every rigid assembly "
+        "(point of a zero-dimensional component) and every transition is proved; every "
+        "configuration shown closes the loop by forward kinematics"
+    )
+    outside = []
+    marked = [entry for entry, certified in entries if not certified]
+    if marked:  # named where the entry's own text does not say it
+        quiet = [e.partition(":")[0] for e in marked if "not certified" not in e.split(":")[1]]
+        one = len(marked) == 1
+        outside.append(
+            f"the {len(marked)} {'entry' if one else 'entries'} above that "
+            f"{'is' if one else 'are'} not certified" + (f" ({'; '.join(quiet)})" if quiet else "")
+        )
+    if m.unproved:
+        outside.append("what is listed below as not proved")
+    if outside:
+        text += "; this verdict does not cover " + ", nor ".join(outside)
+    return text
+
+
 def certificate_text(m: ModeAnalysis) -> list[str]:
     """How each mode, isolated configuration and transition was proved, and the verdict."""
 
@@ -464,37 +560,10 @@ def certificate_text(m: ModeAnalysis) -> list[str]:
         return textwrap.wrap(text, 92, initial_indent="  ", subsequent_indent="      ")
 
     lines = ["", "Certificate:"]
-    for mode in m.modes:
-        lines += wrap(f"mode {mode.id}: {mode.certificate or mode.route}")
-    for c in m.isolated:
-        if c.certificate:
-            lines += wrap(f"isolated configuration {c.id}: {c.certificate}")
-    texts = {t.certificate for t in m.transitions if t.certificate}
-    if len(texts) == 1 and len(m.transitions) > 1 and all(t.dimension == 0 for t in m.transitions):
-        lines += wrap(f"transitions 1-{len(m.transitions)}: each {next(iter(texts))}")
-    else:
-        for t in m.transitions:
-            if t.certificate:
-                lines += wrap(f"transition {t.id}: {t.certificate}")
-    for mode in m.modes:
-        if mode.circuits_proof:
-            lines += wrap(f"mode {mode.id}, real circuits: {mode.circuits_proof}")
-    for j in m.joint_limits:
-        lines += wrap(f"mode {j.mode}, {j.joint}: {j.certificate}")
-    texts = {c.certificate for c in m.singular}
-    if len(texts) == 1 and len(m.singular) > 1:
-        lines += wrap(f"singular configurations 1-{len(m.singular)}: each {next(iter(texts))}")
-    else:
-        for c in m.singular:
-            lines += wrap(f"singular configuration {c.id}: {c.certificate}")
-    if m.certified:
-        lines += wrap(
-            "certified: every component (its dimension and equations), every rigid assembly "
-            "(point of a zero-dimensional component) and every transition is proved; every "
-            "configuration shown closes the loop by forward kinematics"
-        )
-    else:
-        lines += wrap("NOT CERTIFIED: see the lines above for what is not proved")
+    entries = certificate_entries(m)
+    for text, _ in entries:
+        lines += wrap(text)
+    lines += wrap(certificate_verdict(m, entries))
     for claim in m.unproved:
         lines += wrap(f"not proved: {claim}")
     return lines

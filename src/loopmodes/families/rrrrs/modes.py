@@ -18,6 +18,7 @@ plugs it into the general core's engine registry (`loopmodes.analysis.engines`),
 
 from __future__ import annotations
 
+import math
 import time
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
@@ -288,6 +289,48 @@ def _mode_order(decomposition, piece: Piece, key):
     return (-piece.dimension, KINDS.index(piece.kind), theta1, key)
 
 
+CERTIFICATES = {
+    "curve": "a curve factor of the base polynomial B(u, T) ({base}) in its exact "
+    "factorisation over {field}; theta3 and theta4 follow over it",
+    "curve at pi": "theta2 = pi, where the degree of the base polynomial B(u, T) ({base}) "
+    "in T drops (exact, over {field}); theta3 and theta4 follow over it",
+    "fibre": "a factor in u alone of the base polynomial B(u, T) ({base}) in its exact "
+    "factorisation over {field}: at this theta1 every QME coefficient vanishes, so theta2 "
+    "turns freely; theta3 and theta4 follow over it",
+    "fibre at pi": "theta1 = pi, where the degree of the base polynomial B(u, T) ({base}) "
+    "in u drops (exact, over {field}): every QME coefficient vanishes there, so theta2 "
+    "turns freely; theta3 and theta4 follow over it",
+    "point": "theta1 and theta2 fixed where S lies on the axis of joint 3 with the sub-chain "
+    "beyond joint 2 folded onto it (cos theta4 = -a3/a4; the folding conditions in theta1 "
+    "solved exactly over {field}); theta3 turns freely",
+    "surface": "theta1 and theta4 fixed where the sub-chain beyond joint 2 folds onto the "
+    "axis of joint 3 and O2 lies at S (the folding conditions solved exactly over {field}); "
+    "theta2 and theta3 turn freely",
+    "sweep": "the folding conditions vanish identically (exact, over {field}): S stays on "
+    "the folded axis of joint 3 for every theta1; theta1 and theta3 free, theta2 follows "
+    "theta1",
+    "torus": "the base polynomial B(u, T) ({base}) vanishes identically (exact, over "
+    "{field}): every (theta1, theta2) closes the loop; theta3 and theta4 follow",
+}
+"""What proves a mode of the structured route, by its kind (`loopmodes.families.rrrrs.pieces`;
+"at pi": where the base polynomial's degree drops)."""
+
+
+def _certificate(decomposition, kind: str, locked) -> str:
+    """What proves a mode of this kind (`CERTIFICATES`), over the decomposition's field."""
+    at_pi = {"fibre": "theta1", "curve": "theta2"}.get(kind)
+    if at_pi in locked and math.cos(locked[at_pi]) < -1 + 1e-12:
+        kind += " at pi"
+    if kind not in CERTIFICATES:
+        return ""
+    base = ("the QME cleared of denominators" if decomposition.case == "quartic"
+            else "the QME cleared of denominators is its square")  # fmt: skip
+    text = "structured route: " + CERTIFICATES[kind].format(field=decomposition.field, base=base)
+    if decomposition.route != "exact":
+        text += " (on rational approximations of some values, as the notes say)"
+    return text
+
+
 def _mode(decomposition, mode_id, piece, component, samples, runs, picked, local, rng) -> Mode:
     mechanism = decomposition.mechanism
     dof = piece.dimension
@@ -331,6 +374,9 @@ def _mode(decomposition, mode_id, piece, component, samples, runs, picked, local
         component=component.index,
         definition=component.equations,
         notes=tuple(notes),
+        route="structured",
+        certified=decomposition.route == "exact",
+        certificate=_certificate(decomposition, piece.kind, described.locked),
     )
 
 
