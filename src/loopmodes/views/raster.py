@@ -308,6 +308,27 @@ def render(
     return out
 
 
+def visible_parts(scene: RasterScene, theta: np.ndarray, camera: OrthoCamera) -> set[int]:
+    """The parts (indices into ``scene.part_names``) that own at least one pixel centre of
+    the picture `render` draws: a part hidden behind others, or too thin to show, is not
+    among them.
+
+    Parameters
+    ----------
+    scene : RasterScene
+    theta : array_like, shape (n,)
+    camera : OrthoCamera
+    """
+    tri, normals = scene.world(theta)
+    _, _, toward = camera.basis()
+    keep = np.flatnonzero(normals @ toward > 1e-9)
+    if not len(keep):
+        return set()
+    pix, depth = camera.project(tri[keep])
+    owners = _zbuffer(pix, depth, camera.width, camera.height)
+    return {int(p) for p in np.unique(scene.part[keep][owners[owners >= 0]])}
+
+
 # ----- helpers -------------------------------------------------------------------------
 def _shade(color, normal, facing, right, toward) -> np.ndarray:
     """Ambient + key light + head light (as in `loopmodes.views.picture`), hue kept."""

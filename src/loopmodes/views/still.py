@@ -22,7 +22,7 @@ from loopmodes.analysis.paths import joint_value_text
 from loopmodes.geometry.solid import AXIS_COLORS, joint_anchor
 from loopmodes.kinematics.forward import frames
 from loopmodes.model.mechanism import Mechanism
-from loopmodes.views.raster import OrthoCamera, RasterScene, render
+from loopmodes.views.raster import OrthoCamera, RasterScene, render, visible_parts
 
 INK = (34, 34, 34)
 MUTED = (110, 110, 110)
@@ -183,7 +183,9 @@ def annotate(
     if style.triad:
         _triad(draw, camera, (x0 + 34, y1 - (40 if style.legend else 14) - 8))
     if style.legend:
-        _legend(draw, scene, (x0 + 10, y1 - 24), x1 - x0 - 20)
+        shown = visible_parts(scene, np.asarray(theta, dtype=float), camera)
+        hidden = {scene.part_names[k] for k in range(len(scene.part_names)) if k not in shown}
+        _legend(draw, scene, (x0 + 10, y1 - 24), x1 - x0 - 20, hidden)
 
 
 def joint_label_points(mechanism: Mechanism, theta: np.ndarray) -> list[tuple[str, np.ndarray]]:
@@ -209,8 +211,9 @@ def joint_label_points(mechanism: Mechanism, theta: np.ndarray) -> list[tuple[st
     return groups
 
 
-def link_colors(scene: RasterScene) -> list[tuple[str, tuple[int, int, int]]]:
-    """Legend entries: each link's name and colour (0-255), then the ground."""
+def link_colors(scene: RasterScene, hidden=frozenset()) -> list[tuple[str, tuple[int, int, int]]]:
+    """Legend entries: each link's name and colour (0-255), then the ground; a part named in
+    ``hidden`` (not visible in the picture: behind others, or of zero length) is labelled so."""
     out = []
     mech = scene.mechanism
     base = f"link{mech.n_joints}" if mech.dh.closure.type == "rigid" else None
@@ -222,6 +225,8 @@ def link_colors(scene: RasterScene) -> list[tuple[str, tuple[int, int, int]]]:
         label = f"link {name[4:]}" if name.startswith("link") else "ground"
         if name == base:
             label += " (base)"
+        if name in hidden:
+            label += " (hidden)"
         out.append((label, rgb))
     links = [e for e in out if e[0] != "ground"]
     ground = [e for e in out if e[0] == "ground"]
@@ -276,14 +281,23 @@ def _triad(draw, camera: OrthoCamera, at: tuple[float, float], length: float = 2
     draw.ellipse((at[0] - 2, at[1] - 2, at[0] + 2, at[1] + 2), fill=INK)
 
 
-def _legend(draw, scene: RasterScene, at: tuple[float, float], width: float) -> None:
-    entries = link_colors(scene)
+def _legend(draw, scene: RasterScene, at: tuple[float, float], width: float,
+            hidden: set[str]) -> None:  # fmt: skip
+    entries = link_colors(scene, hidden)
     small = font(11)
     x, y = at
+    covered = [label.removesuffix(" (hidden)").removeprefix("link ") for label, _ in entries
+               if label.endswith(" (hidden)")]  # fmt: skip
     for label, rgb in entries:
+        if label.endswith(" (hidden)"):
+            continue
         w = draw.textlength(label, font=small) + 26
         if x + w > at[0] + width:
             break
         draw.rectangle((x, y + 2, x + 13, y + 13), fill=rgb, outline=(60, 60, 60))
         draw.text((x + 18, y), label, font=small, fill=INK)
         x += w
+    if covered:  # links behind others (or of zero length): named, without a swatch
+        text = f"hidden: link{'s' if len(covered) > 1 else ''} {', '.join(covered)}"
+        if x + draw.textlength(text, font=small) <= at[0] + width:
+            draw.text((x, y), text, font=small, fill=MUTED)
