@@ -406,7 +406,8 @@ def _hypersurface(projection: Projection, *, timeout, cancel):
     notes = (
         f"elimination route: {projection.describe()}; checked exactly: this set is the "
         f"hypersurface of one equation in the torus of those {len(kept)} joints, so every "
-        f"component has dimension {dimension} and there are no isolated configurations",
+        f"component has dimension {dimension} (no zero-dimensional component; a component "
+        "may still have isolated real points, where its real part does not move)",
     )
     return _sorted(found), notes
 

@@ -774,8 +774,9 @@ def _isolated_certificate(component: Component, complete: bool) -> tuple[bool, s
         text = component.certificate or component.label
         return False, text if text.startswith("not certified") else f"not certified: {text}"
     return False, (
-        f"an isolated real point of component {component.index} (dimension "
-        f"{component.dimension}; {'certified' if component.certified else 'not certified'}),"
+        f"an isolated real point of component {component.index} (of dimension "
+        f"{component.dimension}; the component itself "
+        f"{'proved' if component.certified else 'not proved'}),"
         " found by a numerical search, verified by forward kinematics, rigid by the local "
         "test; that there are no others is not proved"
     )

@@ -22,8 +22,10 @@ from loopmodes.algebra.joint_limits import limit_equations
 from loopmodes.algebra.meetings import Meeting, meeting
 from loopmodes.algebra.realpoints import RealSampling
 from loopmodes.analysis.local import local_mobility
+from loopmodes.analysis.ranges import joint_ranges
 from loopmodes.analysis.result import JointLimits, SingularConfiguration
 from loopmodes.kinematics.joint_space import configuration_distance, wrap_configuration
+from loopmodes.kinematics.tracing import on_branches, spliced
 from loopmodes.limits import Deadline
 from loopmodes.model.mechanism import Mechanism
 
@@ -191,6 +193,41 @@ def reach_every_circuit(
     return sampling, found
 
 
+def with_limit_positions(mechanism: Mechanism, modes, limits) -> tuple:
+    """The modes with every joint's exact limit positions spliced into their traced
+    branches, so that the ranges reach the exact limits (traced points stop short of a
+    joint's extreme value by up to the tracing step).
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    modes : tuple of Mode
+    limits : tuple of JointLimits
+
+    Returns
+    -------
+    tuple of Mode
+    """
+    revolute = mechanism.dh.revolute
+    out = []
+    for mode in modes:
+        positions = [np.asarray(q, dtype=float) for j in limits if j.mode == mode.id
+                     for q in j.positions]  # fmt: skip
+        branches = list(mode.branches)
+        if not positions or not branches:
+            out.append(mode)
+            continue
+        for q in positions:
+            near = [on_branches([b], q[None, :], revolute, 0.1)[0] for b in branches]
+            if any(near):
+                k = near.index(True)
+                branches[k] = spliced(branches[k], q, revolute)
+        runs = [b.points for b in branches] + [q[None, :] for q in positions]
+        ranges = joint_ranges(runs, mechanism.variable_names, revolute, mode.locked)
+        out.append(replace(mode, branches=tuple(branches), ranges=ranges))
+    return tuple(out)
+
+
 def _mode_tangents(mechanism: Mechanism, component, theta, local=None) -> list[np.ndarray]:
     """Unit tangents of the mode's own branches through a configuration: where the
     component is smooth, the null direction of its equations' Jacobian; where it is not,
@@ -216,8 +253,9 @@ def _mode_tangents(mechanism: Mechanism, component, theta, local=None) -> list[n
 def _joint_limits(mode: int, name: str, joint: int, limits, certified: bool,
                   excused: int) -> JointLimits:  # fmt: skip
     passed = (
-        f"; at {excused} singular configuration(s) of the mode every branch moves it (by the "
-        "local test, numerical)"
+        f"; at {excused} transition(s) or singular configuration(s) of the mode, where the "
+        "twist Jacobian drops rank, every branch of the mode moves it (its tangents there "
+        "computed numerically)"
         if excused
         else ""
     )

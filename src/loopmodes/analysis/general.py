@@ -55,7 +55,7 @@ from loopmodes.analysis.assembly import (
     without_real_points,
 )
 from loopmodes.analysis.components import Component
-from loopmodes.analysis.cranks import joint_limits, reach_every_circuit
+from loopmodes.analysis.cranks import joint_limits, reach_every_circuit, with_limit_positions
 from loopmodes.analysis.engine_names import ENGINES
 from loopmodes.analysis.engines import (
     AUTO_ORDER,
@@ -312,6 +312,7 @@ def _assemble(mechanism: Mechanism, ideal, found: Components, notes: list, timin
                                 {m.id: tuple(m.locked) for m in modes},
                                 deadline.share(0.5), limits_solved)  # fmt: skip
     notes += more
+    modes = with_limit_positions(mechanism, modes, limits)
     timings["singular"] = time.perf_counter() - t
     timings["circuits"] = sum(c.circuits.seconds for c in components if c.circuits is not None)
     certified = (

@@ -433,18 +433,22 @@ def joint_index(mechanism: Mechanism, name: str) -> int:
 # ----- 1-DOF modes: continuation --------------------------------------------------------
 def _start_sample(mechanism: Mechanism, mode):
     """(configuration, tangent basis of the unlocked joints, unlocked mask) at the best
-    sample of a mode: regular, with as many tangent directions as DOF; None without one."""
+    sample of a mode: regular, with as many tangent directions as DOF, then the most open
+    (its moving revolute joints farthest from 0 and 180 deg, so that the picture of the mode
+    does not show links folded onto each other); None without one."""
     if not mode.samples:
         return None
     locked = _locked_mask(mechanism, mode)
     weights = joint_weights(mechanism)
+    moving = np.flatnonzero(~locked & np.asarray(mechanism.dh.revolute, dtype=bool))
     best = None
     for sample in mode.samples:
         theta = np.array(sample.theta, dtype=float)
         if not loop_residual(mechanism, theta) <= closure_limit(mechanism.length_scale):
             continue
         basis = _tangents(mechanism, theta, locked, weights)
-        score = (basis.shape[1] != mode.dof, sample.classification != "regular")
+        folded = -float(np.abs(np.sin(theta[moving])).min()) if len(moving) else 0.0
+        score = (basis.shape[1] != mode.dof, sample.classification != "regular", folded)
         if best is None or score < best[0]:
             best = (score, theta, basis)
     if best is None:

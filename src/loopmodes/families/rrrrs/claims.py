@@ -192,10 +192,12 @@ def _folded(a: ModeAnalysis) -> Claim:
     span = "every theta1 (the whole circle)" if full else ", ".join(
         f"[{math.degrees(lo):.4g}, {math.degrees(hi):.4g}] deg" for lo, hi in arcs
     )  # fmt: skip
-    finding = (
-        f"{_describe(m)} exists for {span}, not only on [-3pi/4, pi/4): there it coexists "
-        "with the smooth mode"
-    )
+    finding = f"{_describe(m)} exists for {span}"
+    if full:
+        finding += (
+            ", with 1 DOF, so the claim holds on [-3pi/4, pi/4); beyond what the paper says, "
+            "it also exists outside that interval, where it coexists with the smooth mode"
+        )
     if m.singular:
         finding += (
             f"; it is singular all along (first-order DOF {m.first_order_dof}, true DOF "
