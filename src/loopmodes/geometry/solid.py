@@ -410,7 +410,8 @@ def solid_parts(
     eps = 1e-9 * mechanism.length_scale
     spherical = dh.closure.type == "spherical"
     anchor = joint_anchor(mechanism)
-    parts = [_ground(dh.center if spherical else None, style, scale, extent.floor, anchor)]
+    parts = [_ground(dh.center if spherical else None, style, scale, extent.floor, anchor,
+                     beside=not dh.revolute[0])]  # fmt: skip
     h = style.joint_half_length * scale
     for i in range(1, n + 1):
         if dh.revolute[i - 1]:
@@ -622,10 +623,17 @@ def body_poses(mechanism: Mechanism, theta: np.ndarray) -> np.ndarray:
 
 # ----- helpers -------------------------------------------------------------------------
 def _ground(
-    center, style: SolidStyle, scale: float, floor: float | None, anchor: float = 0.0
+    center,
+    style: SolidStyle,
+    scale: float,
+    floor: float | None,
+    anchor: float = 0.0,
+    beside: bool = False,
 ) -> Part:
     """Bracket from the foot of joint 1 (drawn at ``anchor`` along Z_0) down, across and up
-    to S (none without S), on a base plate below ``floor``."""
+    to S (none without S), on a base plate below ``floor``. With ``beside`` (joint 1
+    prismatic: its rail slides along Z_0 through the sleeve) the post stands beside the
+    rail, joined to the sleeve by an arm along X_0, instead of on the rail's line."""
     origin = _vec(0, 0, 0) if center is None else np.asarray(center, dtype=float)
     eps = 1e-9 * max(scale, float(np.linalg.norm(origin)))
     r = style.ground_radius * scale
@@ -637,6 +645,14 @@ def _ground(
     foot_s = _vec(origin[0], origin[1], level)
     top0 = _vec(0, 0, anchor - style.joint_half_length * scale)
     prims: list[Primitive] = []
+    if beside:
+        arm = _vec(4 * style.joint_radius * scale, 0, 0)
+        prims += [Cylinder(_vec(0, 0, anchor), _vec(0, 0, anchor) + arm, r),
+                  Sphere(_vec(0, 0, anchor) + arm, _corner(r, style))]  # fmt: skip
+        top0 = _vec(0, 0, anchor) + arm
+        foot0 = foot0 + arm
+        if center is None:
+            foot_s = foot0
     posts = [(top0, foot0)] if center is None else [(top0, foot0), (origin, foot_s)]
     for top, foot in posts:
         if np.linalg.norm(top - foot) > eps:
