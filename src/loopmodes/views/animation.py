@@ -44,7 +44,7 @@ from loopmodes.limits import fork_call
 from loopmodes.tolerance import CLOSURE_TOLERANCE, closure_limit
 from loopmodes.views.palette import mode_color
 from loopmodes.views.raster import OrthoCamera, RasterScene, render
-from loopmodes.views.still import INK, MUTED, StillStyle, annotate, font
+from loopmodes.views.still import INK, MUTED, StillStyle, annotate, font, view_elevation
 
 FORMATS = ("gif", "mp4")
 """Formats `write_animation` can write."""
@@ -71,7 +71,8 @@ class AnimationStyle:
     fps : float
         Frames per second.
     elev, azim : float
-        Camera angles, degrees (matplotlib's convention; Z_0 up).
+        Camera angles, degrees (matplotlib's convention; Z_0 up); ``elev`` None: chosen
+        for the mechanism (`loopmodes.views.still.view_elevation`).
     supersample : int
         Samples per pixel along each axis (antialiasing).
     """
@@ -79,7 +80,7 @@ class AnimationStyle:
     width: int = 880
     height: int = 500
     fps: float = 25.0
-    elev: float = 22.0
+    elev: float | None = None
     azim: float = -58.0
     supersample: int = 2
 
@@ -306,7 +307,12 @@ def frame_images(
     picks = path.theta[:: max(1, len(path) // 24)]
     every = np.vstack([scene.vertices(t) for t in [*picks, path.theta[-1]]])
     camera = OrthoCamera.fit(
-        every, side, side - legend, elev=style.elev, azim=style.azim, margin=0.06
+        every,
+        side,
+        side - legend,
+        elev=style.elev if style.elev is not None else view_elevation(mech),
+        azim=style.azim,
+        margin=0.06,
     )
     panel = None
     if style.width > side:

@@ -37,7 +37,8 @@ class StillStyle:
     width, height : int
         Pixels.
     elev, azim : float
-        Camera angles, degrees (matplotlib's convention; Z_0 up).
+        Camera angles, degrees (matplotlib's convention; Z_0 up); ``elev`` None: chosen
+        for the mechanism (`view_elevation`).
     supersample : int
         Samples per pixel along each axis.
     labels, legend, triad : bool
@@ -46,7 +47,7 @@ class StillStyle:
 
     width: int = 560
     height: int = 520
-    elev: float = 22.0
+    elev: float | None = None
     azim: float = -58.0
     supersample: int = 3
     labels: bool = True
@@ -95,7 +96,7 @@ def still(
             scene.vertices(theta),
             style.width,
             style.height - top - bottom,
-            elev=style.elev,
+            elev=style.elev if style.elev is not None else view_elevation(mech),
             azim=style.azim,
             margin=0.07,
         )
@@ -120,6 +121,21 @@ def still(
         y += 16
     annotate(image, scene, theta, camera, offset=(0, top), style=style)
     return image
+
+
+SPATIAL_ELEVATION = 22.0
+"""Camera elevation of pictures, degrees: a three-quarter view."""
+PLANAR_ELEVATION = 55.0
+"""Camera elevation for a loop whose joint axes are all parallel (a planar loop): seen
+more from above, its links show close to their true lengths (at 22 degrees the longest
+link of a four-bar could look the shortest)."""
+
+
+def view_elevation(mechanism: Mechanism) -> float:
+    """The camera elevation for pictures of a mechanism (degrees): `PLANAR_ELEVATION` when
+    every twist is 0 or pi (all joint axes parallel to Z_0), else `SPATIAL_ELEVATION`."""
+    planar = np.abs(np.asarray(mechanism.dh.sin_alpha, dtype=float)).max() < 1e-9
+    return PLANAR_ELEVATION if planar else SPATIAL_ELEVATION
 
 
 def _value_lines(texts: list[str], face, width: int) -> list[str]:

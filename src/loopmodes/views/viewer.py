@@ -39,7 +39,7 @@ from loopmodes.geometry.solid import SolidExtent, SolidStyle, joint_anchor, soli
 from loopmodes.tolerance import CLOSURE_TOLERANCE
 from loopmodes.views.palette import mode_hex
 from loopmodes.views.raster import OrthoCamera, RasterScene
-from loopmodes.views.still import link_colors
+from loopmodes.views.still import link_colors, view_elevation
 
 CANVAS = (640, 560)
 """Size of the 3D view, CSS pixels."""
@@ -73,7 +73,7 @@ def viewer_data(
     analysis,
     *,
     segments: int = 20,
-    elev: float = 22.0,
+    elev: float | None = None,
     azim: float = -58.0,
 ) -> dict:
     """The JSON document embedded in the viewer.
@@ -84,7 +84,8 @@ def viewer_data(
     segments : int
         Facets around cylinders and spheres of the solid model.
     elev, azim : float
-        Initial camera angles, degrees.
+        Initial camera angles, degrees (``elev`` None: chosen for the mechanism,
+        `loopmodes.views.still.view_elevation`).
 
     Returns
     -------
@@ -101,6 +102,7 @@ def viewer_data(
     entries = viewer_entries(analysis)
     if not entries:
         raise ValueError("the viewer needs at least one path (the analysis has none)")
+    elev = view_elevation(mech) if elev is None else elev
     dh = mech.dh
     every = np.vstack([p.theta for p in analysis.paths.all()])
     extent = SolidExtent.of(mech, every)
