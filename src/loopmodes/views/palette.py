@@ -1,8 +1,9 @@
 """Colours that tell modes and branches apart, the same in every view.
 
-Mode k has the k-th colour of `DISTINCT` in every figure, animation and the viewer;
-QME branches get their own colours, all different (`distinct_colors`). Beyond the
-fixed list, colours are spread around the hue circle by the golden angle.
+Mode k has the k-th colour of `DISTINCT` in every figure, animation and the viewer.
+Beyond the fixed list, colours are spread around the hue circle by the golden angle
+(`distinct_colors`). QME branches in the theta_2 figure are told apart by neutral
+tones and dash patterns (`branch_style`), so that no branch looks like a mode.
 """
 
 from __future__ import annotations
@@ -50,3 +51,30 @@ def mode_color(mode_id: int) -> tuple[int, int, int]:
     """Colour of mode ``mode_id`` (1-based), RGB 0-255."""
     text = mode_hex(mode_id)
     return tuple(int(text[i : i + 2], 16) for i in (1, 3, 5))
+
+
+BRANCH_TONES = ("#000000", "#666666")
+"""Neutral tones of QME branches: black and dark grey, unlike every mode colour."""
+
+BRANCH_DASHES = ((), (7.0, 3.5), (8.0, 2.5, 2.0, 2.5), (14.0, 4.0))
+"""Dash patterns of QME branches (on, off, ... in points; empty: solid)."""
+
+
+def branch_style(index: int) -> tuple[str, tuple[float, ...]]:
+    """Tone and dash pattern of QME branch ``index`` (0-based).
+
+    Parameters
+    ----------
+    index : int
+        Branch index, 0-based.
+
+    Returns
+    -------
+    tuple
+        ``(colour, dashes)``: a hex colour of `BRANCH_TONES` and a pattern of
+        `BRANCH_DASHES`. Solid black, solid grey, dashed black, dashed grey, ...; the
+        combinations repeat after ``len(BRANCH_TONES) * len(BRANCH_DASHES)``.
+    """
+    tone = BRANCH_TONES[index % len(BRANCH_TONES)]
+    dash = BRANCH_DASHES[(index // len(BRANCH_TONES)) % len(BRANCH_DASHES)]
+    return tone, dash

@@ -15,15 +15,20 @@ PNG and SVG. Angles are shown in degrees in (-180, 180], as in the paper.
 
 from __future__ import annotations
 
+import textwrap
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
-from matplotlib import patheffects
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.collections import LineCollection, PolyCollection
 from matplotlib.figure import Figure
+from matplotlib.legend_handler import HandlerTuple
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
 
 from loopmodes.analysis.paths import SEAM, degrees_wrapped, joint_symbol, seam_copies
-from loopmodes.views.palette import distinct_colors, mode_hex
+from loopmodes.views.palette import branch_style, mode_hex
 
 COEFFICIENT_COLORS = ("#1b9e77", "#d95f02", "#7570b3", "#e7298a", "#66a61e")
 END_MARKERS = {
@@ -33,6 +38,25 @@ END_MARKERS = {
     "end": ("x", "end"),
 }
 FORMATS = ("png", "svg")
+TITLE_WIDTH = 72
+"""Characters in a line of a figure's title."""
+LINE_WIDTH = 2.4
+"""Width (points) of a mode's or branch's line that no other coincides with."""
+LAYER_STEP = 4.5
+"""Points a line is wider than the widest line that coincides with it on top."""
+CASING = 1.0
+"""Width (points, both sides) of the white rim around a line."""
+DISC_SIZE = 14.0
+"""Marker size (points) of a mode that is one point in a panel: wider than a ring."""
+DISC_STEP = 5.0
+"""Points a disc is wider than the widest disc on top of it."""
+REGION_ALPHA = 0.3
+"""Opacity of the area a mode of 2 DOF covers (its legend swatch the same)."""
+COINCIDE_CELL = 2.5
+"""Screen cell (points) in which two curves count as drawn on one another."""
+COINCIDE_RUN = 16
+"""Cells in a row (40 points, more than two lines crossing at 11 deg or more share)
+along which two curves coincide, whatever their lengths."""
 
 
 def figure_names(analysis) -> tuple[str, ...]:
@@ -78,19 +102,28 @@ def coefficient_figure(analysis) -> Figure:
 
 def theta2_figure(analysis) -> Figure:
     """theta_2 against theta_1: the QME branches, labelled with their modes, the modes
-    that are no branch, and every transition (the paper's Figures 4 and 9)."""
+    that are no branch, and every transition (the paper's Figures 4 and 9).
+
+    Branches are drawn in neutral tones and dash patterns (`branch_style`), so that no
+    branch takes a mode's colour; branches that coincide are stacked, the earlier one
+    wider and beneath (`_widths`).
+    """
     qme = analysis.qme
     fig, ax = _figure(width=8.2)
+    ax.set_ylim(-215, 195)  # below -190: room for the theta_1 values of the vanishing bands
+    ax.set_yticks(np.arange(-180, 181, 45))
     _mark_vanishing(ax, analysis, label_free=True)
     branches = qme.branches.branches
-    taken = len(analysis.modes.modes) if analysis.modes is not None else 0
-    colors = distinct_colors(taken + len(branches))[taken:]  # none is a mode's colour
     on = analysis.paths.branch_modes or ((),) * len(branches)
-    for k, (branch, color, modes) in enumerate(zip(branches, colors, on, strict=False)):
+    curves = [
+        list(_seam_copies(_segments(b.theta[:, 0], b.theta[:, 1]), True, True)) for b in branches
+    ]
+    widths = _widths(ax, curves)
+    for k, (pieces, modes, width) in enumerate(zip(curves, on, widths, strict=False)):
         label = f"branch {k + 1}" + (f" · mode {', '.join(map(str, modes))}" if modes else "")
-        for x, y in _segments(branch.theta[:, 0], branch.theta[:, 1]):
-            ax.plot(x, y, color=color, lw=2.0, label=label, solid_capstyle="round")
-            label = None
+        color, dashes = branch_style(k)
+        _draw_lines(ax, pieces, color, width, 2 + 0.01 * k, label=label, dashes=dashes)
+    extra = [_stacked_key("branches")] if len(set(widths)) > 1 else []
     shown = set()
     for end in qme.ends():
         marker, name = END_MARKERS[end.kind]
@@ -104,48 +137,70 @@ def theta2_figure(analysis) -> Figure:
             ls="none",
             label=None if name in shown else name,
             zorder=5,
+            clip_on=False,  # a marker on the edge shows whole
         )
         shown.add(name)
     modes = analysis.modes
     if modes is not None:
         covered = {m for ids in on for m in ids}
-        for rank, m in enumerate(modes.modes):
+        upright: dict[float, list] = {}  # theta_1 -> the modes locked there, theta_2 free
+        for m in modes.modes:
             if m.id in covered or "theta1" not in m.locked:
                 continue
             x = degrees_wrapped(m.locked["theta1"])
-            if "theta2" in m.locked:
-                y = degrees_wrapped(m.locked["theta2"])
-                free = ", ".join(joint_symbol(f) for f in m.free) or "nothing"
+            if "theta2" not in m.locked:
+                upright.setdefault(x, []).append(m)
+                continue
+            free = ", ".join(joint_symbol(f) for f in m.free) or "nothing"
+            for xs in seam_copies(x):
                 ax.plot(
-                    x,
-                    y,
+                    xs,
+                    degrees_wrapped(m.locked["theta2"]),
                     marker="*",
                     ms=13,
                     color=mode_hex(m.id),
                     mec="black",
                     ls="none",
                     zorder=6,
+                    clip_on=False,
                     label=f"mode {m.id}: θ1, θ2 locked ({free} turning)",
                 )
-            else:
-                # dashes offset by mode: modes on one vertical line alternate along it; the
-                # legend gets a solid swatch (an offset dash can leave its sample blank)
-                ax.plot([x, x], [-180, 180], color=mode_hex(m.id), lw=3.2, zorder=3,
-                        ls=(6 * rank, (6, 18)))  # fmt: skip
-                ax.plot([], [], color=mode_hex(m.id), lw=3.2,
-                        label=f"mode {m.id} ({m.dof}-DOF): θ1 locked, θ2 free")  # fmt: skip
+        for x, group in upright.items():
+            _draw_upright(ax, x, group)
         _mark_transitions(ax, modes.transitions, 0, 1)
         _mark_singular(ax, modes, 0, 1)
-    ax.set_ylim(-190, 190)
-    ax.set_yticks(np.arange(-180, 181, 45))
     ax.set_ylabel(r"$\theta_2$ (deg)")
     ax.set_title(_title(analysis, r"$\theta_2$ as a function of $\theta_1$"), fontsize=10)
-    _legend(fig, ax)
+    _legend(fig, ax, extra)
     return fig
 
 
+def _draw_upright(ax, x: float, group) -> None:
+    """Modes locked at theta_1 = ``x`` (degrees) with theta_2 free: a vertical line in the
+    mode's colour (on both edges at +-180 deg); modes that share the line take turns along
+    it in dashes, which the legend says."""
+    for rank, m in enumerate(group):
+        label = f"mode {m.id} ({m.dof}-DOF): θ1 locked, θ2 free"
+        style = "solid"
+        if len(group) > 1:
+            others = ", ".join(str(o.id) for o in group if o is not m)
+            label += f"; dashed in turn with {others}"
+            style = (6 * rank, (6, 6 * (len(group) - 1)))
+        for xs in seam_copies(x):
+            ax.plot([xs, xs], [-180, 180], color=mode_hex(m.id), lw=3.2, zorder=3, ls=style)
+        # the legend gets a solid swatch (an offset dash can leave its sample blank)
+        ax.plot([], [], color=mode_hex(m.id), lw=3.2, label=label)
+
+
 def modes_figure(analysis) -> Figure:
-    """Every joint against the first one along every mode, transitions numbered."""
+    """Every joint against the first one along every mode, transitions numbered.
+
+    A 1-DOF mode is a line in its colour (all its circuits alike), a mode of 2 DOF the
+    area its grid covers (a line where that area is seen edge-on), a mode that is one
+    point in a panel a disc larger than a transition ring. Lines (and discs) that
+    coincide in a panel are stacked, the earlier mode wider and beneath (`_widths`); the
+    legend explains every kind of mark drawn.
+    """
     mech = analysis.mechanism
     names = mech.variable_names
     rows = max(1, len(names) - 1)
@@ -153,83 +208,141 @@ def modes_figure(analysis) -> Figure:
     FigureCanvasAgg(fig)
     axes = np.atleast_1d(fig.subplots(rows, 1, sharex=True))
     revolute = mech.dh.revolute
-    labelled: set[int] = set()
-    count = len(analysis.paths.modes)
-    # earlier modes wider and below, so that modes that project onto one another all show
-    # (each casing narrower than the gap to the mode below, which stays visible beside it)
-    widths = {p.name: 6.5 - 4.9 * k / max(count - 1, 1) for k, p in enumerate(analysis.paths.modes)}
+    grids = {grid.mode: grid for grid in analysis.paths.grids}
+    order = sorted({p.modes[0] for p in analysis.paths.modes} | set(grids))
+    seen: dict[int, set[str]] = {m: set() for m in order}  # "area", "line", "disc"
+    stacked = set()
     for row, ax in enumerate(axes, start=1):
         ax.grid(True, color="0.88", lw=0.6)
         if revolute[0]:
-            ax.set_xlim(-180, 180)
+            ax.set_xlim(-190, 190)  # a margin: lines and marks at +-180 lie inside
             ax.set_xticks(np.arange(-180, 181, 45))
         if revolute[row]:
-            ax.set_ylim(-190, 190)
+            ax.set_ylim(-200, 200)  # room for the widest line at +-180
             ax.set_yticks(np.arange(-180, 181, 90))
         unit = " (deg)" if revolute[row] else ""
         ax.set_ylabel(f"{joint_symbol(names[row])}{unit}")
-        regions = {grid.mode for grid in analysis.paths.grids}
-        for grid in analysis.paths.grids:
-            label = None
-            if grid.mode not in labelled and row == 1:
-                label = _mode_label(analysis, grid.mode) + ": region"
-                labelled.add(grid.mode)
-            _draw_region(ax, grid, 0, row, revolute, mode_hex(grid.mode), label)
-        for layer, path in enumerate(analysis.paths.modes):
-            mode_id = path.modes[0]
-            if mode_id in regions:
-                continue  # a mode of 2 DOF or more is drawn as the region its grid covers
-            label = None
-            if mode_id not in labelled and row == 1:
-                label = _mode_label(analysis, mode_id)
-                labelled.add(mode_id)
-            pieces = _segments(path.theta[:, 0], path.theta[:, row], revolute[0], revolute[row])
-            for x, y in _seam_copies(pieces, revolute[0], revolute[row]):
-                if len(x) == 1 or np.ptp(x) + np.ptp(y) < 1e-6:
-                    ax.plot(
-                        x[:1],
-                        y[:1],
-                        marker="o",
-                        ms=2.5 * widths[path.name] + 2,
-                        ls="none",
-                        color=mode_hex(mode_id),
-                        label=label,
-                        zorder=4 + 0.01 * layer,
-                    )
-                else:
-                    casing = [
-                        patheffects.Stroke(linewidth=widths[path.name] + 0.8, foreground="white"),
-                        patheffects.Normal(),
-                    ]
-                    ax.plot(
-                        x,
-                        y,
-                        color=mode_hex(mode_id),
-                        lw=widths[path.name],
-                        label=label,
-                        zorder=2 + 0.01 * layer,
-                        solid_capstyle="butt",
-                        path_effects=casing,
-                    )
-                label = None
+        lines, points = {}, {}
+        for m in order:
+            if m in grids:
+                areas, pieces = _region_parts(grids[m], 0, row, revolute)
+                if len(areas):
+                    ax.add_collection(PolyCollection(areas, facecolors=mode_hex(m),
+                                                     edgecolors="none", alpha=REGION_ALPHA,
+                                                     zorder=1.5))  # fmt: skip
+                    seen[m].add("area")
+            else:
+                pieces = _mode_pieces(analysis.paths.modes, m, row, revolute)
+            lines[m] = [p for p in pieces if _extent(p) > 1e-6]
+            points[m] = [] if lines[m] else sorted({(x[0], y[0]) for x, y in pieces})
+        _fit(ax, [p for m in order for p in lines[m]] + [([x], [y]) for m in order
+                                                           for x, y in points[m]])  # fmt: skip
+        drawn = [m for m in order if lines[m]]
+        widths = dict(zip(drawn, _widths(ax, [lines[m] for m in drawn]), strict=True))
+        dotted = [m for m in order if points[m]]
+        sizes = _widths(ax, [[([x], [y]) for x, y in points[m]] for m in dotted],
+                        base=DISC_SIZE, step=DISC_STEP)  # fmt: skip
+        sizes = dict(zip(dotted, sizes, strict=True))
+        stacked |= {"line"} if len(set(widths.values())) > 1 else set()
+        stacked |= {"disc"} if len(set(sizes.values())) > 1 else set()
+        for layer, m in enumerate(order):
+            if lines[m]:
+                _draw_lines(ax, lines[m], mode_hex(m), widths[m], 2 + 0.01 * layer)
+                seen[m].add("line")
+            if points[m]:
+                x, y = np.array(points[m]).T
+                ax.plot(x, y, marker="o", ms=sizes[m], ls="none", color=mode_hex(m), mec="white",
+                        mew=1.0, zorder=4 + 0.01 * layer, clip_on=False)  # fmt: skip
+                seen[m].add("disc")
         if analysis.modes is not None:
             _mark_transitions(ax, analysis.modes.transitions, 0, row, revolute)
             _mark_singular(ax, analysis.modes, 0, row, revolute)
     unit = " (deg)" if revolute[0] else ""
     axes[-1].set_xlabel(f"{joint_symbol(names[0])}{unit}")
     axes[0].set_title(_title(analysis, "joint values along every mode"), fontsize=10)
-    handles, labels = axes[0].get_legend_handles_labels()
+    handles, labels = _mode_keys(analysis, order, seen)
+    if any("disc" in kinds for kinds in seen.values()):
+        handles.append(Line2D([], [], ls="none", marker="o", ms=9, color="0.55", mec="white"))
+        labels.append("disc: the mode is a point there")
+    if stacked:
+        handle, label = _stacked_key("modes")
+        handles.append(handle)
+        labels.append(label)
+    for ax in axes:  # transitions and singular configurations, once each
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            if label not in labels:
+                handles.append(handle)
+                labels.append(label)
     if handles:
-        fig.legend(handles, labels, loc="outside right upper", fontsize=7.5, frameon=False)
+        fig.legend(handles, labels, loc="outside right upper", fontsize=7.5, frameon=False,
+                   handler_map={tuple: HandlerTuple(ndivide=1)})  # fmt: skip
     return fig
 
 
-def _draw_region(ax, grid, i: int, j: int, revolute, color: str, label: str | None) -> None:
-    """The set a mode of 2 DOF covers in the plane of joints i and j: the image of its
-    grid's cells (cells across a +-180 deg seam are left out), edges drawn so that a
-    joint locked or tied to joint i still shows as a band."""
-    from matplotlib.collections import PolyCollection
+def _mode_pieces(paths, mode_id: int, row: int, revolute) -> list:
+    """The pieces (`_segments`, `_seam_copies`) of every path along a mode (every circuit)
+    in the plane of joint 0 and joint ``row``."""
+    return [
+        piece
+        for path in paths
+        if path.modes[0] == mode_id
+        for piece in _seam_copies(
+            _segments(path.theta[:, 0], path.theta[:, row], revolute[0], revolute[row]),
+            revolute[0],
+            revolute[row],
+        )
+    ]
 
+
+def _mode_keys(analysis, order, seen) -> tuple[list, list[str]]:
+    """Legend entries of the modes of the modes figure: a line, an area swatch (the
+    colour the area is drawn in), or both, as drawn; a disc only for a mode that is a
+    point in every panel."""
+    circuits = Counter(p.modes[0] for p in analysis.paths.modes)
+    handles, labels = [], []
+    for m in order:
+        kinds, color = seen[m], mode_hex(m)
+        parts = []
+        if "area" in kinds:
+            parts.append(Patch(facecolor=color, edgecolor="none", alpha=REGION_ALPHA))
+        if "line" in kinds:
+            parts.append(Line2D([], [], color=color, lw=LINE_WIDTH + 1.0))
+        if not parts:
+            parts.append(Line2D([], [], ls="none", marker="o", ms=9, color=color, mec="white"))
+        label = _mode_label(analysis, m)
+        if circuits[m] > 1:
+            label += f", {circuits[m]} circuits"
+        if "area" in kinds:
+            label += ": area" + (" or line (edge-on)" if "line" in kinds else "")
+        handles.append(parts[0] if len(parts) == 1 else tuple(parts))
+        labels.append(label)
+    return handles, labels
+
+
+def _stacked_key(what: str) -> tuple[tuple, str]:
+    """Legend entry saying how coinciding lines are drawn: a narrow line with a white
+    rim on a wide one."""
+    wide = LINE_WIDTH + LAYER_STEP
+    handle = (
+        Line2D([], [], color="0.6", lw=wide, solid_capstyle="butt"),
+        Line2D([], [], color="white", lw=LINE_WIDTH + CASING, solid_capstyle="butt"),
+        Line2D([], [], color="0.25", lw=LINE_WIDTH, solid_capstyle="butt"),
+    )
+    return handle, f"{what} on one another: earlier wider"
+
+
+def _region_parts(grid, i: int, j: int, revolute) -> tuple[np.ndarray, list]:
+    """The set a mode of 2 DOF covers in the plane of joints i and j, from the image of
+    its grid's cells (cells across a +-180 deg seam are left out).
+
+    Returns
+    -------
+    areas : numpy.ndarray, shape (K, 4, 2)
+        Cells of positive area (degrees or length units).
+    bands : list of (x, y)
+        The diagonals of the cells of no area, where a joint is locked or tied to joint
+        i: the region seen edge-on, drawn as a line (or a point).
+    """
     x = _shown(grid.theta[..., i].ravel(), revolute[i]).reshape(grid.theta.shape[:2])
     y = _shown(grid.theta[..., j].ravel(), revolute[j]).reshape(grid.theta.shape[:2])
     corners = [(slice(None, -1), slice(None, -1)), (slice(1, None), slice(None, -1)),
@@ -243,21 +356,21 @@ def _draw_region(ax, grid, i: int, j: int, revolute, color: str, label: str | No
         keep &= np.ptp(np.nan_to_num(ys), axis=-1) < 180
     quads = np.stack([xs[keep], ys[keep]], axis=-1)
     if not len(quads):
-        return
+        return quads, []
     x, y = quads[..., 0], quads[..., 1]
     area = 0.5 * np.abs(np.sum(x * np.roll(y, -1, axis=1) - np.roll(x, -1, axis=1) * y, axis=1))
     flat = area < 1.0  # deg^2: the joint is locked or tied to joint i there: a band
-    if (~flat).any():
-        ax.add_collection(PolyCollection(quads[~flat], facecolors=color, edgecolors="none",
-                                         alpha=0.3, zorder=1.5, label=label))  # fmt: skip
-        label = None
-    if flat.any():
-        from matplotlib.collections import LineCollection
-
-        segments = [(b[:, 0], b[:, 1]) for b in quads[flat][:, [0, 2]]]
-        bands = [np.column_stack(p) for p in _seam_copies(segments, revolute[i], revolute[j])]
-        ax.add_collection(LineCollection(bands, colors=color, linewidths=3.0, alpha=0.6,
-                                         zorder=1.6, label=label))  # fmt: skip
+    # each flat cell as its longer diagonal, ends in order; cells that fall on one another
+    # (the joints depend on one driving joint only) drawn once
+    pairs = np.round(np.stack([quads[flat][:, [0, 2]], quads[flat][:, [1, 3]]], axis=1), 6)
+    longer = np.argmax(np.ptp(pairs, axis=2).sum(axis=-1), axis=1)
+    diagonals = pairs[np.arange(len(pairs)), longer]
+    start, stop = diagonals[:, 0], diagonals[:, 1]
+    swap = (start[:, 0] > stop[:, 0]) | ((start[:, 0] == stop[:, 0]) & (start[:, 1] > stop[:, 1]))
+    diagonals[swap] = diagonals[swap, ::-1]
+    diagonals = np.unique(diagonals.reshape(-1, 4), axis=0).reshape(-1, 2, 2)
+    bands = list(_seam_copies([(d[:, 0], d[:, 1]) for d in diagonals], revolute[i], revolute[j]))
+    return quads[~flat], bands
 
 
 def write_figures(analysis, folder: Path) -> dict[str, list[Path]]:
@@ -323,6 +436,7 @@ def _mark_points(ax, points, i: int, j: int, revolute, marker: str, label: str,
             mew=1.4,
             ls="none",
             zorder=7,
+            clip_on=False,  # a marker on the edge shows whole
             label=label if k == 0 else None,
         )
         # inside the axes: below a point near the top edge, left of one near the right
@@ -347,25 +461,33 @@ def _figure(width: float = 7.6):
     fig = Figure(figsize=(width, 4.2), dpi=150, layout="constrained")
     FigureCanvasAgg(fig)
     ax = fig.add_subplot()
-    ax.set_xlim(-180, 180)
+    ax.set_xlim(-190, 190)  # a margin: lines and marks at +-180 lie inside
     ax.set_xticks(np.arange(-180, 181, 45))
     ax.set_xlabel(r"$\theta_1$ (deg)")
     ax.grid(True, color="0.88", lw=0.6)
     return fig, ax
 
 
-def _legend(fig: Figure, ax) -> None:
+def _legend(fig: Figure, ax, extra=()) -> None:
+    """The axes' labelled artists and the ``(handle, label)`` pairs of ``extra``, in a
+    legend outside the axes."""
     handles, labels = ax.get_legend_handles_labels()
+    for handle, label in extra:
+        handles.append(handle)
+        labels.append(label)
     if handles:
-        fig.legend(handles, labels, loc="outside right upper", fontsize=7, frameon=False)
+        fig.legend(handles, labels, loc="outside right upper", fontsize=7, frameon=False,
+                   handler_map={tuple: HandlerTuple(ndivide=1)})  # fmt: skip
 
 
 def _title(analysis, what: str) -> str:
+    """The mechanism's title (in lines of at most `TITLE_WIDTH` characters, so that it
+    stays over the axes, clear of the legend) and ``what`` the figure shows."""
     mech = analysis.mechanism
     flag = ""
     if mech.reconstruction and "reconstruct" not in mech.title.lower():
         flag = " [reconstructed D-H table]"
-    return f"{mech.title or mech.name}{flag}\n{what}"
+    return f"{textwrap.fill(f'{mech.title or mech.name}{flag}', TITLE_WIDTH)}\n{what}"
 
 
 def _mark_vanishing(ax, analysis, label_free: bool = False, annotate=True) -> None:
@@ -376,12 +498,12 @@ def _mark_vanishing(ax, analysis, label_free: bool = False, annotate=True) -> No
         if k == 0:
             label = r"all $\varphi_i = 0$ ($\theta_2$ free)" if label_free else r"all $\varphi_i=0$"
         ax.axvline(x, color="#f0b400", lw=3.0, alpha=0.55, label=label, zorder=1)
-        if annotate:
+        if annotate:  # at the foot of the axes (the caller keeps it clear of markers)
             ax.annotate(
                 _degrees_text(point),
                 (x, 0.0),
                 xycoords=("data", "axes fraction"),
-                xytext=(3, 3),
+                xytext=(3, 2),
                 textcoords="offset points",
                 fontsize=7,
                 color="0.25",
@@ -390,10 +512,11 @@ def _mark_vanishing(ax, analysis, label_free: bool = False, annotate=True) -> No
 
 
 def _degrees_text(point) -> str:
+    """``-π/4 (-45°)``, with minus signs (not hyphens) throughout."""
+    text = f"{np.degrees(point.theta1):.6g}°"
     if point.exact:
-        exact = point.exact.replace("pi", "π").replace("-", "−")
-        return f"{exact} ({np.degrees(point.theta1):.4g}°)"
-    return f"{np.degrees(point.theta1):.6g}°"
+        text = f"{point.exact.replace('pi', 'π')} ({np.degrees(point.theta1):.4g}°)"
+    return text.replace("-", "−")
 
 
 def _shown(values: np.ndarray, revolute: bool) -> np.ndarray:
@@ -402,29 +525,189 @@ def _shown(values: np.ndarray, revolute: bool) -> np.ndarray:
     return np.atleast_1d(degrees_wrapped(values)) if revolute else values
 
 
-def _segments(q1: np.ndarray, q2: np.ndarray, revolute1: bool = True, revolute2: bool = True):
-    """Split a curve where an angle wraps, for drawing."""
-    x, y = _shown(q1, revolute1), _shown(q2, revolute2)
-    jumps = np.zeros(max(len(x) - 1, 0), dtype=bool)
-    if revolute1:
-        jumps |= np.abs(np.diff(x)) > 180
-    if revolute2:
-        jumps |= np.abs(np.diff(y)) > 180
-    breaks = np.flatnonzero(jumps) + 1
-    for xs, ys in zip(np.split(x, breaks), np.split(y, breaks), strict=True):
-        if len(xs):
-            yield xs, ys
+def _segments(q1, q2, revolute1: bool = True, revolute2: bool = True) -> list:
+    """The curve (q1, q2) as drawn, in pieces of degrees in (-180, 180] for angles (the
+    value itself for lengths).
+
+    Where the curve crosses the +-180 deg seam of an angle, a piece ends on the seam and
+    the next one begins on its other side (the crossing interpolated), so that a curve,
+    closed or not, runs up to the edges. Non-finite values break the curve. Pieces of
+    no length are left out, unless the whole curve is one point.
+    """
+    q1, q2 = np.asarray(q1, dtype=float), np.asarray(q2, dtype=float)
+    finite = np.isfinite(q1) & np.isfinite(q2)
+    runs = np.split(np.arange(len(q1)), np.flatnonzero(np.diff(finite)) + 1)
+    pieces = [
+        piece
+        for run in runs
+        if len(run) and finite[run[0]]
+        for piece in _cut(
+            _unwrapped(q1[run], revolute1), _unwrapped(q2[run], revolute2), revolute1, revolute2
+        )
+    ]
+    long = [p for p in pieces if _extent(p) > 1e-9]
+    return long if long else pieces[:1]
+
+
+def _unwrapped(q: np.ndarray, revolute: bool) -> np.ndarray:
+    """Angles as continuous degrees, values within `SEAM` of an odd multiple of 180
+    snapped onto it (so that a joint locked at pi does not cross the seam back and forth
+    by rounding); lengths as they are."""
+    if not revolute:
+        return q
+    deg = np.degrees(np.unwrap(q))
+    seam = 180.0 + 360.0 * np.round((deg - 180.0) / 360.0)
+    return np.where(np.abs(deg - seam) < SEAM, seam, deg)
+
+
+def _turns(values: np.ndarray, revolute: bool) -> np.ndarray:
+    """Which turn each continuous angle (degrees) lies in: 0 for (-180, 180]."""
+    return np.ceil((values - 180.0) / 360.0) if revolute else np.zeros(len(values))
+
+
+def _cut(x: np.ndarray, y: np.ndarray, revolute1: bool, revolute2: bool) -> list:
+    """Continuous coordinates cut into pieces at every +-180 deg seam, each shifted into
+    (-180, 180] (`_segments`)."""
+    tx, ty = _turns(x, revolute1), _turns(y, revolute2)
+    turn = [tx[0], ty[0]]
+    pieces, xs, ys, start = [], [x[:1]], [y[:1]], 1
+    for k in np.flatnonzero((np.diff(tx) != 0) | (np.diff(ty) != 0)):
+        xs.append(x[start : k + 1])
+        ys.append(y[start : k + 1])
+        start = k + 1
+        dx, dy = x[k + 1] - x[k], y[k + 1] - y[k]
+        crossings = []
+        for axis, (values, turns) in enumerate(((x, tx), (y, ty))):
+            step = 1 if turns[k + 1] > turns[k] else -1
+            for m in range(int(min(turns[k], turns[k + 1])), int(max(turns[k], turns[k + 1]))):
+                t = (180.0 + 360.0 * m - values[k]) / (values[k + 1] - values[k])
+                crossings.append((t, axis, step))
+        for t, axis, step in sorted(crossings):
+            at_x, at_y = np.array([x[k] + t * dx]), np.array([y[k] + t * dy])
+            xs.append(at_x)
+            ys.append(at_y)
+            pieces.append(
+                (np.concatenate(xs) - 360.0 * turn[0], np.concatenate(ys) - 360.0 * turn[1])
+            )
+            turn[axis] += step
+            xs, ys = [at_x], [at_y]
+    xs.append(x[start:])
+    ys.append(y[start:])
+    pieces.append((np.concatenate(xs) - 360.0 * turn[0], np.concatenate(ys) - 360.0 * turn[1]))
+    return pieces
+
+
+def _extent(piece) -> float:
+    """How far a piece ``(x, y)`` reaches along either axis (0 for a point)."""
+    x, y = piece
+    return float(np.ptp(x) + np.ptp(y)) if len(x) else 0.0
+
+
+def _fit(ax, pieces) -> None:
+    """Take the pieces into the axes' data limits and rescale the axes that are not
+    fixed, so that the figure's scale is known before widths are chosen."""
+    points = [np.column_stack([x, y]) for x, y in pieces if len(x)]
+    if points:
+        ax.update_datalim(np.vstack(points))
+        ax.autoscale_view()
+
+
+def _widths(ax, curves, base: float | None = None, step: float | None = None) -> list[float]:
+    """Line widths (points; or marker sizes) for curves drawn in this order, so that
+    curves that coincide all show: a curve that no later one covers is ``base`` wide, one
+    under others ``step`` wider than the widest curve on it (`_layers`).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The axes, its limits set (the scale decides what coincides).
+    curves : list of list of (x, y)
+        Each curve's pieces, in data units.
+    base, step : float, optional
+        Width of a curve nothing covers and the width added per layer on top (default
+        `LINE_WIDTH`, `LAYER_STEP`).
+
+    Returns
+    -------
+    list of float
+    """
+    base = LINE_WIDTH if base is None else base
+    step = LAYER_STEP if step is None else step
+    return [base + step * n for n in _layers(ax, curves)]
+
+
+def _layers(ax, curves) -> list[int]:
+    """How many layers lie on each curve, drawn in this order: 0 for a curve that no
+    later curve coincides with (on the screen: `_coincide`), else one more than the most
+    on any later curve that does."""
+    cell = COINCIDE_CELL * ax.figure.dpi / 72.0
+    cells = [_cells(ax, pieces, cell) for pieces in curves]
+    above = [0] * len(cells)
+    for k in reversed(range(len(cells))):
+        over = [above[j] for j in range(k + 1, len(cells)) if _coincide(cells[j], cells[k])]
+        above[k] = 1 + max(over) if over else 0
+    return above
+
+
+def _cells(ax, pieces, cell: float) -> list[list[tuple[int, int]]]:
+    """The screen cells (``cell`` pixels wide) each piece of a curve passes through, in
+    order."""
+    out = []
+    for x, y in pieces:
+        if not len(x):
+            continue
+        pts = ax.transData.transform(np.column_stack([x, y]))
+        if len(pts) > 1:  # points at most half a cell apart
+            step = np.diff(pts, axis=0)
+            n = np.ceil(np.hypot(step[:, 0], step[:, 1]) / (0.5 * cell)).astype(int)
+            n = np.maximum(n, 1)
+            k = np.repeat(np.arange(len(step)), n)
+            frac = (np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)) / np.repeat(n, n)
+            pts = np.vstack([pts[k] + step[k] * frac[:, None], pts[-1:]])
+        index = np.floor(pts / cell).astype(int)
+        keep = np.r_[True, (np.diff(index, axis=0) != 0).any(axis=1)]
+        out.append(list(map(tuple, index[keep].tolist())))
+    return out
+
+
+def _coincide(mine, theirs) -> bool:
+    """True if a curve (the cells of its pieces, `_cells`) runs along another: for
+    `COINCIDE_RUN` cells in a row (longer than where two curves cross), or for a good
+    part of the shorter of the two."""
+    near = {(i + di, j + dj) for piece in theirs for i, j in piece
+            for di in (-1, 0, 1) for dj in (-1, 0, 1)}  # fmt: skip
+    shared, longest = 0, 0
+    for piece in mine:
+        inside = np.array([c in near for c in piece])
+        shared += int(inside.sum())
+        edges = np.flatnonzero(np.diff(np.r_[0, inside.astype(int), 0]))
+        longest = max(longest, int(np.max(edges[1::2] - edges[::2], initial=0)))
+    shorter = min(sum(map(len, mine)), sum(map(len, theirs)))
+    return longest >= COINCIDE_RUN or shared >= max(1.0, 0.3 * shorter)
+
+
+def _draw_lines(ax, pieces, color, width: float, zorder: float, label=None, dashes=()) -> None:
+    """The pieces as one line of ``width`` points, dashed by ``dashes`` (on, off, ... in
+    points) if given, in a white rim drawn beneath the whole line (pieces that meet leave
+    no notch; a line over a wider one stands out)."""
+    segments = [np.column_stack([x, y]) for x, y in pieces]
+    style = (0, tuple(d / width for d in dashes)) if dashes else "solid"  # points, any width
+    ax.add_collection(LineCollection(segments, colors="white", linewidths=width + CASING,
+                                     capstyle="butt", joinstyle="round", zorder=zorder - 0.005),
+                      autolim=False)  # fmt: skip
+    ax.add_collection(LineCollection(segments, colors=color, linewidths=width, linestyles=style,
+                                     capstyle="butt", joinstyle="round", zorder=zorder,
+                                     label=label), autolim=False)  # fmt: skip
 
 
 def _seam_copies(pieces, revolute1: bool, revolute2: bool):
     """The pieces, plus a copy at -180 deg of a piece held at +180 deg (and the other way
-    round) in either coordinate: a joint locked at pi is drawn on both edges."""
+    round) in either coordinate or both: a joint locked at pi is drawn on both edges (a
+    point at a corner in all four)."""
     for x, y in pieces:
-        yield x, y
-        if revolute1 and _on_seam(x):
-            yield -x, y
-        if revolute2 and _on_seam(y):
-            yield x, -y
+        for xs in (x, -x) if revolute1 and _on_seam(x) else (x,):
+            for ys in (y, -y) if revolute2 and _on_seam(y) else (y,):
+                yield xs, ys
 
 
 def _on_seam(values: np.ndarray) -> bool:
