@@ -92,12 +92,13 @@ def still(
     top = 6 + (20 if title else 0) + 16 * len(values) + 4
     bottom = 30 if style.legend else 8
     if camera is None:
+        elev = style.elev if style.elev is not None else view_elevation(mech)
         inner = OrthoCamera.fit(
             scene.vertices(theta),
             style.width,
             style.height - top - bottom,
-            elev=style.elev if style.elev is not None else view_elevation(mech),
-            azim=style.azim,
+            elev=elev,
+            azim=view_azimuth(mech, theta, elev, style.azim),
             margin=0.07,
         )
         camera = OrthoCamera(
@@ -136,6 +137,43 @@ def view_elevation(mechanism: Mechanism) -> float:
     every twist is 0 or pi (all joint axes parallel to Z_0), else `SPATIAL_ELEVATION`."""
     planar = np.abs(np.asarray(mechanism.dh.sin_alpha, dtype=float)).max() < 1e-9
     return PLANAR_ELEVATION if planar else SPATIAL_ELEVATION
+
+
+AZIMUTHS = (-30.0, -90.0, -120.0, -150.0, 30.0, 60.0, 120.0, 150.0)
+"""Other camera azimuths a picture may use instead of its style's (degrees)."""
+CLEARER = 1.25
+"""Another azimuth is used only if it keeps the joints this much farther apart."""
+
+
+def view_azimuth(mechanism: Mechanism, theta: np.ndarray, elev: float, preferred: float) -> float:
+    """The camera azimuth (degrees) at which the joints of one configuration lie farthest
+    apart on the image, from ``preferred`` and `AZIMUTHS`: the smallest distance between
+    two joints' projections, and between a joint and the ground post (the base frame's Z
+    axis below joint 1), relative to the picture's extent. ``preferred`` wins unless
+    another azimuth is `CLEARER` (so that joints do not sit on one another or on the
+    post, e.g. an RRRRS whose joint 4 is drawn on joint 1's post)."""
+    points = np.array([p for _, p in joint_label_points(mechanism, theta)], dtype=float)
+    if len(points) < 2:
+        return preferred
+    low = float(points[:, 2].min()) - 0.3 * float(np.ptp(points, axis=0).max())
+
+    def clearance(azim: float) -> float:
+        camera = OrthoCamera(elev, azim, np.zeros(3), 1.0, 0, 0)
+        pixels, _ = camera.project(points)
+        extent = max(float(np.ptp(pixels, axis=0).max()), 1e-12)
+        gaps = [np.linalg.norm(pixels[i] - pixels[j]) for i in range(len(pixels))
+                for j in range(i + 1, len(pixels))]  # fmt: skip
+        top, foot = camera.project(np.array([[0.0, 0.0, 0.0], [0.0, 0.0, low]]))[0]
+        axis = foot - top
+        for k, p in enumerate(pixels):
+            if k == 0 or np.linalg.norm(points[k, :2]) < 1e-9 * mechanism.length_scale:
+                continue  # joint 1 stands on the post; joints on the Z axis itself too
+            s = float(np.clip((p - top) @ axis / max(float(axis @ axis), 1e-24), 0.0, 1.0))
+            gaps.append(float(np.linalg.norm(p - (top + s * axis))))
+        return min(gaps) / extent
+
+    other = max(AZIMUTHS, key=clearance)
+    return other if clearance(other) > CLEARER * clearance(preferred) else preferred
 
 
 def _value_lines(texts: list[str], face, width: int) -> list[str]:
