@@ -94,6 +94,12 @@ def exceptional_set(curve: FamilyCurve, *, timeout: float, cancel=None) -> Excep
             "exact special values does not apply"
         )
     pieces = [*eliminants, *(_norm(_in_w(e), minpoly, (U,)) for e in curve.exceptional)]
+    return Exceptional(factors=irreducible_factors(pieces), singular=tuple(eliminants))
+
+
+def irreducible_factors(pieces) -> tuple[sp.Poly, ...]:
+    """The distinct irreducible factors over Q (monic, in u) of polynomials in u,
+    ordered by degree; constants are left out."""
     factors: dict[sp.Expr, sp.Poly] = {}
     for piece in pieces:
         if piece.degree() <= 0:
@@ -101,8 +107,7 @@ def exceptional_set(curve: FamilyCurve, *, timeout: float, cancel=None) -> Excep
         for factor, _ in sp.factor_list(piece.as_expr(), U)[1]:
             f = sp.Poly(factor, U, domain=sp.QQ).monic()
             factors.setdefault(f.as_expr(), f)
-    ordered = sorted(factors.values(), key=lambda f: (f.degree(), str(f.as_expr())))
-    return Exceptional(factors=tuple(ordered), singular=tuple(eliminants))
+    return tuple(sorted(factors.values(), key=lambda f: (f.degree(), str(f.as_expr()))))
 
 
 def singular_eliminants(curve: FamilyCurve, *, timeout: float, cancel=None) -> list[sp.Poly]:

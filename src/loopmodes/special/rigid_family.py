@@ -44,7 +44,13 @@ from loopmodes.algebra.parametric import Coordinate, NotTreated, U, X, Y, family
 from loopmodes.algebra.parse import parse_polynomial
 from loopmodes.algebra.singular import SingularFailed, run_singular
 from loopmodes.model.mechanism import Mechanism
-from loopmodes.special.candidates import CHARTS, FLIPS, Exceptional, chart_text
+from loopmodes.special.candidates import (
+    CHARTS,
+    FLIPS,
+    Exceptional,
+    chart_text,
+    irreducible_factors,
+)
 from loopmodes.special.family_curve import cut_joint, cut_matrix
 
 BIDEGREE = (2, 2)
@@ -171,15 +177,7 @@ def rigid_exceptional(family: RigidFamily, *, timeout: float, cancel=None) -> Ex
                 )
             pieces.append(polynomial)
     pieces += list(family.exceptional)
-    factors: dict[sp.Expr, sp.Poly] = {}
-    for piece in pieces:
-        if piece.degree() <= 0:
-            continue
-        for factor, _ in sp.factor_list(piece.as_expr(), U)[1]:
-            f = sp.Poly(factor, U, domain=sp.QQ).monic()
-            factors.setdefault(f.as_expr(), f)
-    ordered = sorted(factors.values(), key=lambda f: (f.degree(), str(f.as_expr())))
-    return Exceptional(factors=tuple(ordered), singular=())
+    return Exceptional(factors=irreducible_factors(pieces), singular=())
 
 
 def _script(charts: list[list[str]]) -> str:
