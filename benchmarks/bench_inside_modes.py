@@ -26,6 +26,8 @@ LOOPS = (
     "bennett",
     "spherical-3r-mixed",
     "sarrus",
+    "bricard-orthogonal",
+    "rccc",
     "benchmarks/loops/four-bar-change-point.toml",
     "benchmarks/loops/planar-5r-collinear.toml",
     "benchmarks/loops/planar-5r.toml",
