@@ -27,7 +27,7 @@ from loopmodes.model.mechfile import parse_mechanism
 from loopmodes.special.candidates import exceptional_set
 from loopmodes.special.family_curve import family_curve
 from loopmodes.special.roots import compare, number, rational_between, real_roots
-from loopmodes.special.special_values import special_values
+from loopmodes.special.special_values import family_special_values, special_values
 from loopmodes.special.text import family_values_text
 
 
@@ -207,6 +207,20 @@ def test_bennett_family_is_mobile_only_at_the_bennett_condition():
                              deadline=Deadline.after(120))  # fmt: skip
     assert [v.member.value for v in lengths.special] == ["5"]
     assert lengths.special[0].member.dofs == (1,)
+
+
+def test_sarrus_family_gains_its_folded_mode_only_at_equal_links():
+    # the first limb folded (theta2 = pi) brings its end back |a1 - a2| = |1 - x| from
+    # hinge 1; the folded 2-DOF mode needs it on the hinge line: x = 1 (x = -1 outside)
+    path = Path(__file__).resolve().parent.parent / "docs" / "examples" / "sarrus-family.toml"
+    found = family_special_values(path, deadline=Deadline.after(200))
+    assert found.argument == "mobility" and not found.certified
+    assert [v.member.value for v in found.special] == ["1"]
+    at_one = found.special[0].member
+    assert sorted(at_one.dofs) == [1, 1, 2] and at_one.transitions == 6  # the Sarrus preset
+    for interval in found.intervals:
+        assert 2 not in interval.member.dofs
+    assert "NOT proved" in found.proof()
 
 
 def test_rrrrs_families_are_refused_with_the_reason():

@@ -36,6 +36,27 @@ class SpatialLoop(NotTreated):
     rigid loops, `loopmodes.special.rigid_family`)."""
 
 
+class OneParameter:
+    """What every one-parameter construction of `loopmodes.special` offers: its free
+    parameter and the map between its values and the family coordinate u (the
+    subclass has the attribute ``coordinates``, a tuple of `Coordinate`)."""
+
+    coordinates: tuple
+
+    @property
+    def parameter(self) -> str:
+        """The free parameter's name."""
+        return self.coordinates[0].parameter
+
+    def parameter_value(self, u: sp.Expr) -> sp.Expr:
+        """The parameter's exact value at family coordinate ``u``."""
+        return self.coordinates[0].value(u)
+
+    def coordinate(self, value: sp.Expr) -> sp.Expr:
+        """The family coordinate u of a parameter value (exact)."""
+        return self.coordinates[0].of(value)
+
+
 class ParameterUnused(NotTreated):
     """The free parameter does not enter the loop's D-H table."""
 

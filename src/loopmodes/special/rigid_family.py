@@ -40,7 +40,15 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from loopmodes.algebra.parametric import Coordinate, NotTreated, U, X, Y, family_data
+from loopmodes.algebra.parametric import (
+    Coordinate,
+    NotTreated,
+    OneParameter,
+    U,
+    X,
+    Y,
+    family_data,
+)
 from loopmodes.algebra.parse import parse_polynomial
 from loopmodes.algebra.singular import SingularFailed, run_singular
 from loopmodes.model.mechanism import Mechanism
@@ -59,7 +67,7 @@ _BEGIN, _END = "@@BEGIN", "@@END"
 
 
 @dataclass(frozen=True)
-class RigidFamily:
+class RigidFamily(OneParameter):
     """The conditions of a spatial four-joint family (see the module docstring).
 
     Attributes
@@ -82,19 +90,6 @@ class RigidFamily:
     kept: tuple[int, int]
     lifted: int
     exceptional: tuple[sp.Poly, ...]
-
-    @property
-    def parameter(self) -> str:
-        """The free parameter's name."""
-        return self.coordinates[0].parameter
-
-    def parameter_value(self, u: sp.Expr) -> sp.Expr:
-        """The parameter's exact value at family coordinate ``u``."""
-        return self.coordinates[0].value(u)
-
-    def coordinate(self, value: sp.Expr) -> sp.Expr:
-        """The family coordinate u of a parameter value (exact)."""
-        return self.coordinates[0].of(value)
 
     def describe(self) -> str:
         """One sentence for the proof: the coordinates and the construction."""

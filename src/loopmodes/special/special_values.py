@@ -34,6 +34,7 @@ from loopmodes.limits import Deadline
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.special.candidates import CHARTS, exceptional_set
 from loopmodes.special.family_curve import FamilyCurve, family_curve
+from loopmodes.special.mobility_values import FamilyIdeal, family_ideal, mobility_exceptional
 from loopmodes.special.rigid_family import RigidFamily, rigid_exceptional, rigid_family
 from loopmodes.special.roots import (
     RealRoot,
@@ -192,6 +193,9 @@ class FamilyValues:
     certified: bool
     seconds: float
     argument: str = "curve"
+    """What proves the list: ``"curve"`` (`loopmodes.special.candidates`), ``"rigid"``
+    (`loopmodes.special.rigid_family`) or ``"mobility"``
+    (`loopmodes.special.mobility_values`: only where mobility is gained; not certified)."""
 
     @property
     def special(self) -> tuple[SpecialValue, ...]:
@@ -201,7 +205,22 @@ class FamilyValues:
     def proof(self) -> str:
         """What the lists prove and how, in a few sentences."""
         unchanged = [v.member.value for v in self.values if not v.changes]
-        if self.argument == "rigid":
+        if self.argument == "mobility":
+            lines = [
+                f"The family's loop equations, with the family coordinate as one more "
+                f"variable ({self.curve}), define one variety; Singular's minAssGTZ over Q "
+                "gives its components. The values listed include every root of "
+                + ", ".join(self.exceptional or ("(none)",))
+                + " in the interval: the values over which a component lies alone (a mode "
+                "or an assembly that no other member has), and where the construction "
+                "changes. Every other component exists for all but finitely many values, "
+                "with fibres of one dimension less than itself, so no member gains "
+                "mobility anywhere else.",
+                "NOT proved: that nothing else changes between the values listed (modes "
+                "that split or join, circuits, transitions inside the components that "
+                "exist for every value); each interval was checked at one member only.",
+            ]
+        elif self.argument == "rigid":
             lines = [
                 f"The family's configuration sets are the common zeros W of four conditions "
                 f"({self.curve}).",
@@ -223,7 +242,8 @@ class FamilyValues:
             "interval at one rational member, by the exact core"
             + (
                 "; every answer is certified."
-                if self.certified
+                if all(v.member.certified for v in self.values)
+                and all(i.member.certified for i in self.intervals)
                 else "; NOT every answer is certified (see the routes)."
             )
         )
@@ -297,15 +317,20 @@ def special_values(mechanism: Mechanism, parameter: str, low: sp.Expr, high: sp.
         When the deadline passes.
     """
     start = time.perf_counter()
-    curve: FamilyCurve | RigidFamily
-    try:
-        curve, argument = family_curve(mechanism, parameter), "curve"
-        deadline.check("the family's curve")
-        exceptional = exceptional_set(curve, timeout=deadline.remaining())
-    except SpatialLoop:
-        curve, argument = rigid_family(mechanism, parameter), "rigid"
-        deadline.check("the family's conditions")
-        exceptional = rigid_exceptional(curve, timeout=deadline.remaining())
+    curve: FamilyCurve | RigidFamily | FamilyIdeal
+    if mechanism.n_joints != 4 and mechanism.closure.type == "rigid":
+        curve, argument = family_ideal(mechanism, parameter), "mobility"
+        deadline.check("the family's loop equations")
+        exceptional = mobility_exceptional(curve, timeout=deadline.remaining())
+    else:
+        try:
+            curve, argument = family_curve(mechanism, parameter), "curve"
+            deadline.check("the family's curve")
+            exceptional = exceptional_set(curve, timeout=deadline.remaining())
+        except SpatialLoop:
+            curve, argument = rigid_family(mechanism, parameter), "rigid"
+            deadline.check("the family's conditions")
+            exceptional = rigid_exceptional(curve, timeout=deadline.remaining())
     every = [r for f in exceptional.factors for r in real_roots(f)]
     lo, hi = (end_number(curve.coordinate(v), every) for v in (low, high))
     roots = _roots_between(every, lo, hi)
@@ -324,8 +349,10 @@ def special_values(mechanism: Mechanism, parameter: str, low: sp.Expr, high: sp.
     if pieces and pieces[-1][1] is hi:
         last = replace(intervals[-1], high=str(high), high_decimal=float(sp.N(high, 20)))
         intervals = (*intervals[:-1], last)
-    certified = all(v.member.certified for v in values) and all(
-        i.member.certified and i.consistent for i in intervals
+    certified = (
+        argument != "mobility"  # it proves where mobility is gained, not the rest
+        and all(v.member.certified for v in values)
+        and all(i.member.certified and i.consistent for i in intervals)
     )
     fixed = tuple((k, str(v)) for k, v in mechanism.parameters.items() if k != parameter)
     return FamilyValues(
@@ -394,7 +421,9 @@ def analyse_member(mechanism: Mechanism, values: dict, deadline: Deadline) -> Me
 
 def _consistent(member: Member, argument: str) -> bool:
     """The answer the argument allows: a smooth, absolutely irreducible curve (one 1-DOF
-    mode or none), or a rigid member (no mode)."""
+    mode or none), or a rigid member (no mode); the mobility argument allows any."""
+    if argument == "mobility":
+        return True
     return (
         member.dofs in (((),) if argument == "rigid" else ((), (1,)))
         and (member.isolated == 0 or argument == "rigid")

@@ -31,8 +31,9 @@ def family_values_text(result: FamilyValues) -> str:
     lines += ["", "Proof: " + result.proof()]
     routes = sorted({v.member.route for v in result.values}
                     | {i.member.route for i in result.intervals})  # fmt: skip
+    why = "only where mobility is gained is proved; " if result.argument == "mobility" else ""
     lines.append(
-        f"Certified: {'yes' if result.certified else 'no'} (routes: {', '.join(routes)}); "
+        f"Certified: {'yes' if result.certified else 'no'} ({why}routes: {', '.join(routes)}); "
         f"{len(result.values)} exceptional values and {len(result.intervals)} intervals "
         f"analysed in {result.seconds:.1f} s"
     )
