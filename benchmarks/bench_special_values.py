@@ -30,6 +30,7 @@ FAMILIES = (
     ROOT / "docs" / "examples" / "four-bar-family.toml",
     ROOT / "docs" / "examples" / "four-bar-two-links.toml",
     ROOT / "docs" / "examples" / "bennett-family.toml",
+    ROOT / "docs" / "examples" / "sarrus-family.toml",
     *sorted((ROOT / "benchmarks" / "families").glob("*.toml")),
 )
 
