@@ -63,3 +63,15 @@ def test_elliptic_trammel():
         assert d1**2 + d4**2 == pytest.approx(4.0, abs=1e-9)
         assert math.cos(theta2 + theta3) == pytest.approx(0.0, abs=1e-9)
         assert math.sin(theta2 + theta3) == pytest.approx(1.0, abs=1e-9)
+
+
+def test_slider_crank_paths_run_along_both_circuits():
+    # two assembly circuits (r + e < l): one path each, the slider on either side of the
+    # crank pivot (d4 > 0 on one, d4 < 0 on the other)
+    from loopmodes.analysis.analyze import analyze
+
+    analysis = analyze(loopmodes.load("slider-crank-offset"), timeout=120)
+    paths = [p for p in analysis.paths.modes if p.modes == (1,)]
+    assert len(paths) == 2
+    signs = sorted({int(np.sign(np.median(p.theta[:, 3]))) for p in paths})
+    assert signs == [-1, 1]

@@ -500,9 +500,10 @@ def _trace_modes(mechanism, curves, starts, deadline) -> dict[int, list[Configur
         mask = starts[m.id][2]
         path = _mode_path(mechanism, m, theta, closed, mask, weights)
         out[m.id] = [path]
-        # samples of the mode on no traced circuit: another real circuit
-        for sample in m.samples[1:]:
-            s = np.array(sample.theta)
+        # samples (and traced branches) of the mode on no traced circuit: another circuit
+        others = [np.array(sample.theta) for sample in m.samples]
+        others += [np.array(b.points[0]) for b in m.branches if len(b.points)]
+        for s in others:
             if all(_nearest(p.theta, s, mechanism, weights)[1] > _NEAR for p in out[m.id]):
                 extra = _continue(
                     mechanism,
