@@ -310,7 +310,7 @@ def frame_images(
         every,
         side,
         side - legend,
-        elev=style.elev if style.elev is not None else view_elevation(mech),
+        elev=style.elev if style.elev is not None else view_elevation(mech, path.theta[0]),
         azim=style.azim,
         margin=0.06,
     )

@@ -38,7 +38,7 @@ class StillStyle:
         Pixels.
     elev, azim : float
         Camera angles, degrees (matplotlib's convention; Z_0 up); ``elev`` None: chosen
-        for the mechanism (`view_elevation`).
+        for the configuration shown (`view_elevation`).
     supersample : int
         Samples per pixel along each axis.
     labels, legend, triad : bool
@@ -92,7 +92,7 @@ def still(
     top = 6 + (20 if title else 0) + 16 * len(values) + 4
     bottom = 30 if style.legend else 8
     if camera is None:
-        elev = style.elev if style.elev is not None else view_elevation(mech)
+        elev = style.elev if style.elev is not None else view_elevation(mech, theta)
         inner = OrthoCamera.fit(
             scene.vertices(theta),
             style.width,
@@ -127,16 +127,28 @@ def still(
 SPATIAL_ELEVATION = 22.0
 """Camera elevation of pictures, degrees: a three-quarter view."""
 PLANAR_ELEVATION = 55.0
-"""Camera elevation for a loop whose joint axes are all parallel (a planar loop): seen
-more from above, its links show close to their true lengths (at 22 degrees the longest
-link of a four-bar could look the shortest)."""
+"""Camera elevation for a configuration whose joints lie in a roughly horizontal plane (a
+planar loop, a slider-crank, a folded RRRRS): seen more from above, its links show close
+to their true lengths (at 22 degrees the longest link of a four-bar could look the
+shortest, and a slider line could point at the viewer)."""
+FLAT = 0.02
+"""Joints lie in a plane when the smallest spread of their positions is below this share
+of the largest."""
 
 
-def view_elevation(mechanism: Mechanism) -> float:
-    """The camera elevation for pictures of a mechanism (degrees): `PLANAR_ELEVATION` when
-    every twist is 0 or pi (all joint axes parallel to Z_0), else `SPATIAL_ELEVATION`."""
-    planar = np.abs(np.asarray(mechanism.dh.sin_alpha, dtype=float)).max() < 1e-9
-    return PLANAR_ELEVATION if planar else SPATIAL_ELEVATION
+def view_elevation(mechanism: Mechanism, theta) -> float:
+    """The camera elevation for a picture of a configuration (degrees):
+    `PLANAR_ELEVATION` when the joints (and S) lie in one plane whose normal is within 45
+    degrees of Z_0, else `SPATIAL_ELEVATION`."""
+    points = np.array([p for _, p in joint_label_points(mechanism, np.asarray(theta, dtype=float))])
+    if len(points) < 3:
+        return SPATIAL_ELEVATION
+    _, spread, axes = np.linalg.svd(points - points.mean(axis=0))
+    flat = spread[-1] <= FLAT * spread[0] if len(spread) == 3 else True
+    normal = axes[-1] if len(spread) == 3 else None
+    if flat and (normal is None or abs(normal[2]) >= np.sqrt(0.5)):
+        return PLANAR_ELEVATION
+    return SPATIAL_ELEVATION
 
 
 AZIMUTHS = (-30.0, -90.0, -120.0, -150.0, 30.0, 60.0, 120.0, 150.0)

@@ -102,7 +102,7 @@ def viewer_data(
     entries = viewer_entries(analysis)
     if not entries:
         raise ValueError("the viewer needs at least one path (the analysis has none)")
-    elev = view_elevation(mech) if elev is None else elev
+    elev = view_elevation(mech, entries[0]["path"].theta[0]) if elev is None else elev
     dh = mech.dh
     every = np.vstack([p.theta for p in analysis.paths.all()])
     extent = SolidExtent.of(mech, every)
