@@ -121,10 +121,15 @@ class SolidExtent:
     travel : mapping of int to (float, float)
         Range of d_i of each prismatic joint i (1-based) shown, length units: its rail
         covers it. Joints not given: 0 to twice the typical length.
+    crowded : bool
+        True when a joint of a configuration shown comes onto the Z_0 axis below joint 1,
+        where the ground post stands (it then stands beside, so that it does not run
+        through that joint).
     """
 
     floor: float | None = None
     travel: Mapping[int, tuple[float, float]] = field(default_factory=dict)
+    crowded: bool = False
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "travel", MappingProxyType(dict(self.travel)))
@@ -146,7 +151,11 @@ class SolidExtent:
             for i in range(dh.n)
             if not dh.revolute[i]
         }
-        return cls(floor=lowest, travel=travel)
+        near = 0.1 * solid_scale(mechanism)
+        moving = points[:, 1:-1, :] if dh.closure.type == "rigid" else points[:, 1:, :]
+        crowded = bool(np.any((np.linalg.norm(moving[..., :2], axis=-1) < near)
+                              & (moving[..., 2] < -near)))  # fmt: skip
+        return cls(floor=lowest, travel=travel, crowded=crowded)
 
 
 # ----- primitives ----------------------------------------------------------------------
@@ -411,7 +420,7 @@ def solid_parts(
     spherical = dh.closure.type == "spherical"
     anchor = joint_anchor(mechanism)
     parts = [_ground(dh.center if spherical else None, style, scale, extent.floor, anchor,
-                     beside=not dh.revolute[0])]  # fmt: skip
+                     beside=not dh.revolute[0] or extent.crowded)]  # fmt: skip
     h = style.joint_half_length * scale
     for i in range(1, n + 1):
         if dh.revolute[i - 1]:
