@@ -56,8 +56,9 @@ def mode_color(mode_id: int) -> tuple[int, int, int]:
 BRANCH_TONES = ("#000000", "#666666")
 """Neutral tones of QME branches: black and dark grey, unlike every mode colour."""
 
-BRANCH_DASHES = ((), (7.0, 3.5), (8.0, 2.5, 2.0, 2.5), (14.0, 4.0))
-"""Dash patterns of QME branches (on, off, ... in points; empty: solid)."""
+BRANCH_DASHES = ((), (7.0, 3.5), (8.0, 2.5, 2.0, 2.5), (1.5, 2.5))
+"""Dash patterns of QME branches (on, off, ... in points; empty: solid): each shows within
+a legend swatch (a long dash of 14 did not, and read as solid)."""
 
 
 def branch_style(index: int) -> tuple[str, tuple[float, ...]]:
