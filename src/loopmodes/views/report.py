@@ -567,13 +567,15 @@ def _qme_section(doc, analysis, figures) -> None:
     doc.heading(3, f"Branches of θ2(θ1): {len(branches)} branches")
     doc.paragraph(
         f"Grid of {qme.branches.grid} nodes on the θ1 circle; ends refined by bisection. "
-        "θ1 is continuous along a branch (it may pass 180°). Mode: the motion mode the "
+        "θ1 and θ2 are continuous along a branch (they may pass 180°). Mode: the motion mode the "
         "branch lies on."
     )
     on = analysis.paths.branch_modes or ((),) * len(branches)
     rows = [["#", "mode", "θ1 range (deg)", "θ2 range (deg)", "start", "stop", "samples"]]
     for k, (b, modes) in enumerate(zip(branches, on, strict=False), start=1):
-        t1, t2 = np.degrees(b.theta[:, 0]), np.degrees(b.theta[:, 1])
+        # both continuous along the branch (a branch passing 180 deg reads [60, 180.2],
+        # not [-180, 180])
+        t1, t2 = np.degrees(b.theta[:, 0]), np.degrees(np.unwrap(b.theta[:, 1]))
         rows.append(
             [
                 str(k),
