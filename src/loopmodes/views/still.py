@@ -151,8 +151,9 @@ def view_elevation(mechanism: Mechanism, theta) -> float:
     return SPATIAL_ELEVATION
 
 
-AZIMUTHS = (-30.0, -90.0, -120.0, -150.0, 30.0, 60.0, 120.0, 150.0)
-"""Other camera azimuths a picture may use instead of its style's (degrees)."""
+AZIMUTHS = (-30.0, -120.0, -150.0, 30.0, 60.0, 120.0, 150.0)
+"""Other camera azimuths a picture may use instead of its style's (degrees); none looks
+along a base axis (at -90 the axes triad's Y lay on its Z)."""
 CLEARER = 1.25
 """Another azimuth is used only if it keeps the joints this much farther apart."""
 
