@@ -161,14 +161,17 @@ CLEARER = 1.25
 def view_azimuth(mechanism: Mechanism, theta: np.ndarray, elev: float, preferred: float) -> float:
     """The camera azimuth (degrees) at which the joints of one configuration lie farthest
     apart on the image, from ``preferred`` and `AZIMUTHS`: the smallest distance between
-    two joints' projections, and between a joint and the ground post (the base frame's Z
-    axis below joint 1), relative to the picture's extent. ``preferred`` wins unless
+    two joints' projections, and between a joint and a ground post (below joint 1, and
+    below S with a spherical closure), relative to the picture's extent. ``preferred`` wins unless
     another azimuth is `CLEARER` (so that joints do not sit on one another or on the
     post, e.g. an RRRRS whose joint 4 is drawn on joint 1's post)."""
     points = np.array([p for _, p in joint_label_points(mechanism, theta)], dtype=float)
     if len(points) < 2:
         return preferred
     low = float(points[:, 2].min()) - 0.3 * float(np.ptp(points, axis=0).max())
+    posts = [np.zeros(3)]
+    if mechanism.dh.closure.type == "spherical":
+        posts.append(np.asarray(mechanism.dh.center, dtype=float))
 
     def clearance(azim: float) -> float:
         camera = OrthoCamera(elev, azim, np.zeros(3), 1.0, 0, 0)
@@ -176,13 +179,14 @@ def view_azimuth(mechanism: Mechanism, theta: np.ndarray, elev: float, preferred
         extent = max(float(np.ptp(pixels, axis=0).max()), 1e-12)
         gaps = [np.linalg.norm(pixels[i] - pixels[j]) for i in range(len(pixels))
                 for j in range(i + 1, len(pixels))]  # fmt: skip
-        top, foot = camera.project(np.array([[0.0, 0.0, 0.0], [0.0, 0.0, low]]))[0]
-        axis = foot - top
-        for k, p in enumerate(pixels):
-            if k == 0 or np.linalg.norm(points[k, :2]) < 1e-9 * mechanism.length_scale:
-                continue  # joint 1 stands on the post; joints on the Z axis itself too
-            s = float(np.clip((p - top) @ axis / max(float(axis @ axis), 1e-24), 0.0, 1.0))
-            gaps.append(float(np.linalg.norm(p - (top + s * axis))))
+        for base in posts:  # joint 1's post, and S's with a spherical closure
+            top, foot = camera.project(np.array([base, [base[0], base[1], low]]))[0]
+            axis = foot - top
+            for k, p in enumerate(pixels):
+                if np.linalg.norm(points[k, :2] - base[:2]) < 1e-9 * mechanism.length_scale:
+                    continue  # the post's own joint, and joints on its line itself
+                s = float(np.clip((p - top) @ axis / max(float(axis @ axis), 1e-24), 0.0, 1.0))
+                gaps.append(float(np.linalg.norm(p - (top + s * axis))))
         return min(gaps) / extent
 
     other = max(AZIMUTHS, key=clearance)
