@@ -40,6 +40,7 @@ PRESETS = (
     "bricard-line-symmetric",
     "bricard-orthogonal",
     "spherical-3r-mixed",
+    "rccc",
 )
 LOOPS = pathlib.Path(__file__).parent / "loops"
 
