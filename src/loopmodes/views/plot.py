@@ -333,7 +333,7 @@ def _stacked_key(what: str) -> tuple[tuple, str]:
 
 def _region_parts(grid, i: int, j: int, revolute) -> tuple[np.ndarray, list]:
     """The set a mode of 2 DOF covers in the plane of joints i and j, from the image of
-    its grid's cells (cells across a +-180 deg seam are left out).
+    its grid's cells (a cell across a +-180 deg seam drawn at both edges).
 
     Returns
     -------
@@ -350,19 +350,28 @@ def _region_parts(grid, i: int, j: int, revolute) -> tuple[np.ndarray, list]:
     xs = np.stack([x[c] for c in corners], axis=-1)
     ys = np.stack([y[c] for c in corners], axis=-1)
     keep = np.isfinite(xs).all(axis=-1) & np.isfinite(ys).all(axis=-1)
-    if revolute[i]:
-        keep &= np.ptp(np.nan_to_num(xs), axis=-1) < 180
-    if revolute[j]:
-        keep &= np.ptp(np.nan_to_num(ys), axis=-1) < 180
-    quads = np.stack([xs[keep], ys[keep]], axis=-1)
+    xs, x_crossed = _across_seam(np.nan_to_num(xs), revolute[i])
+    ys, y_crossed = _across_seam(np.nan_to_num(ys), revolute[j])
+    keep &= (np.ptp(xs, axis=-1) < 90) & (np.ptp(ys, axis=-1) < 90)
+    crossed = x_crossed | y_crossed
+    # a cell across a seam is drawn at both edges (the axes clip each copy), a cell
+    # across both seams at all four corners; bands (below) only from cells inside
+    cells = [np.stack([xs[keep & ~crossed], ys[keep & ~crossed]], axis=-1)]
+    for dx in (-360.0, 0.0, 360.0):
+        for dy in (-360.0, 0.0, 360.0):
+            pick = keep & crossed & (x_crossed | (dx == 0)) & (y_crossed | (dy == 0))
+            cells.append(np.stack([xs[pick] + dx, ys[pick] + dy], axis=-1))
+    quads = np.concatenate(cells)
     if not len(quads):
         return quads, []
     x, y = quads[..., 0], quads[..., 1]
     area = 0.5 * np.abs(np.sum(x * np.roll(y, -1, axis=1) - np.roll(x, -1, axis=1) * y, axis=1))
     flat = area < 1.0  # deg^2: the joint is locked or tied to joint i there: a band
+    inside = np.arange(len(quads)) < len(cells[0])  # not a copy across a seam
     # each flat cell as its longer diagonal, ends in order; cells that fall on one another
     # (the joints depend on one driving joint only) drawn once
-    pairs = np.round(np.stack([quads[flat][:, [0, 2]], quads[flat][:, [1, 3]]], axis=1), 6)
+    lines = quads[flat & inside]
+    pairs = np.round(np.stack([lines[:, [0, 2]], lines[:, [1, 3]]], axis=1), 6)
     longer = np.argmax(np.ptp(pairs, axis=2).sum(axis=-1), axis=1)
     diagonals = pairs[np.arange(len(pairs)), longer]
     start, stop = diagonals[:, 0], diagonals[:, 1]
@@ -371,6 +380,15 @@ def _region_parts(grid, i: int, j: int, revolute) -> tuple[np.ndarray, list]:
     diagonals = np.unique(diagonals.reshape(-1, 4), axis=0).reshape(-1, 2, 2)
     bands = list(_seam_copies([(d[:, 0], d[:, 1]) for d in diagonals], revolute[i], revolute[j]))
     return quads[~flat], bands
+
+
+def _across_seam(corners: np.ndarray, revolute: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Cell corners (degrees, shape (..., 4)) moved by whole turns to within 180 degrees of
+    the first corner, and which cells crossed the +-180 deg seam to get there."""
+    if not revolute:
+        return corners, np.zeros(corners.shape[:-1], dtype=bool)
+    moved = corners - 360.0 * np.round((corners - corners[..., :1]) / 360.0)
+    return moved, np.ptp(corners, axis=-1) >= 180
 
 
 def write_figures(analysis, folder: Path) -> dict[str, list[Path]]:
