@@ -57,6 +57,17 @@ class OneParameter:
         return self.coordinates[0].of(value)
 
 
+def u_numerators(quantities) -> list[sp.Poly]:
+    """The numerators, as polynomials in u over Q, of the quantities that depend on u
+    (their zeros are values where a construction divides by zero or lifts with zero)."""
+    out = []
+    for quantity in quantities:
+        numerator = sp.fraction(sp.together(sp.sympify(quantity)))[0]
+        if numerator.has(U):
+            out.append(sp.Poly(numerator, U, domain=sp.QQ))
+    return out
+
+
 class ParameterUnused(NotTreated):
     """The free parameter does not enter the loop's D-H table."""
 

@@ -48,7 +48,7 @@ from loopmodes.analysis.result import (
 )
 from loopmodes.kinematics.forward import loop_residual
 from loopmodes.kinematics.joint_space import wrap_configuration
-from loopmodes.kinematics.tracing import TracedBranch, on_branches, spliced, trace_branch
+from loopmodes.kinematics.tracing import TracedBranch, splice_onto, trace_branch
 from loopmodes.limits import Deadline
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.tolerance import closure_limit
@@ -400,10 +400,7 @@ def mode_runs(
             if deadline.expired():
                 left.append(p[None, :])
                 continue
-            near = [on_branches([b], p[None, :], revolute, 0.1)[0] for b in branches]
-            if any(near):  # on a branch: spliced in, so that its ranges reach the point
-                k = near.index(True)
-                branches[k] = spliced(branches[k], p, revolute)
+            if splice_onto(branches, p, revolute, 0.1):  # its ranges reach the point
                 continue
             branches.append(
                 trace_branch(equations, p, revolute=revolute, deadline=deadline,

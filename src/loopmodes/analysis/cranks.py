@@ -25,7 +25,7 @@ from loopmodes.analysis.local import local_mobility
 from loopmodes.analysis.ranges import joint_ranges
 from loopmodes.analysis.result import JointLimits, SingularConfiguration
 from loopmodes.kinematics.joint_space import configuration_distance, wrap_configuration
-from loopmodes.kinematics.tracing import on_branches, spliced
+from loopmodes.kinematics.tracing import splice_onto
 from loopmodes.limits import Deadline
 from loopmodes.model.mechanism import Mechanism
 
@@ -138,7 +138,7 @@ def joint_limits(
 
 def reach_every_circuit(
     mechanism: Mechanism, values, component, real: RealSampling, deadline: Deadline
-) -> tuple[RealSampling, Meeting | None]:
+) -> tuple[RealSampling, dict[tuple[int, int], Meeting]]:
     """Real points of a 1-DOF component completed to one on every compact real circuit.
 
     The slices of ``real`` hold one joint k at chosen values. On a compact real circuit
@@ -164,8 +164,9 @@ def reach_every_circuit(
     sampling : RealSampling
         ``real`` with the limit positions added, and ``every_circuit`` set, when they were
         found; else ``real`` with the reason in its search text.
-    limits : Meeting or None
-        The limit positions of joint k (to be reused by `joint_limits`), None if not found.
+    limits : dict of (int, int) to Meeting
+        ``{(component index, k): its limit positions}`` (to be reused by `joint_limits`);
+        empty if not found.
     """
     (name,) = real.inputs
     joint = mechanism.variable_names.index(name) + 1
@@ -173,14 +174,14 @@ def reach_every_circuit(
                                 expired=deadline.expired)  # fmt: skip
     missing = f"; limit positions of {name} not found (time), so a circuit may be missed"
     if equations is None:
-        return replace(real, search=real.search + missing), None
+        return replace(real, search=real.search + missing), {}
     found = meeting(component.generators, equations[joint], component.ring, mechanism,
                     pair=(component.index, component.index), deadline=deadline)  # fmt: skip
     if found.dimension is None:
-        return replace(real, search=real.search + missing), None
+        return replace(real, search=real.search + missing), {}
     if found.dimension > 0:
         why = f"; {name} stops along a set of dimension {found.dimension}: a circuit may be missed"
-        return replace(real, search=real.search + why), None
+        return replace(real, search=real.search + why), {}
     points = found.points if found.real is not None else np.zeros((0, mechanism.n_joints))
     residuals = found.real.residuals if found.real is not None else np.zeros(0)
     search = (
@@ -190,7 +191,7 @@ def reach_every_circuit(
     sampling = replace(real, points=np.concatenate([real.points, points]),
                        residuals=np.concatenate([real.residuals, residuals]), search=search,
                        every_circuit=True)  # fmt: skip
-    return sampling, found
+    return sampling, {(component.index, joint): found}
 
 
 def with_limit_positions(mechanism: Mechanism, modes, limits) -> tuple:
@@ -218,10 +219,7 @@ def with_limit_positions(mechanism: Mechanism, modes, limits) -> tuple:
             out.append(mode)
             continue
         for q in positions:
-            near = [on_branches([b], q[None, :], revolute, 0.1)[0] for b in branches]
-            if any(near):
-                k = near.index(True)
-                branches[k] = spliced(branches[k], q, revolute)
+            splice_onto(branches, q, revolute, 0.1)
         runs = [b.points for b in branches] + [q[None, :] for q in positions]
         ranges = joint_ranges(runs, mechanism.variable_names, revolute, mode.locked)
         out.append(replace(mode, branches=tuple(branches), ranges=ranges))

@@ -246,10 +246,7 @@ def _assemble(mechanism: Mechanism, ideal, found: Components, notes: list, timin
             reals[c.index], solved = reach_every_circuit(
                 mechanism, ideal.values if ideal is not None else None, c, reals[c.index], share
             )
-            if solved is not None:
-                limits_solved[
-                    (c.index, mechanism.variable_names.index(reals[c.index].inputs[0]) + 1)
-                ] = solved
+            limits_solved.update(solved)
     numeric, hits, smallest = _closure_search(mechanism, _NUMERIC_STARTS, seed)
     notes += _numeric_real_points(mechanism, components, reals, numeric)
     components, rigid = _rigid_points(mechanism, ideal, found, components, reals, numeric,

@@ -249,6 +249,22 @@ def on_branches(branches, theta: np.ndarray, revolute: np.ndarray, distance: flo
     return near
 
 
+def splice_onto(branches: list, theta: np.ndarray, revolute: np.ndarray, distance: float) -> bool:
+    """Splice a configuration into the first of ``branches`` it lies within ``distance``
+    of (`on_branches`, `spliced`; the list is changed in place).
+
+    Returns
+    -------
+    bool
+        False when it lies on none of them (nothing changed).
+    """
+    for k, branch in enumerate(branches):
+        if on_branches([branch], theta[None, :], revolute, distance)[0]:
+            branches[k] = spliced(branch, theta, revolute)
+            return True
+    return False
+
+
 def spliced(branch: TracedBranch, theta: np.ndarray, revolute: np.ndarray) -> TracedBranch:
     """The branch with one configuration on it inserted beside its nearest point (on the
     side of the nearer neighbour), its angles shifted by whole turns to run on continuously:

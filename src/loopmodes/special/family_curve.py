@@ -204,13 +204,8 @@ def cut_matrix(cos_sin, lengths, k: int) -> tuple[sp.Matrix, tuple[int, int]]:
     k1 = k % 4 + 1
     i, j = k1 % 4 + 1, (k1 + 1) % 4 + 1
     m = [_transform(cos_sin, lengths, q) for q in range(4)]
-    e = (
-        rigid_inverse(m[j - 1])
-        * _rz_inverse_half(Y)
-        * rigid_inverse(m[i - 1])
-        * _rz_inverse_half(X)
-    )
-    return e * rigid_inverse(m[k1 - 1]), (i, j)
+    e = _inverse(m[j - 1]) * _rz_inverse_half(Y) * _inverse(m[i - 1]) * _rz_inverse_half(X)
+    return e * _inverse(m[k1 - 1]), (i, j)
 
 
 def cut_joint(cos_sin, lengths, geometry: str, symbols) -> int:
@@ -234,7 +229,7 @@ def _transform(cos_sin, lengths, index: int) -> sp.Matrix:
     return sp.Matrix([[1, 0, 0, a], [0, c, -s, 0], [0, s, c, d], [0, 0, 0, 1]])
 
 
-def rigid_inverse(m: sp.Matrix) -> sp.Matrix:
+def _inverse(m: sp.Matrix) -> sp.Matrix:
     """Inverse of a rigid transform (times the scale of its last entry):
     ``[R^T, -R^T p; 0, m_44]``."""
     r, t = m[:3, :3], m[:3, 3]

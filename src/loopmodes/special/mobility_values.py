@@ -28,12 +28,12 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from loopmodes.algebra.parametric import NotTreated, OneParameter, U, family_data
+from loopmodes.algebra.parametric import NotTreated, OneParameter, U, family_data, u_numerators
 from loopmodes.algebra.parse import parse_polynomial
 from loopmodes.algebra.singular import SingularFailed, run_singular
+from loopmodes.kinematics.chain import dh_inverse, dh_matrix, product
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.special.candidates import Exceptional, irreducible_factors
-from loopmodes.special.family_curve import rigid_inverse
 
 _BEGIN, _END = "@@BEGIN", "@@END"
 
@@ -90,33 +90,23 @@ def family_ideal(mechanism: Mechanism, parameter: str) -> FamilyIdeal:
     data = family_data(mechanism, parameter)
     n = mechanism.n_joints
     cs = [(sp.Symbol(f"c{i}"), sp.Symbol(f"s{i}")) for i in range(1, n + 1)]
-    rows = zip(cs, data.cos_sin, data.lengths, strict=True)
-    forward = [_transform(c, s, cos_sin, length) for (c, s), cos_sin, length in rows]
+    rows = [(c, s, p, q, a, d) for (c, s), (p, q), (a, d)
+            in zip(cs, data.cos_sin, data.lengths, strict=True)]  # fmt: skip
+    # split as the loop ideal is (`loopmodes.algebra.polynomials.loop_ideal`)
     k = n // 2
-    left = sp.eye(4)
-    for t in forward[:k]:
-        left = left * t
-    right = sp.eye(4)
-    for t in reversed(forward[k:]):
-        right = right * rigid_inverse(t)
+    inverse_left = product([dh_inverse(*row) for row in rows[:k]][::-1])
+    right = product([dh_matrix(*row) for row in rows[k:]])
     variables = tuple(name for pair in cs for name in map(str, pair))
     symbols = [s for pair in cs for s in pair] + [U]
-    generators, exceptional = [], []
-    for r in range(3):
-        for col in range(4):
-            numerator, denominator = sp.fraction(
-                sp.together(sp.expand(left[r, col] - right[r, col]))
-            )
-            if denominator.has(U):
-                exceptional.append(sp.Poly(denominator, U, domain=sp.QQ))
-            text = _integer_text(sp.expand(numerator), symbols)
-            if text != "0":
-                generators.append(text)
+    generators, denominators = [], []
+    for equation in mechanism.closure.equations(inverse_left, right):
+        numerator, denominator = sp.fraction(sp.together(sp.expand(equation)))
+        denominators.append(denominator)
+        text = _integer_text(sp.expand(numerator), symbols)
+        if text != "0":
+            generators.append(text)
     generators += [f"c{i}^2+s{i}^2-1" for i in range(1, n + 1)]
-    for quantity in data.denominators:
-        numerator = sp.fraction(sp.together(sp.sympify(quantity)))[0]
-        if numerator.has(U):
-            exceptional.append(sp.Poly(numerator, U, domain=sp.QQ))
+    exceptional = u_numerators([*denominators, *data.denominators])
     return FamilyIdeal(data.coordinates, variables, tuple(generators), tuple(exceptional),
                        f"{n}-joint loop of revolute joints, rigid closure")  # fmt: skip
 
@@ -133,14 +123,6 @@ def mobility_exceptional(family: FamilyIdeal, *, timeout: float, cancel=None) ->
     run = run_singular(_script(family), timeout=timeout, cancel=cancel)
     vertical = _read(run.output)
     return Exceptional(factors=irreducible_factors([*vertical, *family.exceptional]), singular=())
-
-
-def _transform(c, s, cos_sin, length) -> sp.Matrix:
-    """``Rz(theta) Tz(d) Tx(a) Rx(alpha)`` with ``(c, s)`` of theta."""
-    p, q = cos_sin
-    a, d = length
-    return sp.Matrix([[c, -s * p, s * q, a * c], [s, c * p, -c * q, a * s],
-                      [0, q, p, d], [0, 0, 0, 1]])  # fmt: skip
 
 
 def _integer_text(expr: sp.Expr, symbols) -> str:

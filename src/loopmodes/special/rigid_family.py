@@ -48,6 +48,7 @@ from loopmodes.algebra.parametric import (
     X,
     Y,
     family_data,
+    u_numerators,
 )
 from loopmodes.algebra.parse import parse_polynomial
 from loopmodes.algebra.singular import SingularFailed, run_singular
@@ -123,7 +124,7 @@ def rigid_family(mechanism: Mechanism, parameter: str) -> RigidFamily:
     scale = (1 + X**2) * (1 + Y**2)
     raw = (e[2, 2] - cos_k * scale, e[2, 3] - d * scale, a * e[1, 2] + sin_k * e[0, 3],
            a * e[0, 2] - sin_k * e[1, 3])  # fmt: skip
-    conditions, exceptional = [], []
+    conditions, denominators = [], []
     for expr in raw:
         numerator, denominator = sp.fraction(sp.together(sp.expand(expr)))
         try:
@@ -134,12 +135,8 @@ def rigid_family(mechanism: Mechanism, parameter: str) -> RigidFamily:
                              ) from None  # fmt: skip
         if not poly.is_zero:
             conditions.append(poly)
-        if denominator.has(U):
-            exceptional.append(sp.Poly(denominator, U, domain=sp.QQ))
-    for quantity in (sin_k, *data.denominators):
-        numerator = sp.fraction(sp.together(sp.sympify(quantity)))[0]
-        if numerator.has(U):
-            exceptional.append(sp.Poly(numerator, U, domain=sp.QQ))
+        denominators.append(denominator)
+    exceptional = u_numerators([*denominators, sin_k, *data.denominators])
     return RigidFamily(data.coordinates, tuple(conditions), kept, k, tuple(exceptional))
 
 

@@ -205,38 +205,7 @@ class FamilyValues:
     def proof(self) -> str:
         """What the lists prove and how, in a few sentences."""
         unchanged = [v.member.value for v in self.values if not v.changes]
-        if self.argument == "mobility":
-            lines = [
-                f"The family's loop equations, with the family coordinate as one more "
-                f"variable ({self.curve}), define one variety; Singular's minAssGTZ over Q "
-                "gives its components. The values listed include every root of "
-                + ", ".join(self.exceptional or ("(none)",))
-                + " in the interval: the values over which a component lies alone (a mode "
-                "or an assembly that no other member has), and where the construction "
-                "changes. Every other component exists for all but finitely many values, "
-                "with fibres of one dimension less than itself, so no member gains "
-                "mobility anywhere else.",
-                "NOT proved: that nothing else changes between the values listed (modes "
-                "that split or join, circuits, transitions inside the components that "
-                "exist for every value); each interval was checked at one member only.",
-            ]
-        elif self.argument == "rigid":
-            lines = [
-                f"The family's configuration sets are the common zeros W of four conditions "
-                f"({self.curve}).",
-                "Outside the real roots of "
-                + ", ".join(self.exceptional or ("(none)",))
-                + " (the values over which a minimal prime of W lies, where a prime "
-                "dominating the parameter is singular or tangent to a member, or two "
-                "primes meet, on each of the charts "
-                + ", ".join(CHARTS)
-                + " of P1 x P1, computed by Singular's minAssGTZ and eliminate, and where "
-                "the construction changes), W is a disjoint union of smooth curves, each a "
-                "local graph over the parameter: every member is rigid, with the same "
-                "number of real assemblies between consecutive roots.",
-            ]
-        else:
-            lines = self._curve_argument()
+        lines = self._argument()
         lines.append(
             "Each root in the interval was analysed exactly at its own value, and each "
             "interval at one rational member, by the exact core"
@@ -261,7 +230,38 @@ class FamilyValues:
             )
         return " ".join(lines)
 
-    def _curve_argument(self) -> list[str]:
+    def _argument(self) -> list[str]:
+        """The sentences of the argument that proves the list (`argument`)."""
+        if self.argument == "mobility":
+            return [
+                f"The family's loop equations, with the family coordinate as one more "
+                f"variable ({self.curve}), define one variety; Singular's minAssGTZ over Q "
+                "gives its components. The values listed include every root of "
+                + ", ".join(self.exceptional or ("(none)",))
+                + " in the interval: the values over which a component lies alone (a mode "
+                "or an assembly that no other member has), and where the construction "
+                "changes. Every other component exists for all but finitely many values, "
+                "with fibres of one dimension less than itself, so no member gains "
+                "mobility anywhere else.",
+                "NOT proved: that nothing else changes between the values listed (modes "
+                "that split or join, circuits, transitions inside the components that "
+                "exist for every value); each interval was checked at one member only.",
+            ]
+        if self.argument == "rigid":
+            return [
+                f"The family's configuration sets are the common zeros W of four conditions "
+                f"({self.curve}).",
+                "Outside the real roots of "
+                + ", ".join(self.exceptional or ("(none)",))
+                + " (the values over which a minimal prime of W lies, where a prime "
+                "dominating the parameter is singular or tangent to a member, or two "
+                "primes meet, on each of the charts "
+                + ", ".join(CHARTS)
+                + " of P1 x P1, computed by Singular's minAssGTZ and eliminate, and where "
+                "the construction changes), W is a disjoint union of smooth curves, each a "
+                "local graph over the parameter: every member is rigid, with the same "
+                "number of real assemblies between consecutive roots.",
+            ]
         return [
             f"The family's configuration curves are one polynomial G ({self.curve}).",
             "Outside the real roots of "

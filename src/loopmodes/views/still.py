@@ -143,10 +143,8 @@ def view_elevation(mechanism: Mechanism, theta) -> float:
     points = np.array([p for _, p in joint_label_points(mechanism, np.asarray(theta, dtype=float))])
     if len(points) < 3:
         return SPATIAL_ELEVATION
-    _, spread, axes = np.linalg.svd(points - points.mean(axis=0))
-    flat = spread[-1] <= FLAT * spread[0] if len(spread) == 3 else True
-    normal = axes[-1] if len(spread) == 3 else None
-    if flat and (normal is None or abs(normal[2]) >= np.sqrt(0.5)):
+    _, spread, axes = np.linalg.svd(points - points.mean(axis=0))  # three of each
+    if spread[2] <= FLAT * spread[0] and abs(axes[2][2]) >= np.sqrt(0.5):
         return PLANAR_ELEVATION
     return SPATIAL_ELEVATION
 
