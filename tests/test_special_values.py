@@ -20,6 +20,7 @@ from pathlib import Path
 
 import pytest
 import sympy as sp
+from numpy.linalg import norm as np_norm
 
 from loopmodes.algebra.parametric import NotTreated, U
 from loopmodes.limits import Deadline
@@ -29,6 +30,7 @@ from loopmodes.special.family_curve import family_curve
 from loopmodes.special.roots import compare, number, rational_between, real_roots
 from loopmodes.special.special_values import family_special_values, special_values
 from loopmodes.special.text import family_values_text
+from loopmodes.sweep.family import load_family
 
 
 def _four_bar(links, free: str = "x", angle_unit: str = "rad", spherical: bool = False,
@@ -223,15 +225,40 @@ def test_sarrus_family_gains_its_folded_mode_only_at_equal_links():
     assert "NOT proved" in found.proof()
 
 
-def test_rrrrs_families_are_refused_with_the_reason():
-    rrrrs = parse_mechanism(
-        'name = "r"\nangle_unit = "rad"\n[parameters]\nt = 1\n'
-        + '[[joints]]\nalpha = "t"\na = 1\nd = 0\n'
-        + '[[joints]]\nalpha = "pi/3"\na = 2\nd = 1\n' * 3
-        + '[closure]\ntype = "spherical"\ncenter = [1, 2, 3]\n'
-    )
+def _end_point(thetas, rows):
+    """O_4 of a D-H chain, T_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i) (own product)."""
+    import numpy as np
+
+    pose = np.eye(4)
+    for theta, (alpha, a, d) in zip(thetas, rows, strict=True):
+        c, s, ca, sa = math.cos(theta), math.sin(theta), math.cos(alpha), math.sin(alpha)
+        pose = pose @ np.array([[c, -s * ca, s * sa, a * c], [s, c * ca, -c * sa, a * s],
+                                [0, sa, ca, d], [0, 0, 0, 1]])  # fmt: skip
+    return pose[:3, 3]
+
+
+def test_perpendicular_rrrrs_gains_its_2dof_mode_only_at_a_right_twist():
+    # the issue's check: the perpendicular RRRRS (Table 1) over alpha_3 is kinematotropic
+    # only at alpha_3 = pi/2, where theta1 = theta4 = pi/4 leave theta2, theta3 free
+    path = Path(__file__).resolve().parent.parent / "docs" / "examples" / "rrrrs-twist-family.toml"
+    found = family_special_values(path, deadline=Deadline.after(240))
+    assert found.argument == "mobility" and found.generic_dof == 1 and not found.certified
+    assert [v.member.value for v in found.special] == ["pi/2"]
+    assert max(found.special[0].member.dofs) == 2
+    assert found.intervals and all(max(i.member.dofs) == 1 and i.consistent
+                                   for i in found.intervals)  # fmt: skip
+    # the 2-DOF family closes the loop (own D-H product) at pi/2 and not at 2 atan(2/3)
+    h = 1 / math.sqrt(2)
+    for twist, closes in ((math.pi / 2, True), (2 * math.atan(2 / 3), False)):
+        rows = [(-math.pi / 2, h, 0), (math.pi / 2, 0, -h), (twist, h, h), (math.pi / 2, -1, 0)]
+        gaps = [
+            float(np_norm(_end_point([math.pi / 4, t2, t3, math.pi / 4], rows) - (1, 0, 0)))
+            for t2, t3 in ((0.3, 1.1), (-2.0, 0.4), (2.5, -1.7))
+        ]
+        assert (max(gaps) < 1e-12) == closes
+    # the curve route itself still says which loops it treats
     with pytest.raises(NotTreated, match="spherical closure"):
-        family_curve(rrrrs, "t")
+        family_curve(load_family(path).mechanism, "b")
 
 
 def test_four_bar_family_over_a_number_field():

@@ -997,8 +997,9 @@ def _add_family_command(sub) -> None:
             "circuits, transitions, isolated and singular configurations) changes, the "
             "signature at each and on each interval between them, with a proof. With two "
             "free parameters: the special curves in their plane and the signature of every "
-            "region between them. Treated: planar and spherical four-bar families over "
-            "lengths or twists."
+            "region between them. Treated: four-joint families (planar, spherical, "
+            "spatial) over lengths or twists, certified; families of 3 to 7 revolute "
+            "joints with a rigid or spherical closure, where they gain mobility."
         ),
     )
     _timeout_argument(p)

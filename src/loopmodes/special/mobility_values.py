@@ -1,33 +1,48 @@
-"""Where a family of loops gains a motion it has nowhere else, exactly (any number of joints).
+"""Where a family of loops gains mobility, exactly (any number of revolute joints).
 
 With the family coordinate u (the free length itself, or tan(alpha/2) for a free twist) as
 one more variable, the loop equations of every member together define one variety W in
 (c_1, s_1, ..., c_n, s_n, u); a member's configuration set is the fibre of W over its
-value. Singular's ``minAssGTZ`` over Q gives W's irreducible components P:
+value. (Fixed values in a number field Q(w) enter with w as one more variable and its
+minimal polynomial: W is then the union of the conjugate families, and what follows finds
+the special values of all of them, a superset.)
 
-- a component with ``P ∩ Q[u] != 0`` lies over the roots of that polynomial only: a mode
-  (or an assembly) that those members have and no other member has, e.g. the folded
-  2-DOF mode of a Sarrus linkage with equal links;
-- a component with ``P ∩ Q[u] = 0`` exists for all but finitely many values, and its
-  fibre over any value is of pure dimension ``dim P - 1`` (a proper hypersurface section
-  of an irreducible variety): it can never give a member a mode of more DOF.
+W's components either dominate the u-line or lie over single values ("vertical"). Let d
+be the generic DOF, the largest fibre dimension of the dominant components. For a set S
+of joints, let J_S be W's elimination ideal onto (c_S, s_S, u) (Singular's ``eliminate``
+over Q, exact) and call S *filled* when J_S is only the circles ``c^2 + s^2 = 1`` of S
+(the projection of W onto the joints S and u is dense):
 
-So the roots of the first kind are exactly the values at which a member has a component
-that the members around it do not have (a gain of mobility, a kinematotropic member).
+- a dominant component of dimension d + 1 fills some S of size d, and none fills a set of
+  size d + 1 (its image would have dimension d + 2); so d is the largest size of a filled
+  set, found level by level;
+- for |S| = d + 1 a dominant component's fibres have dimension at most d, so the torus
+  T^S x {u0} lies in V(J_S) only through vertical components: it does exactly when every
+  generator of J_S, reduced modulo the circles, has all its coefficients (polynomials in
+  u) vanish at u0, i.e. at the roots of their gcd;
+- a vertical component of dimension m > d projects densely onto some m joints, hence onto
+  every d + 1 of them.
 
-What this does *not* prove: that nothing else changes between those values. Inside the
-components that exist for every value, modes can split or join (a four-bar's parallelogram
-value) and circuits or transitions change, at values this argument does not locate; the
-members between the values are analysed at one rational member per interval only. The
-answer is therefore never called certified (`loopmodes.special.special_values`).
+So the roots of those gcds, over all sets of d + 1 joints, are exactly the values at which
+a member has a mode of more than d DOF: a gain of mobility (a kinematotropic member, e.g.
+the folded 2-DOF mode of a Sarrus linkage with equal links, the 2-DOF mode of the
+perpendicular RRRRS at alpha_3 = pi/2). No primary decomposition is needed.
+
+What this does *not* prove: that nothing else changes between those values. Modes of at
+most d DOF that only some members have, modes that split or join (a four-bar's
+parallelogram value), circuits and transitions change at values this argument does not
+locate; the members between the values are analysed at one rational member per interval
+only. The answer is therefore never called certified (`loopmodes.special.special_values`).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import itertools
+from dataclasses import dataclass, replace
 
 import sympy as sp
 
+from loopmodes.algebra.fields import PARAMETER
 from loopmodes.algebra.parametric import NotTreated, OneParameter, U, family_data, u_numerators
 from loopmodes.algebra.parse import parse_polynomial
 from loopmodes.algebra.singular import SingularFailed, run_singular
@@ -36,6 +51,10 @@ from loopmodes.model.mechanism import Mechanism
 from loopmodes.special.candidates import Exceptional, irreducible_factors
 
 _BEGIN, _END = "@@BEGIN", "@@END"
+_W = sp.Symbol(PARAMETER)
+"""The primitive element of the fixed values' number field, as one more variable (its
+minimal polynomial among the generators: the variety is then the union of the conjugate
+families, and its vertical components lie over the special values of all of them)."""
 
 
 @dataclass(frozen=True)
@@ -48,6 +67,9 @@ class FamilyIdeal(OneParameter):
         The free parameter and its coordinate u.
     variables : tuple of str
         The loop variables ``c1, s1, ..., cn, sn`` (then u).
+    minpoly : str
+        The minimal polynomial of w (Singular text) when the fixed values lie in a number
+        field Q(w) (it is then among the generators, w among the variables), else "".
     generators : tuple of str
         Singular text over Q in ``variables`` and u, integer coefficients.
     exceptional : tuple of sympy.Poly
@@ -62,6 +84,12 @@ class FamilyIdeal(OneParameter):
     generators: tuple[str, ...]
     exceptional: tuple[sp.Poly, ...]
     geometry: str
+    minpoly: str = ""
+
+    @property
+    def extra(self) -> tuple[str, ...]:
+        """``("w",)`` over a number field, else empty."""
+        return (str(_W),) if self.minpoly else ()
 
     def describe(self) -> str:
         """One sentence for the proof."""
@@ -81,13 +109,16 @@ def family_ideal(mechanism: Mechanism, parameter: str) -> FamilyIdeal:
     """
     if not isinstance(parameter, str):
         raise NotTreated("special curves of two parameters are computed for four-bars only")
-    if mechanism.closure.type != "rigid":
+    if mechanism.closure.type not in ("rigid", "spherical"):
         raise NotTreated(
-            "the exact special values are computed for loops with a rigid closure; this "
-            f"is a {mechanism.n_joints}-joint loop with a {mechanism.closure.type} closure "
-            "(use 'loopmodes sweep' for a grid of members)"
+            "the exact special values are computed for loops with a rigid or spherical "
+            f"closure; this is a {mechanism.n_joints}-joint loop with a "
+            f"{mechanism.closure.type} closure (use 'loopmodes sweep' for a grid of members)"
         )
     data = family_data(mechanism, parameter)
+    closure = mechanism.closure
+    if data.center is not None:
+        closure = replace(closure, center=data.center)
     n = mechanism.n_joints
     cs = [(sp.Symbol(f"c{i}"), sp.Symbol(f"s{i}")) for i in range(1, n + 1)]
     rows = [(c, s, p, q, a, d) for (c, s), (p, q), (a, d)
@@ -98,31 +129,114 @@ def family_ideal(mechanism: Mechanism, parameter: str) -> FamilyIdeal:
     right = product([dh_matrix(*row) for row in rows[k:]])
     variables = tuple(name for pair in cs for name in map(str, pair))
     symbols = [s for pair in cs for s in pair] + [U]
-    generators, denominators = [], []
-    for equation in mechanism.closure.equations(inverse_left, right):
+    numerators, denominators = [], []
+    for equation in closure.equations(inverse_left, right):
         numerator, denominator = sp.fraction(sp.together(sp.expand(equation)))
         denominators.append(denominator)
-        text = _integer_text(sp.expand(numerator), symbols)
-        if text != "0":
-            generators.append(text)
+        numerators.append(sp.expand(numerator))
+    field, numerators = _over_field(numerators, symbols)
+    generators = [t for t in (_integer_text(e, [*symbols, _W]) for e in numerators) if t != "0"]
     generators += [f"c{i}^2+s{i}^2-1" for i in range(1, n + 1)]
+    minpoly = "" if field.minpoly is None else _integer_text(field.minpoly.as_expr(), [_W])
+    if minpoly:
+        generators.append(minpoly)
     exceptional = u_numerators([*denominators, *data.denominators])
+    over = "Q" if field.minpoly is None else f"Q({field.root}), as the variable w"
     return FamilyIdeal(data.coordinates, variables, tuple(generators), tuple(exceptional),
-                       f"{n}-joint loop of revolute joints, rigid closure")  # fmt: skip
+                       f"{n}-joint loop of revolute joints, {closure.type} closure, fixed "
+                       f"values in {over}", minpoly=minpoly)  # fmt: skip
 
 
-def mobility_exceptional(family: FamilyIdeal, *, timeout: float, cancel=None) -> Exceptional:
-    """The values over which a component of the family's variety lies (module docstring),
-    as irreducible factors over Q, with the construction's exceptional polynomials.
+def _over_field(numerators: list, symbols: list):
+    """The number field of the numerators' coefficients and the numerators with every
+    coefficient written as a polynomial in its primitive element `_W` (rational
+    coefficients).
+
+    Raises
+    ------
+    NotTreated
+        If a coefficient is not an algebraic number.
+    """
+    from loopmodes.algebra.fields import NotAlgebraicError, number_field
+
+    coefficients = {}
+    for expr in numerators:
+        if expr != 0:
+            for c in sp.Poly(expr, *symbols, domain="EX").coeffs():
+                coefficients.setdefault(c, None)
+    try:
+        field = number_field([(str(c), c) for c in coefficients], source="the family",
+                             max_degree=None)  # fmt: skip
+    except NotAlgebraicError as exc:
+        raise NotTreated(f"the fixed values are not algebraic numbers ({exc})") from None
+    if field.minpoly is None:
+        return field, numerators
+    out = []
+    for expr in numerators:
+        terms = sp.Poly(expr, *symbols, domain="EX").terms() if expr != 0 else []
+        out.append(sp.Add(*(
+            field.representation[c]
+            * sp.Mul(*(x**k for x, k in zip(symbols, monomial, strict=True)))
+            for monomial, c in terms
+        )))  # fmt: skip
+    return field, out
+
+
+@dataclass(frozen=True)
+class MobilityValues:
+    """Where the members of a family gain mobility (module docstring).
+
+    Attributes
+    ----------
+    exceptional : Exceptional
+        The irreducible factors over Q whose roots are those values, with the
+        construction's exceptional polynomials.
+    generic_dof : int
+        d: the largest fibre dimension of W's components that dominate the u-line.
+    filled : tuple of int
+        The joints (1-based) of one set of d joints that W fills (empty when d = 0).
+    """
+
+    exceptional: Exceptional
+    generic_dof: int
+    filled: tuple[int, ...]
+
+
+def mobility_values(family: FamilyIdeal, *, timeout: float, cancel=None) -> MobilityValues:
+    """The values at which a member gains mobility (module docstring), level by level:
+    the sets of 1, 2, ... joints until no set of a level is filled.
+
+    Parameters
+    ----------
+    family : FamilyIdeal
+    timeout : float
+        Seconds for all the Singular runs together.
+    cancel : threading.Event, optional
 
     Raises
     ------
     SingularError
-        From the Singular run (a time-out included).
+        From a Singular run (a time-out included).
     """
-    run = run_singular(_script(family), timeout=timeout, cancel=cancel)
-    vertical = _read(run.output)
-    return Exceptional(factors=irreducible_factors([*vertical, *family.exceptional]), singular=())
+    import time
+
+    n = len(family.variables) // 2
+    end = time.monotonic() + timeout
+    filled: tuple[int, ...] = ()
+    for size in range(1, n + 1):
+        subsets = list(itertools.combinations(range(1, n + 1), size))
+        run = run_singular(_script(family, subsets), timeout=max(end - time.monotonic(), 0.0),
+                           cancel=cancel)  # fmt: skip
+        contents = _read(run.output, family, len(subsets))
+        full = [S for S, g in zip(subsets, contents, strict=True) if g is None]
+        if full:
+            filled = full[0]
+            continue
+        factors = irreducible_factors([*(g for g in contents if g.degree() > 0),
+                                       *family.exceptional])  # fmt: skip
+        return MobilityValues(Exceptional(factors=factors, singular=()), size - 1, filled)
+    raise SingularFailed("special values: the loop equations vanish for every value of "
+                         "every joint", output="")  # fmt: skip
 
 
 def _integer_text(expr: sp.Expr, symbols) -> str:
@@ -139,32 +253,56 @@ def _integer_text(expr: sp.Expr, symbols) -> str:
     return str(poly.as_expr()).replace("**", "^")
 
 
-def _script(family: FamilyIdeal) -> str:
-    variables = ",".join([*family.variables, "u"])
-    product = "*".join(family.variables)
-    return "\n".join([
-        'LIB "primdec.lib";', f"ring R=0,({variables}),dp;", "short=0;",
-        f"ideal I={','.join(family.generators)};", "list L=minAssGTZ(I);", "ideal E; int i;",
-        f'print("{_BEGIN}");',
-        "for (i=1; i<=size(L); i++) {",
-        f"  E=eliminate(L[i],{product});",
-        '  if (E[1]!=0) { print("@@V "+string(E)); }',
-        "}",
-        f'print("{_END}");',
-    ])  # fmt: skip
+def _script(family: FamilyIdeal, subsets: list[tuple[int, ...]]) -> str:
+    """For each set S of joints: W's elimination ideal onto (c_S, s_S, u) (and w), reduced
+    modulo S's circles over Q(w), and the gcd of all its coefficients as polynomials in u
+    (0: S filled)."""
+    joints = family.variables
+    n = len(joints) // 2
+    lines = ['LIB "elim.lib";', f"ring R=0,({','.join([*joints, *family.extra, 'u'])}),dp;",
+             "short=0;", f"ideal I={','.join(family.generators)};", "ideal E;"]  # fmt: skip
+    if family.minpoly:  # the tests run over Q(w): w a parameter of the second ring
+        lines += [f"ring Rw=(0,w),({','.join([*joints, 'u'])}),dp;",
+                  f"minpoly={family.minpoly};", "short=0;"]  # fmt: skip
+    lines += ["ideal F; ideal C; matrix M; poly g; int i; int k;", f'print("{_BEGIN}");']
+    for subset in subsets:
+        others = "*".join(f"c{j}*s{j}" for j in range(1, n + 1) if j not in subset)
+        circles = ",".join(f"c{j}^2+s{j}^2-1" for j in subset)
+        lines += [
+            "setring R;",
+            f"E=eliminate(I,{others});" if others else "E=I;",
+            "setring Rw;" if family.minpoly else "",
+            "F=imap(R,E);" if family.minpoly else "F=E;",
+            f"C=std(ideal({circles})); F=reduce(F,C); g=0;",
+            "for (i=1; i<=ncols(F); i++) { if (F[i]!=0) {",
+            "  M=coef(F[i],{});".format("*".join(f"c{j}*s{j}" for j in subset)),
+            "  for (k=1; k<=ncols(M); k++) { g=gcd(g,M[2,k]); }",
+            "} }",
+            'print("@@G "+string(g));',
+        ]
+    lines.append(f'print("{_END}");')
+    return "\n".join(line for line in lines if line)
 
 
-def _read(output: str) -> list[sp.Poly]:
+def _read(output: str, family: FamilyIdeal, count: int) -> list[sp.Poly | None]:
+    """The gcd of each set as a polynomial in u over Q (over Q(w): its norm, the
+    resultant with w's minimal polynomial, whose roots include the conjugates'); None:
+    the set is filled."""
     lines = [line.strip() for line in output.splitlines()]
     try:
         body = lines[lines.index(_BEGIN) + 1 : lines.index(_END)]
     except ValueError:
         raise SingularFailed("special values: incomplete Singular output", output=output) from None
-    out = []
-    for line in body:
-        if line.startswith("@@V "):
-            g = sp.Integer(0)
-            for generator in line[4:].split(","):
-                g = sp.gcd(g, parse_polynomial(generator, {"u": U}))
-            out.append(sp.Poly(g, U, domain=sp.QQ))
+    values = [line[4:].strip() for line in body if line.startswith("@@G ")]
+    if len(values) != count:
+        raise SingularFailed("special values: incomplete Singular output", output=output)
+    out: list[sp.Poly | None] = []
+    for value in values:
+        if value == "0":
+            out.append(None)
+            continue
+        g = parse_polynomial(value, {"u": U, str(_W): _W})
+        if family.minpoly:
+            g = sp.resultant(g, parse_polynomial(family.minpoly, {str(_W): _W}), _W)
+        out.append(sp.Poly(g, U, domain=sp.QQ))
     return out

@@ -34,7 +34,7 @@ from loopmodes.limits import Deadline
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.special.candidates import CHARTS, exceptional_set
 from loopmodes.special.family_curve import FamilyCurve, family_curve
-from loopmodes.special.mobility_values import FamilyIdeal, family_ideal, mobility_exceptional
+from loopmodes.special.mobility_values import FamilyIdeal, family_ideal, mobility_values
 from loopmodes.special.rigid_family import RigidFamily, rigid_exceptional, rigid_family
 from loopmodes.special.roots import (
     RealRoot,
@@ -196,6 +196,8 @@ class FamilyValues:
     """What proves the list: ``"curve"`` (`loopmodes.special.candidates`), ``"rigid"``
     (`loopmodes.special.rigid_family`) or ``"mobility"``
     (`loopmodes.special.mobility_values`: only where mobility is gained; not certified)."""
+    generic_dof: int | None = None
+    """For the mobility argument: the DOF of the family's generic members."""
 
     @property
     def special(self) -> tuple[SpecialValue, ...]:
@@ -233,19 +235,26 @@ class FamilyValues:
     def _argument(self) -> list[str]:
         """The sentences of the argument that proves the list (`argument`)."""
         if self.argument == "mobility":
+            d = self.generic_dof
             return [
                 f"The family's loop equations, with the family coordinate as one more "
-                f"variable ({self.curve}), define one variety; Singular's minAssGTZ over Q "
-                "gives its components. The values listed include every root of "
+                f"variable, define one variety W ({self.curve}); each set of joints was "
+                "eliminated onto by Singular's eliminate over Q (exact): W's projection "
+                + (
+                    f"onto some {_joints(d)} and the parameter is dense, onto no {d + 1}. "
+                    if d
+                    else "onto no joint and the parameter is dense. "
+                )
+                + f"A member has a mode of more than {d} DOF exactly where W's projection "
+                f"onto some {_joints(d + 1)} contains all of their torus over its value: at the "
+                "roots of the gcd of the coefficients of that elimination ideal. The values "
+                "listed include every root of "
                 + ", ".join(self.exceptional or ("(none)",))
-                + " in the interval: the values over which a component lies alone (a mode "
-                "or an assembly that no other member has), and where the construction "
-                "changes. Every other component exists for all but finitely many values, "
-                "with fibres of one dimension less than itself, so no member gains "
-                "mobility anywhere else.",
-                "NOT proved: that nothing else changes between the values listed (modes "
-                "that split or join, circuits, transitions inside the components that "
-                "exist for every value); each interval was checked at one member only.",
+                + " in the interval (those roots, and where the construction changes): no "
+                "other member gains mobility.",
+                f"NOT proved: that nothing else changes between the values listed (modes "
+                f"of at most {d} DOF that only some members have, modes that split or join, "
+                "circuits, transitions); each interval was checked at one member only.",
             ]
         if self.argument == "rigid":
             return [
@@ -318,10 +327,12 @@ def special_values(mechanism: Mechanism, parameter: str, low: sp.Expr, high: sp.
     """
     start = time.perf_counter()
     curve: FamilyCurve | RigidFamily | FamilyIdeal
-    if mechanism.n_joints != 4 and mechanism.closure.type == "rigid":
+    generic_dof = None
+    if mechanism.n_joints != 4 or mechanism.closure.type != "rigid":
         curve, argument = family_ideal(mechanism, parameter), "mobility"
         deadline.check("the family's loop equations")
-        exceptional = mobility_exceptional(curve, timeout=deadline.remaining())
+        mobility = mobility_values(curve, timeout=deadline.remaining())
+        exceptional, generic_dof = mobility.exceptional, mobility.generic_dof
     else:
         try:
             curve, argument = family_curve(mechanism, parameter), "curve"
@@ -340,7 +351,7 @@ def special_values(mechanism: Mechanism, parameter: str, low: sp.Expr, high: sp.
     for a, b in itertools.pairwise(ends):
         if compare(a, b) < 0:
             pieces.append((a, b, _member(mechanism, curve, rational_between(a, b), deadline)))
-    values, intervals = _merge(curve, roots, at_roots, pieces, argument)
+    values, intervals = _merge(curve, roots, at_roots, pieces, argument, generic_dof)
     # the interval's own ends as given (an end that is not algebraic, e.g. of a twist in
     # radians, is held by a nearby rational: `end_number`)
     if pieces and pieces[0][0] is lo:
@@ -368,7 +379,12 @@ def special_values(mechanism: Mechanism, parameter: str, low: sp.Expr, high: sp.
         certified=certified,
         seconds=time.perf_counter() - start,
         argument=argument,
+        generic_dof=generic_dof,
     )
+
+
+def _joints(count: int) -> str:
+    return "one joint" if count == 1 else f"{count} joints"
 
 
 def _roots_between(every: list[RealRoot], lo: RealRoot, hi: RealRoot) -> list[RealRoot]:
@@ -419,11 +435,12 @@ def analyse_member(mechanism: Mechanism, values: dict, deadline: Deadline) -> Me
     )
 
 
-def _consistent(member: Member, argument: str) -> bool:
+def _consistent(member: Member, argument: str, generic_dof: int | None) -> bool:
     """The answer the argument allows: a smooth, absolutely irreducible curve (one 1-DOF
-    mode or none), or a rigid member (no mode); the mobility argument allows any."""
+    mode or none), a rigid member (no mode), or for the mobility argument modes of at most
+    the generic DOF."""
     if argument == "mobility":
-        return True
+        return max(member.dofs, default=0) <= generic_dof
     return (
         member.dofs in (((),) if argument == "rigid" else ((), (1,)))
         and (member.isolated == 0 or argument == "rigid")
@@ -432,7 +449,7 @@ def _consistent(member: Member, argument: str) -> bool:
     )
 
 
-def _merge(curve, roots, at_roots, pieces, argument: str):
+def _merge(curve, roots, at_roots, pieces, argument: str, generic_dof: int | None):
     """Special values (signature differs from a neighbouring interval) and the intervals
     between them, merged across candidates without change."""
     values = []
@@ -444,7 +461,7 @@ def _merge(curve, roots, at_roots, pieces, argument: str):
         values.append(SpecialValue(str(root.polynomial.as_expr()), member, changes))
     intervals: list[Interval] = []
     for a, b, member in pieces:
-        consistent = _consistent(member, argument)
+        consistent = _consistent(member, argument, generic_dof)
         if (
             intervals
             and intervals[-1].member.signature == member.signature
