@@ -31,6 +31,7 @@ FAMILIES = (
     ROOT / "docs" / "examples" / "four-bar-two-links.toml",
     ROOT / "docs" / "examples" / "bennett-family.toml",
     ROOT / "docs" / "examples" / "sarrus-family.toml",
+    ROOT / "docs" / "examples" / "rrrrs-twist-family.toml",
     *sorted((ROOT / "benchmarks" / "families").glob("*.toml")),
 )
 

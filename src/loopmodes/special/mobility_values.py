@@ -228,7 +228,7 @@ def mobility_values(family: FamilyIdeal, *, timeout: float, cancel=None) -> Mobi
         run = run_singular(_script(family, subsets), timeout=max(end - time.monotonic(), 0.0),
                            cancel=cancel)  # fmt: skip
         contents = _read(run.output, family, len(subsets))
-        full = [S for S, g in zip(subsets, contents, strict=True) if g is None]
+        full = [S for S, g in zip(subsets, contents, strict=False) if g is None]
         if full:
             filled = full[0]
             continue
@@ -256,7 +256,7 @@ def _integer_text(expr: sp.Expr, symbols) -> str:
 def _script(family: FamilyIdeal, subsets: list[tuple[int, ...]]) -> str:
     """For each set S of joints: W's elimination ideal onto (c_S, s_S, u) (and w), reduced
     modulo S's circles over Q(w), and the gcd of all its coefficients as polynomials in u
-    (0: S filled)."""
+    (0: S filled; the script stops at the first filled set)."""
     joints = family.variables
     n = len(joints) // 2
     lines = ['LIB "elim.lib";', f"ring R=0,({','.join([*joints, *family.extra, 'u'])}),dp;",
@@ -279,6 +279,7 @@ def _script(family: FamilyIdeal, subsets: list[tuple[int, ...]]) -> str:
             "  for (k=1; k<=ncols(M); k++) { g=gcd(g,M[2,k]); }",
             "} }",
             'print("@@G "+string(g));',
+            f'if (g==0) {{ print("{_END}"); quit; }}',  # one filled set settles its level
         ]
     lines.append(f'print("{_END}");')
     return "\n".join(line for line in lines if line)
@@ -287,14 +288,14 @@ def _script(family: FamilyIdeal, subsets: list[tuple[int, ...]]) -> str:
 def _read(output: str, family: FamilyIdeal, count: int) -> list[sp.Poly | None]:
     """The gcd of each set as a polynomial in u over Q (over Q(w): its norm, the
     resultant with w's minimal polynomial, whose roots include the conjugates'); None:
-    the set is filled."""
+    the set is filled (the last one read when the script stopped there)."""
     lines = [line.strip() for line in output.splitlines()]
     try:
         body = lines[lines.index(_BEGIN) + 1 : lines.index(_END)]
     except ValueError:
         raise SingularFailed("special values: incomplete Singular output", output=output) from None
     values = [line[4:].strip() for line in body if line.startswith("@@G ")]
-    if len(values) != count:
+    if not values or len(values) > count or (len(values) < count and values[-1] != "0"):
         raise SingularFailed("special values: incomplete Singular output", output=output)
     out: list[sp.Poly | None] = []
     for value in values:

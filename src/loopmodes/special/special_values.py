@@ -236,25 +236,30 @@ class FamilyValues:
         """The sentences of the argument that proves the list (`argument`)."""
         if self.argument == "mobility":
             d = self.generic_dof
+            if d:
+                generic = (f"onto some {_joints(d)} and the parameter is dense, onto no "
+                           f"{d + 1} (generic members have {d} DOF). A member has a mode of "
+                           f"more than {d} DOF exactly where W's projection onto some "
+                           f"{d + 1} joints contains their whole torus over its value")  # fmt: skip
+                rest = f"modes of at most {d} DOF"
+            else:
+                generic = ("onto any one joint and the parameter is not dense (generic "
+                           "members are rigid). A member has a mode exactly where W's "
+                           "projection onto some joint and the parameter contains that "
+                           "joint's whole circle over its value")  # fmt: skip
+                rest = "isolated assemblies"
             return [
                 f"The family's loop equations, with the family coordinate as one more "
-                f"variable, define one variety W ({self.curve}); each set of joints was "
-                "eliminated onto by Singular's eliminate over Q (exact): W's projection "
-                + (
-                    f"onto some {_joints(d)} and the parameter is dense, onto no {d + 1}. "
-                    if d
-                    else "onto no joint and the parameter is dense. "
-                )
-                + f"A member has a mode of more than {d} DOF exactly where W's projection "
-                f"onto some {_joints(d + 1)} contains all of their torus over its value: at the "
-                "roots of the gcd of the coefficients of that elimination ideal. The values "
-                "listed include every root of "
+                f"variable, define one variety W ({self.curve}). Eliminating all joints "
+                f"but a few (Singular's eliminate over Q, exact): W's projection {generic}: "
+                "at the roots of the gcd of the coefficients of that elimination ideal "
+                "(modulo the joints' circles). The values listed include every root of "
                 + ", ".join(self.exceptional or ("(none)",))
                 + " in the interval (those roots, and where the construction changes): no "
                 "other member gains mobility.",
-                f"NOT proved: that nothing else changes between the values listed (modes "
-                f"of at most {d} DOF that only some members have, modes that split or join, "
-                "circuits, transitions); each interval was checked at one member only.",
+                f"NOT proved: that nothing else changes between the values listed ({rest} "
+                "that only some members have, modes that split or join, circuits, "
+                "transitions); each interval was checked at one member only.",
             ]
         if self.argument == "rigid":
             return [
