@@ -32,6 +32,7 @@ from pathlib import Path
 
 import loopmodes
 from loopmodes.analysis.modes import find_modes
+from loopmodes.families.rrrrs.signature import real_pieces, rrrrs_signature
 from loopmodes.families.rrrrs.structured import structured_decomposition
 from loopmodes.families.rrrrs.transitions import find_meetings
 from loopmodes.limits import Deadline, run_limited
@@ -40,7 +41,6 @@ from loopmodes.sweep.classify import classify, classify_many
 from loopmodes.sweep.engines import DaskEngine, ProcessEngine
 from loopmodes.sweep.family import parse_family
 from loopmodes.sweep.progress import Progress
-from loopmodes.sweep.rrrrs_signature import real_pieces, rrrrs_signature
 from loopmodes.sweep.runner import run_sweep
 
 

@@ -152,7 +152,7 @@ def test_branches_are_labelled_with_their_modes(perpendicular):
     """A branch with theta2 = -90 deg throughout is the folded mode (theta2 = -pi/2
     locked); a branch with theta4 = theta1, theta3 = theta2 + pi is the smooth mode."""
     modes = perpendicular.modes
-    branches = perpendicular.qme.branches.branches
+    branches = perpendicular.method.branches.branches
     for branch, on in zip(branches, perpendicular.paths.branch_modes, strict=True):
         theta = branch.theta[1:-1]  # the ends: limits where theta3 may be free
         if np.abs(wrap(theta[:, 1] + np.pi / 2)).max() < 1e-6:

@@ -75,7 +75,7 @@ def test_report_holds_the_key_numbers(perpendicular):
     for text in (report.html.read_text(encoding="utf-8"), report.markdown.read_text("utf-8")):
         assert "-pi/4" in text and "pi/4" in text  # exact vanishing angles
         assert "-45°" in text and "45°" in text
-        assert f"{len(analysis.qme.branches.branches)} branches" in text
+        assert f"{len(analysis.method.branches.branches)} branches" in text
         assert "junction" in text and "vanishing" in text
         assert "sqrt(2)*r/2" in text and "r = 1" in text  # the D-H table, exact
         assert "Figure 2" in text and "Figure 5" in text and "Figure 6" in text
@@ -99,7 +99,7 @@ def test_branches_table_names_the_modes(perpendicular):
     md = report.markdown.read_text("utf-8")
     rows = [line for line in md.splitlines() if re.match(r"\| \d+ \| \d", line)]
     branch_rows = [r for r in rows if "[" in r]  # the branch table has theta ranges
-    assert len(branch_rows) == len(analysis.qme.branches.branches)
+    assert len(branch_rows) == len(analysis.method.branches.branches)
     for row, on in zip(branch_rows, analysis.paths.branch_modes, strict=True):
         assert row.split(" | ")[1] == ", ".join(map(str, on))
 

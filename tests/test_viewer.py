@@ -63,7 +63,9 @@ def test_every_mode_and_transition_has_an_entry(viewer):
         assert f"mode-{m.id}" in names
     for t in analysis.modes.transitions:
         assert f"transition-{t.id}" in names
-    assert len([n for n in names if n.startswith("branch-")]) == len(analysis.qme.branches.branches)
+    assert len([n for n in names if n.startswith("branch-")]) == len(
+        analysis.method.branches.branches
+    )
     for p in data["paths"]:
         if p["kind"] == "path":
             theta = np.array(p["theta"])

@@ -742,7 +742,7 @@ def _write_outputs(analysis, folder: Path, name: str, args=None) -> dict:
             staging / "analysis.json", json.dumps(analysis_json(analysis, figures), indent=1)
         )
         _write_text(staging / "summary.txt", analysis_text(analysis, figures) + "\n")
-        if analysis.qme is not None:
+        if analysis.method is not None:
             _write_branches_csv(analysis, staging / "branches.csv")
         _install(staging, folder)
     except (OSError, EncoderError) as exc:
@@ -820,7 +820,7 @@ def _write_branches_csv(analysis, path: Path) -> None:
     from loopmodes.kinematics.joint_space import wrap_angle
 
     tmp = path.with_name(f".{path.name}.tmp")
-    on = analysis.paths.branch_modes or ((),) * len(analysis.qme.branches.branches)
+    on = analysis.paths.branch_modes or ((),) * len(analysis.method.branches.branches)
     try:
         with tmp.open("w", newline="") as handle:
             writer = csv.writer(handle)
@@ -828,7 +828,7 @@ def _write_branches_csv(analysis, path: Path) -> None:
                 ["branch", "theta1_rad", "theta2_rad", "theta3_rad", "theta4_rad", "modes"]
             )
             for k, (branch, modes) in enumerate(
-                zip(analysis.qme.branches.branches, on, strict=False), start=1
+                zip(analysis.method.branches.branches, on, strict=False), start=1
             ):
                 wrapped = wrap_angle(branch.theta)
                 label = " ".join(map(str, modes))
@@ -861,7 +861,7 @@ def _write_index(out: Path, summaries) -> None:
         if mech.reconstruction:
             lines.append("**The D-H table is a reconstruction** (the paper's Table 2 is lost).")
             lines.append("")
-        qme = analysis.qme
+        qme = analysis.method
         if qme is not None:
             points = ", ".join(
                 p.exact or f"{math.degrees(p.theta1):.6g} deg" for p in qme.vanishing.points

@@ -1,12 +1,11 @@
 """One `solve` for any loop: every real configuration at given input values.
 
-For an RRRRS (four revolute joints and a spherical joint, no idle joint) with theta_1 as
-the input, the family's batched solver (`loopmodes.families.rrrrs.solver.solve`: the
-roots of the quartic motion equation, about a million input angles per second and core,
-each configuration verified by forward kinematics). For any other loop, or other inputs,
-the general solver (`loopmodes.analysis.solve.solve_general`: msolve's certified real
-roots, each configuration verified), once per input point. The dispatch lives here, above
-the core and the families, so that the core never names a family.
+For a loop of a registered family with a fast solver for these inputs
+(`loopmodes.analysis.family.Family.solve`; for an RRRRS at theta_1 values the roots of
+the quartic motion equation, about a million input angles per second and core, each
+configuration verified by forward kinematics), that solver. For any other loop, or other
+inputs, the general solver (`loopmodes.analysis.solve.solve_general`: msolve's certified
+real roots, each configuration verified), once per input point.
 
 Heavy modules are imported when `solve` runs, not with this module.
 """
@@ -87,23 +86,17 @@ def solve(
     TimeLimitExceeded
         If the deadline passes first.
     """
-    from loopmodes.families.rrrrs.qme import qme_applies
+    from loopmodes.analysis.family import family_of
 
     first = mechanism.variable_names[0]
     values = dict(inputs) if isinstance(inputs, Mapping) else {first: inputs}
-    if qme_applies(mechanism) and list(values) == ["theta1"]:
-        from loopmodes.families.rrrrs.solver import TOLERANCE
-        from loopmodes.families.rrrrs.solver import solve as solve_rrrrs
-
-        theta1 = _finite(values["theta1"], "theta1")
-        return solve_rrrrs(
-            mechanism,
-            theta1,
-            tolerance=TOLERANCE if tolerance is None else tolerance,
-            vanishing=vanishing,
-            workers=workers,
-            deadline=deadline,
-        )
+    family = family_of(mechanism)
+    if family is not None:
+        finite = {name: _finite(value, name) for name, value in values.items()}
+        found = family.solve(mechanism, finite, tolerance=tolerance, vanishing=vanishing,
+                             workers=workers, deadline=deadline)  # fmt: skip
+        if found is not None:
+            return found
     given = {"tolerance": tolerance, "vanishing": vanishing}
     extra = [name for name, value in given.items() if value is not None]
     if extra:

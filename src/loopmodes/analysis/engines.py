@@ -769,13 +769,13 @@ def race_exact(
     return RaceOutcome(found, tuple(started), tuple(notes), timings)
 
 
-def default_engines(structured: Engine | None = None) -> dict[str, Engine]:
+def default_engines(extra: dict[str, Engine] | None = None) -> dict[str, Engine]:
     """The registry: engine name -> engine, in `AUTO_ORDER`.
 
     Parameters
     ----------
-    structured : Engine, optional
-        The RRRRS structured engine, when the caller provides it.
+    extra : dict of str to Engine, optional
+        The families' engines (`loopmodes.analysis.family.Family.engine`), by name.
     """
     engines: dict[str, Engine] = {
         "msolve": MsolveRigidity(),
@@ -784,8 +784,7 @@ def default_engines(structured: Engine | None = None) -> dict[str, Engine]:
         "witness": WitnessSlice(),
         "modular": ModularOutlineEngine(),
     }
-    if structured is not None:
-        engines["structured"] = structured
+    engines.update(extra or {})
     return {name: engines[name] for name in AUTO_ORDER if name in engines}
 
 

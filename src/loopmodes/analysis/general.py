@@ -135,7 +135,7 @@ def find_modes_general(
     deadline : Deadline, optional
         Time budget of the whole analysis (default `DEFAULT_TIMEOUT` seconds).
     engines : dict of str to Engine, optional
-        The registry (default `default_engines()`; pass ``default_engines(structured=...)``
+        The registry (default `default_engines()`; pass ``default_engines(extra=...)``
         to plug the RRRRS structured route in).
     seed : int
         Seed of the random slices.
@@ -325,8 +325,6 @@ def _assemble(mechanism: Mechanism, ideal, found: Components, notes: list, timin
         engine=found.engine,
         engine_notes=tuple(notes),
         field=found.field,
-        base="",
-        case="",
         modes=modes,
         transitions=transitions,
         complex_components=without_real_points(components, reals),
@@ -951,8 +949,6 @@ def _unanswered(mechanism, ideal, notes, deadline, timings, start, seed) -> Mode
         engine="none",
         engine_notes=tuple(notes),
         field=ideal.ring.field_text() if ideal is not None else "",
-        base="",
-        case="",
         modes=(),
         transitions=(),
         complex_components=(),

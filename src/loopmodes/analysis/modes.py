@@ -1,12 +1,13 @@
 """Every motion mode of a mechanism: one entry point for every loop and every engine.
 
-`find_modes` chooses the route: for an RRRRS the structured route of the family
-(`loopmodes.families.rrrrs.modes`, milliseconds; with ``engine="singular"`` checked against
-Singular's components; the few architectures it does not treat go to the general core),
-for any other loop the general core
-(`loopmodes.analysis.general.find_modes_general`: the elimination route, msolve's
-rigidity check, Singular's minimal primes, a witness slice, the modular outline), with the
-structured engine in its registry. Both return the same `loopmodes.analysis.result.ModeAnalysis`.
+`find_modes` chooses the route: for a loop of a registered family
+(`loopmodes.analysis.family`) the family's own route, if it answers for the engine asked
+(for an RRRRS the structured route, milliseconds; with ``engine="singular"`` checked
+against Singular's components); when the family's route declines a loop, and for any
+other loop, the general core (`loopmodes.analysis.general.find_modes_general`: the
+elimination route, msolve's rigidity check, Singular's minimal primes, a witness slice, the
+modular outline), with the families' engines in its registry. Both return the same
+`loopmodes.analysis.result.ModeAnalysis`.
 """
 
 from __future__ import annotations
@@ -16,28 +17,16 @@ from collections.abc import Callable
 from typing import Any
 
 from loopmodes.analysis.engine_names import ENGINES
-from loopmodes.analysis.engines import (
-    NUMERICAL_FAILURES,
-    default_engines,
-    numerical_failure,
-)
+from loopmodes.analysis.engines import default_engines
+from loopmodes.analysis.family import RouteDeclined, families, family_of
 from loopmodes.analysis.general import find_modes_general
 from loopmodes.analysis.result import ModeAnalysis
 from loopmodes.errors import InputError
-from loopmodes.families.rrrrs.modes import ENGINES as RRRRS_ENGINES
-from loopmodes.families.rrrrs.modes import (
-    StructuredEngine,
-    find_rrrrs_modes,
-    is_rrrrs,
-    start_singular,
-)
-from loopmodes.families.rrrrs.qme import qme_degeneracy
-from loopmodes.families.rrrrs.structured import StructuredUnsupported
 from loopmodes.limits import DEFAULT_TIMEOUT, Deadline
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.tolerance import CLOSURE_TOLERANCE as TOLERANCE
 
-__all__ = ["ENGINES", "TOLERANCE", "find_modes", "start_singular"]
+__all__ = ["ENGINES", "TOLERANCE", "find_modes"]
 
 
 def find_modes(
@@ -47,7 +36,9 @@ def find_modes(
     deadline: Deadline | None = None,
     timeout: float = 60.0,
     progress: Callable[[str], object] | None = None,
-    **rrrrs_options: Any,
+    method: Any = None,
+    check: Any = None,
+    **family_options: Any,
 ) -> ModeAnalysis:
     """Every motion mode, transition and isolated configuration of a single loop.
 
@@ -56,8 +47,9 @@ def find_modes(
     mechanism : Mechanism
         3 to 7 revolute or prismatic joints, spherical or rigid closure.
     engine : str
-        One of `ENGINES`. ``auto``: the structured route for an RRRRS, else the general
-        core's order; ``structured``: the RRRRS route (RRRRS only); ``singular``: for an
+        One of `ENGINES`. ``auto``: the family's route for a loop of a registered family
+        (an RRRRS: the structured route), else the general core's order;
+        ``structured``: a family's structured route (RRRRS loops); ``singular``: for an
         RRRRS the structured route checked against Singular, else Singular's minimal
         primes; ``elimination``, ``msolve``, ``witness``, ``modular``: that engine of the
         general core.
@@ -65,12 +57,16 @@ def find_modes(
         Budget of the whole analysis (default: `loopmodes.limits.DEFAULT_TIMEOUT` seconds
         from now).
     timeout : float, optional
-        For an RRRRS, the limit of the Singular check (``engine="singular"``), seconds.
+        Limit of the family's background check (``engine="singular"``), seconds.
     progress : callable, optional
         Called with a short message before each stage.
-    **rrrrs_options
-        Passed to `loopmodes.families.rrrrs.modes.find_rrrrs_modes` (``branches``,
-        ``binary``, ``singular``) for an RRRRS.
+    method, check : optional
+        The family's method already computed (`loopmodes.analysis.family.Family.method`)
+        and its background check already started (`Family.start_check`), passed to the
+        family's route.
+    **family_options
+        Passed to the family's route (for an RRRRS: ``branches``, ``binary``; see
+        `loopmodes.families.rrrrs.modes.find_rrrrs_modes`).
 
     Returns
     -------
@@ -79,8 +75,8 @@ def find_modes(
     Raises
     ------
     InputError
-        If ``engine`` is unknown, if ``engine="structured"`` is asked of a loop that is not
-        an RRRRS, or if the loop cannot close anywhere.
+        If ``engine`` is unknown, if ``engine="structured"`` is asked of a loop no family's
+        route treats, or if the loop cannot close anywhere.
     """
     if engine not in ENGINES:
         raise InputError(f"expected one of {', '.join(ENGINES)}, got {engine!r}", source="engine")
@@ -88,24 +84,14 @@ def find_modes(
         deadline = Deadline.after(DEFAULT_TIMEOUT)
     else:
         timeout = min(timeout, deadline.remaining())
-    if is_rrrrs(mechanism) and engine in RRRRS_ENGINES:
-        idle = qme_degeneracy(mechanism)
-        if idle is not None:  # an idle joint: the QME method does not apply
-            return _general_core(mechanism, idle[0], deadline, progress)
+    family = family_of(mechanism)
+    if family is not None and engine in family.engines:
         try:
-            return find_rrrrs_modes(
-                mechanism,
-                engine=engine,
-                deadline=deadline,
-                timeout=timeout,
-                progress=progress,
-                **rrrrs_options,
-            )
-        except StructuredUnsupported as exc:  # a rare architecture: the general core answers
+            return family.find_modes(mechanism, engine=engine, deadline=deadline,
+                                     timeout=timeout, progress=progress, method=method,
+                                     check=check, **family_options)  # fmt: skip
+        except RouteDeclined as exc:  # the general core answers, and says why
             return _general_core(mechanism, str(exc), deadline, progress)
-        except NUMERICAL_FAILURES as exc:  # a failed route: the next one answers
-            reason = numerical_failure("the structured route", exc).rsplit(";", 1)[0]
-            return _general_core(mechanism, reason, deadline, progress)
     if engine == "structured":
         raise InputError(
             "the structured engine treats RRRRS loops only (4 revolute joints and a "
@@ -116,13 +102,19 @@ def find_modes(
         mechanism,
         engine=engine,
         deadline=deadline,
-        engines=default_engines(structured=StructuredEngine()),
+        engines=default_engines(extra=_family_engines()),
         progress=progress,
     )
 
 
+def _family_engines() -> dict:
+    """The registered families' engines for the general core's registry, by name."""
+    engines = (f.engine() for f in families())
+    return {e.name: e for e in engines if e is not None}
+
+
 def _general_core(mechanism: Mechanism, reason: str, deadline: Deadline, progress):
-    """An RRRRS the structured route does not treat, answered by the general core."""
+    """A family's loop its route declines, answered by the general core."""
     found = find_modes_general(
         mechanism, deadline=deadline, engines=default_engines(), progress=progress
     )

@@ -8,9 +8,10 @@ two or more modes meet; components without real points are listed apart.
 
 Joint values are tuples of n floats (radians; length units at prismatic joints), joints
 are named by their variables (``"theta1"``, ``"d2"``, `Mechanism.variable_names`). The
-RRRRS route fills ``base`` and ``case`` and the kinds ``surface``/``fibre``/``point``/
-``curve`` of its projection; the general core (`loopmodes.analysis.general`) leaves
-``base``/``case`` empty and names modes by dimension (`general_kind`). Rigid assemblies of a
+route of a family may add ``details`` (the RRRRS's structured route: its base polynomial
+and QME case) and name modes by the kinds of its projection (``surface``/``fibre``/
+``point``/``curve``); the general core (`loopmodes.analysis.general`) adds none and names
+modes by dimension (`general_kind`). Rigid assemblies of a
 mechanism (0-DOF components with real points) are `IsolatedConfiguration` entries.
 
 `ModeAnalysis.to_json` / `ModeAnalysis.from_json` write and read it; keys added for
@@ -442,9 +443,6 @@ class ModeAnalysis:
         What happened (Singular agreement, fall-backs).
     field : str
         Coefficient field of the exact computation.
-    base : str
-        The factored base polynomial B(u, T) of the structured route.
-    case : str
     modes : tuple of Mode
     transitions : tuple of Transition
     complex_components : tuple of ComplexComponent
@@ -483,14 +481,15 @@ class ModeAnalysis:
     joint_limits : tuple of JointLimits
         For the 1-DOF modes whose route gives them: which joints turn fully (cranks) and
         where the others stop (limit positions).
+    details : tuple of (str, str)
+        What a family's route adds, name and text (the RRRRS's structured route:
+        ``base_polynomial``, ``case``); empty for the general core.
     """
 
     mechanism: str
     engine: str
     engine_notes: tuple[str, ...]
     field: str
-    base: str
-    case: str
     modes: tuple[Mode, ...]
     transitions: tuple[Transition, ...]
     complex_components: tuple[ComplexComponent, ...]
@@ -509,6 +508,7 @@ class ModeAnalysis:
     singular: tuple[SingularConfiguration, ...] = ()
     singular_known: bool = False
     joint_limits: tuple[JointLimits, ...] = ()
+    details: tuple[tuple[str, str], ...] = ()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "timings", MappingProxyType(dict(self.timings)))
@@ -617,8 +617,7 @@ class ModeAnalysis:
             "engine_notes": list(self.engine_notes),
             "route": self.route,
             "field": self.field,
-            "base_polynomial": self.base,
-            "case": self.case,
+            "details": dict(self.details),
             "tolerance": self.tolerance,
             "length_scale": self.length_scale,
             "tolerance_meaning": TOLERANCE_MEANING,
@@ -703,8 +702,6 @@ class ModeAnalysis:
                 engine=str(data["engine"]),
                 engine_notes=tuple(data.get("engine_notes", ())),
                 field=str(data["field"]),
-                base=str(data["base_polynomial"]),
-                case=str(data["case"]),
                 modes=modes,
                 transitions=transitions,
                 complex_components=complex_components,
@@ -740,6 +737,7 @@ class ModeAnalysis:
                 ),
                 singular_known=bool(data.get("singular_configurations_known", False)),
                 joint_limits=tuple(JointLimits.from_json(j) for j in data.get("joint_limits", ())),
+                details=tuple((str(k), str(v)) for k, v in data.get("details", {}).items()),
             )
         except KeyError as exc:
             raise ValueError(f"mode analysis JSON: missing key {exc}") from None

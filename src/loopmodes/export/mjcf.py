@@ -265,16 +265,17 @@ def _closing(mechanism: Mechanism, theta, tolerance: float, what: str) -> np.nda
 
 
 def _default_reference(mechanism: Mechanism, tolerance: float) -> np.ndarray:
-    from loopmodes import solve
-    from loopmodes.families.rrrrs.modes import qme_applies
+    from loopmodes.analysis.family import family_of
 
-    if not qme_applies(mechanism):
+    family = family_of(mechanism)
+    grid = np.linspace(-np.pi, np.pi, 37)
+    name = mechanism.variable_names[0]
+    solutions = family.solve(mechanism, {name: grid}) if family is not None else None
+    if solutions is None:  # no fast solver for this loop
         raise ValueError(
             f"no closing configuration of {mechanism.name!r} to place the bodies: "
             "give reference= or a keyframe"
         )
-    grid = np.linspace(-np.pi, np.pi, 37)
-    solutions = solve(mechanism, grid)
     for k in range(len(grid)):
         configs = solutions.configurations(k)
         if len(configs):

@@ -1,8 +1,8 @@
 """The lean classification of one architecture, under its own time limit.
 
 `classify` (one architecture) and `classify_many` (a task's worth) are the one place where
-a sweep calls the analysis: `lean_signature` (the structured RRRRS route,
-`rrrrs_signature`, or the general core for any other loop, `general_signature`). The
+a sweep calls the analysis: `lean_signature` (a registered family's lean route,
+`loopmodes.analysis.family.Family.signature`, or the general core, `general_signature`). The
 analysis runs in a forked child that is killed at each architecture's deadline
 (`isolation.map_limited`): Dask has no per-task time-out, so the limit lives inside the
 task. Routes, in order:
@@ -32,15 +32,14 @@ from dataclasses import dataclass
 
 import sympy as sp
 
+from loopmodes.analysis.family import RouteDeclined, family_of
 from loopmodes.analysis.modes import TOLERANCE
+from loopmodes.analysis.signature import Signature
 from loopmodes.errors import AnalysisError, InputError, NotAssemblable
-from loopmodes.families.rrrrs.modes import qme_applies
-from loopmodes.families.rrrrs.structured import StructuredUnsupported
 from loopmodes.limits import Deadline, TimeLimitExceeded
 from loopmodes.model.closures import SphericalClosure
 from loopmodes.model.mechanism import Joint, Mechanism
 from loopmodes.sweep.isolation import map_limited
-from loopmodes.sweep.rrrrs_signature import Signature, rrrrs_signature
 
 TIMEOUT = 20.0
 """Default time limit of one architecture, seconds."""
@@ -53,11 +52,12 @@ MAX_CYCLOTOMIC_DEGREE = 8
 
 
 def lean_signature(mechanism: Mechanism) -> Signature:
-    """The analysis a sweep runs on one architecture: the structured route for an RRRRS
-    (`rrrrs_signature`), the general core for any other loop (`general_signature`)."""
-    if qme_applies(mechanism):
-        return rrrrs_signature(mechanism)
-    return general_signature(mechanism)
+    """The analysis a sweep runs on one architecture: a registered family's lean route
+    (for an RRRRS, the structured route), the general core for any other loop
+    (`general_signature`)."""
+    family = family_of(mechanism)
+    signature = family.signature(mechanism) if family is not None else None
+    return general_signature(mechanism) if signature is None else signature
 
 
 def general_signature(mechanism: Mechanism, deadline: Deadline | None = None) -> Signature:
@@ -302,7 +302,7 @@ def _classification(route: str, signature: Signature, seconds: float, notes) -> 
 def _failure(error: BaseException, seconds: float, notes, timeout: float | None = None):
     if isinstance(error, TimeLimitExceeded):
         status, text = "timeout", f"no route finished within {timeout:.3g} s ({error})"
-    elif isinstance(error, StructuredUnsupported):
+    elif isinstance(error, RouteDeclined):
         status, text = "unsupported", str(error)
     elif isinstance(error, AnalysisError | InputError):
         status, text = "error", str(error)

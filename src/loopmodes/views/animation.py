@@ -170,7 +170,7 @@ class ModePlot:
         image = Image.new("RGB", self.size, "white")
         draw = ImageDraw.Draw(image)
         self._axes(draw)
-        vanishing = analysis.qme.vanishing.points if analysis.qme is not None else ()
+        vanishing = analysis.method.vanishing.points if analysis.method is not None else ()
         for point in vanishing:  # theta1 where every QME coefficient vanishes
             x, _ = self.to_pixel(point.theta1, 0.0)
             draw.line([(x, self.top), (x, height - self.bottom)], fill=(246, 214, 128), width=4)

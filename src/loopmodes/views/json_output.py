@@ -134,7 +134,7 @@ def analysis_json(analysis: Analysis, figures: dict | None = None) -> dict:
 
 def qme_json(analysis: Analysis) -> dict:
     """The paper's method keys: ``qme``, ``vanishing``, ``branches``, ``branch_ends``."""
-    qme = analysis.qme
+    qme = analysis.method
     if qme is None:
         return {"qme": None, "vanishing": None, "branches": [], "branch_ends": []}
     curves = qme.coefficients
@@ -188,7 +188,7 @@ CONTRACT = ("engine", "certified", "modes", "transitions", "isolated_configurati
 
 def modes_json(analysis: Analysis) -> dict:
     """The modes keys of the ``analyze --json`` document."""
-    paper = [c.to_json() for c in analysis.qme.paper] if analysis.qme is not None else []
+    paper = [c.to_json() for c in analysis.method.paper] if analysis.method is not None else []
     if analysis.modes is None:
         return {
             "engine": None,

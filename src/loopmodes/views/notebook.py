@@ -209,8 +209,8 @@ def analysis_html(analysis, figures: bool = True) -> str:
         parts.append(_mode_analysis_body(analysis.modes))
     else:
         parts.append(f'<p class="bad">Modes not computed: {_e(analysis.modes_error)}</p>')
-    if analysis.qme is not None:
-        points = analysis.qme.vanishing.points
+    if analysis.method is not None:
+        points = analysis.method.vanishing.points
         where = ", ".join(_e(p.exact or f"{p.theta1:.6f}") for p in points) or "nowhere"
         parts.append(f"<p>QME: every coefficient vanishes (theta2 free) at theta1 = {where}.</p>")
     if figures:

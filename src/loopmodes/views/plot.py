@@ -61,13 +61,13 @@ along which two curves coincide, whatever their lengths."""
 
 def figure_names(analysis) -> tuple[str, ...]:
     """The figures `write_figures` writes for this analysis."""
-    names = ("coefficients", "theta2") if analysis.qme is not None else ()
+    names = ("coefficients", "theta2") if analysis.method is not None else ()
     return (*names, "modes") if analysis.paths.modes else names
 
 
 def coefficient_figure(analysis) -> Figure:
     """R_i = phi_i / max|phi_i| against theta_1 (the paper's Figures 3 and 8)."""
-    curves = analysis.qme.coefficients
+    curves = analysis.method.coefficients
     fig, ax = _figure()
     x = np.degrees(curves.theta1)
     normalized = curves.normalized
@@ -108,7 +108,7 @@ def theta2_figure(analysis) -> Figure:
     branch takes a mode's colour; branches that coincide are stacked, the earlier one
     wider and beneath (`_widths`).
     """
-    qme = analysis.qme
+    qme = analysis.method
     fig, ax = _figure(width=8.2)
     ax.set_ylim(-215, 195)  # below -190: room for the theta_1 values of the vanishing bands
     ax.set_yticks(np.arange(-180, 181, 45))
@@ -510,7 +510,7 @@ def _title(analysis, what: str) -> str:
 
 def _mark_vanishing(ax, analysis, label_free: bool = False, annotate=True) -> None:
     """Vertical bands at the theta_1 where every coefficient vanishes."""
-    for k, point in enumerate(analysis.qme.vanishing.points):
+    for k, point in enumerate(analysis.method.vanishing.points):
         x = np.degrees(point.theta1)
         label = None
         if k == 0:

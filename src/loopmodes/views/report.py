@@ -360,7 +360,7 @@ def _contents(doc, analysis, figures, pictures, movies, viewer, frames) -> None:
             "Every joint along every mode (mode colours); transitions marked and numbered",
         )
     _certificate_section(doc, analysis)
-    if analysis.qme is not None:
+    if analysis.method is not None:
         _qme_section(doc, analysis, figures)
     _paper_section(doc, analysis)
     _mode_gallery(doc, analysis, pictures, movies, frames)
@@ -529,7 +529,7 @@ def _circuits_cell(mode) -> str:
 
 
 def _qme_section(doc, analysis, figures) -> None:
-    qme = analysis.qme
+    qme = analysis.method
     doc.heading(2, "Quartic motion equation (the paper's method)")
     curves = qme.coefficients
     doc.paragraph(f"QME: {CASES.get(qme.case, qme.case)}.")
@@ -607,7 +607,7 @@ def _qme_section(doc, analysis, figures) -> None:
 
 def _paper_section(doc, analysis) -> None:
     mech = analysis.mechanism
-    comparison = analysis.qme.paper if analysis.qme is not None else ()
+    comparison = analysis.method.paper if analysis.method is not None else ()
     claims = PAPER_CLAIMS.get(mech.name)
     if comparison:
         doc.heading(2, "Compared with the paper")

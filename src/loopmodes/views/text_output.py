@@ -112,7 +112,7 @@ def analysis_text(analysis: Analysis, figures: dict | None = None) -> str:
         f"tolerance: every configuration closes the loop to {analysis.tolerance:g} x "
         f"{analysis.length_scale:g} (length scale)"
     )
-    if analysis.qme is not None:
+    if analysis.method is not None:
         lines += qme_text(analysis)
     lines += modes_text(analysis)
     lines += paths_text(analysis)
@@ -128,7 +128,7 @@ def analysis_text(analysis: Analysis, figures: dict | None = None) -> str:
 
 def qme_text(analysis: Analysis) -> list[str]:
     """The paper's method: QME case, vanishing angles, branches and their ends."""
-    qme = analysis.qme
+    qme = analysis.method
     curves = qme.coefficients
     lines = ["", f"QME: {CASES[qme.case]}"]
     zero = [f"phi_{i}" for i in range(5) if curves.identically_zero[i]]
@@ -354,7 +354,7 @@ def modes_text(analysis: Analysis) -> list[str]:
     else:
         lines.append("Components without real points: none")
     lines += certificate_text(m)
-    paper = analysis.qme.paper if analysis.qme is not None else ()
+    paper = analysis.method.paper if analysis.method is not None else ()
     if paper:
         lines.append("")
         lines.append("Compared with the paper (Ruggiu & Kong 2018):")

@@ -293,8 +293,8 @@ def _plot(analysis) -> dict:
             pad = 0.05 * max(float(np.ptp(values)), 1e-9)
             limits.append([float(values.min() - pad), float(values.max() + pad)])
     vanishing = []
-    if analysis.qme is not None:
-        vanishing = [float(np.degrees(p.theta1)) for p in analysis.qme.vanishing.points]
+    if analysis.method is not None:
+        vanishing = [float(np.degrees(p.theta1)) for p in analysis.method.vanishing.points]
     return {
         "axes": [joint_symbol(n) for n in mech.variable_names[:2]],
         "revolute": revolute,

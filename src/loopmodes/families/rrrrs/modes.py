@@ -199,8 +199,6 @@ def find_rrrrs_modes(
         engine=used,
         engine_notes=tuple(notes),
         field=decomposition.field,
-        base=decomposition.base,
-        case=decomposition.case,
         modes=modes,
         transitions=transitions,
         complex_components=_complex_components(decomposition, samples),
@@ -209,6 +207,7 @@ def find_rrrrs_modes(
         local_radius=RADIUS,
         timings=timings,
         route=decomposition.route,
+        details=(("base_polynomial", decomposition.base), ("case", decomposition.case)),
     )
 
 

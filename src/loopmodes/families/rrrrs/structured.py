@@ -58,6 +58,7 @@ from loopmodes.algebra.fields import (
     NotAlgebraicError,
     field_values,
 )
+from loopmodes.analysis.family import RouteDeclined
 from loopmodes.errors import AnalysisError
 from loopmodes.families.rrrrs.exact import ExactChain, exact_chain, halfangle, univariate, values_in
 from loopmodes.families.rrrrs.pieces import (
@@ -95,8 +96,8 @@ _NAMES = {"theta1": ("u", "cos(theta1)", "sin(theta1)"), "theta2": ("T", "cos(th
           "sin(theta2)")}  # fmt: skip
 
 
-class StructuredUnsupported(AnalysisError):
-    """The structured route does not cover this architecture (use the Singular engine)."""
+class StructuredUnsupported(RouteDeclined):
+    """The structured route does not cover this architecture (the general core answers)."""
 
 
 @dataclass(frozen=True)

@@ -1,4 +1,5 @@
-"""The mode signature of an RRRRS, and nothing more: what a sweep needs of `find_modes`.
+"""The mode signature of an RRRRS, and nothing more: what a sweep needs of its modes
+(`loopmodes.analysis.signature.Signature`).
 
 `find_modes` spends most of its time on what a report shows and a signature does not
 need: continuous branches of theta_2(theta_1) traced with event refinement (0.35-0.85 s),
@@ -11,7 +12,7 @@ whether it has a real point, and the number of real meetings of those pieces:
   `find_modes` assigns branch samples), leaving out configurations where the sub-chain
   beyond joint 2 is folded (theta_3 is free there, so they prove nothing about a curve);
 - fibre, point and surface pieces: their closed-form lift on a grid (`grid_samples`);
-- every witness closes the loop to ``TOLERANCE`` x length scale by forward kinematics;
+- every witness closes the loop to ``CLOSURE_TOLERANCE`` x length scale by forward kinematics;
 - transitions: `find_meetings` on the pieces with real points (exact candidates).
 
 The DOF of a mode is its piece's dimension, as in `find_modes`.
@@ -19,11 +20,9 @@ The DOF of a mode is its piece's dimension, as in `find_modes`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
-from loopmodes.analysis.modes import TOLERANCE
+from loopmodes.analysis.signature import Signature
 from loopmodes.families.rrrrs.sampling import MEMBERSHIP, grid_samples, piece_keys, piece_residual
 from loopmodes.families.rrrrs.solver import solve
 from loopmodes.families.rrrrs.structured import StructuredDecomposition, structured_decomposition
@@ -32,53 +31,11 @@ from loopmodes.families.rrrrs.transitions import find_meetings
 from loopmodes.families.rrrrs.vanishing import VanishingPoint, VanishingSet
 from loopmodes.kinematics.forward import loop_residual
 from loopmodes.model.mechanism import Mechanism
+from loopmodes.tolerance import CLOSURE_TOLERANCE
 
 GRID = 2048
 """Input angles at which curve pieces are searched for real configurations."""
 _FOLDED = 1e-6  # |w_xy| below this x length scale: the sub-chain is folded (theta_3 free)
-
-
-@dataclass(frozen=True)
-class Signature:
-    """What a sweep records of one architecture's configuration set.
-
-    Attributes
-    ----------
-    dofs : tuple of int
-        DOF of each motion mode (component with real points, dimension >= 1), descending.
-    isolated : int
-        Isolated real assemblies (0-DOF components with real points).
-    transitions : int
-        Real configurations where two or more modes meet.
-    residual : float
-        Largest loop residual |O_4 - S| of the witnesses and transitions, length units.
-    length_scale : float
-        The mechanism's length scale; witnesses close to ``TOLERANCE`` times it.
-    notes : tuple of str
-        Notes of the exact route (e.g. values replaced by nearby algebraic ones).
-    certified : bool
-        False when the answer is a modular or witness outline.
-    route : {"exact", "rational approximation"}
-        As `loopmodes.analysis.analyze` says it: ``rational approximation`` when some
-        values were replaced by nearby rational ones (listed in `notes`).
-    circuits : tuple of (int or None)
-        Real circuits of each mode, in the order of ``dofs`` (None where not counted:
-        modes of 2 or more DOF); empty when the route does not count them.
-    singular : int or None
-        Singular configurations inside the modes (crossings of two branches of one mode,
-        cusps, acnodes); None when not computed.
-    """
-
-    dofs: tuple[int, ...]
-    isolated: int
-    transitions: int
-    residual: float
-    length_scale: float
-    notes: tuple[str, ...] = ()
-    certified: bool = True
-    route: str = "exact"
-    circuits: tuple[int | None, ...] = ()
-    singular: int | None = None
 
 
 def rrrrs_signature(mechanism: Mechanism) -> Signature:
@@ -127,7 +84,7 @@ def real_pieces(
         Largest loop residual of the witness configurations kept (length units).
     """
     mechanism = decomposition.mechanism
-    limit = TOLERANCE * mechanism.length_scale
+    limit = CLOSURE_TOLERANCE * mechanism.length_scale
     keys = piece_keys(decomposition)
     curves = _curve_configurations(decomposition, keys)
     real, worst = [], 0.0
