@@ -211,3 +211,119 @@ def multistart_batch(problems, starts: int, rng: np.random.Generator, iterations
                 distinct.append(q)
         out.append(np.array(distinct).reshape(-1, 4))
     return out
+
+
+# ----- the QME as an exact polynomial, and its absolute factors -------------------------
+def rrrrs_qme_polynomial(rows, center):
+    """The QME of an RRRRS as an exact polynomial in u = tan(theta1/2), T = tan(theta2/2).
+
+    The derivation of `test_qme.hand_qme`, written out in SymPy: l = S - O_2 in frame 2
+    (frames by Rz(theta) Tz(d) Tx(a) Rx(alpha)); the sub-chain beyond joint 2 reaches l
+    iff K1 = l_z - d3 - p3 d4 = a4 q3 s4 and K2 = (|l|^2 - 2 d3 l_z + d3^2 - a3^2 - a4^2
+    - d4^2) / 2 = a3 a4 c4, so (a3 K1)^2 + (q3 K2)^2 - (a3 a4 q3)^2 = 0. Reduced with
+    c_i^2 + s_i^2 = 1, then c = (1 - t^2) / (1 + t^2), s = 2 t / (1 + t^2) and cleared of
+    the denominators (1 + u^2)^m (1 + T^2)^n, m and n the degrees in (c_i, s_i).
+
+    Parameters
+    ----------
+    rows : four (cos alpha_i, sin alpha_i, a_i, d_i), exact SymPy numbers
+    center : (x, y, z), exact
+
+    Returns
+    -------
+    expr : sympy.Expr
+        A polynomial in the symbols ``u`` and ``T``.
+    degrees : (int, int)
+        (2 m, 2 n): its bidegree as a curve on the torus; a degree in u (T) below 2 m
+        (2 n) means that the line theta1 = pi (theta2 = pi) lies on the curve.
+    """
+    import sympy as sp
+
+    c1, s1, c2, s2, u, t = sp.symbols("c1 s1 c2 s2 u T")
+
+    def rz(c, s):
+        return sp.Matrix([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+    def rx(c, s):
+        return sp.Matrix([[1, 0, 0], [0, c, -s], [0, s, c]])
+
+    (p1, q1, a1, d1), (p2, q2, a2, d2), (p3, q3, a3, d3), (_, _, a4, d4) = rows
+    frame1 = rz(c1, s1) * rx(p1, q1)
+    near = frame1.T * (sp.Matrix(center) - sp.Matrix([a1 * c1, a1 * s1, d1]))  # x~, y~, z~
+    ell = (rz(c2, s2) * rx(p2, q2)).T * (near - sp.Matrix([a2 * c2, a2 * s2, d2]))
+    k1 = ell[2] - d3 - p3 * d4
+    k2 = ((ell.T * ell)[0] - 2 * d3 * ell[2] + d3**2 - a3**2 - a4**2 - d4**2) / 2
+    qme = sp.expand((a3 * k1) ** 2 + (q3 * k2) ** 2 - (a3 * a4 * q3) ** 2)
+    qme = sp.reduced(qme, [s1**2 + c1**2 - 1, s2**2 + c2**2 - 1], s1, s2, c1, c2)[1]
+    poly = sp.Poly(qme, c1, s1, c2, s2)
+    m = max(i + j for i, j, _, _ in poly.monoms())
+    n = max(k + l_ for _, _, k, l_ in poly.monoms())
+    out = sum(
+        coeff
+        * (1 - u**2) ** i * (2 * u) ** j * (1 + u**2) ** (m - i - j)
+        * (1 - t**2) ** k * (2 * t) ** l_ * (1 + t**2) ** (n - k - l_)
+        for (i, j, k, l_), coeff in poly.terms()
+    )  # fmt: skip
+    return sp.expand(out), (2 * m, 2 * n)
+
+
+def absolute_factor_count(expr, binary, timeout: float = 120.0) -> int:
+    """The number of absolutely irreducible factors (over the complex numbers) of a
+    polynomial in u, T whose coefficients lie in Q(sqrt 2), by Singular's absFactorize
+    (absfact.lib), run here directly on the binary.
+
+    absFactorize works over Q: a polynomial f with sqrt(2) in its coefficients is given as
+    its norm f(sqrt 2) f(-sqrt 2), whose absolute factors are those of f and of its
+    conjugate; they are distinct when every multiplicity is 1 (checked), so f has half of
+    them.
+    """
+    import subprocess
+
+    import sympy as sp
+
+    root = sp.sqrt(2)
+    irrational = expr.has(root)
+    norm = sp.expand(expr * expr.subs(root, -root)) if irrational else sp.expand(expr)
+    u, t = sp.symbols("u T")
+    poly = sp.Poly(norm, u, t, domain="QQ")
+    scale = sp.ilcm(*[c.q for c in poly.coeffs()])
+    text = str(sp.expand(poly.as_expr() * scale)).replace("**", "^")
+    script = "\n".join(
+        [
+            'LIB "absfact.lib";',
+            "ring R=0,(u,T),dp;",
+            f"poly f={text};",
+            "def A=absFactorize(f);",
+            "setring A;",
+            'print("@@count " + string(absolute_factors[4]));',
+            'print("@@mult " + string(absolute_factors[2]));',
+            "quit;",
+        ]
+    )
+    run = subprocess.run(
+        [str(binary), "-q", "--no-warn"], input=script, capture_output=True, text=True,
+        timeout=timeout, check=True,
+    )  # fmt: skip
+    lines = {line.split()[0]: line.split(None, 1)[1] for line in run.stdout.splitlines()
+             if line.startswith("@@")}  # fmt: skip
+    count = int(lines["@@count"])
+    multiplicities = [int(x) for x in lines["@@mult"].split(",")]
+    if not irrational:
+        return count
+    if any(k != 1 for k in multiplicities[1:]) or count % 2:
+        raise ValueError(f"f and its conjugate share a factor: {lines}")
+    return count // 2
+
+
+def qme_curve_components(rows, center, binary) -> int:
+    """The number of complex components of the QME curve of an RRRRS: the absolute
+    factors of `rrrrs_qme_polynomial` (Singular's absFactorize), after checking that the
+    polynomial has its full bidegree (else a line theta1 = pi or theta2 = pi would be a
+    further component, not seen in the affine polynomial)."""
+    import sympy as sp
+
+    f, (m, n) = rrrrs_qme_polynomial(rows, center)
+    poly = sp.Poly(f, *sp.symbols("u T"))
+    if (poly.degree(0), poly.degree(1)) != (m, n):
+        raise ValueError(f"bidegree {(poly.degree(0), poly.degree(1))} below {(m, n)}")
+    return absolute_factor_count(f, binary)

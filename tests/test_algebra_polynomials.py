@@ -1,7 +1,7 @@
 """Loop equations as exact polynomials (no Singular needed).
 
 Reference values: forward kinematics written out by hand (tests/independent.py), the D-H
-tables of paper/NOTES.md typed in here, and minimal polynomials derived by hand.
+tables of docs/sources.md typed in here, and minimal polynomials derived by hand.
 """
 
 from __future__ import annotations

@@ -5,21 +5,24 @@ one mode; parallelogram: 2 modes meeting in the 2 folded configurations; rhombus
 modes, each pair meeting once), the Bennett linkage (one 1-DOF mode on which
 tan(theta1/2) tan(theta2/2) = sin((alpha2 + alpha1)/2) / sin((alpha2 - alpha1)/2), Bennett
 1903), a general 6R (16 complex assemblies; its real ones found here again by a
-least-squares search written in the test), and the RRRRS presets, whose modes the
-structured route (a different algorithm) finds as well. Every configuration is checked
-by explicit 4x4 products (tests/independent.py).
+least-squares search written in the test), and the RRRRS presets, whose modes and
+transitions test_modes.py derives by hand. Every configuration is checked by explicit
+4x4 products (tests/independent.py).
 """
 
 from __future__ import annotations
 
+import functools
 from fractions import Fraction
 
 import numpy as np
 import pytest
+from linkages import anti_parallelogram_theta, parallelogram_theta
 from scipy.optimize import least_squares
+from test_algebra_singular import same_ideal, vanish
+from test_modes import EXPECTED, TRANSITIONS
 
 import loopmodes
-from loopmodes.algebra.terms import polynomial_terms, scaled_to_integers
 from loopmodes.analysis.general import find_modes_general
 from loopmodes.analysis.result import ModeAnalysis
 from loopmodes.errors import InputError
@@ -162,18 +165,17 @@ def test_general_6r_is_rigid_with_16_assemblies(analyses):
     assert len(found) == len(listed) == 8
 
 
-def test_rrrrs_presets_match_the_structured_route(analyses):
-    from loopmodes.analysis.modes import find_modes
-
-    for name, dofs in (("rrrrs-perpendicular", [2, 1, 1, 1, 1]),
-                       ("rrrrs-parallel", [2, 1, 1, 1, 1, 1, 1])):  # fmt: skip
+def test_rrrrs_presets_have_the_hand_modes_and_transitions(analyses):
+    """The general core on the RRRRS presets: the DOFs and transitions of the hand modes
+    (test_modes.py: EXPECTED, TRANSITIONS), and the one singular mode (the folded mode E:
+    first-order DOF 2 along a curve)."""
+    for name in ("rrrrs-perpendicular", "rrrrs-parallel"):
         general = analyses[name]
-        structured = find_modes(loopmodes.load(name))
-        assert sorted(m.dof for m in general.modes) == sorted(m.dof for m in structured.modes)
+        dofs = sorted((dof for dof, _, _ in EXPECTED[name]), reverse=True)
         assert sorted((m.dof for m in general.modes), reverse=True) == dofs
-        assert len(general.transitions) == len(structured.transitions)
-        for g in general.transitions:
-            assert any(same_angles(g.theta, s.theta, 1e-6) for s in structured.transitions)
+        assert len(general.transitions) == len(TRANSITIONS[name])
+        for theta in TRANSITIONS[name]:
+            assert sum(same_angles(g.theta, theta, 1e-6) for g in general.transitions) == 1
     singular = [m for m in analyses["rrrrs-perpendicular"].modes if m.singular]
     assert len(singular) == 1 and singular[0].dof == 1 and singular[0].first_order_dof == 2
 
@@ -216,35 +218,79 @@ def test_loop_that_cannot_close_is_bad_input(tmp_path, singular):
     assert info.value.field == "joints" and str(path) in str(info.value)
 
 
-def test_modular_engine_is_labelled_and_lifts_to_the_rational_primes(singular):
+def test_modular_engine_is_labelled_and_lifts_to_the_hand_primes(singular):
+    """The parallelogram's two modes by hand (tests/linkages.py: the parallelogram
+    theta = (t, pi - t, t, pi - t) and the anti-parallelogram by the mirror construction,
+    both closing by 4x4 products here): each lifted prime vanishes on exactly one of them,
+    the parallelogram's is the ideal written down from its parametrization (c1 = -c4,
+    s1 = s4, c2 = c4, s2 = s4, c3 = -c4, s3 = s4), and the two modes meet at the two flat
+    configurations."""
     mech = loopmodes.load("planar-parallelogram")
     modular = find_modes_general(mech, engine="modular", deadline=Deadline.after(60))
-    exact = find_modes_general(mech, engine="singular", deadline=Deadline.after(60))
     assert modular.engine == "modular" and not modular.certified
     assert all(m.route == "modular" and not m.certified for m in modular.modes)
     assert any("not certified" in line for line in modular.outline)
-    names = ("c1", "s1", "c2", "s2", "c3", "s3", "c4", "s4")
+    phis = np.linspace(-3.0, 3.0, 13)
+    phis = phis[np.abs(np.sin(phis)) > 0.2]  # away from the flat configurations
+    hand = {
+        "parallelogram": np.array([parallelogram_theta(p) for p in phis]),
+        "anti-parallelogram": np.array([anti_parallelogram_theta(p) for p in phis]),
+    }
+    for points in hand.values():
+        assert max(closure("planar-parallelogram", t) for t in points) < 1e-12
+    which = []
+    for mode in modular.modes:
+        on = [k for k, points in hand.items() if vanish(mode.definition, points).all()]
+        assert len(on) == 1, mode.definition
+        which += on
+    assert sorted(which) == ["anti-parallelogram", "parallelogram"]
+    lifted = modular.modes[which.index("parallelogram")].definition
+    written = {"c1+c4", "s1-s4", "c2-c4", "s2-s4", "c3+c4", "s3-s4", "c4^2+s4^2-1"}
+    ring = "ring R=0,(c1,s1,c2,s2,c3,s3,c4,s4),dp;"
+    assert same_ideal(ring, lifted, written)
+    assert not same_ideal(ring, lifted, written - {"c3+c4"} | {"c3-c4"})
+    flat = [(0, PI, 0, PI), (PI, 0, PI, 0)]
+    assert len(modular.transitions) == 2
+    for point in flat:
+        assert sum(same_angles(t.theta, point) for t in modular.transitions) == 1
 
-    def prime(mode):
-        return {frozenset(scaled_to_integers(polynomial_terms(g, names)).items())
-                for g in mode.definition}  # fmt: skip
 
-    assert sorted(map(prime, modular.modes), key=len) == sorted(map(prime, exact.modes), key=len)
-    assert len(modular.transitions) == len(exact.transitions) == 2
+def test_witness_slice_finds_the_one_mode_of_a_generic_rrrrs(singular, rng):
+    # Singular's minimal primes do not finish on this generic RRRRS; the witness slice
+    # (probabilistic) finds one 1-DOF mode, the count made without the code under test
+    # (test_sweep_classify.generic_rational_signature: one absolute factor of the QME).
+    from test_sweep_classify import generic_rational_signature
 
-
-def test_witness_slice_agrees_with_the_structured_route_on_a_generic_rrrrs():
-    # Singular does not finish on this generic RRRRS; the witness slice (probabilistic)
-    # and the structured route (exact, a different algorithm) both find one 1-DOF mode.
-    from loopmodes.analysis.modes import find_modes
-
+    assert generic_rational_signature(singular, rng) == "modes 1; transitions 0"
     mech = loopmodes.load("rrrrs-generic-rational")
     witness = find_modes_general(mech, engine="witness", deadline=Deadline.after(60))
-    structured = find_modes(mech)
     assert witness.engine == "witness" and not witness.certified
-    assert [m.dof for m in witness.modes] == [m.dof for m in structured.modes] == [1]
+    assert [m.dof for m in witness.modes] == [1]
     assert all(s.local_dof == 1 for s in witness.modes[0].samples)
     assert any("not certified" in line for line in witness.outline)
+
+
+@functools.cache
+def mixed_3r_assemblies_off_the_mode() -> tuple[np.ndarray, ...]:
+    """Independent search: least squares on the hand-written loop of spherical-3r-mixed
+    from random starts, the distinct assemblies off its hand mode (theta1 = 0,
+    theta3 = pi/2, every theta2: the preset's notes derive it, checked by FK below)."""
+    rows, mech = rows_of("spherical-3r-mixed")
+    rng = np.random.default_rng(3)
+
+    def residual(theta):
+        return chain_frames(rows, theta)[-1][:3, 3] - mech.dh.center
+
+    off: list[np.ndarray] = []
+    for start in rng.uniform(-PI, PI, size=(200, 3)):
+        fit = least_squares(residual, start, xtol=1e-15, ftol=1e-15, gtol=1e-15)
+        if np.abs(residual(fit.x)).max() > 1e-10:
+            continue
+        if same_angles(fit.x[[0, 2]], (0, PI / 2), 1e-5):
+            continue
+        if not any(same_angles(fit.x, q, 1e-5) for q in off):
+            off.append(np.angle(np.exp(1j * fit.x)))
+    return tuple(off)
 
 
 def test_mode_and_isolated_assembly_of_the_mixed_3r(analyses):
@@ -257,22 +303,9 @@ def test_mode_and_isolated_assembly_of_the_mixed_3r(analyses):
     )
     isolated = np.array(a.isolated[0].theta)
     assert a.isolated[0].local_dof == 0 and abs(np.angle(np.exp(1j * isolated[0]))) > 0.1
-    # Independent search: every assembly found is on the mode or is the isolated one.
-    rows, mech = rows_of("spherical-3r-mixed")
-    rng = np.random.default_rng(3)
-
-    def residual(theta):
-        return chain_frames(rows, theta)[-1][:3, 3] - mech.dh.center
-
-    hits = 0
-    for start in rng.uniform(-PI, PI, size=(200, 3)):
-        fit = least_squares(residual, start, xtol=1e-15, ftol=1e-15, gtol=1e-15)
-        if np.abs(residual(fit.x)).max() > 1e-10:
-            continue
-        on_mode = same_angles(fit.x[[0, 2]], (0, PI / 2), 1e-5)
-        hits += same_angles(fit.x, isolated, 1e-5)
-        assert on_mode or same_angles(fit.x, isolated, 1e-5)
-    assert hits > 0
+    # Independent search: off the mode it finds one assembly, the isolated one.
+    (off,) = mixed_3r_assemblies_off_the_mode()
+    assert same_angles(off, isolated, 1e-6)
 
 
 def test_sarrus_straight_line_modes_and_the_folded_mode(analyses):
@@ -297,14 +330,15 @@ def test_sarrus_straight_line_modes_and_the_folded_mode(analyses):
         assert np.allclose(np.cos(np.array(t.theta)[[1, 4]]), 1, atol=1e-9)
 
 
-def test_witness_route_finds_the_isolated_assembly_numerically(analyses):
+def test_witness_route_finds_the_isolated_assembly_numerically():
     # The witness slice sees only the 1-DOF mode; the rigid assembly comes from the
-    # numerical search and the local test, and must be the one Singular's 0-dim prime gives.
-    exact = analyses["spherical-3r-mixed"]
+    # numerical search and the local test, and must be the one assembly off the mode
+    # that the independent least-squares search finds.
     witness = find_modes_general(loopmodes.load("spherical-3r-mixed"), engine="witness")
     assert [m.dof for m in witness.modes] == [1] and not witness.certified
     assert len(witness.isolated) == 1
-    assert same_angles(witness.isolated[0].theta, exact.isolated[0].theta, 1e-6)
+    (off,) = mixed_3r_assemblies_off_the_mode()
+    assert same_angles(witness.isolated[0].theta, off, 1e-6)
 
 
 SEVEN_R_ROWS = (("3/5", "1", "1/3"), ("1", "7/5", "0"), ("6/5", "1/2", "2/3"),

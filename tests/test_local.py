@@ -2,7 +2,7 @@
 higher-order test against hand-derived modes and transitions, and the error paths.
 
 The local test never looks at a decomposition; its answers are compared with the hand
-parametrizations of test_modes.py and with the modes the structured route reports.
+parametrizations of test_modes.py and the first-order DOF of finite differences.
 """
 
 from __future__ import annotations
@@ -11,15 +11,14 @@ import json
 
 import numpy as np
 import pytest
-from test_algebra_singular import TABLES, first_order_dof
+from test_algebra_singular import GENERIC_PARAMETERS, TABLES, first_order_dof
+from test_modes import EXPECTED
 
 import loopmodes
 import loopmodes.model.mechfile
 from loopmodes.analysis.local import local_mobilities, local_mobility
-from loopmodes.analysis.modes import find_modes
 from loopmodes.cli import main
 from loopmodes.errors import InputError
-from loopmodes.families.rrrrs.branches import trace_branches
 from loopmodes.kinematics.jacobian import loop_jacobian as jacobian
 
 from independent import chain_frames, random_rrrrs
@@ -97,18 +96,27 @@ def test_smooth_mode_point_is_regular():
     assert abs(abs(float(branch.tangent[0] @ kernel)) - 1) < 1e-3
 
 
-@pytest.mark.parametrize("name", list(TABLES))
-def test_local_dof_equals_mode_dof_at_every_sample(name):
-    """Independent of the decomposition: the higher-order test at each reported sample
-    (with other random starts than the modes' own check) gives the mode's DOF."""
+@pytest.mark.parametrize(("name", "singular"), [("rrrrs-perpendicular", 3), ("rrrrs-parallel", 0)])
+def test_local_dof_is_the_hand_dof_on_every_mode(name, singular):
+    """Independent of the decomposition: at generic points of each hand mode (test_modes.py,
+    three per mode) the higher-order test gives the mode's DOF, and says "singular"
+    exactly where the first-order DOF (finite differences of 4x4 products) exceeds it:
+    on the perpendicular folded mode E only (its three points)."""
     mech = loopmodes.load(name)
-    found = find_modes(mech, branches=trace_branches(mech))
-    samples = [(m, s.theta) for m in found.modes for s in m.samples]
-    results = local_mobilities(mech, np.array([t for _, t in samples]), seed=5)
-    for (mode, _), result in zip(samples, results, strict=True):
-        assert result.local_dof == mode.dof
-        assert (result.first_order_dof > mode.dof) == mode.singular
-        assert result.classification == ("singular" if mode.singular else "regular")
+    points, dofs = [], []
+    for dof, _, param in EXPECTED[name]:
+        for u, v in GENERIC_PARAMETERS:
+            points.append(param(u, v))
+            dofs.append(dof)
+    results = local_mobilities(mech, np.array(points), seed=5)
+    seen = 0
+    for theta, dof, result in zip(points, dofs, results, strict=True):
+        first = first_order_dof(name, np.array(theta))
+        assert result.local_dof == dof
+        assert result.first_order_dof == first
+        assert result.classification == ("singular" if first > dof else "regular")
+        seen += first > dof
+    assert seen == singular
 
 
 def test_random_architecture_regular():

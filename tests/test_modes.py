@@ -11,7 +11,7 @@ import json
 
 import numpy as np
 import pytest
-from test_algebra_singular import TABLES, closure_error, generic_mechanism
+from test_algebra_singular import TABLES, closure_error, curve_d, generic_mechanism
 
 import loopmodes
 import loopmodes.model.mechfile
@@ -55,8 +55,8 @@ PERPENDICULAR = [
      lambda u, v: (-PI / 4, u, PI / 2, 3 * PI / 4)),
     (1, {"theta1 = 3*pi/4", "theta2 = -pi/2", "theta4 = -pi/4"},
      lambda u, v: (3 * PI / 4, -PI / 2, u, -PI / 4)),
-    (1, {"theta4 = theta1", "theta3 = theta2 + pi"}, None),
-    (1, {"theta2 = -pi/2", "theta3 = pi/2", "theta1 + theta4 = pi/2"},
+    (1, {"theta4 = theta1", "theta3 = theta2 + pi"}, curve_d),
+    (1, {"theta2 = -pi/2", "theta3 = pi/2", "theta4 = pi/2 - theta1"},
      lambda u, v: (u, -PI / 2, PI / 2, PI / 2 - u)),
 ]  # fmt: skip
 # Parallel (reconstructed Table 2): the 2-DOF fibre where O_2 = S, two fibres at
@@ -67,16 +67,83 @@ PARALLEL = [
      lambda u, v: (-PI / 4, u, 3 * PI / 4, -PI / 2)),
     (1, {"theta1 = -pi/4", "theta3 = pi/4", "theta4 = pi/2"},
      lambda u, v: (-PI / 4, u, PI / 4, PI / 2)),
-    (1, {"theta2 = 0", "theta3 = 3*pi/4", "theta1 + theta4 = -3*pi/4"},
+    (1, {"theta2 = 0", "theta3 = 3*pi/4", "theta4 = -3*pi/4 - theta1"},
      lambda u, v: (u, 0.0, 3 * PI / 4, -3 * PI / 4 - u)),
-    (1, {"theta2 = 0", "theta1 + theta3 = 0", "theta4 = theta1 + 3*pi/4"},
+    (1, {"theta2 = 0", "theta3 = -theta1", "theta4 = theta1 + 3*pi/4"},
      lambda u, v: (u, 0.0, -u, u + 3 * PI / 4)),
-    (1, {"theta2 = pi", "theta3 = theta1 + pi", "theta1 + theta4 = -3*pi/4"},
+    (1, {"theta2 = pi", "theta3 = theta1 + pi", "theta4 = -3*pi/4 - theta1"},
      lambda u, v: (u, PI, u + PI, -3 * PI / 4 - u)),
     (1, {"theta2 = pi", "theta3 = pi/4", "theta4 = theta1 + 3*pi/4"},
      lambda u, v: (u, PI, PI / 4, u + 3 * PI / 4)),
 ]  # fmt: skip
 EXPECTED = {"rrrrs-perpendicular": PERPENDICULAR, "rrrrs-parallel": PARALLEL}
+# Transitions: intersections of the hand modes above.
+# Perpendicular: A n E at theta1 = pi/4 (E: theta4 = pi/2 - pi/4); A n D at theta1 = pi/4
+# where D's T-quadratic is -2 (T - 1)^2 (theta2 = pi/2, theta3 = -pi/2); B n E at
+# theta1 = -pi/4; C n E at theta1 = 3pi/4; D n E at theta1 = 5pi/4 where D's quadratic
+# is -(2 + 2 sqrt2)(T + 1)^2 (theta2 = -pi/2). No other pair meets (fixed angles differ).
+PERPENDICULAR_TRANSITIONS = [
+    (PI / 4, -PI / 2, PI / 2, PI / 4),
+    (PI / 4, PI / 2, -PI / 2, PI / 4),
+    (-PI / 4, -PI / 2, PI / 2, 3 * PI / 4),
+    (3 * PI / 4, -PI / 2, PI / 2, -PI / 4),
+    (-3 * PI / 4, -PI / 2, PI / 2, -3 * PI / 4),
+]
+# Parallel, modes numbered 1-7 as listed: the 2-DOF fibre (theta1 = pi/4, theta4 = pi)
+# meets each of the four theta2-constant modes 4-7 once (their theta4 is pi at
+# theta1 = pi/4); the fibre 2 (theta3 = 3pi/4, theta4 = -pi/2) meets modes 4 and 6 at
+# theta1 = -pi/4, the fibre 3 (theta3 = pi/4, theta4 = pi/2) modes 5 and 7; the two elbows
+# of one theta2 (4 and 5, 6 and 7) meet where their theta3 and theta4 agree: theta1 =
+# -3pi/4. The fibres 1, 2, 3 do not meet each other (theta1 or theta3 differ), nor do
+# modes of different theta2: 4 + 4 + 2 = 10.
+PARALLEL_TRANSITIONS = [
+    (PI / 4, 0.0, 3 * PI / 4, PI),
+    (PI / 4, 0.0, -PI / 4, PI),
+    (PI / 4, PI, 5 * PI / 4, PI),
+    (PI / 4, PI, PI / 4, PI),
+    (-PI / 4, 0.0, 3 * PI / 4, -PI / 2),
+    (-PI / 4, PI, 3 * PI / 4, -PI / 2),
+    (-PI / 4, 0.0, PI / 4, PI / 2),
+    (-PI / 4, PI, PI / 4, PI / 2),
+    (-3 * PI / 4, 0.0, 3 * PI / 4, 0.0),
+    (-3 * PI / 4, PI, PI / 4, 0.0),
+]
+TRANSITIONS = {"rrrrs-perpendicular": PERPENDICULAR_TRANSITIONS,
+               "rrrrs-parallel": PARALLEL_TRANSITIONS}  # fmt: skip
+
+
+def signature_by_hand(name: str) -> str:
+    """The signature a sweep writes (DOFs from the largest, then the transitions), built
+    from the hand modes and transitions above."""
+    dofs = sorted((dof for dof, _, _ in EXPECTED[name]), reverse=True)
+    return f"modes {','.join(map(str, dofs))}; transitions {len(TRANSITIONS[name])}"
+
+
+def quadratic_d(theta1, theta2):
+    """Mode D's quadratic (test_algebra_singular.curve_d) times cos(theta1/2)
+    cos(theta2/2)^2, with no poles: (s - (1 + sqrt2) c) + ((1 + sqrt2) s + c) sin(theta2)
+    for c, s = cos, sin of theta1/2."""
+    c, s = np.cos(theta1 / 2), np.sin(theta1 / 2)
+    return (s - (1 + np.sqrt(2)) * c) + ((1 + np.sqrt(2)) * s + c) * np.sin(theta2)
+
+
+def on_hand_modes(name: str, theta) -> list[int]:
+    """Indices of the hand modes a configuration lies on, from their equations (each an
+    equality of angles mod 2 pi, read here)."""
+    t1, t2, t3, t4 = theta
+    values = {"theta1": t1, "theta2": t2, "theta3": t3, "theta4": t4, "pi": PI}
+    out = []
+    for k, (_, equations, _) in enumerate(EXPECTED[name]):
+        ok = True
+        for equation in equations:
+            left, right = equation.split(" = ")
+            gap = eval(left, {}, values) - eval(right, {}, values)
+            ok &= abs(np.exp(1j * gap) - 1) < 1e-9
+        if name == "rrrrs-perpendicular" and k == 3:  # D: also on its quadratic
+            ok &= abs(quadratic_d(t1, t2)) < 1e-9
+        if ok:
+            out.append(k)
+    return out
 
 
 @pytest.mark.parametrize("name", list(EXPECTED))
@@ -150,35 +217,25 @@ def test_every_sample_and_transition_closes(name, modes):
             assert s.local_dof >= m.dof
 
 
-def test_perpendicular_transitions_by_hand(modes):
-    """Intersections of the hand parametrizations above:
-    A n E at theta1 = pi/4 (E: theta4 = pi/2 - pi/4); A n D at theta1 = pi/4 where D's
-    T-quadratic is -2 (T - 1)^2 (theta2 = pi/2, theta3 = -pi/2); B n E at theta1 = -pi/4;
-    C n E at theta1 = 3pi/4; D n E at theta1 = 5pi/4 where D's quadratic is
-    -(2 + 2 sqrt2)(T + 1)^2 (theta2 = -pi/2)."""
-    expected = [
-        (PI / 4, -PI / 2, PI / 2, PI / 4),
-        (PI / 4, PI / 2, -PI / 2, PI / 4),
-        (-PI / 4, -PI / 2, PI / 2, 3 * PI / 4),
-        (3 * PI / 4, -PI / 2, PI / 2, -PI / 4),
-        (-3 * PI / 4, -PI / 2, PI / 2, -3 * PI / 4),
-    ]
-    found = modes["rrrrs-perpendicular"]
+@pytest.mark.parametrize("name", list(EXPECTED))
+def test_hand_transitions_close_and_join_two_hand_modes(name):
+    """Each hand transition closes (FK) and lies on exactly two hand modes."""
+    theta = np.array(TRANSITIONS[name])
+    assert closure_error(name, theta).max() < 1e-12
+    for t in theta:
+        assert len(on_hand_modes(name, t)) == 2, t
+
+
+@pytest.mark.parametrize("name", list(EXPECTED))
+def test_transitions_by_hand(name, modes):
+    """The transitions found are the hand ones (TRANSITIONS), each between two modes."""
+    found = modes[name]
     got = [np.exp(1j * np.array(t.theta)) for t in found.transitions]
-    assert len(got) == len(expected)
-    for theta in expected:
+    assert len(got) == len(TRANSITIONS[name])
+    for theta in TRANSITIONS[name]:
         z = np.exp(1j * np.array(theta))
-        assert any(np.abs(g - z).max() < 1e-9 for g in got), theta
+        assert sum(np.abs(g - z).max() < 1e-9 for g in got) == 1, theta
     assert all(len(t.modes) == 2 for t in found.transitions)
-
-
-def test_parallel_transitions(modes):
-    """The four theta2-constant modes meet the 2-DOF fibre at theta1 = pi/4 and the two
-    -pi/4 fibres; elbows of one theta2 meet each other at theta1 = -3pi/4 (s4 = 0)."""
-    found = modes["rrrrs-parallel"]
-    assert len(found.transitions) == 10
-    at = {round(float(np.degrees(t.theta[0]))) for t in found.transitions}
-    assert at == {-135, -45, 45}
 
 
 # ----- JSON, engines, speed -------------------------------------------------------------
@@ -242,6 +299,11 @@ def test_random_architecture_has_one_dof_modes_closing():
 
 # ----- the paper ------------------------------------------------------------------------
 def test_paper_claims(modes):
+    # The agreements follow from the hand modes above. Perpendicular: "one 2-DOF mode and
+    # two 1-DOF modes" (there are five: A-E), "2 DOF at theta1 = +-pi/4" (at -pi/4 only
+    # the 1-DOF fibre B), the folded theta2 = -pi/2 motion (E) and the smooth 1-DOF motion
+    # on [pi/4, 5pi/4] (D) hold. Parallel: theta2 in {0, pi} on the 1-DOF modes holds
+    # (modes 4-7), "2 DOF at +-pi/4" does not (the -pi/4 fibres are 1-DOF).
     perpendicular = paper_claims(modes["rrrrs-perpendicular"])
     assert [c.agrees for c in perpendicular] == [False, False, True, True]
     parallel = paper_claims(modes["rrrrs-parallel"])

@@ -71,7 +71,7 @@ def test_perpendicular_folded_branch_is_a_double_root():
 
 
 def test_parallel_properties_i_ii_iv():
-    # NOTES.md, reconstructed Table 2: (i) the QME is phi_2 T^2 = 0 for every theta1;
+    # docs/sources.md, reconstructed Table 2: (i) the QME is phi_2 T^2 = 0 for every theta1;
     # (ii) phi_2 vanishes only at theta1 = +-pi/4; (iv) phi_2 is symmetric about pi.
     mech = load("rrrrs-parallel")
     theta1 = np.linspace(-np.pi, np.pi, 721)

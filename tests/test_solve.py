@@ -92,8 +92,8 @@ def test_theta2_free_at_vanishing_points():
 
 
 def test_parallel_theta2_zero_or_pi_with_two_elbows():
-    # NOTES.md property (i): theta2 in {0, pi}; alpha3 = 0 makes joints 3, 4 a planar 2R
-    # with two elbow solutions for each theta2.
+    # docs/sources.md, reconstructed Table 2, property (i): theta2 in {0, pi}; alpha3 = 0
+    # makes joints 3, 4 a planar 2R with two elbow solutions for each theta2.
     mech = load("rrrrs-parallel")
     theta1 = np.radians([-170, -100, 0, 100, 170])
     result = solve(mech, theta1)

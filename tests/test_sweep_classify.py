@@ -1,10 +1,20 @@
-"""The lean classification: the same signature as the full mode analysis, failures as data."""
+"""The lean classification: the signatures known by hand or computed independently,
+failures as data."""
 
 import dataclasses
 import math
 
+import numpy as np
 import pytest
 import sympy as sp
+from test_algebra_singular import (
+    GENERIC_A,
+    GENERIC_COS,
+    GENERIC_D,
+    GENERIC_SIN,
+    generic_center,
+)
+from test_modes import signature_by_hand
 
 import loopmodes
 import loopmodes.model.mechfile
@@ -13,21 +23,46 @@ from loopmodes.model.closures import SphericalClosure
 from loopmodes.model.mechanism import Joint, Mechanism
 from loopmodes.sweep.classify import classify, exact_out_of_reach, rounded_mechanism
 
-
-def full_signature(mechanism):
-    """DOFs (descending) and transition count from the full, independent mode analysis."""
-    analysis = find_modes(mechanism)
-    return tuple(sorted((m.dof for m in analysis.modes), reverse=True)), len(analysis.transitions)
+from independent import newton_multistart, qme_curve_components
 
 
-@pytest.mark.parametrize("name", ["rrrrs-parallel", "rrrrs-generic-rational"])
-def test_lean_signature_is_the_full_analysis(name):
-    mechanism = loopmodes.load(name)
-    result = classify(mechanism, timeout=120)
-    assert result.status == "ok" and result.route == "exact"
-    assert (result.dofs, result.transitions) == full_signature(mechanism)
-    assert result.kinematotropic == (len(set(result.dofs)) > 1)
-    assert 0 <= result.residual <= result.tolerance * result.length_scale
+def generic_rational_signature(singular, rng) -> str:
+    """rrrrs-generic-rational (test_algebra_singular.generic_mechanism), counted without
+    the code under test. By hand: a_3 a_4 sin(alpha_3) = 4/5 * 6/5 * 15/17 != 0, so on the
+    loop (theta1, theta2) fix theta4 (see `independent.rrrrs_qme_polynomial`) and theta3
+    unless the sub-chain beyond joint 2 folds onto the axis of joint 3: a_3 + a_4 c_4 = 0
+    and cos(alpha_3) a_4 s_4 - sin(alpha_3) d_4 = 0, i.e. c_4 = -2/3 and (d_4 = 0,
+    cos(alpha_3) = 8/17) s_4 = 0, impossible; theta1 is never free (S is off the axis of
+    joint 1: S_x, S_y != 0), nor theta4 (a_4 != 0). Computed here: the QME curve is one
+    complex component (one absolute factor, full bidegree) with real configurations
+    (Gauss-Newton from random starts): one mode, no transitions."""
+    rows = [(sp.Rational(GENERIC_COS[i]), sp.Rational(GENERIC_SIN[i]),
+             sp.Rational(GENERIC_A[i]), sp.Rational(GENERIC_D[i])) for i in range(4)]  # fmt: skip
+    center = [sp.Rational(c) for c in generic_center()]
+    assert center[0] != 0 and center[1] != 0
+    assert qme_curve_components(rows, center, singular) == 1
+    float_rows = [(math.acos(GENERIC_COS[i]), float(GENERIC_A[i]), float(GENERIC_D[i]))
+                  for i in range(4)]  # fmt: skip
+    found = sum(len(newton_multistart(float_rows, np.array(center, dtype=float), t, 60, rng))
+                for t in (-2.0, 0.0, 2.0))  # fmt: skip
+    assert found > 0
+    return "modes 1; transitions 0"
+
+
+def test_lean_signature_is_the_hand_signature(singular, rng):
+    """rrrrs-parallel: the hand modes and transitions of test_modes.py (7 modes, DOF 2
+    and six times 1; 10 transitions); rrrrs-generic-rational: one mode, counted here."""
+    expected = {
+        "rrrrs-parallel": signature_by_hand("rrrrs-parallel"),
+        "rrrrs-generic-rational": generic_rational_signature(singular, rng),
+    }
+    assert expected["rrrrs-parallel"] == "modes 2,1,1,1,1,1,1; transitions 10"
+    for name, signature in expected.items():
+        result = classify(loopmodes.load(name), timeout=120)
+        assert result.status == "ok" and result.route == "exact"
+        assert result.signature == signature
+        assert result.kinematotropic == (len(set(result.dofs)) > 1)
+        assert 0 <= result.residual <= result.tolerance * result.length_scale
 
 
 def test_parallel_preset_signature_from_the_paper():

@@ -48,6 +48,15 @@ from loopmodes.algebra.singular import SingularFailed, run_singular
 LIFTS = ("twist", "length")
 
 _BEGIN, _END = "@@BEGIN", "@@END"
+# the opening of the procedures `conditions` and `halfconditions`: the third and fourth
+# columns (axis z, origin) of M and of E by entry, and the results' declarations
+_AXES = (
+    " poly u0=M[1,3]; poly u1=M[2,3]; poly u2=M[3,3];"
+    " poly v0=M[1,4]; poly v1=M[2,4]; poly v2=M[3,4];"
+    " poly x0=E[1,3]; poly x1=E[2,3]; poly x2=E[3,3];"
+    " poly y0=E[1,4]; poly y1=E[2,4]; poly y2=E[3,4];"
+    " poly lc; poly ls; poly F; ideal C;"
+)
 
 
 class NoProjection(ValueError):
@@ -192,13 +201,7 @@ def projection_script(ideal: LoopIdeal, k: int, lift: str) -> str:
     ring = ideal.ring
     lines = [ring.declaration("R"), "option(redSB);", "short=0;"]
     lines += _procedures()
-    for i in range(1, n + 1):
-        entries = ",".join(e for row in M[i - 1] for e in row)
-        lines.append(f"matrix M{i}[4][4]={entries};")
-    lines.append("matrix E[4][4]=1,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1;")
-    for i in kept[::-1]:
-        lines.append(f"E=E*rigidinv(M{i})*rzt(c{i},s{i});")
-    lines.append(f"E=E*rigidinv(M{k1});")
+    lines += _chain_lines(M, kept, k1, "rzt(c{i},s{i})")
     lines.append(
         "ideal circles=" + ",".join(f"c{i}^2+s{i}^2-1" for i in kept) + "; circles=std(circles);"
     )
@@ -211,13 +214,7 @@ def projection_script(ideal: LoopIdeal, k: int, lift: str) -> str:
     else:
         lines.append(f"ring T=(0,{ring.parameter}),({t_names}),dp; minpoly={ring.minpoly};")
     lines.append("short=0;")
-    for i in range(1, n + 1):
-        entries = ",".join(e for row in M[i - 1] for e in row)
-        lines.append(f"matrix M{i}[4][4]={entries};")
-    lines.append("matrix E[4][4]=1,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1;")
-    for i in kept[::-1]:
-        lines.append(f"E=E*rigidinv(M{i})*rzth(t{i});")
-    lines.append(f"E=E*rigidinv(M{k1});")
+    lines += _chain_lines(M, kept, k1, "rzth(t{i})")
     lines.append("poly D=1;")
     for i in kept:
         lines.append(f"D=D*(1+t{i}^2);")
@@ -245,6 +242,37 @@ def projection_script(ideal: LoopIdeal, k: int, lift: str) -> str:
     return "\n".join(lines)
 
 
+def _chain_lines(M: list, kept: list[int], k1: int, rotation: str) -> list[str]:
+    """Singular lines, in the current ring, that declare the constant transforms M1..Mn
+    and multiply out E, the chain from joint k + 1 round the kept joints, inverted.
+
+    Parameters
+    ----------
+    M : list of n 4 x 4 nested lists of str
+        The constant transforms (`constant_transforms`).
+    kept : list of int
+        The n - 2 kept joints (1-based), in loop order from joint k + 2.
+    k1 : int
+        Joint k + 1 (1-based).
+    rotation : str
+        Singular text of Rz(theta_i)^T with ``{i}`` for the joint: ``"rzt(c{i},s{i})"``
+        (cosine and sine) or ``"rzth(t{i})"`` (half-angle, scaled by 1 + t^2).
+
+    Returns
+    -------
+    list of str
+    """
+    lines = []
+    for i in range(1, len(M) + 1):
+        entries = ",".join(e for row in M[i - 1] for e in row)
+        lines.append(f"matrix M{i}[4][4]={entries};")
+    lines.append("matrix E[4][4]=1,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1;")
+    for i in kept[::-1]:
+        lines.append(f"E=E*rigidinv(M{i})*{rotation.format(i=i)};")
+    lines.append(f"E=E*rigidinv(M{k1});")
+    return lines
+
+
 def _procedures() -> list[str]:
     """Singular procedures of the projection script (see the module docstring)."""
     return [
@@ -260,12 +288,8 @@ def _procedures() -> list[str]:
         # torus form: conditions (reduced modulo the circles), main condition, lifts,
         # and whether every condition lies in (main, circles)
         "proc conditions(matrix E, matrix M, string how, ideal circles) {"
-        " poly u0=M[1,3]; poly u1=M[2,3]; poly u2=M[3,3];"
-        " poly v0=M[1,4]; poly v1=M[2,4]; poly v2=M[3,4];"
-        " poly x0=E[1,3]; poly x1=E[2,3]; poly x2=E[3,3];"
-        " poly y0=E[1,4]; poly y1=E[2,4]; poly y2=E[3,4];"
-        " poly lc; poly ls; poly F; ideal C;"
-        ' if (how=="twist") { number r=leadcoef(u0^2+u1^2);'
+        + _AXES
+        + ' if (how=="twist") { number r=leadcoef(u0^2+u1^2);'
         "   lc=(u0*x0+u1*x1)/r; ls=(u0*x1-u1*x0)/r; F=x2-u2;"
         "   C=F,y2-v2,y0-(lc*v0-ls*v1),y1-(ls*v0+lc*v1); }"
         " else { number r=leadcoef(v0^2+v1^2);"
@@ -279,12 +303,8 @@ def _procedures() -> list[str]:
         " return(list(C,F,L)); }",
         # half-angle form: each condition times a power of D
         "proc halfconditions(matrix E, matrix M, string how, poly D) {"
-        " poly u0=M[1,3]; poly u1=M[2,3]; poly u2=M[3,3];"
-        " poly v0=M[1,4]; poly v1=M[2,4]; poly v2=M[3,4];"
-        " poly x0=E[1,3]; poly x1=E[2,3]; poly x2=E[3,3];"
-        " poly y0=E[1,4]; poly y1=E[2,4]; poly y2=E[3,4];"
-        " poly lc; poly ls; poly F; ideal C;"
-        ' if (how=="twist") { number r=leadcoef(u0^2+u1^2);'
+        + _AXES
+        + ' if (how=="twist") { number r=leadcoef(u0^2+u1^2);'
         "   lc=(u0*x0+u1*x1)/r; ls=(u0*x1-u1*x0)/r; F=x2-u2*D;"
         "   C=F,y2-v2*D,y0-(lc*v0-ls*v1),y1-(ls*v0+lc*v1); }"
         " else { number r=leadcoef(v0^2+v1^2);"

@@ -30,11 +30,11 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from loopmodes.algebra.angles import pi_multiple
 from loopmodes.algebra.evaluate import JointEquations, joint_equations
 from loopmodes.algebra.realpoints import RealSampling, joint_of
 from loopmodes.algebra.terms import polynomial_terms
 from loopmodes.analysis.components import Component
+from loopmodes.analysis.description import Description, angle_text, relation_text
 from loopmodes.analysis.local import local_mobilities
 from loopmodes.analysis.ranges import joint_ranges
 from loopmodes.analysis.result import (
@@ -57,30 +57,11 @@ SAMPLES = 3
 """Sample configurations per mode (checked by the local test)."""
 LOCAL_STARTS = 32
 """Random starts of the local test at each sample."""
-_AWAY = 0.15  # samples at least this far (chordal) from transitions
+AWAY = 0.15
+"""Samples are at least this far (chordal distance) from transitions where possible."""
 _CONSTANT = 1e-7  # spread of a joint value (or sum, difference) counted as constant
 _TANGENT = 1e-6  # tangent component counted as zero
 _SAME = 1e-6  # configurations this close (chordal) are one transition
-
-
-@dataclass(frozen=True)
-class Description:
-    """A mode described in the joint variables.
-
-    Attributes
-    ----------
-    equations : tuple of str
-    locked : dict of str to float
-    locked_exact : dict of str to str
-    free : tuple of str
-    notes : tuple of str
-    """
-
-    equations: tuple[str, ...]
-    locked: dict
-    locked_exact: dict
-    free: tuple[str, ...]
-    notes: tuple[str, ...]
 
 
 def features(mechanism: Mechanism, theta: np.ndarray) -> np.ndarray:
@@ -100,20 +81,52 @@ def distances(mechanism: Mechanism, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.sqrt(np.maximum(square, 0.0))
 
 
-def spread_samples(mechanism: Mechanism, points: np.ndarray, avoid: np.ndarray, count: int):
-    """Up to ``count`` of the points, spread out (farthest-point sampling) and away from
-    the configurations ``avoid`` (transitions) where possible."""
-    if not len(points):
-        return points
-    points = points[:: len(points) // 400 + 1]
-    candidates = points
+def away_from(
+    mechanism: Mechanism, points: np.ndarray, avoid: np.ndarray, count: int
+) -> np.ndarray:
+    """The points farther than `AWAY` (chordal) from every configuration of ``avoid``, if
+    there are at least ``count`` of them; else all the points.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    points : numpy.ndarray, shape (N, n)
+    avoid : numpy.ndarray, shape (K, n)
+        Configurations to keep away from (transitions, other modes); K may be 0.
+    count : int
+
+    Returns
+    -------
+    numpy.ndarray, shape (M, n)
+    """
     if len(avoid):
-        far = distances(mechanism, points, avoid).min(axis=1) > _AWAY
+        far = distances(mechanism, points, avoid).min(axis=1) > AWAY
         if far.sum() >= count:
-            candidates = points[far]
-    first = 0
-    if len(avoid):
-        first = int(np.argmax(distances(mechanism, candidates, avoid).min(axis=1)))
+            return points[far]
+    return points
+
+
+def farthest_points(
+    mechanism: Mechanism, candidates: np.ndarray, first: int, count: int
+) -> list[int]:
+    """Farthest-point sampling: from ``candidates[first]``, each next the candidate
+    farthest (chordal) from those picked, until ``count`` or until the rest coincide with
+    the picked ones.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    candidates : numpy.ndarray, shape (N, n)
+        N >= 1 configurations.
+    first : int
+        Index of the first pick.
+    count : int
+
+    Returns
+    -------
+    list of int
+        Indices into ``candidates``, in the order picked.
+    """
     picked = [first]
     gap = distances(mechanism, candidates, candidates[first : first + 1])[:, 0]
     while len(picked) < min(count, len(candidates)):
@@ -122,7 +135,20 @@ def spread_samples(mechanism: Mechanism, points: np.ndarray, avoid: np.ndarray, 
             break
         picked.append(nxt)
         gap = np.minimum(gap, distances(mechanism, candidates, candidates[nxt : nxt + 1])[:, 0])
-    return candidates[sorted(picked)]
+    return picked
+
+
+def spread_samples(mechanism: Mechanism, points: np.ndarray, avoid: np.ndarray, count: int):
+    """Up to ``count`` of the points, spread out (farthest-point sampling) and away from
+    the configurations ``avoid`` (transitions) where possible."""
+    if not len(points):
+        return points
+    points = points[:: len(points) // 400 + 1]
+    candidates = away_from(mechanism, points, avoid, count)
+    first = 0
+    if len(avoid):
+        first = int(np.argmax(distances(mechanism, candidates, avoid).min(axis=1)))
+    return candidates[sorted(farthest_points(mechanism, candidates, first, count))]
 
 
 def _tangent_spaces(equations: JointEquations, points: np.ndarray, dof: int) -> list[np.ndarray]:
@@ -179,7 +205,7 @@ def describe(
         if revolute[j]:
             value = float(np.angle(np.exp(1j * values).mean()))
             value = math.pi if value <= -math.pi + 1e-12 else value
-            text = pi_multiple(value, tolerance=1e-9) or f"{value:.12g}"
+            text = angle_text(value)
         else:
             value = float(values.mean())
             text = f"{value:.12g}"
@@ -205,7 +231,7 @@ def describe(
                 rows.append(vector)
                 constant = float(np.angle(np.exp(1j * combined).mean()))
                 constant = math.pi if constant <= -math.pi + 1e-9 else constant
-                equations_text.append(_relation_text(names[a], names[b], sign, constant))
+                equations_text.append(relation_text(names[a], names[b], sign, constant))
     rank = np.linalg.matrix_rank(np.array(rows)) if rows else 0
     if rank < codimension:
         polynomial = _cutting(component, equations, probe, dof, rows)
@@ -295,20 +321,6 @@ def readable_polynomial(text: str, ring) -> str:
 def _unit_coefficients(text: str) -> str:
     """``-1*c1*c2+1*s1`` written ``-c1*c2+s1`` (the form msolve needs, read by people)."""
     return re.sub(r"(^|[+\-(])1\*(?=[A-Za-z(])", r"\1", text)
-
-
-def _relation_text(first: str, second: str, sign: int, constant: float) -> str:
-    """second + sign * first = constant, written readably."""
-    c = pi_multiple(constant, tolerance=1e-9) or f"{constant:.12g}"
-    if sign == -1:
-        if c == "0":
-            return f"{second} = {first}"
-        if c.startswith("-"):
-            return f"{second} = {first} - {c[1:]}"
-        return f"{second} = {first} + {c}"
-    if c == "0":
-        return f"{second} = -{first}"
-    return f"{second} = {c} - {first}"
 
 
 def _trivial(generator: str, component: Component) -> bool:

@@ -56,7 +56,9 @@ from __future__ import annotations
 
 import threading
 import time
+from collections.abc import Iterator
 from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, as_completed, wait
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Protocol
 
@@ -171,6 +173,34 @@ def _seconds(deadline: Deadline) -> float:
     return 3600.0 if np.isinf(left) else max(left, 1e-3)
 
 
+NOT_EXACT = "the loop equations are not exact (not algebraic)"
+"""Why an engine that works on the loop ideal does not support a mechanism without one."""
+
+
+def exact_only(ideal: LoopIdeal | None) -> str | None:
+    """`Engine.supports` of an engine that needs only the exact loop ideal: None if there
+    is one, else `NOT_EXACT`."""
+    return NOT_EXACT if ideal is None else None
+
+
+@contextmanager
+def msolve_declines(route: str) -> Iterator[None]:
+    """Turn an msolve failure in the block into `EngineDeclined` (``"<route> failed:
+    <reason>"``), so that the next route answers; a time limit passes through.
+
+    Raises
+    ------
+    EngineDeclined
+        For a `loopmodes.algebra.msolve.MsolveError` that is no `TimeLimitExceeded`.
+    """
+    try:
+        yield
+    except MsolveError as exc:
+        if isinstance(exc, TimeLimitExceeded):
+            raise
+        raise EngineDeclined(f"{route} failed: {exc}") from None
+
+
 @dataclass(frozen=True)
 class MsolveRigidity:
     """The rigidity check by msolve (see the module docstring)."""
@@ -178,19 +208,15 @@ class MsolveRigidity:
     name: str = "msolve"
 
     def supports(self, mechanism: Mechanism, ideal: LoopIdeal | None) -> str | None:
-        return "the loop equations are not exact (not algebraic)" if ideal is None else None
+        return exact_only(ideal)
 
     def run(
         self, mechanism: Mechanism, ideal: LoopIdeal, deadline: Deadline
     ) -> Components | ModeAnalysis:
-        try:
+        with msolve_declines("msolve"):
             solutions = ring_real_solutions(
                 ideal.generators, ideal.ring, timeout=_seconds(deadline), parametrize=True
             )
-        except MsolveError as exc:
-            if isinstance(exc, TimeLimitExceeded):
-                raise
-            raise EngineDeclined(f"msolve failed: {exc}") from None
         if solutions.status == "inconsistent":
             raise LoopCannotClose(
                 "the loop equations have no solution, not even complex ones (msolve)"
@@ -312,7 +338,7 @@ class SingularPrimes:
 
     def supports(self, mechanism: Mechanism, ideal: LoopIdeal | None) -> str | None:
         if ideal is None:
-            return "the loop equations are not exact (not algebraic)"
+            return NOT_EXACT
         from loopmodes.algebra.singular import SingularNotFound, find_singular
 
         try:
@@ -388,7 +414,7 @@ class EliminationRoute:
 
     def supports(self, mechanism: Mechanism, ideal: LoopIdeal | None) -> str | None:
         if ideal is None:
-            return "the loop equations are not exact (not algebraic)"
+            return NOT_EXACT
         if not mechanism.dh.all_revolute:
             return "it treats loops of revolute joints only"
         if mechanism.closure.type != "rigid":
@@ -585,17 +611,13 @@ class WitnessSlice:
     name: str = "witness"
 
     def supports(self, mechanism: Mechanism, ideal: LoopIdeal | None) -> str | None:
-        return "the loop equations are not exact (not algebraic)" if ideal is None else None
+        return exact_only(ideal)
 
     def run(
         self, mechanism: Mechanism, ideal: LoopIdeal, deadline: Deadline
     ) -> Components | ModeAnalysis:
-        try:
+        with msolve_declines("witness slice"):
             outline = witness_outline(ideal, timeout=_seconds(deadline))
-        except MsolveError as exc:
-            if isinstance(exc, TimeLimitExceeded):
-                raise
-            raise EngineDeclined(f"witness slice failed: {exc}") from None
         if outline is None:
             raise EngineDeclined("witness slice: the configuration set is not positive-dimensional")
         seen = (

@@ -49,8 +49,13 @@ class Family(Protocol):
         core (``"auto"`` among them when it is the default route).
     """
 
-    name: str
-    engines: tuple[str, ...]
+    @property
+    def name(self) -> str:
+        """Short name."""
+
+    @property
+    def engines(self) -> tuple[str, ...]:
+        """Engines the family's route answers for."""
 
     def applies(self, mechanism: Mechanism) -> bool:
         """True when the family's method and routes treat this loop."""

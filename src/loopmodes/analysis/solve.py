@@ -292,18 +292,7 @@ def exact_inputs(
     names = mechanism.variable_names
     equations: list[str] = []
     worst = 0.0
-    for name, value in inputs.items():
-        if name not in names:
-            raise InputError(
-                f"unknown joint variable {name!r}; this mechanism's are {', '.join(names)}",
-                source="inputs",
-                field=name,
-            )
-        value = float(value)
-        if not math.isfinite(value):
-            raise InputError(
-                f"expected a finite number, got {value!r}", source="inputs", field=name
-            )
+    for name, value in check_inputs(mechanism, inputs).items():
         joint = names.index(name) + 1
         if not name.startswith("theta"):
             exact = Fraction(value).limit_denominator(DENOMINATOR)

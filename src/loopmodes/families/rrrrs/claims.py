@@ -4,7 +4,7 @@ Ruggiu and Kong (2018) find motion modes by sweeping theta_1 and solving the QME
 claims (quoted from the text) are checked here against the modes found by
 `loopmodes.analysis.modes.find_modes`; every finding is computed from the modes, not written in,
 and comes with a configuration anyone can check by forward kinematics. The parallel
-architecture's D-H table is a reconstruction (`paper/NOTES.md`), which each claim about
+architecture's D-H table is a reconstruction (`docs/sources.md`), which each claim about
 it says.
 """
 

@@ -5,43 +5,20 @@ angles, the real range of each joint, and sample configurations spread along it.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
-from loopmodes.algebra.angles import pi_multiple
+from loopmodes.analysis.assembly import away_from, distances, farthest_points
+from loopmodes.analysis.description import Description, angle_text, relation_text
 from loopmodes.families.rrrrs.pieces import Piece
 from loopmodes.families.rrrrs.sampling import PieceSamples
+from loopmodes.model.mechanism import Mechanism
 
 JOINTS = ("theta1", "theta2", "theta3", "theta4")
 SAMPLES = 3
 """Sample configurations chosen per piece."""
 _RELATION = 1e-8  # spread of e^(i angle) at complex points (exact lift) counted as constant
 _RELATION_REAL = 1e-5  # the same at real samples (solver accuracy degrades near folds)
-_AWAY = 0.15  # samples at least this far (chordal) from transitions and other pieces
-
-
-@dataclass(frozen=True)
-class Description:
-    """A piece described in the joint angles.
-
-    Attributes
-    ----------
-    equations : tuple of str
-        Locked joints (``theta1 = pi/4``), relations (``theta4 = theta1``,
-        ``theta1 + theta4 = pi/2``) and, where those do not determine the piece, its base
-        equation and sheet.
-    locked : dict of str to float
-    locked_exact : dict of str to str
-    free : tuple of str
-    notes : tuple of str
-    """
-
-    equations: tuple[str, ...]
-    locked: dict
-    locked_exact: dict
-    free: tuple[str, ...]
-    notes: tuple[str, ...]
 
 
 def readable_equations(decomposition, piece: Piece, points: np.ndarray, rng) -> Description:
@@ -72,9 +49,7 @@ def readable_equations(decomposition, piece: Piece, points: np.ndarray, rng) -> 
             continue
         value = float(np.angle(np.mean(z_complex[:, j])))
         value = math.pi if value <= -math.pi + 1e-9 else value
-        text = (
-            fixed[j].text if j in fixed else (pi_multiple(value, tolerance=1e-9) or f"{value:.12g}")
-        )
+        text = fixed[j].text if j in fixed else angle_text(value)
         locked[name], locked_exact[name] = value, text
         rows.append(np.eye(4)[j])
         equations.append(f"{name} = {text}")
@@ -92,7 +67,7 @@ def readable_equations(decomposition, piece: Piece, points: np.ndarray, rng) -> 
             constant = float(np.angle(np.mean(zc)))  # exact lift: accurate to ~1e-14
             constant = math.pi if constant <= -math.pi + 1e-9 else constant
             rows.append(row)
-            equations.append(_relation_text(i, j, sign, constant))
+            equations.append(relation_text(i, j, sign, constant))
     notes: list[str] = []
     if len(rows) < 4 - dof:
         equations += _base_equations(piece)
@@ -132,41 +107,38 @@ def with_meetings(samples: PieceSamples, key, meetings) -> list[np.ndarray]:
     return runs
 
 
-def _features(points: np.ndarray) -> np.ndarray:
-    """cos and sin of each angle: chordal distance on the torus is Euclidean here."""
-    return np.concatenate([np.cos(points), np.sin(points)], axis=-1)
-
-
-def _distances(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Chordal distances between configurations a (m, 4) and b (k, 4), shape (m, k)."""
-    fa, fb = _features(a), _features(b)
-    square = (fa * fa).sum(-1)[:, None] + (fb * fb).sum(-1)[None, :] - 2 * fa @ fb.T
-    return np.sqrt(np.maximum(square, 0.0))
-
-
-def spread_samples(points: np.ndarray, others: list[np.ndarray], meetings) -> list[np.ndarray]:
+def spread_samples(
+    mechanism: Mechanism, points: np.ndarray, others: list[np.ndarray], meetings
+) -> list[np.ndarray]:
     """Up to SAMPLES configurations spread along the piece, away from transitions and
-    from the other modes (so that the local test sees this mode alone)."""
+    from the other modes (so that the local test sees this mode alone).
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+        The RRRRS (its chordal distances, `loopmodes.analysis.assembly.distances`).
+    points : numpy.ndarray, shape (N, 4)
+        Real samples of the piece, radians.
+    others : list of numpy.ndarray, each shape (M, 4)
+        Real samples of the other pieces.
+    meetings : sequence of Meeting
+        The transitions (``theta``, shape (4,)).
+
+    Returns
+    -------
+    list of numpy.ndarray, each shape (4,)
+        In lexicographic order of the angles.
+    """
     points = thin(points, 400)
-    keep = np.ones(len(points), dtype=bool)
     special = [m.theta for m in meetings] + [thin(o, 200) for o in others]
-    if special:
-        far = np.concatenate([np.atleast_2d(x) for x in special])
-        keep &= _distances(points, far).min(axis=1) > _AWAY
-    candidates = points[keep] if keep.sum() >= SAMPLES else points
+    avoid = np.concatenate([np.atleast_2d(x) for x in special]) if special else points[:0]
+    candidates = away_from(mechanism, points, avoid, SAMPLES)
     # farthest-point sampling, from the candidate farthest from every transition
+    first = 0
     if meetings:
-        first = int(np.argmax(_distances(candidates, np.array([m.theta for m in meetings])).min(1)))
-    else:
-        first = 0
-    picked = [first]
-    distance = _distances(candidates, candidates[first : first + 1])[:, 0]
-    while len(picked) < min(SAMPLES, len(candidates)):
-        nxt = int(np.argmax(distance))
-        if distance[nxt] <= 0:
-            break
-        picked.append(nxt)
-        distance = np.minimum(distance, _distances(candidates, candidates[nxt : nxt + 1])[:, 0])
+        transitions = np.array([m.theta for m in meetings])
+        first = int(np.argmax(distances(mechanism, candidates, transitions).min(1)))
+    picked = farthest_points(mechanism, candidates, first, SAMPLES)
     return [candidates[i] for i in sorted(picked, key=lambda i: tuple(candidates[i]))]
 
 
@@ -176,18 +148,6 @@ def _constant(z: np.ndarray, tolerance: float = _RELATION) -> bool:
 
 def _pairs(free):
     return [(a, b) for k, a in enumerate(free) for b in free[k + 1 :]]
-
-
-def _relation_text(i: str, j: str, sign: int, constant: float) -> str:
-    """theta_j + sign * theta_i = constant, written readably."""
-    c = pi_multiple(constant, tolerance=1e-9) or f"{constant:.12g}"
-    if sign == -1:  # theta_j - theta_i = c  ->  theta_j = theta_i + c
-        if c == "0":
-            return f"{j} = {i}"
-        if c.startswith("-"):
-            return f"{j} = {i} - {c[1:]}"
-        return f"{j} = {i} + {c}"
-    return f"{i} + {j} = {c}"
 
 
 def _base_equations(piece: Piece) -> list[str]:

@@ -259,7 +259,7 @@ def _build_modes(decomposition, samples, real, meetings):
     mechanism = decomposition.mechanism
     for key in order:
         others = [thinned[k] for k in order if k != key]
-        picked = np.asarray(spread_samples(thinned[key], others, meetings), dtype=float)
+        picked = np.asarray(spread_samples(mechanism, thinned[key], others, meetings), dtype=float)
         # polished onto the given mechanism to rounding error (the samples may come from
         # rational approximations of its values, or close only to the solver's tolerance)
         chosen[key] = list(polish(mechanism, picked)) if len(picked) else []

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from loopmodes.analysis.family import RouteDeclined
+from loopmodes.analysis.family import Family, RouteDeclined
 from loopmodes.model.mechanism import Mechanism
 
 
@@ -106,5 +106,5 @@ class RRRRSFamily:
         return rrrrs_signature(mechanism)
 
 
-FAMILY = RRRRSFamily()
+FAMILY: Family = RRRRSFamily()
 """The registered family (entry point ``rrrrs``)."""
