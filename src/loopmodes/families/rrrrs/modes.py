@@ -64,6 +64,14 @@ if TYPE_CHECKING:  # pragma: no cover
 ENGINES = ("auto", "structured", "singular")
 """Engines for which an RRRRS takes this family's structured route (``singular``: checked
 against Singular's components)."""
+ACNODES_UNSEARCHED = (
+    "isolated real points of the curve modes (real configurations with no real motion "
+    "through them, acnodes) are not searched by the structured route, which samples each "
+    "curve along its real branches; some may exist",
+)
+"""What an answer of the structured route with curve modes does not prove (a member of
+the perpendicular RRRRS with alpha_3 = 2 atan(2/3) has one: theta = (-90, -90, 90, 180)
+deg, local DOF 0, on its one 1-DOF component; the general core's witness route finds it)."""
 STARTS = 32
 """Random starts of the local test at each mode sample (it needs the local DOF only)."""
 
@@ -208,6 +216,7 @@ def find_rrrrs_modes(
         timings=timings,
         route=decomposition.route,
         details=(("base_polynomial", decomposition.base), ("case", decomposition.case)),
+        unproved=ACNODES_UNSEARCHED if any(m.kind == "curve" for m in modes) else (),
     )
 
 
