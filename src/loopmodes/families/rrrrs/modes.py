@@ -36,6 +36,7 @@ from loopmodes.analysis.result import (
     Transition,
 )
 from loopmodes.errors import AnalysisError
+from loopmodes.families.rrrrs.acnodes import acnodes
 from loopmodes.families.rrrrs.describe import (
     JOINTS,
     readable_equations,
@@ -46,7 +47,7 @@ from loopmodes.families.rrrrs.describe import (
 from loopmodes.families.rrrrs.pieces import KINDS, Piece
 from loopmodes.families.rrrrs.qme import is_rrrrs, qme_degeneracy
 from loopmodes.families.rrrrs.qme import qme_applies as qme_applies  # re-exported
-from loopmodes.families.rrrrs.sampling import sample_pieces
+from loopmodes.families.rrrrs.sampling import piece_keys, sample_pieces
 from loopmodes.families.rrrrs.structured import (
     StructuredDecomposition,
     StructuredUnsupported,
@@ -64,14 +65,13 @@ if TYPE_CHECKING:  # pragma: no cover
 ENGINES = ("auto", "structured", "singular")
 """Engines for which an RRRRS takes this family's structured route (``singular``: checked
 against Singular's components)."""
-ACNODES_UNSEARCHED = (
+ACNODES_NUMERICAL = (
     "isolated real points of the curve modes (real configurations with no real motion "
-    "through them, acnodes) are not searched by the structured route, which samples each "
-    "curve along its real branches; some may exist",
+    "through them, acnodes): every candidate (over the roots of each curve's discriminant "
+    "and leading coefficients, and the folded angles) was lifted and tested, but the roots "
+    "and the rigidity test are numerical"
 )
-"""What an answer of the structured route with curve modes does not prove (a member of
-the perpendicular RRRRS with alpha_3 = 2 atan(2/3) has one: theta = (-90, -90, 90, 180)
-deg, local DOF 0, on its one 1-DOF component; the general core's witness route finds it)."""
+"""What an answer with curve modes rests on without proof (`loopmodes.families.rrrrs.acnodes`)."""
 STARTS = 32
 """Random starts of the local test at each mode sample (it needs the local DOF only)."""
 
@@ -186,6 +186,15 @@ def find_rrrrs_modes(
     t = time.perf_counter()
     modes, key_to_id = _build_modes(decomposition, samples, real, meetings)
     timings["modes_local"] = time.perf_counter() - t
+    curves = [piece for key, piece in piece_keys(decomposition)
+              if key in real and piece.kind == "curve"]  # fmt: skip
+    isolated, unproved = (), ()
+    if curves:
+        say("isolated real points of the curve modes")
+        t = time.perf_counter()
+        deadline.check("the isolated real points of the curve modes")
+        isolated, unproved = acnodes(decomposition, curves, 1), (ACNODES_NUMERICAL,)
+        timings["acnodes"] = time.perf_counter() - t
     if engine == "singular":
         say("waiting for Singular")
         t = time.perf_counter()
@@ -216,7 +225,8 @@ def find_rrrrs_modes(
         timings=timings,
         route=decomposition.route,
         details=(("base_polynomial", decomposition.base), ("case", decomposition.case)),
-        unproved=ACNODES_UNSEARCHED if any(m.kind == "curve" for m in modes) else (),
+        isolated=isolated,
+        unproved=unproved,
     )
 
 
