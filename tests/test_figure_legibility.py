@@ -236,3 +236,26 @@ def test_one_mode_one_line_style_and_every_mark_in_the_legend(rhombus, parallel,
     # the generic RRRRS: one mode of two circuits, one legend entry saying so
     texts = [t.get_text() for t in modes_figure(generic).legends[0].texts]
     assert [t for t in texts if t.startswith("mode 1")] == ["mode 1 (1-DOF), 2 circuits"]
+
+
+def test_an_isolated_assembly_is_marked_where_it_is():
+    # spherical-3r-mixed: a 3R arm reaching its centre has, beside its 1-DOF mode, one
+    # rigid assembly (hand derivation in the preset's notes); the modes figure marks it
+    # with a numbered square at its joint values in every panel
+    analysis = analyze(load("spherical-3r-mixed"), paths=False)
+    [point] = analysis.modes.isolated
+    assert loop_residual(analysis.mechanism, np.array(point.theta)) < 1e-9
+    fig = _drawn(modes_figure(analysis))
+    panels = [ax for ax in fig.axes if ax.get_ylabel()]
+    for row, ax in enumerate(panels, start=1):
+        squares = [line.get_xydata()[0] for line in ax.lines if line.get_marker() == "s"]
+        x, y = np.degrees(point.theta[0]), np.degrees(point.theta[row])
+        on_seam = abs(abs(y) - 180) < 1e-6  # drawn at both edges
+
+        def here(sy, y=y, on_seam=on_seam):
+            return abs(sy - y) < 1e-6 or (on_seam and abs(abs(sy) - 180) < 1e-6)
+
+        assert any(abs(sx - x) < 1e-6 and here(sy) for sx, sy in squares)
+        labels = [t.get_text() for t in ax.texts]
+        assert "i1" in labels
+    assert "isolated configuration (number)" in [t.get_text() for t in fig.legends[0].texts]

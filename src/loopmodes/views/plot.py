@@ -257,6 +257,7 @@ def modes_figure(analysis) -> Figure:
         if analysis.modes is not None:
             _mark_transitions(ax, analysis.modes.transitions, 0, row, revolute)
             _mark_singular(ax, analysis.modes, 0, row, revolute)
+            _mark_isolated(ax, analysis.modes, 0, row, revolute)
     unit = " (deg)" if revolute[0] else ""
     axes[-1].set_xlabel(f"{joint_symbol(names[0])}{unit}")
     axes[0].set_title(_title(analysis, "joint values along every mode"), fontsize=10)
@@ -268,7 +269,7 @@ def modes_figure(analysis) -> Figure:
         handle, label = _stacked_key("modes")
         handles.append(handle)
         labels.append(label)
-    for ax in axes:  # transitions and singular configurations, once each
+    for ax in axes:  # transitions, singular and isolated configurations, once each
         for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
             if label not in labels:
                 handles.append(handle)
@@ -431,6 +432,14 @@ def _mark_singular(ax, modes, i: int, j: int, revolute=None) -> None:
                  prefix="s")  # fmt: skip
 
 
+def _mark_isolated(ax, modes, i: int, j: int, revolute=None) -> None:
+    """A numbered square at every isolated configuration (a rigid real assembly, or a real
+    point of a moving component with no real motion through it), in the projection on
+    joints i and j."""
+    _mark_points(ax, modes.isolated, i, j, revolute, "s", "isolated configuration (number)",
+                 prefix="i")  # fmt: skip
+
+
 def _mark_points(ax, points, i: int, j: int, revolute, marker: str, label: str,
                  prefix: str = "") -> None:  # fmt: skip
     """A numbered marker at every point (objects with ``id`` and ``theta``); points that
@@ -457,11 +466,13 @@ def _mark_points(ax, points, i: int, j: int, revolute, marker: str, label: str,
             clip_on=False,  # a marker on the edge shows whole
             label=label if k == 0 else None,
         )
-        # inside the axes: below a point near the top edge, left of one near the right
+        # inside the axes: below a point near the top edge, above one near the bottom,
+        # left of one near the right
         (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
         top = y > y1 - 0.08 * (y1 - y0)
+        bottom = y < y0 + 0.08 * (y1 - y0)
         right = x > x1 - 0.06 * (x1 - x0)
-        dy = -13 if top else (5 if marker == "o" else -11)
+        dy = -13 if top else (5 if marker == "o" or bottom else -11)
         ax.annotate(
             ",".join(f"{prefix}{n}" for n in ids),
             (x, y),
