@@ -1,8 +1,11 @@
 """solve() against an independent numerical solution, the paper and hand constructions."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
+import loopmodes
 from loopmodes import load, solve
 from loopmodes.model.mechfile import parse_mechanism
 
@@ -159,10 +162,18 @@ def test_solve_chunks_bounded_and_equal():
     np.testing.assert_array_equal(np.concatenate([p.count for p in parts]), whole.count)
 
 
-def test_forked_processes_equal_single_thread():
-    from loopmodes.families.rrrrs.solver import PROCESS_MIN
+def test_forked_processes_equal_single_thread(tmp_path):
+    from loopmodes.families.rrrrs.solver import PROCESS_MIN, prepare
 
-    mech = load("rrrrs-perpendicular")
+    # a near-degenerate architecture (alpha_3 -> 0: more than one candidate generator),
+    # for which large batches take the process path
+    text = Path(loopmodes.__file__).parent / "model" / "presets" / "rrrrs-perpendicular.toml"
+    third = 'a = "r/sqrt(2)"\nd = "r/sqrt(2)"'
+    lines = text.read_text().replace(f'alpha = "pi/2"\n{third}', f'alpha = "1/10000"\n{third}')
+    assert '"1/10000"' in lines
+    (tmp_path / "near.toml").write_text(lines)
+    mech = load(tmp_path / "near.toml")
+    assert len(prepare(mech).generators) > 1
     theta1 = np.random.default_rng(9).uniform(-np.pi, np.pi, PROCESS_MIN + 1000)
     one = solve(mech, theta1, workers=1)
     forked = solve(mech, theta1, workers=2)  # large enough for the process path

@@ -1,16 +1,18 @@
 """Candidate configurations of an RRRRS at given theta_1, before verification.
 
-Two generators, both vectorized over theta_1 (arrays of shape (4, n): four candidates
-per input angle):
+Two generators, both vectorized over theta_1 (up to four candidates per input angle):
 
 - `theta2_from_quartic`: every real (and nearly real) root of the QME in
-  T = tan(theta_2 / 2), with theta_4 from the reduced forms K1, K2 (`theta4_from_forms`);
+  T = tan(theta_2 / 2), as flat arrays of the candidates that exist (about half of the
+  four roots are complex), with theta_4 from the reduced forms K1, K2
+  (`theta4_from_forms`);
 - `theta2_theta4_planar`: the degenerate cases sin(alpha_3) = 0 (joints 3 and 4
   parallel: K1 = 0 gives theta_2, two elbows of cos theta_4 = K2 / (a_3 a_4)) and a_3 = 0
   (K2 = 0 gives theta_2, two elbows of sin theta_4 = K1 / (a_4 q_3)). Exact in those
   cases; near them (sin alpha_3 or a_3 small but not 0) the same formulas give seeds
   within O(sin alpha_3) or O(a_3) of the true configurations, where the quartic is
   ill-conditioned (its roots come in pairs that merge as the degeneracy is approached).
+  Arrays of shape (4, n) with a validity mask.
 
 theta_3 follows by rotation (`theta3_rotation`). Candidates are polished and verified by
 the caller (`solver`).
@@ -29,7 +31,7 @@ _SEED_SLACK = 0.2  # seeds: how far beyond +-1 a cosine may be before it is drop
 
 
 def theta2_from_quartic(trig, phi, phi_scale: float, scale=None):
-    """Candidate (cos, sin) of theta_2 from the QME, shape (4, n) each, and validity.
+    """Candidate theta_2 from the QME: its distinct real and nearly real roots.
 
     Roots are sorted; roots that the rounding of the coefficients cannot tell apart (a
     multiple root, spread by rounding) are replaced by their mean and kept once. Roots
@@ -50,29 +52,35 @@ def theta2_from_quartic(trig, phi, phi_scale: float, scale=None):
 
     Returns
     -------
-    c2, s2 : numpy.ndarray, shape (4, n)
-    keep : numpy.ndarray of bool, shape (4, n)
+    kind : numpy.ndarray of int, shape (m,)
+        Rank k (0..3) of each candidate among the sorted roots at its input angle; the
+        candidates are listed by kind, then by input angle.
+    row : numpy.ndarray of int, shape (m,)
+        The input angle of each candidate (an index into the n input angles).
+    c2, s2 : numpy.ndarray, shape (m,)
+        cos and sin of theta_2.
     """
-    lead = phi[4]
     if scale is None:
-        scale = np.maximum.reduce([np.abs(x) for x in phi])
-    coeffs = phi
+        scale = largest_magnitude(phi)
+    lead = phi[4]
     # Where the leading coefficient g(pi) is small (a root near theta_2 = pi, or T = oo),
     # rotate theta_2 = theta' + delta so that it is not.
-    weak = np.abs(lead) < 0.1 * scale
-    idx = np.flatnonzero(weak)
+    idx = np.flatnonzero(np.abs(lead) < 0.1 * scale)
     if len(idx):
         h = _harmonics(*(x[idx] for x in trig))
         k = _best_rotation(h)
         cd, sd = _ROTATIONS[0][k], _ROTATIONS[1][k]
-        coeffs = [x.copy() for x in phi]
         rotated = quartic_from_harmonics(*_rotate(h, *(table[k] for table in _ROTATIONS)))
-        for column, values in zip(coeffs, rotated, strict=True):
-            column[idx] = values
-        lead = coeffs[4]
+        lead = np.array(lead)
+        lead[idx] = rotated[4]
     solvable = np.abs(lead) > 1e-14 * scale
     inv = 1.0 / np.where(solvable, lead, 1.0)
-    re, im = quartic_roots_monic(coeffs[3] * inv, coeffs[2] * inv, coeffs[1] * inv, coeffs[0] * inv)
+    # e, d, c, b of the monic quartic x^4 + b x^3 + c x^2 + d x + e
+    monic = [phi[k] * inv for k in range(4)]
+    if len(idx):
+        for column, values in zip(monic, rotated[:4], strict=True):
+            column[idx] = values * inv[idx]
+    re, im = quartic_roots_monic(monic[3], monic[2], monic[1], monic[0])
     # Roots that are far from real are moved out of the way (distinct large sentinels),
     # then the four values are sorted by a sorting network.
     r = [
@@ -81,25 +89,39 @@ def theta2_from_quartic(trig, phi, phi_scale: float, scale=None):
     ]
     for i, j in ((0, 1), (2, 3), (0, 2), (1, 3), (1, 2)):
         r[i], r[j] = np.minimum(r[i], r[j]), np.maximum(r[i], r[j])
-    monic = [coeffs[k] * inv for k in range(4)]
     noise = np.finfo(float).eps * phi_scale * np.abs(inv)  # absolute error of monic coeffs
-    merged, keep = _merge_sorted(r, monic, noise)
-    c2, s2 = _half_angle(np.stack(merged) * keep)  # sentinels * 0 = 0
+    total, count, keep = _merge_sorted(r, monic, noise)
+    rows = [np.flatnonzero(keep[k] & solvable) for k in range(4)]
+    row = np.concatenate(rows)
+    kind = np.repeat(np.arange(4), [len(x) for x in rows])
+    t = np.concatenate([total[k][x] for k, x in enumerate(rows)])
+    t /= np.concatenate([count[k][x] for k, x in enumerate(rows)])
+    c2, s2 = _half_angle(t)
     if len(idx):  # theta_2 = theta' + delta where the variable was rotated
-        cp, sp_ = c2[:, idx], s2[:, idx]
-        c2[:, idx], s2[:, idx] = cp * cd - sp_ * sd, sp_ * cd + cp * sd
-    return c2, s2, keep & solvable
+        c_delta, s_delta = np.ones(len(lead)), np.zeros(len(lead))
+        c_delta[idx], s_delta[idx] = cd, sd
+        c_delta, s_delta = c_delta[row], s_delta[row]
+        c2, s2 = c2 * c_delta - s2 * s_delta, s2 * c_delta + c2 * s_delta
+    return kind, row, c2, s2
+
+
+def largest_magnitude(arrays) -> np.ndarray:
+    """Elementwise largest |x| over a sequence of arrays of one shape."""
+    out = np.abs(arrays[0])
+    for x in arrays[1:]:
+        np.maximum(out, np.abs(x), out=out)
+    return out
 
 
 def _half_angle(t):
     """cos and sin of 2 atan(t)."""
     t2 = t * t
     denom = 1.0 / (1 + t2)
-    return (1 - t2) * denom, 2 * t * denom
+    return (1 - t2) * denom, (t + t) * denom
 
 
 def _merge_sorted(r: list[np.ndarray], monic: list[np.ndarray], noise: np.ndarray):
-    """Merge clusters of sorted roots that rounding cannot separate; keep one per cluster.
+    """Clusters of sorted roots that rounding cannot separate, to be kept once each.
 
     Two neighbouring roots belong to one multiple root when their distance is within
     what the coefficients' rounding error moves a multiple root: at their midpoint x,
@@ -110,17 +132,19 @@ def _merge_sorted(r: list[np.ndarray], monic: list[np.ndarray], noise: np.ndarra
 
     Parameters
     ----------
-    r : list of 4 arrays, sorted (non-real roots replaced by sentinels >= 1e20)
-    monic : list of 4 arrays
+    r : list of 4 arrays, shape (n,), sorted (non-real roots replaced by sentinels >= 1e20)
+    monic : list of 4 arrays, shape (n,)
         Coefficients e, d, c, b of ``x^4 + b x^3 + c x^2 + d x + e``.
-    noise : numpy.ndarray
+    noise : numpy.ndarray, shape (n,)
         Absolute rounding error of those coefficients.
 
     Returns
     -------
-    merged : list of 4 arrays
-    keep : numpy.ndarray of bool, shape (4, n)
-        First member of each cluster of real roots.
+    total, count : list of 4 arrays, shape (n,)
+        Sum and number of the roots from k to the end of k's cluster: where ``keep[k]``,
+        ``total[k] / count[k]`` is the mean of the cluster that starts at root k.
+    keep : list of 4 boolean arrays, shape (n,)
+        Root k is real (not a sentinel) and the first member of its cluster.
     """
     c, b = monic[2], monic[3]
     close = []
@@ -130,32 +154,45 @@ def _merge_sorted(r: list[np.ndarray], monic: list[np.ndarray], noise: np.ndarra
         flag = np.zeros(len(gap))
         if len(near):
             x = 0.5 * (r[k][near] + r[k + 1][near])
-            ax = np.abs(x)
-            error = noise[near] * (1 + ax + ax * ax + ax * ax * ax + ax * ax * ax * ax)
-            # an m-fold root is spread by (m! error / |Q^(m)|)^(1/m): the smallest bound
-            second = np.abs(12 * x * x + 6 * b[near] * x + 2 * c[near])
-            third = np.abs(24 * x + 6 * b[near])
-            bound = np.minimum(
-                np.sqrt(2 * error / np.maximum(second, 1e-300)),
-                np.cbrt(6 * error / np.maximum(third, 1e-300)),
-            )
-            bound = np.minimum(bound, np.sqrt(np.sqrt(error)))
-            width = np.maximum(np.minimum(10 * bound, _MERGE_MAX * (1 + ax * ax)), 1e-10 * (1 + ax))
-            flag[near] = gap[near] <= width
+            flag[near] = _within_rounding(gap[near], x, noise[near], b[near], c[near])
         close.append(flag)
-    # prefix sums within clusters, then totals propagated back from each cluster's end
-    # (blends rather than np.where, which is slow on unpredictable masks)
-    total = [r[0]]
-    count = [np.ones_like(r[0])]
-    for k in range(1, 4):
-        total.append(r[k] + close[k - 1] * total[k - 1])
-        count.append(1.0 + close[k - 1] * count[k - 1])
+    # sums over the rest of each cluster, from the last root back (blends rather than
+    # np.where, which is slow on unpredictable masks)
+    total, count = [r[0], r[1], r[2], r[3]], [1.0, 1.0, 1.0, 1.0]
     for k in range(2, -1, -1):
-        total[k] = total[k] + close[k] * (total[k + 1] - total[k])
-        count[k] = count[k] + close[k] * (count[k + 1] - count[k])
-    merged = [total[k] / count[k] for k in range(4)]
-    keep = np.stack([r[0] < 1e19] + [(r[k] < 1e19) & (close[k - 1] == 0) for k in range(1, 4)])
-    return merged, keep
+        total[k] = r[k] + close[k] * total[k + 1]
+        count[k] = 1.0 + close[k] * count[k + 1]
+    keep = [r[0] < 1e19] + [(r[k] < 1e19) & (close[k - 1] == 0) for k in range(1, 4)]
+    return total, [np.broadcast_to(x, r[0].shape) for x in count], keep
+
+
+def _within_rounding(gap, x, noise, b, c):
+    """Whether two roots ``gap`` apart about ``x`` may be one multiple root (`_merge_sorted`).
+
+    The test ``gap <= max(min(10 bound, _MERGE_MAX (1 + x^2)), 1e-10 (1 + |x|))`` with
+    ``bound = min(sqrt(2E/|Q2|), cbrt(6E/|Q3|), E^(1/4))``, written with powers of
+    ``gap / 10`` instead of roots of E (no sqrt or cbrt, and no division where Q2 or Q3
+    vanishes: this runs for most input angles on mechanisms with a double root).
+
+    Parameters
+    ----------
+    gap, x, noise, b, c : numpy.ndarray, shape (m,)
+        Distance of the roots, their midpoint, the coefficients' rounding error and the
+        coefficients b, c of the monic quartic.
+
+    Returns
+    -------
+    numpy.ndarray of bool, shape (m,)
+    """
+    ax = np.abs(x)
+    error = noise * ((((ax + 1) * ax + 1) * ax + 1) * ax + 1)
+    b6 = 6 * b
+    second = np.abs((12 * x + b6) * x + 2 * c)
+    third = np.abs(24 * x + b6)
+    g = 0.1 * gap
+    g2 = g * g
+    rounding = (g2 * second <= 2 * error) & (g2 * g * third <= 6 * error) & (g2 * g2 <= error)
+    return (gap <= 1e-10 * (1 + ax)) | (rounding & (gap <= _MERGE_MAX * (1 + ax * ax)))
 
 
 def _harmonics(zeta, b0, b1, b2, b3, b4):
@@ -169,11 +206,17 @@ _ROTATIONS = (np.cos(_DELTAS), np.sin(_DELTAS), np.cos(2 * _DELTAS), np.sin(2 * 
 
 
 def _best_rotation(h) -> np.ndarray:
-    """Among five equispaced delta, the index of the one with the largest |g(pi + delta)|."""
-    h0, h1c, h1s, h2c, h2s = (x[:, None] for x in h)
-    cd, sd, c2d, s2d = _ROTATIONS
-    lead = h0 - h1c * cd - h1s * sd + h2c * c2d + h2s * s2d
-    return np.argmax(np.abs(lead), axis=1)
+    """Among five equispaced delta, the index of the one with the largest |g(pi + delta)|
+    (the first of equal ones), shape (m,)."""
+    h0, h1c, h1s, h2c, h2s = h
+    best = np.abs(h0 - h1c + h2c)  # delta = 0
+    index = np.zeros(len(h0), dtype=np.intp)
+    for k, (cd, sd, c2d, s2d) in enumerate(zip(*_ROTATIONS, strict=True)):
+        if k:
+            lead = np.abs(h0 - h1c * cd - h1s * sd + h2c * c2d + h2s * s2d)
+            index[lead > best] = k
+            best = np.maximum(best, lead)
+    return index
 
 
 def _rotate(h, cd, sd, c2d, s2d):

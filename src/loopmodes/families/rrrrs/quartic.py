@@ -41,13 +41,15 @@ def largest_cubic_root(a2: np.ndarray, a1: np.ndarray, a0: np.ndarray) -> np.nda
     # One real root: Cardano in the form that avoids cancellation.
     po, qo = p[one], q[one]
     big_a = -np.copysign(np.cbrt(np.abs(qo) / 2 + np.sqrt(disc[one])), qo)
-    m[one] = big_a - np.divide(po, 3 * big_a, out=np.zeros_like(po), where=big_a != 0)
+    # big_a != 0 where disc > 0; the guard only keeps a zero from dividing by zero.
+    m[one] = big_a - po / (3 * big_a + (big_a == 0))
     m = m.reshape(shape)
     m -= a2 / 3
     # One Newton step; the largest root is simple or a double root where f' = 0.
     f = ((m + a2) * m + a1) * m + a0
     df = (3 * m + 2 * a2) * m + a1
-    step = np.divide(f, df, out=np.zeros_like(f), where=np.abs(df) > 1e-300)
+    usable = np.abs(df) > 1e-300
+    step = f * usable / np.where(usable, df, 1.0)
     return m - step * (np.abs(step) <= 1e-3 * (1 + np.abs(m)))
 
 
@@ -62,9 +64,9 @@ def quadratic_roots(b: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarra
     disc = b * b - 4 * c
     # The root larger in magnitude (or the common real part of a complex pair) ...
     big = -0.5 * (b + np.copysign(np.sqrt(np.maximum(disc, 0.0)), b))
-    # ... and the other one from the product of the roots, when they are real.
-    small = np.divide(c, big, out=big.copy(), where=big != 0)
-    small = big + (small - big) * (disc >= 0)
+    # ... and the other one from the product of the roots, when they are real (big = 0
+    # with real roots only where c = 0: both roots are 0).
+    small = np.where(disc >= 0, c / (big + (big == 0)), big)
     return big, small, 0.5 * np.sqrt(np.maximum(-disc, 0.0))
 
 
@@ -95,7 +97,7 @@ def quartic_roots_monic(b, c, d, e) -> tuple[np.ndarray, np.ndarray]:
     # 2m - P is known to about eps * scale^2, so s only to sqrt(eps) * scale: snap the
     # noise to zero (exact for biquadratics whose roots are all complex).
     s = s * (s > 1e-7 * scale)
-    t_div = np.divide(big_q, 2 * s, out=np.zeros_like(s), where=s > 0)
+    t_div = big_q / (2 * s + (s == 0))  # used only where s > 1e-3 scale
     t_sqrt = np.copysign(np.sqrt(np.maximum(m * m - big_r, 0.0)), big_q)
     t = t_sqrt + (t_div - t_sqrt) * (s > 1e-3 * scale)
     # y^2 + m = +-(s y - t): y^2 - s y + (m + t) = 0 and y^2 + s y + (m - t) = 0.

@@ -37,6 +37,7 @@ import itertools
 import mmap
 import multiprocessing
 import os
+import queue
 import sys
 from collections.abc import Iterator
 from concurrent.futures import ThreadPoolExecutor
@@ -47,6 +48,7 @@ from numpy.typing import ArrayLike
 
 from loopmodes.errors import AnalysisError
 from loopmodes.families.rrrrs.candidates import (
+    largest_magnitude,
     theta2_from_quartic,
     theta2_theta4_planar,
     theta3_rotation,
@@ -90,9 +92,12 @@ VANISHING_LEVEL = 1e-12
 theta_2 grid decides whether theta_2 is free)."""
 REACH_SECONDS = 10.0
 """Default budget of `reach`, seconds."""
-CHUNK = 16384
+CHUNK = 32768
+"""Input angles per chunk: large enough that the per-chunk Python steps (which hold the
+GIL) are a small part of the work, small enough for bounded memory (about 20 MB)."""
 PROCESS_MIN = 1 << 18
-"""From this many input angles on, `solve` uses forked processes instead of threads."""
+"""From this many input angles on, `solve` uses forked processes instead of threads for
+a mechanism near a degenerate case."""
 _POLISH_ABOVE = 1e-11  # relative residual above which a candidate is polished
 _DUPLICATE = 1e-7  # rad: candidates this close in every joint are one configuration
 _FIBRE_GRID = 64  # theta_2 values tried where the QME vanishes
@@ -263,7 +268,8 @@ def solve(
         Angles where the QME is known to vanish (`vanishing.find_vanishing`); not needed:
         each input angle is tested numerically as well.
     workers : int, optional
-        Threads; default: the number of CPUs.
+        Threads (forked processes for large batches near a degenerate case); default:
+        the number of CPUs.
     deadline : Deadline, optional
         Checked between chunks of input angles.
 
@@ -284,19 +290,27 @@ def solve(
     if workers == 1:
         out = _allocate(theta1, setup)
         _fill_range(setup, theta1, out, 0, n, deadline)
-    elif n >= PROCESS_MIN and sys.platform == "linux":
-        # Large batches: forked workers write into shared memory. Threads scale poorly
-        # here (much of the work holds the GIL), processes nearly linearly.
+    elif n >= PROCESS_MIN and len(setup.generators) > 1 and sys.platform == "linux":
+        # Large batches near a degenerate case: most candidates are Newton-polished, in
+        # many small steps that hold the GIL, so threads do not scale there; forked
+        # workers (writing into shared memory) do.
         out = _allocate(theta1, setup, shared=True)
         _fill_forked(setup, theta1, out, workers, deadline)
     else:
+        # Threads write into private output arrays: the chunks' numpy work releases the
+        # GIL, and a shared mapping costs a page fault per 4 KiB written (several
+        # microseconds each on a virtual machine, for about 200 bytes per input angle).
         out = _allocate(theta1, setup)
-        bounds = np.linspace(0, n, workers + 1).astype(int)
+        chunks: queue.SimpleQueue[tuple[int, int]] = queue.SimpleQueue()
+        for start in range(0, n, CHUNK):
+            chunks.put((start, min(start + CHUNK, n)))
         with ThreadPoolExecutor(max_workers=workers) as pool:
-            parts = itertools.pairwise(bounds)
-            for future in [pool.submit(_fill_range, setup, theta1, out, lo, hi, deadline)
-                           for lo, hi in parts]:  # fmt: skip
-                future.result()
+            tasks = [
+                pool.submit(_fill_chunks, setup, theta1, out, chunks, deadline)
+                for _ in range(workers)
+            ]
+            for task in tasks:
+                task.result()
     return with_fibres(setup, out)
 
 
@@ -380,18 +394,37 @@ def _keep_heap() -> None:
 def _fill_range(
     setup: SolverSetup, theta1: np.ndarray, out: Solutions, lo: int, hi: int, deadline: Deadline
 ) -> None:
-    """Solve ``theta1[lo:hi]`` into ``out``, chunk by chunk.
+    """Solve ``theta1[lo:hi]`` into ``out``, chunk by chunk (`_fill_chunks`)."""
+    chunks: queue.SimpleQueue[tuple[int, int]] = queue.SimpleQueue()
+    for start in range(lo, hi, CHUNK):
+        chunks.put((start, min(start + CHUNK, hi)))
+    _fill_chunks(setup, theta1, out, chunks, deadline)
+
+
+def _fill_chunks(
+    setup: SolverSetup,
+    theta1: np.ndarray,
+    out: Solutions,
+    chunks: queue.SimpleQueue,
+    deadline: Deadline,
+) -> None:
+    """Solve chunks ``theta1[start:stop]`` into ``out``, taking ``(start, stop)`` from
+    ``chunks`` until it is empty (threads share one queue, so that a thread slowed down
+    by other work takes fewer chunks).
 
     The few input angles whose candidates need Newton polishing (near folds, a handful per
     chunk on a typical mechanism) are set aside and solved again together at the end:
-    polishing costs mostly per call (its iterations on small arrays), so one call for the
-    whole range instead of one per chunk. Each input angle is solved on its own values
+    polishing costs mostly per call (its iterations on small arrays), so one call for all
+    the chunks instead of one per chunk. Each input angle is solved on its own values
     only, so the answer does not depend on which chunk it is solved in.
     """
     later: list[np.ndarray] = []
-    for start in range(lo, hi, CHUNK):
+    while True:
+        try:
+            start, stop = chunks.get_nowait()
+        except queue.Empty:
+            break
         deadline.check("solve")
-        stop = min(start + CHUNK, hi)
         deferred: list[np.ndarray] = []
         _solve_chunk(setup, theta1[start:stop], out=_slice(out, start, stop), defer=deferred)
         later += [start + rows for rows in deferred]
@@ -590,8 +623,42 @@ def complete(
 
 
 # ----- one chunk ----------------------------------------------------------------------
-# Candidate-major layout: every per-candidate array has shape (C, n) for n input angles
-# (C = 4 per generator).
+# Each generator gives up to 4 candidates k per input angle j; only the valid ones are
+# kept, as flat arrays of shape (m,) listed by k, then by j (`_Candidates`): theta_4,
+# theta_3, forward kinematics and the angles cost most per candidate, and about half of
+# the four candidates are not real.
+
+
+@dataclass
+class _Candidates:
+    """The valid candidates of one chunk of n input angles, listed by k, then by j.
+
+    Attributes
+    ----------
+    kind : numpy.ndarray of int, shape (m,)
+        Candidate number k (0 <= k < C: 4 per generator), non-decreasing.
+    row : numpy.ndarray of int, shape (m,)
+        Input angle j of each candidate (0 <= j < n), increasing within each k.
+    c1, s1, c2, s2, c3, s3, c4, s4 : numpy.ndarray, shape (m,)
+        Cosines and sines of the joint angles (theta_3 filled by `_complete`).
+    folded : numpy.ndarray of bool, shape (m,)
+        theta_3 is free (filled by `_complete`).
+    residual : numpy.ndarray, shape (m,)
+        Forward-kinematics residual |O_4 - S|, length units (filled by `_complete`).
+    """
+
+    kind: np.ndarray
+    row: np.ndarray
+    c1: np.ndarray
+    s1: np.ndarray
+    c2: np.ndarray
+    s2: np.ndarray
+    c4: np.ndarray
+    s4: np.ndarray
+    c3: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    s3: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    folded: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
+    residual: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
 def _solve_chunk(
@@ -611,94 +678,131 @@ def _solve_chunk(
     v = setup.values
     n = len(theta1)
     c1, s1 = np.cos(theta1), np.sin(theta1)
-    raw = reduced_forms(v, c1, s1)
-    forms = ReducedForms(*(np.broadcast_to(x, (n,)) for x in vars(raw).values()))
-    trig = [np.broadcast_to(x, (n,)) for x in trig_coefficients(v, forms)]
-    phi = [np.broadcast_to(x, (n,)) for x in quartic_from_trig(*trig)]
-    scale = np.maximum.reduce([np.abs(x) for x in phi])
+    forms = ReducedForms(*(_column(x, n) for x in vars(reduced_forms(v, c1, s1)).values()))
+    trig = [_column(x, n) for x in trig_coefficients(v, forms)]
+    phi = [_column(x, n) for x in quartic_from_trig(*trig)]
+    scale = largest_magnitude(phi)
     blocks = [
         _candidates(setup, generator, forms, trig, phi, scale, theta2)
         for generator in setup.generators
     ]
-    if len(blocks) == 1:
-        c2, s2, c4, s4, valid = blocks[0]
-    else:
-        c2, s2, c4, s4, valid = (np.concatenate([b[k] for b in blocks]) for k in range(5))
-    c3, s3, folded, residual = _complete(setup, c1, s1, c2, s2, c4, s4)
-    polished = valid & ~(residual <= _POLISH_ABOVE * setup.length_scale)
+    cand = _collect(blocks, c1, s1)
+    cand.c3, cand.s3, cand.folded, cand.residual = _complete(
+        setup, cand.c1, cand.s1, cand.c2, cand.s2, cand.c4, cand.s4
+    )
+    polished = ~(cand.residual <= _POLISH_ABOVE * setup.length_scale)
     if polished.any() and defer is not None:
-        rows = np.flatnonzero(polished.any(axis=0))
+        rows = np.unique(cand.row[polished])
         if len(rows) * _DEFER_AT_MOST <= n:
             defer.append(rows)
             polished[:] = False
     if polished.any():
-        _polish(setup, theta1, theta2 is None, polished, c2, s2, c3, s3, c4, s4, folded, residual)
-    valid &= residual <= setup.tolerance * setup.length_scale
-    rows = polished.any(axis=0) if len(blocks) == 1 else np.ones(n, dtype=bool)
+        _polish(setup, theta1, theta2 is None, np.flatnonzero(polished), cand)
+    valid = cand.residual <= setup.tolerance * setup.length_scale
+    if len(blocks) == 1:
+        rows = np.zeros(n, dtype=bool)
+        rows[cand.row[polished]] = True
+    else:
+        rows = np.ones(n, dtype=bool)
     if rows.any():
-        spread = np.sqrt(residual / setup.length_scale)
-        _drop_duplicates(valid, rows, folded, spread, (c2, s2), (c3, s3), (c4, s4))
+        _drop_duplicates(valid, rows, cand, 4 * len(blocks), setup.length_scale)
     free = np.zeros(n, dtype=bool)
     if theta2 is None:
-        vanish = setup.vanishing.contains(theta1) | (scale <= VANISHING_LEVEL * setup.phi_scale)
+        vanish = _vanishes(setup, theta1, c1, s1) | (scale <= VANISHING_LEVEL * setup.phi_scale)
         if vanish.any():
             rows = np.flatnonzero(vanish)
             closing = _fibre_grid(setup, theta1[rows])[1].count.reshape(len(rows), -1)
             free[rows] = (closing > 0).sum(axis=1) >= 2
-            valid[:, free] = False
-    cosines, sines = [c1, c2, c3, c4], [s1, s2, s3, s4]
-    return _pack(theta1, cosines, sines, residual, valid, free, folded, phi, setup, out)
+            valid &= ~free[cand.row]
+    return _pack(setup, theta1, cand, valid, free, phi, 4 * len(blocks), out)
+
+
+def _column(x, n: int) -> np.ndarray:
+    """``x`` (an array of shape (n,) or a number) as an array of shape (n,)."""
+    if isinstance(x, np.ndarray) and x.shape == (n,):
+        return x
+    return np.broadcast_to(x, (n,))
 
 
 def _candidates(setup: SolverSetup, generator: str, forms, trig, phi, scale, theta2):
-    """(c2, s2, c4, s4, valid) of one generator, writable arrays of shape (4, n)."""
+    """The valid candidates of one generator at n input angles.
+
+    Returns
+    -------
+    kind, row : numpy.ndarray of int, shape (m,)
+        Candidate number (0..3) and input angle of each, listed by kind, then by row.
+    c2, s2, c4, s4 : numpy.ndarray, shape (m,)
+    """
     v = setup.values
     n = len(trig[0])
     seeds = generator != setup.case
-    if theta2 is not None:
+    if generator == "quartic":
+        if theta2 is None:
+            kind, row, c2, s2 = theta2_from_quartic(trig, phi, setup.phi_scale, scale)
+            forms = ReducedForms(*(x[row] for x in vars(forms).values()))
+        else:
+            kind, row = np.zeros(n, dtype=np.intp), np.arange(n)
+            c2, s2 = np.cos(theta2), np.sin(theta2)
+        c4, s4 = theta4_from_forms(v, forms, c2, s2)
+        return kind, row, c2, s2, c4, s4
+    if theta2 is None:
+        c2, s2, c4, s4, valid = theta2_theta4_planar(v, forms, generator, seeds=seeds)
+    else:
         c2 = np.broadcast_to(np.cos(theta2), (4, n))
         s2 = np.broadcast_to(np.sin(theta2), (4, n))
-        if generator == "quartic":
-            c4, s4 = theta4_from_forms(v, forms, c2, s2)
-            valid = np.zeros((4, n), dtype=bool)
-            valid[0] = True
-        else:
-            c4, s4, valid = theta4_planar(v, forms, generator, c2, s2, seeds=seeds)
-            valid[2:] = False
-    elif generator == "quartic":
-        c2, s2, valid = theta2_from_quartic(trig, phi, setup.phi_scale, scale)
-        c4, s4 = theta4_from_forms(v, forms, c2, s2)
+        c4, s4, valid = theta4_planar(v, forms, generator, c2, s2, seeds=seeds)
+        valid[2:] = False
+    rows = [np.flatnonzero(valid[k]) for k in range(4)]
+    kind = np.repeat(np.arange(4), [len(x) for x in rows])
+    values = [np.concatenate([x[k, j] for k, j in enumerate(rows)]) for x in (c2, s2, c4, s4)]
+    return kind, np.concatenate(rows), *values
+
+
+def _collect(blocks, c1: np.ndarray, s1: np.ndarray) -> _Candidates:
+    """The candidates of all generators (`_candidates`) as one `_Candidates`; those of
+    generator b are numbered 4 b to 4 b + 3. theta_1's cosine and sine of each, from the
+    (n,) arrays ``c1``, ``s1``."""
+    if len(blocks) == 1:
+        kind, row, c2, s2, c4, s4 = blocks[0]
     else:
-        c2, s2, c4, s4, valid = theta2_theta4_planar(v, forms, generator, seeds=seeds)
-    return [_writable(x, (4, n)) for x in (c2, s2, c4, s4)] + [valid]
-
-
-def _writable(x: np.ndarray, shape: tuple) -> np.ndarray:
-    """``x`` broadcast to ``shape``, as an array that may be written (copied if needed)."""
-    if x.shape == shape and x.flags.writeable:
-        return x
-    return np.array(np.broadcast_to(x, shape))
+        parts = [(b[0] + 4 * number, *b[1:]) for number, b in enumerate(blocks)]
+        kind, row, c2, s2, c4, s4 = (np.concatenate(x) for x in zip(*parts, strict=True))
+    return _Candidates(kind, row, c1[row], s1[row], c2, s2, c4, s4)
 
 
 def _complete(setup: SolverSetup, c1, s1, c2, s2, c4, s4):
-    """theta_3 by rotation and the forward-kinematics residual; arrays (C, n)."""
+    """theta_3 by rotation and the forward-kinematics residual.
+
+    Parameters
+    ----------
+    setup : SolverSetup
+    c1, s1, c2, s2, c4, s4 : numpy.ndarray, shape (m,)
+        Cosines and sines of theta_1, theta_2 and theta_4 of m candidates.
+
+    Returns
+    -------
+    c3, s3 : numpy.ndarray, shape (m,)
+    folded : numpy.ndarray of bool, shape (m,)
+        theta_3 is free (0 is given).
+    residual : numpy.ndarray, shape (m,)
+        |O_4 - S| by forward kinematics, length units.
+    """
     v = setup.values
     xt, yt, zt = s_in_frame1(v, c1, s1)
     c3, s3, folded = theta3_rotation(v, xt, yt, zt, c2, s2, c4, s4, setup.length_scale)
     position = end_position_joints(setup.dh, [c1, c2, c3, c4], [s1, s2, s3, s4])
-    residual = np.sqrt(sum((position[k] - setup.dh.center[k]) ** 2 for k in range(3)))
-    return c3, s3, folded, residual
+    x, y, z = (position[k] - setup.dh.center[k] for k in range(3))
+    return c3, s3, folded, np.sqrt(x * x + y * y + z * z)
 
 
-def _polish(setup, theta1, theta2_moves, where, c2, s2, c3, s3, c4, s4, folded, residual):
-    """Newton-polish the candidates marked in ``where`` (C, n); arrays updated in place."""
-    k, j = np.nonzero(where)
+def _polish(setup, theta1, theta2_moves, where, cand: _Candidates) -> None:
+    """Newton-polish the candidates ``where`` (indices into ``cand``), in place."""
     theta = np.stack(
         [
-            theta1[j],
-            np.arctan2(s2[k, j], c2[k, j]),
-            np.arctan2(s3[k, j], c3[k, j]),
-            np.arctan2(s4[k, j], c4[k, j]),
+            theta1[cand.row[where]],
+            np.arctan2(cand.s2[where], cand.c2[where]),
+            np.arctan2(cand.s3[where], cand.c3[where]),
+            np.arctan2(cand.s4[where], cand.c4[where]),
         ]
     )
     theta, _ = newton_polish(
@@ -711,49 +815,89 @@ def _polish(setup, theta1, theta2_moves, where, c2, s2, c3, s3, c4, s4, folded, 
     cos, sin = np.cos(theta), np.sin(theta)
     # theta_3 again by rotation: the best theta_3 for the polished theta_2 and theta_4.
     done = _complete(setup, cos[0], sin[0], cos[1], sin[1], cos[3], sin[3])
-    c2[k, j], s2[k, j] = cos[1], sin[1]
-    c4[k, j], s4[k, j] = cos[3], sin[3]
-    c3[k, j], s3[k, j], folded[k, j], residual[k, j] = done
+    cand.c2[where], cand.s2[where] = cos[1], sin[1]
+    cand.c4[where], cand.s4[where] = cos[3], sin[3]
+    cand.c3[where], cand.s3[where], cand.folded[where], cand.residual[where] = done
 
 
-def _drop_duplicates(valid, rows, folded, spread, *pairs) -> None:
-    """Keep one of the valid candidates that are one configuration (in place).
+def _drop_duplicates(valid, rows, cand: _Candidates, count: int, length_scale: float):
+    """Keep one of the valid candidates that are one configuration (``valid`` in place).
 
     Two candidates are one when every joint agrees to `_DUPLICATE` rad, or to ten times
-    their ``spread``: at a double root a residual r leaves the angles uncertain by about
-    sqrt(r / length scale).
+    their spread: at a double root a residual r leaves the angles uncertain by about
+    sqrt(r / length scale). Of coinciding candidates the one with the lowest candidate
+    number k is kept.
 
     Parameters
     ----------
-    valid : numpy.ndarray of bool, shape (C, n)
+    valid : numpy.ndarray of bool, shape (m,)
     rows : numpy.ndarray of bool, shape (n,)
         Input angles to check.
-    folded : numpy.ndarray of bool, shape (C, n)
-        theta_3 free: it is not compared.
-    spread : numpy.ndarray, shape (C, n)
-        sqrt(residual / length scale) of each candidate.
-    *pairs : (cos, sin) of theta_2, theta_3, theta_4, each of shape (C, n)
+    cand : _Candidates
+    count : int
+        Candidates per input angle, C.
+    length_scale : float
     """
-    cols = np.flatnonzero(rows)
-    ok = valid[:, cols]
-    fold = folded[:, cols]
-    width = spread[:, cols]
-    cs = [(c[:, cols], s[:, cols]) for c, s in pairs]
-    count = len(ok)
+    where = np.flatnonzero(rows[cand.row] & valid)
+    column = (np.cumsum(rows) - 1)[cand.row[where]]
+    width = int(rows.sum())
+    # the candidates of those rows as (C, width) tables
+    flat = cand.kind[where] * width + column
+    ok = np.zeros((count, width), dtype=bool)
+    ok.ravel()[flat] = True
+
+    def table(values, empty=0.0):
+        out = np.full((count, width), empty, dtype=values.dtype)
+        out.ravel()[flat] = values[where]
+        return out
+
+    fold = table(cand.folded, False)
+    spread = table(np.sqrt(cand.residual / length_scale))
+    cs = [(table(cand.c2), table(cand.s2)), (table(cand.c3), table(cand.s3))]
+    cs.append((table(cand.c4), table(cand.s4)))
     for a in range(count):
         for b in range(a + 1, count):
             both = ok[a] & ok[b]
             if not both.any():
                 continue
             same = both
-            limit = np.maximum(_DUPLICATE, 10 * np.maximum(width[a], width[b])) ** 2
+            limit = np.maximum(_DUPLICATE, 10 * np.maximum(spread[a], spread[b])) ** 2
             for joint, (c, s) in enumerate(cs):
                 chord = (c[a] - c[b]) ** 2 + (s[a] - s[b]) ** 2 <= limit
                 if joint == 1:  # theta_3: arbitrary where folded
                     chord |= fold[a] & fold[b]
                 same = same & chord
             ok[b] &= ~same
-    valid[:, cols] = ok
+    valid[where] = ok.ravel()[flat]
+
+
+def _vanishes(setup: SolverSetup, theta1, c1, s1) -> np.ndarray:
+    """``setup.vanishing.contains(theta1)``, tested only near the vanishing angles.
+
+    |sin(theta_1 - value)| <= 1e-8 holds wherever theta_1 is within 1e-9 rad of
+    ``value`` (the default tolerance of `contains`), so the exact test (with a remainder,
+    several times as costly) is run only on those input angles.
+
+    Parameters
+    ----------
+    setup : SolverSetup
+    theta1, c1, s1 : numpy.ndarray, shape (n,)
+        Input angles and their cosines and sines.
+
+    Returns
+    -------
+    numpy.ndarray of bool, shape (n,)
+    """
+    vanishing = setup.vanishing
+    if vanishing.everywhere or not vanishing.points:
+        return vanishing.contains(theta1)
+    near = np.zeros(len(theta1), dtype=bool)
+    for value in vanishing.theta1:
+        near |= np.abs(s1 * np.cos(value) - c1 * np.sin(value)) <= 1e-8
+    where = np.flatnonzero(near)
+    mask = np.zeros(len(theta1), dtype=bool)
+    mask[where] = vanishing.contains(theta1[where])
+    return mask
 
 
 def _fibre_grid(setup: SolverSetup, theta1: np.ndarray) -> tuple[np.ndarray, Solutions]:
@@ -809,47 +953,89 @@ def with_fibres(setup: SolverSetup, solutions: Solutions) -> Solutions:
     )
 
 
-def _pack(theta1, cosines, sines, residual, valid, free, folded, phi, setup, out=None):
-    """Angles from (cos, sin), valid candidates first; shape (n, 4, 4) padded with NaN.
+def _pack(setup, theta1, cand: _Candidates, valid, free, phi, count: int, out=None):
+    """The configurations of each input angle as rows of `Solutions`, shape (n, 4, 4).
 
-    Of C candidates per input angle the first `MAX_SOLUTIONS` valid ones are kept (an
-    RRRRS has at most four isolated configurations at one theta_1). Angles are computed
-    for the kept candidates only (arctan2 is the most expensive step of the whole solve).
-    With ``out`` (a `Solutions` of preallocated arrays) the results are written there.
+    Of the C candidates per input angle the first `MAX_SOLUTIONS` valid ones, in
+    candidate order, are kept (an RRRRS has at most four isolated configurations at one
+    theta_1); rows are padded with NaN. With ``out`` (a `Solutions` of preallocated
+    arrays) the results are written there.
+
+    Parameters
+    ----------
+    setup : SolverSetup
+    theta1 : numpy.ndarray, shape (n,)
+    cand : _Candidates
+        With m candidates.
+    valid : numpy.ndarray of bool, shape (m,)
+        Verified and not a duplicate.
+    free : numpy.ndarray of bool, shape (n,)
+        theta_2 is free.
+    phi : sequence of 5 arrays, shape (n,)
+    count : int
+        Candidates per input angle, C.
+    out : Solutions, optional
     """
     n = len(theta1)
-    count = len(valid)
     if out is None:
         out = _allocate(theta1, setup)
-    # Sort the candidates, valid first, on small integer keys (a sorting network for 4).
-    key = [(~valid[k]) * count + k for k in range(count)]
-    if count == 4:
-        for i, j in ((0, 1), (2, 3), (0, 2), (1, 3), (1, 2)):
-            key[i], key[j] = np.minimum(key[i], key[j]), np.maximum(key[i], key[j])
-        source = np.stack(key, axis=1) & 3  # (n, 4): candidate shown in each slot
-    else:
-        source = np.sort(np.stack(key, axis=1), axis=1)[:, :MAX_SOLUTIONS] % count
-    flat = source * n + np.arange(n)[:, None]
-    ok = np.take(valid.ravel(), flat)
-    np.minimum(np.add.reduce(valid, axis=0, dtype=np.int64), MAX_SOLUTIONS, out=out.count)
-    slots = np.flatnonzero(ok)  # kept slots of the (n, 4) table, row-major
-    picked = flat.ravel()[slots]  # their candidates, as indices into the (C, n) arrays
-    kept = np.empty((len(slots), 4))
-    kept[:, 0] = _in_range(theta1)[slots // MAX_SOLUTIONS]
-    for k in range(1, 4):
-        kept[:, k] = np.arctan2(sines[k].ravel()[picked], cosines[k].ravel()[picked])
-    kept[kept == -np.pi] = np.pi  # atan2 gives -pi for (-1, -0.0); range is (-pi, pi]
+    kept = np.flatnonzero(valid)
+    row = cand.row[kept]
+    # slot of each kept candidate: the number of kept ones of lower k at its input angle
+    # (the candidates are listed by k, each input angle at most once per k)
+    bounds = np.searchsorted(cand.kind[kept], np.arange(count + 1))
+    below = np.zeros(n, dtype=np.int64)
+    slot = np.empty(len(kept), dtype=np.int64)
+    for lo, hi in itertools.pairwise(bounds):
+        part = row[lo:hi]
+        slot[lo:hi] = below[part]
+        below[part] += 1
+    np.minimum(below, MAX_SOLUTIONS, out=out.count)
+    if count > MAX_SOLUTIONS:
+        fits = np.flatnonzero(slot < MAX_SOLUTIONS)
+        kept, row, slot = kept[fits], row[fits], slot[fits]
+    at = row * MAX_SOLUTIONS + slot  # row-major index into the (n, 4) table of slots
     # The output arrays are C-contiguous (`_allocate`, `_slice`): reshape gives views.
-    for array, values, empty in (
-        (out.theta.reshape(-1, 4), kept, np.nan),
-        (out.residual.reshape(-1), residual.ravel()[picked], np.nan),
-        (out.theta3_free.reshape(-1), np.broadcast_to(folded, valid.shape).ravel()[picked], 0),
-    ):
-        array.fill(empty)
-        array[slots] = values
+    theta = out.theta.reshape(-1, 4)
+    theta.fill(np.nan)
+    theta[:, 0][at] = _in_range(theta1)[row]
+    for k, (c, s) in enumerate(((cand.c2, cand.s2), (cand.c3, cand.s3), (cand.c4, cand.s4))):
+        theta[:, k + 1][at] = _angle(c, s)[kept]  # (nearly all candidates are kept)
+    residual = out.residual.reshape(-1)
+    residual.fill(np.nan)
+    residual[at] = cand.residual[kept]
+    folded = out.theta3_free.reshape(-1)
+    folded.fill(False)
+    folded[at] = cand.folded[kept]
     out.theta2_free[:] = free
     np.stack(phi, axis=-1, out=out.coefficients)
     return out
+
+
+def _angle(c: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """The angle in (-pi, pi] of a unit vector (c, s): ``arctan2(s, c)`` in less time.
+
+    From the half-angle tangent ``s / (1 + |c|)`` of the vector (c >= 0) or of its
+    opposite (c < 0), which is at most 1 in magnitude: one arctan, about 60 % of the time
+    of arctan2 (the angles are the most expensive step of `_pack`), to 1 ulp of pi. For a
+    vector of length 1 + e the angle is off by about e; every (cos, sin) pair of the
+    solver has length 1 up to rounding.
+
+    Parameters
+    ----------
+    c, s : numpy.ndarray, shape (m,)
+
+    Returns
+    -------
+    numpy.ndarray, shape (m,)
+    """
+    half = np.arctan(s / (1 + np.abs(c)))
+    back = (c < 0).astype(float)  # 1 where the opposite vector's angle is used
+    # +-2 half exactly, then +-pi added in one rounding (blends: np.where is slower)
+    angle = (half + half) * (1 - 2 * back)
+    angle += np.copysign(np.pi, s) * back
+    angle[angle == -np.pi] = np.pi  # (-1, -0.0) gives -pi
+    return angle
 
 
 def _in_range(theta1: np.ndarray) -> np.ndarray:
