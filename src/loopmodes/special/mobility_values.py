@@ -47,6 +47,7 @@ from loopmodes.algebra.parametric import NotTreated, OneParameter, U, family_dat
 from loopmodes.algebra.parse import parse_polynomial
 from loopmodes.algebra.singular import SingularFailed, run_singular
 from loopmodes.kinematics.chain import dh_inverse, dh_matrix, product
+from loopmodes.limits import Deadline
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.special.candidates import Exceptional, irreducible_factors
 
@@ -105,7 +106,8 @@ def family_ideal(mechanism: Mechanism, parameter: str) -> FamilyIdeal:
     Raises
     ------
     loopmodes.algebra.parametric.NotTreated
-        For two parameters, a closure other than rigid, fixed values outside Q.
+        For two parameters, a closure other than rigid or spherical, fixed values that
+        are not algebraic numbers.
     """
     if not isinstance(parameter, str):
         raise NotTreated("special curves of two parameters are computed for four-bars only")
@@ -159,11 +161,8 @@ def _over_field(numerators: list, symbols: list):
     """
     from loopmodes.algebra.fields import NotAlgebraicError, number_field
 
-    coefficients = {}
-    for expr in numerators:
-        if expr != 0:
-            for c in sp.Poly(expr, *symbols, domain="EX").coeffs():
-                coefficients.setdefault(c, None)
+    terms = [sp.Poly(e, *symbols, domain="EX").terms() if e != 0 else [] for e in numerators]
+    coefficients = {c: None for t in terms for _, c in t}
     try:
         field = number_field([(str(c), c) for c in coefficients], source="the family",
                              max_degree=None)  # fmt: skip
@@ -171,14 +170,10 @@ def _over_field(numerators: list, symbols: list):
         raise NotTreated(f"the fixed values are not algebraic numbers ({exc})") from None
     if field.minpoly is None:
         return field, numerators
-    out = []
-    for expr in numerators:
-        terms = sp.Poly(expr, *symbols, domain="EX").terms() if expr != 0 else []
-        out.append(sp.Add(*(
-            field.representation[c]
-            * sp.Mul(*(x**k for x, k in zip(symbols, monomial, strict=True)))
-            for monomial, c in terms
-        )))  # fmt: skip
+    out = [sp.Add(*(
+        field.representation[c] * sp.Mul(*(x**k for x, k in zip(symbols, monomial, strict=True)))
+        for monomial, c in t
+    )) for t in terms]  # fmt: skip
     return field, out
 
 
@@ -193,48 +188,41 @@ class MobilityValues:
         construction's exceptional polynomials.
     generic_dof : int
         d: the largest fibre dimension of W's components that dominate the u-line.
-    filled : tuple of int
-        The joints (1-based) of one set of d joints that W fills (empty when d = 0).
     """
 
     exceptional: Exceptional
     generic_dof: int
-    filled: tuple[int, ...]
 
 
-def mobility_values(family: FamilyIdeal, *, timeout: float, cancel=None) -> MobilityValues:
+def mobility_values(family: FamilyIdeal, *, deadline: Deadline, cancel=None) -> MobilityValues:
     """The values at which a member gains mobility (module docstring), level by level:
     the sets of 1, 2, ... joints until no set of a level is filled.
 
     Parameters
     ----------
     family : FamilyIdeal
-    timeout : float
-        Seconds for all the Singular runs together.
+    deadline : loopmodes.limits.Deadline
+        For all the Singular runs together.
     cancel : threading.Event, optional
 
     Raises
     ------
     SingularError
         From a Singular run (a time-out included).
+    loopmodes.limits.TimeLimitExceeded
+        When the deadline passes between two levels.
     """
-    import time
-
     n = len(family.variables) // 2
-    end = time.monotonic() + timeout
-    filled: tuple[int, ...] = ()
     for size in range(1, n + 1):
+        deadline.check(f"the eliminations onto {size} joint(s)")
         subsets = list(itertools.combinations(range(1, n + 1), size))
-        run = run_singular(_script(family, subsets), timeout=max(end - time.monotonic(), 0.0),
-                           cancel=cancel)  # fmt: skip
+        run = run_singular(_script(family, subsets), timeout=deadline.remaining(), cancel=cancel)
         contents = _read(run.output, family, len(subsets))
-        full = [S for S, g in zip(subsets, contents, strict=False) if g is None]
-        if full:
-            filled = full[0]
+        if any(g is None for g in contents):  # a filled set: generic members move more
             continue
         factors = irreducible_factors([*(g for g in contents if g.degree() > 0),
                                        *family.exceptional])  # fmt: skip
-        return MobilityValues(Exceptional(factors=factors, singular=()), size - 1, filled)
+        return MobilityValues(Exceptional(factors=factors, singular=()), size - 1)
     raise SingularFailed("special values: the loop equations vanish for every value of "
                          "every joint", output="")  # fmt: skip
 

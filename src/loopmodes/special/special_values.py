@@ -336,7 +336,7 @@ def special_values(mechanism: Mechanism, parameter: str, low: sp.Expr, high: sp.
     if mechanism.n_joints != 4 or mechanism.closure.type != "rigid":
         curve, argument = family_ideal(mechanism, parameter), "mobility"
         deadline.check("the family's loop equations")
-        mobility = mobility_values(curve, timeout=deadline.remaining())
+        mobility = mobility_values(curve, deadline=deadline)
         exceptional, generic_dof = mobility.exceptional, mobility.generic_dof
     else:
         try:

@@ -24,6 +24,7 @@ from loopmodes.analysis.local import local_mobility
 from loopmodes.analysis.result import IsolatedConfiguration
 from loopmodes.families.rrrrs.lift import DPS, closure, mp_angle
 from loopmodes.families.rrrrs.pieces import Piece
+from loopmodes.families.rrrrs.sampling import folded_pieces
 from loopmodes.kinematics.forward import loop_residual
 from loopmodes.kinematics.jacobian import first_order_dof
 from loopmodes.kinematics.joint_space import wrap_angle
@@ -69,9 +70,8 @@ def acnodes(decomposition, curves: list[Piece], start: int) -> tuple[IsolatedCon
     """
     mechanism = decomposition.mechanism
     limit = CLOSURE_TOLERANCE * mechanism.length_scale
-    pieces = [p for c in decomposition.components for p in c.pieces]
-    fixed = [p.theta1 for p in pieces if p.kind in ("fibre", "surface") and p.theta1 is not None]
-    folded = [mp_angle(angle) for angle in fixed if angle.is_real]
+    folded = [mp_angle(p.theta1) for p in folded_pieces(decomposition)]
+    tested: list[np.ndarray] = []  # one candidate can come from several sources
     found: list[tuple[np.ndarray, object, Piece]] = []
     with mpmath.workdps(DPS):
         for piece in curves:
@@ -80,9 +80,10 @@ def acnodes(decomposition, curves: list[Piece], start: int) -> tuple[IsolatedCon
                     theta = wrap_angle(np.array([float(x) for x in config], dtype=float))
                     if not loop_residual(mechanism, theta) <= limit:
                         continue
-                    if any(np.max(np.abs(wrap_angle(theta - t))) < SAME for t, _, _ in found):
+                    if any(np.max(np.abs(wrap_angle(theta - t))) < SAME for t in tested):
                         continue
-                    if first_order_dof(mechanism, theta) <= 1:  # smooth there: it moves
+                    tested.append(theta)
+                    if first_order_dof(mechanism, theta) <= piece.dimension:  # smooth: moves
                         continue
                     test = local_mobility(mechanism, theta)
                     if test.local_dof == 0:

@@ -76,6 +76,13 @@ def piece_keys(decomposition: StructuredDecomposition) -> list[tuple[tuple[int, 
     return [((c.index, k), p) for c in decomposition.components for k, p in enumerate(c.pieces)]
 
 
+def folded_pieces(decomposition: StructuredDecomposition) -> list[Piece]:
+    """The pieces on which theta_1 is a real constant and theta_3 turns (fibres and
+    surfaces: where the sub-chain beyond joint 2 folds); their ``theta1`` are those angles."""
+    pieces = (p for _, p in piece_keys(decomposition) if p.kind in ("fibre", "surface"))
+    return [p for p in pieces if p.theta1 is not None and p.theta1.is_real]
+
+
 def piece_residual(decomposition: StructuredDecomposition, piece: Piece, theta) -> np.ndarray:
     """How far real configurations are from a piece (0 on it), shape (...).
 

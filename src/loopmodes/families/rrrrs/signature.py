@@ -23,7 +23,13 @@ from __future__ import annotations
 import numpy as np
 
 from loopmodes.analysis.signature import Signature
-from loopmodes.families.rrrrs.sampling import MEMBERSHIP, grid_samples, piece_keys, piece_residual
+from loopmodes.families.rrrrs.sampling import (
+    MEMBERSHIP,
+    folded_pieces,
+    grid_samples,
+    piece_keys,
+    piece_residual,
+)
 from loopmodes.families.rrrrs.solver import solve
 from loopmodes.families.rrrrs.structured import StructuredDecomposition, structured_decomposition
 from loopmodes.families.rrrrs.subchain import subchain_point
@@ -109,11 +115,7 @@ def _curve_configurations(decomposition: StructuredDecomposition, keys) -> np.nd
     mechanism = decomposition.mechanism
     if not any(p.kind == "curve" for _, p in keys):
         return np.zeros((0, 4))
-    free = [
-        float(p.theta1.real)
-        for _, p in keys
-        if p.kind in ("fibre", "surface") and p.theta1 is not None and p.theta1.is_real
-    ]
+    free = [float(p.theta1.real) for p in folded_pieces(decomposition)]
     vanishing = VanishingSet(
         points=tuple(
             VanishingPoint(theta1=t, exact=None, u_exact=None, multiplicity=0) for t in free
