@@ -249,18 +249,18 @@ def test_sarrus_with_matched_limbs(singular):
     assert_closes("sarrus-matched", a)
 
 
-def test_generic_sarrus_answers_without_singular_and_says_so(singular):
+def test_generic_sarrus_is_one_certified_mode_without_a_decomposition(singular):
     # Research notes, section f: over Q Singular does not finish in 120 s; modulo 32003
     # one prime of dimension 1 and degree 16. By hand: theta = (pi, pi, 0, pi, pi, 0)
     # folds both limbs (3 - 2 - 1 = 0 and 4 - 5/2 - 3/2 = 0) and closes the loop; it is
-    # rigid, yet on that complex curve (an isolated real point of it).
+    # rigid, yet on that complex curve (an isolated real point of it). The elimination
+    # route proves the single component (a free module over a linear form,
+    # `loopmodes.algebra.noether`), with the degree the modular primes gave.
     a = analysis("sarrus-generic")
-    assert a.engine == "witness" and not a.certified
+    assert a.engine == "elimination" and a.certified
     assert [(m.dof, m.degree) for m in a.modes] == [(1, 16)]
-    assert not a.modes[0].certified and a.modes[0].route == "witness"
-    text = " ".join(a.outline)
-    assert "not certified" in text and "known:" in text and "not known:" in text
-    assert any("Singular over Q stopped" in n or "did not finish" in n for n in a.engine_notes)
+    assert a.modes[0].certified and a.modes[0].route == "elimination"
+    assert any("Noether position" in n for n in a.engine_notes)
     fold = [c for c in a.isolated if same_angles(c.theta, (PI, PI, 0, PI, PI, 0))]
     assert len(fold) == 1 and fold[0].local_dof == 0 and fold[0].dimension == 1
     assert_closes("sarrus-generic", a)

@@ -26,7 +26,6 @@ only they can be motion modes of the prime's dimension. Script output::
 
 from __future__ import annotations
 
-import threading
 from dataclasses import dataclass
 
 import mpmath
@@ -38,12 +37,12 @@ from loopmodes.algebra.evaluate import NumericPolynomial
 from loopmodes.algebra.parse import parse_polynomial
 from loopmodes.algebra.singular import (
     DEFAULT_TIMEOUT,
-    SingularCancelled,
     SingularFailed,
+    SingularProcessorLimit,
     SingularTimeout,
-    run_singular,
+    run_singular_processor_limited,
 )
-from loopmodes.limits import Deadline, ProcessClock
+from loopmodes.limits import Deadline
 
 _DIGITS = 50  # working precision of the roots a_j
 SEEDS = (1, 2, 3, 5, 8)
@@ -148,20 +147,12 @@ def absolute_components(
         if deadline.remaining() <= 0:
             raise SingularTimeout(f"absPrimdecGTZ did not finish within {timeout:g} s",
                                   timeout=timeout, elapsed=timeout)  # fmt: skip
-        clock, slow = ProcessClock(), threading.Event()
-        done = threading.Event()
-
-        def watch(clock=clock, slow=slow, done=done) -> None:
-            while not done.wait(0.1):
-                if clock.seconds() > ATTEMPT:
-                    slow.set()
-                    return
-
-        threading.Thread(target=watch, daemon=True).start()
         try:
-            run = run_singular(absolute_script(prime, seed), timeout=deadline.remaining(),
-                               binary=binary, cancel=slow, clock=clock)  # fmt: skip
-        except SingularCancelled:  # this seed's draw is slow: the next one
+            run = run_singular_processor_limited(
+                absolute_script(prime, seed), processor_seconds=ATTEMPT,
+                timeout=deadline.remaining(), binary=binary,
+            )  # fmt: skip
+        except SingularProcessorLimit:  # this seed's draw is slow: the next one
             if seed == SEEDS[-1]:
                 raise SingularTimeout(
                     f"absPrimdecGTZ took more than {ATTEMPT:g} s of processor time with "
@@ -170,8 +161,6 @@ def absolute_components(
                     elapsed=ATTEMPT,
                 ) from None
             continue
-        finally:
-            done.set()
         return parse_absolute(run.output, prime)
     raise AssertionError("unreachable")
 

@@ -36,7 +36,12 @@ from loopmodes.algebra.evaluate import NumericPolynomial, numeric_polynomial
 from loopmodes.algebra.parse import PolynomialSyntaxError
 from loopmodes.algebra.polynomials import trig_point, trig_variables
 from loopmodes.algebra.ring import Ideal, Ring
-from loopmodes.algebra.singular import DEFAULT_TIMEOUT, SingularFailed, run_singular
+from loopmodes.algebra.singular import (
+    DEFAULT_TIMEOUT,
+    SingularFailed,
+    run_singular,
+    run_singular_processor_limited,
+)
 
 MEMBERSHIP_TOLERANCE = 1e-7
 """Default relative residual below which a point is taken to lie on a component."""
@@ -207,7 +212,9 @@ def minimal_primes(
     return parse_components(run.output, ideal.ring)
 
 
-def prime_degree(generators, ring: Ring, *, timeout: float, cancel=None) -> int:
+def prime_degree(
+    generators, ring: Ring, *, timeout: float, cancel=None, processor_seconds: float | None = None
+) -> int:
     """Degree of the zero set of an ideal (``mult`` of its standard basis, Singular).
 
     Parameters
@@ -216,6 +223,9 @@ def prime_degree(generators, ring: Ring, *, timeout: float, cancel=None) -> int:
         Generators in Singular syntax over ``ring``.
     timeout : float
         Seconds.
+    processor_seconds : float, optional
+        Also stop once Singular has used this much processor time
+        (`loopmodes.algebra.singular.SingularProcessorLimit`).
 
     Returns
     -------
@@ -232,7 +242,11 @@ def prime_degree(generators, ring: Ring, *, timeout: float, cancel=None) -> int:
             'print("@@DEG "+string(mult(P)));',
         ]
     )
-    run = run_singular(script, timeout=timeout, cancel=cancel)
+    if processor_seconds is None:
+        run = run_singular(script, timeout=timeout, cancel=cancel)
+    else:
+        run = run_singular_processor_limited(script, processor_seconds=processor_seconds,
+                                             timeout=timeout, cancel=cancel)  # fmt: skip
     for line in run.output.splitlines():
         if line.strip().startswith(_DEGREE):
             try:

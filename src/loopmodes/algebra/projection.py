@@ -123,6 +123,11 @@ class Projection:
         return tuple(f"{v}-({p})" for v, p in self.lifts)
 
     @property
+    def kept_variables(self) -> tuple[str, ...]:
+        """``c_i, s_i`` of the kept joints, in order."""
+        return tuple(v for i in self.kept for v in (f"c{i}", f"s{i}"))
+
+    @property
     def kept_circles(self) -> tuple[str, ...]:
         """The circle equations of the kept joints."""
         return tuple(f"c{i}^2+s{i}^2-1" for i in self.kept)

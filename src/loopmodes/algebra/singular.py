@@ -253,6 +253,54 @@ def run_singular(
     return SingularRun(output=output, errors=errors, elapsed=elapsed, binary=path)
 
 
+class SingularProcessorLimit(SingularTimeout):
+    """Singular used more than its processor-time allowance (`run_singular_processor_limited`)."""
+
+
+def run_singular_processor_limited(
+    script: str,
+    *,
+    processor_seconds: float,
+    timeout: float,
+    binary: str | os.PathLike | None = None,
+    cancel: threading.Event | None = None,
+) -> SingularRun:
+    """`run_singular`, stopped once Singular has used ``processor_seconds`` of processor
+    time: an allowance that does not depend on how busy the machine is (the wall-time
+    ``timeout`` still bounds the run).
+
+    Raises
+    ------
+    SingularProcessorLimit
+        If the allowance is used up (the process group is killed).
+    SingularNotFound, SingularTimeout, SingularFailed, SingularCancelled
+        As `run_singular` (``SingularCancelled`` when ``cancel`` is set).
+    """
+    from loopmodes.limits import ProcessClock
+
+    clock, spent, done = ProcessClock(), threading.Event(), threading.Event()
+
+    def watch() -> None:
+        while not done.wait(0.1):
+            if clock.seconds() > processor_seconds or (cancel is not None and cancel.is_set()):
+                spent.set()
+                return
+
+    threading.Thread(target=watch, daemon=True).start()
+    try:
+        return run_singular(script, timeout=timeout, binary=binary, cancel=spent, clock=clock)
+    except SingularCancelled:
+        if cancel is not None and cancel.is_set():
+            raise
+        raise SingularProcessorLimit(
+            f"Singular used more than {processor_seconds:g} s of processor time and was stopped",
+            timeout=processor_seconds,
+            elapsed=processor_seconds,
+        ) from None
+    finally:
+        done.set()
+
+
 def _first_error(output: str) -> list[str]:
     lines = [line.strip() for line in output.splitlines() if line.lstrip().startswith("?")]
     return lines[:2]

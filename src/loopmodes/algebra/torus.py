@@ -68,6 +68,10 @@ class ProvedComponent:
         or the two parts of its exponential form), for its singular locus
         (`loopmodes.algebra.singular_locus`). Empty for tori ``theta_i = pi`` (smooth)
         and points.
+    sliced : bool
+        Whether its real points come from slices of the projection
+        (`loopmodes.algebra.torus_samples`: a factor, a torus ``theta_i = pi`` or the
+        whole torus); False for a component known by its prime only.
     """
 
     prime: Component
@@ -75,6 +79,7 @@ class ProvedComponent:
     factor: str | None = None
     locked: tuple[int, ...] = ()
     on_torus: tuple[str, ...] = ()
+    sliced: bool = True
 
 
 def torus_components(

@@ -30,8 +30,10 @@ Engines:
 ``elimination``
     the loop projected exactly onto n - 2 joints (`loopmodes.algebra.projection`) and
     decomposed there (`loopmodes.algebra.torus`): proved for planar and spherical loops
-    of any length (a hypersurface: the factors of one half-angle polynomial); declined
-    for other loops.
+    of any length (a hypersurface: the factors of one half-angle polynomial) and for
+    loops of four joints; for spatial six-joint loops whose projection is one
+    irreducible component with no isolated configuration, proved by a free module over
+    linear forms (`loopmodes.algebra.noether`); declined for other loops.
 ``structured``
     the RRRRS family's fast route; a slot that `default_engines` fills when an
     implementation is given (the integrator plugs `loopmodes.families.rrrrs` in: its
@@ -66,6 +68,7 @@ import numpy as np
 
 from loopmodes.algebra.modular import lift_components, modular_primes
 from loopmodes.algebra.msolve import MsolveError, ring_real_solutions
+from loopmodes.algebra.noether import noether_components
 from loopmodes.algebra.polynomials import LoopIdeal
 from loopmodes.algebra.projection import NoProjection, project
 from loopmodes.algebra.realpoints import SLICING, RealSampling, every_real_point
@@ -427,7 +430,15 @@ class EliminationRoute:
         """See `Engine.run`; ``cancel`` (a `threading.Event`) stops Singular when set."""
         try:
             projection = project(ideal, timeout=_seconds(deadline), cancel=cancel)
-            proved, notes = torus_components(projection, timeout=_seconds(deadline), cancel=cancel)
+            try:
+                proved, notes = torus_components(projection, timeout=_seconds(deadline),
+                                                 cancel=cancel)  # fmt: skip
+            except NotTreated as first:
+                try:
+                    proved, notes = noether_components(projection, timeout=_seconds(deadline),
+                                                       cancel=cancel)  # fmt: skip
+                except NotTreated as second:
+                    raise NotTreated(f"{first}; {second}") from None
         except SingularTimeout:
             raise TimeLimitExceeded("the elimination route", _seconds(deadline)) from None
         except (NoProjection, NotTreated) as exc:
@@ -439,7 +450,7 @@ class EliminationRoute:
             k: sample_component(c, projection, mechanism, seed=k,
                                 **SLICING.get(c.prime.dimension, SLICING[3]))
             for k, c in enumerate(proved, start=1)
-            if c.prime.dimension > 0
+            if c.prime.dimension > 0 and c.sliced
         }  # fmt: skip
         if not proved:
             raise LoopCannotClose(
@@ -447,6 +458,13 @@ class EliminationRoute:
                 "route: " + "; ".join(notes) + ")"
             )
         circuits = [exact_circuits(c, projection, mechanism) for c in proved]
+        own = [_singular_equations(c, projection, ideal) for c in proved]
+        drops = rank_drop(mechanism, ideal, {c.prime.dimension for c, e in zip(proved, own,
+                          strict=True) if e is None}, deadline)  # fmt: skip
+        criteria = ["twist" if e is None and drops.get(c.prime.dimension) is not None else ""
+                    for c, e in zip(proved, own, strict=True)]  # fmt: skip
+        own = [drops.get(c.prime.dimension) if e is None else e
+               for c, e in zip(proved, own, strict=True)]  # fmt: skip
         components = tuple(
             Component(
                 index=k,
@@ -459,7 +477,8 @@ class EliminationRoute:
                 notes=(f"elimination route, certified: {c.proof}",)
                 + ((why,) if why and c.prime.dimension == 1 else ()),
                 certificate=f"elimination route: {c.proof}",
-                singular_equations=_singular_equations(c, projection, ideal),
+                singular_equations=own[k - 1],
+                singular_criterion=criteria[k - 1],
                 circuits=counted,
             )
             for k, (c, (counted, why)) in enumerate(zip(proved, circuits, strict=True), start=1)
@@ -508,9 +527,14 @@ basis of the whole prime in every joint variable; for higher dimensions it can t
 minutes, so it is not computed)."""
 
 
+DEGREE_PROCESSOR_SECONDS = 2.0
+"""Singular's processor time for the degree of a component known by its prime only."""
+
+
 def _degrees(proved, ideal: LoopIdeal, deadline: Deadline, cancel) -> list[int | None]:
     """Degrees of the elimination route's components (None where not computed: above
-    `DEGREE_MAX_DIMENSION`, or Singular did not finish in the share of the time left)."""
+    `DEGREE_MAX_DIMENSION`, or Singular did not finish in the share of the time left or,
+    for a component known by its prime only, in `DEGREE_PROCESSOR_SECONDS`)."""
     from loopmodes.algebra.decompose import prime_degree
 
     out: list[int | None] = []
@@ -519,9 +543,12 @@ def _degrees(proved, ideal: LoopIdeal, deadline: Deadline, cancel) -> list[int |
             out.append(None)
             continue
         share = deadline.share(min(0.3, 1.0 / (len(proved) - k + 2)))
+        # a component known by its prime only (a spatial loop's) can take long: an
+        # allowance of processor time, so that whether it is given does not depend on load
+        allowance = None if c.sliced else DEGREE_PROCESSOR_SECONDS
         try:
-            out.append(prime_degree(c.prime.generators, ideal.ring,
-                                    timeout=_seconds(share), cancel=cancel))  # fmt: skip
+            out.append(prime_degree(c.prime.generators, ideal.ring, timeout=_seconds(share),
+                                    cancel=cancel, processor_seconds=allowance))  # fmt: skip
         except SingularError:
             out.append(None)
     return out

@@ -1,0 +1,349 @@
+"""A projected configuration set proved irreducible through a free module over linear forms.
+
+`loopmodes.algebra.projection` writes the configuration set V of a revolute loop as the
+zero set V' of the conditions and circle equations (the ideal I') on the torus of the
+kept joints; the two other joints follow polynomially, so V and V' are isomorphic. When
+V' is neither a hypersurface nor a set of curves on a torus of two joints (a spatial
+loop of five to seven joints), `loopmodes.algebra.torus` does not apply. This module
+proves, without a primary decomposition, that V' is one irreducible component of
+dimension d and that I' is its prime ideal, from three exact computations by Singular
+over the mechanism's field K:
+
+1. *Noether position.* With d new variables ``X_k = l_k(y)`` (fixed linear forms in
+   the kept joints' variables y), the reduced Gröbner basis G of
+   ``I' + (X_k - l_k)`` in a block order that ranks every y-monomial above the X's is
+   computed. If no leading monomial of G involves an X and every y-variable has a pure
+   power among them, then the normal forms are the K[X]-combinations of the finitely
+   many standard y-monomials, uniquely: the coordinate ring ``M = K[y, X] / I'_X`` is a
+   *free* K[X]-module of finite rank r (r standard monomials). Finite: V' -> K^d (by the
+   l_k) is finite and onto on every component, so every component has dimension d.
+   Free, hence torsion-free: no associated prime meets K[X] \\ 0, so there is no
+   component of smaller dimension and no embedded one.
+2. *A reduced fibre.* At a rational point x of K^d, ``M / (X - x) M`` is the fibre's
+   ring (dimension r, as M is free); its Gröbner basis gives its dimension (``vdim``),
+   and the minimal polynomial m of a linear form u on it (the univariate element of a
+   Gröbner basis with u as the last variable). If deg m = vdim and m is square-free,
+   the fibre is r distinct reduced points separated by u. A free module with a reduced
+   fibre is étale over K^d near x, so I' is reduced along every component (each meets
+   the fibre, being finite and onto), and with no embedded component it is radical.
+3. *One Galois orbit.* Each fibre point lies on exactly one component (étale), and a
+   component defined over K is Galois-stable, so the irreducible factors of m over K
+   bound the number of components. One factor: V' is irreducible over K, and I' (radical
+   with one minimal prime) is prime.
+
+If any check fails (a leading monomial with an X: torsion, e.g. isolated assemblies; a
+missing pure power; no square-free minimal polynomial at the points tried; several
+orbits), the route declines (`NotTreated`) and says which check failed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from loopmodes.algebra.decompose import Component
+from loopmodes.algebra.projection import Projection
+from loopmodes.algebra.singular import (
+    SingularFailed,
+    SingularProcessorLimit,
+    run_singular,
+    run_singular_processor_limited,
+)
+from loopmodes.algebra.torus import NotTreated, ProvedComponent
+
+_BEGIN, _END = "@@NOETHER", "@@END"
+MODULAR_PRIME = 536870909
+"""The prime of the dimension guess (the largest below 2^29); the dimension is then
+proved by the free module over exactly that many forms."""
+MAX_KEPT = 4
+"""The most kept joints the check is tried on (six-joint loops)."""
+EXACT_PROCESSOR_SECONDS = 30.0
+"""Singular's processor time for the exact check (processor time, so that whether the
+route answers does not depend on how busy the machine is); beyond it the route declines."""
+FORM_STYLES = (0, 1, 2)
+"""The styles of linear forms tried (`linear_forms`), sparsest first."""
+FIBRES = ((1, 3), (2, 7), (-3, 5))
+"""Rational fibre coordinates tried, as (numerator, denominator) seeds: the k-th form is
+held at ``numerator * (k + 1) / denominator`` (a fibre where the minimal polynomial is
+not square-free, or the form does not separate, is followed by the next)."""
+
+
+@dataclass(frozen=True)
+class NoetherCertificate:
+    """What the three checks found (see the module docstring).
+
+    Attributes
+    ----------
+    dimension : int
+        d, the number of linear forms the module is free over.
+    rank : int
+        r, the number of standard monomials (the degree of V' over K^d).
+    degree : int
+        The degree of V' in the kept joints' variables (Singular's ``mult``).
+    fibre : tuple of str
+        The fibre point, one rational per form.
+    orbits : tuple of int
+        Degrees of the irreducible factors of the minimal polynomial at that fibre.
+    forms : tuple of str
+        The linear forms l_k.
+    """
+
+    dimension: int
+    rank: int
+    degree: int
+    fibre: tuple[str, ...]
+    orbits: tuple[int, ...]
+    forms: tuple[str, ...]
+
+
+def linear_forms(variables, count: int, style: int = 0) -> tuple[str, ...]:
+    """``count`` linear forms in the kept joints' variables, of `FORM_STYLES` ``style``.
+
+    Style 0 is the sparsest (cheapest Gröbner basis): the k-th form sums the cosine or
+    the sine of every kept joint, alternating along the loop and with k (``c1+s2+c3+s4``,
+    ``s1+c2+s3+c4``, then with coefficients k - 1 on every other term). Style 1 weighs
+    the j-th term by j + k; style 2 uses every variable with coefficients 1 to 5. The
+    checks say whether the forms are general enough.
+    """
+    joints = [variables[i : i + 2] for i in range(0, len(variables), 2)]
+    forms = []
+    for k in range(1, count + 1):
+        if style == 2:
+            terms = [f"{(3 * k + j) % 5 + 1}*{v}" for j, v in enumerate(variables)]
+        else:
+            scale = [(j + k) if style == 1 else (1 if k <= 2 or j % 2 else k - 1)
+                     for j in range(len(joints))]  # fmt: skip
+            terms = [f"{scale[j]}*{pair[(j + k + 1) % 2]}" for j, pair in enumerate(joints)]
+        forms.append("+".join(terms))
+    return tuple(forms)
+
+
+def separating_form(variables) -> str:
+    """A dense linear form with distinct small coefficients (the fibres' separating u)."""
+    return "+".join(f"{(7 * j) % 11 + 1}*{v}" for j, v in enumerate(variables))
+
+
+def _ring(projection: Projection, name: str, extra: list[str], characteristic: int = 0) -> str:
+    """A Singular ring of the kept joints' variables and ``extra`` (a block after them)."""
+    field = projection.ring
+    variables = ",".join([*projection.kept_variables, *extra])
+    order = f"(dp({len(projection.kept_variables)}),dp({len(extra)}))" if extra else "dp"
+    if field.is_rational or characteristic:
+        return f"ring {name}={characteristic},({variables}),{order};"
+    return (f"ring {name}=(0,{field.parameter}),({variables}),{order};"
+            f" minpoly={field.minpoly};")  # fmt: skip
+
+
+def dimension_script(projection: Projection) -> str:
+    """The dimension of V' modulo `MODULAR_PRIME` (a guess that the checks then prove):
+    over Q(w) the dimension over the field itself."""
+    prime = MODULAR_PRIME if projection.ring.is_rational else 0
+    return "\n".join([
+        _ring(projection, "R", []),
+        "ideal I=" + ",".join([*projection.conditions, *projection.kept_circles]) + ";",
+        _ring(projection, "P", [], prime),
+        "ideal I=imap(R,I);",
+        'print("@@DIM "+string(dim(std(I))));',
+    ])  # fmt: skip
+
+
+def noether_script(projection: Projection, d: int, characteristic: int = 0, style: int = 0) -> str:
+    """The Singular script of the three checks over d forms (tagged lines, `_read`), over
+    the mechanism's field or, as a quick filter, modulo a prime (``characteristic``)."""
+    y = list(projection.kept_variables)
+    xs = [f"X{k}" for k in range(1, d + 1)]
+    forms = linear_forms(y, d, style)
+    lines = [
+        "short=0;",
+        "option(redSB);",
+        _ring(projection, "R", xs, characteristic),
+        "ideal I="
+        + ",".join([*projection.conditions, *projection.kept_circles])
+        + ","
+        + ",".join(f"{x}-({f})" for x, f in zip(xs, forms, strict=True))
+        + ";",
+        "ideal G=std(I);",
+        f'print("{_BEGIN}");',
+        'print("@@MULT "+string(mult(G))); print("@@DIMX "+string(dim(G)));',
+        "int j; int k; int v; int bad=0; int pure; poly m;",
+        "for (j=1; j<=ncols(G); j++) { m=leadmonom(G[j]);",
+        f"  for (k=1; k<={d}; k++) {{ if (m/var({len(y)}+k)!=0) {{ bad++; }} }} }}",
+        'print("@@XLEAD "+string(bad));',
+        f"for (v=1; v<={len(y)}; v++) {{ pure=0;",
+        "  for (j=1; j<=ncols(G); j++) { m=leadmonom(G[j]);",
+        "    if (m!=0 && subst(m,var(v),1)==1) { pure=1; } }",
+        '  print("@@PURE "+string(v)+" "+string(pure)); }',
+        "ideal F;",
+        _ring(projection, "S", ["T"], characteristic),
+        "ideal F; poly mT; list Fa;",
+    ]
+    u = separating_form(y)
+    for numerator, denominator in FIBRES:
+        point = [f"{numerator * (k + 1)}/{denominator}" for k in range(d)]
+        held = "".join(f"F=subst(F,{x},{p});" for x, p in zip(xs, point, strict=True))
+        lines += [
+            "setring R; F=G;" + held,
+            "setring S; F=imap(R,F); F=std(F+ideal(T-(" + u + "))); mT=0;",
+            "for (j=1; j<=ncols(F); j++) {"
+            " if (F[j]!=0 && subst(leadmonom(F[j]),T,1)==1) { mT=F[j]; } }",
+            'print("@@FIBRE ' + ";".join(point) + ' "+string(vdim(F))+" "+string(deg(mT))'
+            '+" "+string(deg(gcd(mT,diff(mT,T)))));',
+            "if (deg(mT)>0) { Fa=factorize(mT,2); for (j=1; j<=ncols(Fa[1]); j++) {"
+            ' print("@@ORBIT "+string(deg(Fa[1][j]))); } }',
+        ]
+    lines.append(f'print("{_END}");')
+    return "\n".join(lines)
+
+
+def noether_components(
+    projection: Projection, *, timeout: float, cancel=None
+) -> tuple[tuple[ProvedComponent, ...], tuple[str, ...]]:
+    """V' as one irreducible component with its prime, proved (see the module docstring).
+
+    Parameters
+    ----------
+    projection : Projection
+    timeout : float
+        Seconds for each Singular run.
+    cancel : threading.Event, optional
+
+    Returns
+    -------
+    components : tuple of ProvedComponent
+        One component: the projected ideal with the lifts, its prime.
+    notes : tuple of str
+
+    Raises
+    ------
+    NotTreated
+        If a check fails (the reason says which).
+    SingularError
+        From a Singular run.
+    """
+    if len(projection.kept) > MAX_KEPT:
+        raise NotTreated(
+            f"the Noether-position check is tried up to {MAX_KEPT} kept joints (six-joint "
+            "loops); with more its Gröbner basis takes minutes (a generic 7R: more than "
+            "120 s modulo a prime)"
+        )
+    run = run_singular(dimension_script(projection), timeout=timeout, cancel=cancel)
+    d = _tagged_int(run.output, "@@DIM")
+    if d < 1:
+        raise NotTreated(f"the configuration set has dimension {d} (rigid or empty)")
+    style = _general_forms(projection, d, timeout=timeout, cancel=cancel)
+    try:
+        run = run_singular_processor_limited(
+            noether_script(projection, d, style=style),
+            processor_seconds=EXACT_PROCESSOR_SECONDS, timeout=timeout, cancel=cancel,
+        )  # fmt: skip
+    except SingularProcessorLimit:
+        raise NotTreated(
+            f"the exact Gröbner basis of the Noether-position check did not finish in "
+            f"{EXACT_PROCESSOR_SECONDS:g} s of Singular's processor time"
+        ) from None
+    certificate = _read(run.output, projection, d, style=style)
+    kept = ", ".join(map(str, projection.kept))
+    field = projection.ring.field_text()
+    proof = (
+        f"the projection onto joints {kept} is one irreducible component of dimension {d}, "
+        f"proved without a decomposition: Singular's Gröbner basis over {field} with "
+        f"{', '.join(f'X{k + 1} = {f}' for k, f in enumerate(certificate.forms))} added, in "
+        "a block order ranking the joint variables above X, has no X in a leading term and "
+        "a pure power of every joint variable, so the coordinate ring is a free module of "
+        f"rank {certificate.rank} over the X (finite and torsion-free: every component has "
+        f"dimension {d}, none is embedded); at X = ({', '.join(certificate.fibre)}) the "
+        f"fibre is {certificate.rank} distinct reduced points (a square-free minimal "
+        f"polynomial of degree {certificate.rank}), irreducible over {field}: one Galois "
+        "orbit, so one component, and the projected ideal is its prime"
+    )
+    prime = Component(
+        dimension=d,
+        generators=(*projection.conditions, *projection.kept_circles,
+                    *projection.lift_equations),
+        ring=projection.ring,
+        degree=None,
+    )  # fmt: skip
+    notes = (
+        f"elimination route: {projection.describe()}; checked exactly: the projected set is "
+        f"in Noether position over {d} linear form(s) (a free module of rank "
+        f"{certificate.rank}, degree {certificate.degree} in the kept joints' variables) "
+        "with a reduced fibre of one Galois orbit: one component, no isolated "
+        "configuration",
+    )
+    return (ProvedComponent(prime, proof, sliced=False),), notes
+
+
+def _general_forms(projection: Projection, d: int, *, timeout: float, cancel) -> int:
+    """The first style of forms (`FORM_STYLES`) that passes the structural checks modulo
+    `MODULAR_PRIME`: a quick filter (declining is no claim; the exact run decides). Over
+    Q(w) the sparsest style, unfiltered."""
+    if not projection.ring.is_rational:
+        return FORM_STYLES[0]
+    reasons = []
+    for style in FORM_STYLES:
+        script = noether_script(projection, d, MODULAR_PRIME, style)
+        run = run_singular(script, timeout=timeout, cancel=cancel)
+        try:
+            _read(run.output, projection, d, check_orbits=False)
+        except NotTreated as exc:
+            reasons.append(str(exc))
+            continue
+        return style
+    raise NotTreated(f"modulo {MODULAR_PRIME}, with each style of linear forms: {reasons[-1]}")
+
+
+def _tagged_int(output: str, tag: str) -> int:
+    for line in output.splitlines():
+        if line.strip().startswith(tag + " "):
+            return int(line.split()[1])
+    raise SingularFailed(f"incomplete Singular output ({tag})", output=output)
+
+
+def _read(
+    output: str, projection: Projection, d: int, *, check_orbits: bool = True, style: int = 0
+) -> NoetherCertificate:
+    """The checks' verdict from the script's output (raises `NotTreated` on a failure);
+    ``check_orbits=False`` skips the Galois orbits (modulo a prime, where a polynomial splits)."""
+    lines = [line.strip() for line in output.splitlines()]
+    try:
+        begin, end = lines.index(_BEGIN), lines.index(_END)
+    except ValueError:
+        raise SingularFailed("incomplete Singular output (Noether position)",
+                             output=output) from None  # fmt: skip
+    body = lines[begin + 1 : end]
+    y = projection.kept_variables
+    values = {line.split()[0]: line.split()[1:] for line in body if line.startswith("@@")}
+    if int(values["@@DIMX"][0]) != d:
+        raise NotTreated(f"the dimension modulo a prime ({d}) is not the dimension over Q")
+    if int(values["@@XLEAD"][0]):
+        raise NotTreated(
+            "not in Noether position over the linear forms: a leading monomial involves "
+            "them (the coordinate ring has torsion: isolated or embedded points, or the "
+            "forms are not general enough)"
+        )
+    missing = [y[int(v) - 1] for v, ok in (line.split()[1:] for line in body
+               if line.startswith("@@PURE")) if ok == "0"]  # fmt: skip
+    if missing:
+        raise NotTreated(f"not finite over the linear forms (no pure power of {missing})")
+    reasons = []
+    for k, line in enumerate(body):
+        if not line.startswith("@@FIBRE"):
+            continue
+        _, point, vdim, degree, common = line.split()
+        orbits = []
+        for after in body[k + 1 :]:
+            if not after.startswith("@@ORBIT"):
+                break
+            orbits.append(int(after.split()[1]))
+        rank = int(vdim)
+        if int(degree) != rank or int(common) != 0:
+            reasons.append(f"at X = ({point.replace(';', ', ')}) the fibre is not separated")
+            continue
+        if check_orbits and len(orbits) != 1:
+            raise NotTreated(
+                f"at X = ({point.replace(';', ', ')}) the fibre has {len(orbits)} Galois "
+                f"orbits (degrees {orbits}): possibly several components, not separated by "
+                "this route"
+            )
+        return NoetherCertificate(d, rank, int(values["@@MULT"][0]), tuple(point.split(";")),
+                                  tuple(orbits), linear_forms(y, d, style))  # fmt: skip
+    raise NotTreated("; ".join(reasons) or "no fibre was examined")

@@ -1,0 +1,113 @@
+"""The Noether-position proof of a spatial loop's single component (`algebra.noether`).
+
+Expected answers come from outside the route:
+
+- Singular's minimal primes over Q of the whole loop ideal (minAssGTZ on all joint
+  variables, an independent algorithm on an independent formulation), where they finish:
+  the orthogonal Bricard (one prime of degree 8) and the Sarrus linkage with offsets;
+- hand constructions on a torus of three joints: a circle theta1 = theta2 = theta3 (one
+  component, by construction), and the same with theta3 = +-theta1 (two components);
+- the literature: a plane-symmetric Bricard linkage has one mode of one DOF and, by its
+  symmetry plane, theta_{7-i} = theta_i along it (Bricard 1897; Baker, "The Bricard
+  linkages", Mech. Mach. Theory 15 (1980)); the line-symmetric Bricard with these offsets
+  has isolated assemblies beside its curve (benchmark notes), so the route must decline.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import loopmodes
+from loopmodes.algebra.decompose import minimal_primes
+from loopmodes.algebra.noether import noether_components
+from loopmodes.algebra.polynomials import loop_ideal
+from loopmodes.algebra.projection import Projection, project
+from loopmodes.algebra.ring import Ring
+from loopmodes.algebra.singular import (
+    SingularProcessorLimit,
+    run_singular_processor_limited,
+)
+from loopmodes.algebra.torus import NotTreated
+from loopmodes.analysis.general import find_modes_general
+from loopmodes.limits import Deadline
+
+from independent import chain_frames
+
+LOOPS = "benchmarks/loops"
+
+
+def toy_projection(conditions) -> Projection:
+    """A projection onto joints 1, 2, 3 whose conditions are given by hand."""
+    ring = Ring(variables=("c1", "s1", "c2", "s2", "c3", "s3"))
+    half = Ring(variables=("t1", "t2", "t3"))
+    return Projection(ring=ring, half_angle=half, kept=(1, 2, 3), eliminated=(4, 5),
+                      lift="twist", conditions=tuple(conditions), main=conditions[0],
+                      hypersurface=False, main_on_pi=(), half_angle_conditions=(),
+                      half_angle_main="", lifts=())  # fmt: skip
+
+
+def test_a_circle_on_three_joints_is_one_component_with_its_prime(singular):
+    """theta1 = theta2 = theta3: one circle, irreducible over Q (c^2 + s^2 = 1)."""
+    projection = toy_projection(["c2-c1", "s2-s1", "c3-c1", "s3-s1"])
+    proved, notes = noether_components(projection, timeout=60)
+    assert len(proved) == 1 and proved[0].prime.dimension == 1
+    assert "one Galois orbit" in notes[0]
+    assert not proved[0].sliced
+
+
+def test_two_circles_are_not_called_one_component(singular):
+    """theta1 = theta2 and s3 = +-s1, c3 = c1: two circles (theta3 = theta1 and
+    theta3 = -theta1), so the fibre has two Galois orbits and the route declines."""
+    projection = toy_projection(["c2-c1", "s2-s1", "c3-c1", "(s3-s1)*(s3+s1)"])
+    with pytest.raises(NotTreated, match="2 Galois orbits"):
+        noether_components(projection, timeout=60)
+
+
+def test_a_circle_and_an_isolated_point_are_declined(singular):
+    """Products of the equations of theta1 = theta2 = theta3 and of the point
+    (0, pi, pi/2): by cases, the circles theta1 = theta2 = theta3 and theta1 = theta3 = 0
+    and the isolated points (pi, pi, pi/2) and (0, pi, pi/2). Torsion over the linear
+    forms: no claim of a single component."""
+    conditions = [
+        "(c2-c1)*(c1-1)", "(c2-c1)*s1", "(s2-s1)*(c1-1)", "(s2-s1)*s1",
+        "(c3-c1)*(c2+1)", "(s3-s1)*(c2+1)", "(c3-c1)*(s3-1)", "(s3-s1)*(s3-1)",
+    ]  # fmt: skip
+    with pytest.raises(NotTreated, match="has torsion"):
+        noether_components(toy_projection(conditions), timeout=60)
+
+
+@pytest.mark.parametrize("name", ["bricard-orthogonal", f"{LOOPS}/sarrus-offsets.toml"])
+def test_single_component_matches_singulars_minimal_primes(singular, name):
+    mechanism = loopmodes.load(name)
+    ideal = loop_ideal(mechanism)
+    proved, _ = noether_components(project(ideal, timeout=60), timeout=60)
+    primes = [p for p in minimal_primes(ideal, timeout=120) if p.dimension >= 0]
+    assert [p.dimension for p in primes] == [1] == [c.prime.dimension for c in proved]
+
+
+def test_plane_symmetric_bricard_is_one_certified_symmetric_mode(singular):
+    mechanism = loopmodes.load(f"{LOOPS}/bricard-plane-symmetric.toml")
+    found = find_modes_general(mechanism, deadline=Deadline.after(120))
+    assert found.engine == "elimination" and found.certified
+    assert [m.dof for m in found.modes] == [1] and found.isolated == ()
+    rows = [(float(j.alpha), float(j.a), float(j.d)) for j in mechanism.exact_joints()]
+    points = [q for b in found.modes[0].branches for q in b.points[::10]]
+    assert len(points) > 10
+    for q in points:
+        end = chain_frames(rows, q)[-1]
+        assert np.abs(end - np.eye(4)).max() < 1e-8
+        wrapped = np.angle(np.exp(1j * (q - q[[0, 5, 4, 3, 2, 1]])))
+        assert np.abs(wrapped[[1, 2, 4, 5]]).max() < 1e-6
+
+
+def test_line_symmetric_bricard_with_isolated_assemblies_is_declined(singular):
+    projection = project(loop_ideal(loopmodes.load("bricard-line-symmetric")), timeout=60)
+    with pytest.raises(NotTreated, match="Noether position"):
+        noether_components(projection, timeout=60)
+
+
+def test_processor_limit_stops_singular(singular):
+    busy = "int i; int j; for (i=1; i<=100000000; i++) { j=j+i; } print(j);"
+    with pytest.raises(SingularProcessorLimit):
+        run_singular_processor_limited(busy, processor_seconds=0.5, timeout=60)
