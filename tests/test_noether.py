@@ -111,3 +111,26 @@ def test_processor_limit_stops_singular(singular):
     busy = "int i; int j; for (i=1; i<=100000000; i++) { j=j+i; } print(j);"
     with pytest.raises(SingularProcessorLimit):
         run_singular_processor_limited(busy, processor_seconds=0.5, timeout=60)
+
+
+def test_a_number_field_is_declined_at_once(singular):
+    """Twists in whole degrees (60, 45, 30) put the loop over Q(w); the route says so
+    instead of spending the budget on Gröbner bases over the field."""
+    import pathlib
+    import tempfile
+
+    text = pathlib.Path(f"{LOOPS}/bricard-plane-symmetric.toml").read_text()
+    twists = ["60", "45", "30", "-30", "-45", "-60"]
+    lines, k = [], 0
+    for line in text.splitlines():
+        if line.startswith("alpha"):
+            line = f'alpha = "{twists[k]}"'
+            k += 1
+        lines.append(line.replace('angle_unit = "rad"', 'angle_unit = "deg"'))
+    with tempfile.TemporaryDirectory() as folder:
+        path = pathlib.Path(folder) / "bricard-degrees.toml"
+        path.write_text("\n".join(lines))
+        ideal = loop_ideal(loopmodes.load(str(path)))
+    assert not ideal.ring.is_rational
+    with pytest.raises(NotTreated, match="runs over Q"):
+        noether_components(project(ideal, timeout=60), timeout=60)

@@ -7,7 +7,8 @@ V' is neither a hypersurface nor a set of curves on a torus of two joints (a spa
 loop of five to seven joints), `loopmodes.algebra.torus` does not apply. This module
 proves, without a primary decomposition, that V' is one irreducible component of
 dimension d and that I' is its prime ideal, from three exact computations by Singular
-over the mechanism's field K:
+over K = Q (a number field of twists in whole degrees is declined: there the Gröbner
+bases take minutes):
 
 1. *Noether position.* With d new variables ``X_k = l_k(y)`` (fixed linear forms in
    the kept joints' variables y), the reduced Gröbner basis G of
@@ -45,7 +46,6 @@ from loopmodes.algebra.projection import Projection
 from loopmodes.algebra.singular import (
     SingularFailed,
     SingularProcessorLimit,
-    run_singular,
     run_singular_processor_limited,
 )
 from loopmodes.algebra.torus import NotTreated, ProvedComponent
@@ -59,6 +59,8 @@ MAX_KEPT = 4
 EXACT_PROCESSOR_SECONDS = 30.0
 """Singular's processor time for the exact check (processor time, so that whether the
 route answers does not depend on how busy the machine is); beyond it the route declines."""
+FILTER_PROCESSOR_SECONDS = 10.0
+"""Singular's processor time for the dimension and for each modular filter run."""
 FORM_STYLES = (0, 1, 2)
 """The styles of linear forms tried (`linear_forms`), sparsest first."""
 FIBRES = ((1, 3), (2, 7), (-3, 5))
@@ -124,23 +126,17 @@ def separating_form(variables) -> str:
 
 def _ring(projection: Projection, name: str, extra: list[str], characteristic: int = 0) -> str:
     """A Singular ring of the kept joints' variables and ``extra`` (a block after them)."""
-    field = projection.ring
     variables = ",".join([*projection.kept_variables, *extra])
     order = f"(dp({len(projection.kept_variables)}),dp({len(extra)}))" if extra else "dp"
-    if field.is_rational or characteristic:
-        return f"ring {name}={characteristic},({variables}),{order};"
-    return (f"ring {name}=(0,{field.parameter}),({variables}),{order};"
-            f" minpoly={field.minpoly};")  # fmt: skip
+    return f"ring {name}={characteristic},({variables}),{order};"
 
 
 def dimension_script(projection: Projection) -> str:
-    """The dimension of V' modulo `MODULAR_PRIME` (a guess that the checks then prove):
-    over Q(w) the dimension over the field itself."""
-    prime = MODULAR_PRIME if projection.ring.is_rational else 0
+    """The dimension of V' modulo `MODULAR_PRIME` (a guess that the checks then prove)."""
     return "\n".join([
         _ring(projection, "R", []),
         "ideal I=" + ",".join([*projection.conditions, *projection.kept_circles]) + ";",
-        _ring(projection, "P", [], prime),
+        _ring(projection, "P", [], MODULAR_PRIME),
         "ideal I=imap(R,I);",
         'print("@@DIM "+string(dim(std(I))));',
     ])  # fmt: skip
@@ -170,7 +166,7 @@ def noether_script(projection: Projection, d: int, characteristic: int = 0, styl
         'print("@@XLEAD "+string(bad));',
         f"for (v=1; v<={len(y)}; v++) {{ pure=0;",
         "  for (j=1; j<=ncols(G); j++) { m=leadmonom(G[j]);",
-        "    if (m!=0 && subst(m,var(v),1)==1) { pure=1; } }",
+        "    if (deg(m)>0 && subst(m,var(v),1)==1) { pure=1; } }",
         '  print("@@PURE "+string(v)+" "+string(pure)); }',
         "ideal F;",
         _ring(projection, "S", ["T"], characteristic),
@@ -225,22 +221,25 @@ def noether_components(
             "loops); with more its Gröbner basis takes minutes (a generic 7R: more than "
             "120 s modulo a prime)"
         )
-    run = run_singular(dimension_script(projection), timeout=timeout, cancel=cancel)
+    if not projection.ring.is_rational:
+        raise NotTreated(
+            f"the Noether-position check runs over Q (here {projection.ring.field_text()}: "
+            "its Gröbner bases over a number field take minutes)"
+        )
+    run = _limited(dimension_script(projection), FILTER_PROCESSOR_SECONDS, timeout, cancel)
     d = _tagged_int(run.output, "@@DIM")
     if d < 1:
         raise NotTreated(f"the configuration set has dimension {d} (rigid or empty)")
     style = _general_forms(projection, d, timeout=timeout, cancel=cancel)
-    try:
-        run = run_singular_processor_limited(
-            noether_script(projection, d, style=style),
-            processor_seconds=EXACT_PROCESSOR_SECONDS, timeout=timeout, cancel=cancel,
-        )  # fmt: skip
-    except SingularProcessorLimit:
-        raise NotTreated(
-            f"the exact Gröbner basis of the Noether-position check did not finish in "
-            f"{EXACT_PROCESSOR_SECONDS:g} s of Singular's processor time"
-        ) from None
+    run = _limited(noether_script(projection, d, style=style), EXACT_PROCESSOR_SECONDS,
+                   timeout, cancel)  # fmt: skip
     certificate = _read(run.output, projection, d, style=style)
+    if len(certificate.orbits) > 1:
+        raise NotTreated(
+            f"at X = ({', '.join(certificate.fibre)}) the fibre has "
+            f"{len(certificate.orbits)} Galois orbits (degrees {list(certificate.orbits)}): "
+            "possibly several components, not separated by this route"
+        )
     kept = ", ".join(map(str, projection.kept))
     field = projection.ring.field_text()
     proof = (
@@ -272,18 +271,28 @@ def noether_components(
     return (ProvedComponent(prime, proof, sliced=False),), notes
 
 
+def _limited(script: str, processor_seconds: float, timeout: float, cancel):
+    """One Singular run of the route within ``processor_seconds`` of its processor time
+    (beyond it the route declines: whether it answers does not depend on the load)."""
+    try:
+        return run_singular_processor_limited(script, processor_seconds=processor_seconds,
+                                              timeout=timeout, cancel=cancel)  # fmt: skip
+    except SingularProcessorLimit:
+        raise NotTreated(
+            f"a Gröbner basis of the Noether-position check did not finish in "
+            f"{processor_seconds:g} s of Singular's processor time"
+        ) from None
+
+
 def _general_forms(projection: Projection, d: int, *, timeout: float, cancel) -> int:
     """The first style of forms (`FORM_STYLES`) that passes the structural checks modulo
-    `MODULAR_PRIME`: a quick filter (declining is no claim; the exact run decides). Over
-    Q(w) the sparsest style, unfiltered."""
-    if not projection.ring.is_rational:
-        return FORM_STYLES[0]
+    `MODULAR_PRIME`: a quick filter (declining is no claim; the exact run decides)."""
     reasons = []
     for style in FORM_STYLES:
         script = noether_script(projection, d, MODULAR_PRIME, style)
-        run = run_singular(script, timeout=timeout, cancel=cancel)
+        run = _limited(script, FILTER_PROCESSOR_SECONDS, timeout, cancel)
         try:
-            _read(run.output, projection, d, check_orbits=False)
+            _read(run.output, projection, d)
         except NotTreated as exc:
             reasons.append(str(exc))
             continue
@@ -298,11 +307,9 @@ def _tagged_int(output: str, tag: str) -> int:
     raise SingularFailed(f"incomplete Singular output ({tag})", output=output)
 
 
-def _read(
-    output: str, projection: Projection, d: int, *, check_orbits: bool = True, style: int = 0
-) -> NoetherCertificate:
-    """The checks' verdict from the script's output (raises `NotTreated` on a failure);
-    ``check_orbits=False`` skips the Galois orbits (modulo a prime, where a polynomial splits)."""
+def _read(output: str, projection: Projection, d: int, *, style: int = 0) -> NoetherCertificate:
+    """The checks' verdict from the script's output (raises `NotTreated` on a failure of
+    the free module or of the reduced fibre; the Galois orbits are read, not judged)."""
     lines = [line.strip() for line in output.splitlines()]
     try:
         begin, end = lines.index(_BEGIN), lines.index(_END)
@@ -338,12 +345,6 @@ def _read(
         if int(degree) != rank or int(common) != 0:
             reasons.append(f"at X = ({point.replace(';', ', ')}) the fibre is not separated")
             continue
-        if check_orbits and len(orbits) != 1:
-            raise NotTreated(
-                f"at X = ({point.replace(';', ', ')}) the fibre has {len(orbits)} Galois "
-                f"orbits (degrees {orbits}): possibly several components, not separated by "
-                "this route"
-            )
         return NoetherCertificate(d, rank, int(values["@@MULT"][0]), tuple(point.split(";")),
                                   tuple(orbits), linear_forms(y, d, style))  # fmt: skip
     raise NotTreated("; ".join(reasons) or "no fibre was examined")
