@@ -4,7 +4,7 @@
 zero set of a few conditions on the torus T of m = n - 2 kept joints (the other two
 joints are polynomial in them). Components of V are then components of that zero set,
 and their prime ideals in all the joint variables are the torus primes plus the lift
-equations. Two cases are proved here without a Gröbner basis of the whole loop ideal:
+equations. Three cases are proved here without a Gröbner basis of the whole loop ideal:
 
 Hypersurface (`Projection.hypersurface`: planar and spherical loops of any length)
     V is isomorphic to ``F = 0`` in T, a smooth irreducible variety, so V has pure
@@ -23,6 +23,9 @@ Four joints and fewer (m <= 2)
     zero-dimensional ideal). On each torus ``theta_i = pi`` (a circle) the conditions
     vanish identically (the circle is a component) or have finitely many zeros (their
     minimal primes). A point lying on one of the curves is not a component.
+Spatial loops of five or six joints (more than two kept joints)
+    One irreducible component and nothing else, proved by a free module over linear forms
+    (`loopmodes.algebra.noether`); otherwise declined.
 
 Everything runs in Singular over the mechanism's field (Q or Q(w)); every step is exact.
 Each component's prime is returned as its reduced Gröbner basis in the mechanism's ring
@@ -104,7 +107,8 @@ def torus_components(
     Raises
     ------
     NotTreated
-        If the projection is not a hypersurface and keeps more than two joints.
+        If the projection is not a hypersurface, keeps more than two joints and is not
+        one component proved by `loopmodes.algebra.noether`.
     SingularError
         From a Singular run.
     """
@@ -112,11 +116,16 @@ def torus_components(
         return _hypersurface(projection, timeout=timeout, cancel=cancel)
     if len(projection.kept) <= 2:
         return _low_dimensional(projection, timeout=timeout, cancel=cancel)
-    raise NotTreated(
-        f"the projection onto joints {', '.join(map(str, projection.kept))} is not a "
-        "hypersurface (the loop is neither planar nor spherical) and keeps more than two "
-        "joints"
-    )
+    from loopmodes.algebra.noether import noether_components  # it builds on this module
+
+    try:
+        return noether_components(projection, timeout=timeout, cancel=cancel)
+    except NotTreated as exc:
+        raise NotTreated(
+            f"the projection onto joints {', '.join(map(str, projection.kept))} is not a "
+            "hypersurface (the loop is neither planar nor spherical) and keeps more than two "
+            f"joints; {exc}"
+        ) from None
 
 
 # ----- half-angle factors to torus primes -------------------------------------------

@@ -68,7 +68,6 @@ import numpy as np
 
 from loopmodes.algebra.modular import lift_components, modular_primes
 from loopmodes.algebra.msolve import MsolveError, ring_real_solutions
-from loopmodes.algebra.noether import noether_components
 from loopmodes.algebra.polynomials import LoopIdeal
 from loopmodes.algebra.projection import NoProjection, project
 from loopmodes.algebra.realpoints import SLICING, RealSampling, every_real_point
@@ -430,15 +429,7 @@ class EliminationRoute:
         """See `Engine.run`; ``cancel`` (a `threading.Event`) stops Singular when set."""
         try:
             projection = project(ideal, timeout=_seconds(deadline), cancel=cancel)
-            try:
-                proved, notes = torus_components(projection, timeout=_seconds(deadline),
-                                                 cancel=cancel)  # fmt: skip
-            except NotTreated as first:
-                try:
-                    proved, notes = noether_components(projection, timeout=_seconds(deadline),
-                                                       cancel=cancel)  # fmt: skip
-                except NotTreated as second:
-                    raise NotTreated(f"{first}; {second}") from None
+            proved, notes = torus_components(projection, timeout=_seconds(deadline), cancel=cancel)
         except SingularTimeout:
             raise TimeLimitExceeded("the elimination route", _seconds(deadline)) from None
         except (NoProjection, NotTreated) as exc:
