@@ -193,20 +193,9 @@ def noether_script(projection: Projection, d: int, characteristic: int = 0, styl
 def noether_components(
     projection: Projection, *, timeout: float, cancel=None
 ) -> tuple[tuple[ProvedComponent, ...], tuple[str, ...]]:
-    """V' as one irreducible component with its prime, proved (see the module docstring).
-
-    Parameters
-    ----------
-    projection : Projection
-    timeout : float
-        Seconds for each Singular run.
-    cancel : threading.Event, optional
-
-    Returns
-    -------
-    components : tuple of ProvedComponent
-        One component: the projected ideal with the lifts, its prime.
-    notes : tuple of str
+    """V' as one irreducible component with its prime, proved (see the module docstring):
+    the third case of `loopmodes.algebra.torus.torus_components`, with its parameters and
+    results (one `ProvedComponent`, not sliced: the projected ideal with the lifts).
 
     Raises
     ------
