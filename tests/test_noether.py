@@ -26,6 +26,7 @@ from loopmodes.algebra.projection import Projection, project
 from loopmodes.algebra.ring import Ring
 from loopmodes.algebra.singular import (
     SingularProcessorLimit,
+    run_singular,
     run_singular_processor_limited,
 )
 from loopmodes.algebra.torus import NotTreated
@@ -64,17 +65,26 @@ def test_two_circles_are_not_called_one_component(singular):
         noether_components(projection, timeout=60)
 
 
-def test_a_circle_and_an_isolated_point_are_declined(singular):
-    """Products of the equations of theta1 = theta2 = theta3 and of the point
-    (0, pi, pi/2): by cases, the circles theta1 = theta2 = theta3 and theta1 = theta3 = 0
-    and the isolated points (pi, pi, pi/2) and (0, pi, pi/2). Torsion over the linear
-    forms: no claim of a single component."""
-    conditions = [
-        "(c2-c1)*(c1-1)", "(c2-c1)*s1", "(s2-s1)*(c1-1)", "(s2-s1)*s1",
-        "(c3-c1)*(c2+1)", "(s3-s1)*(c2+1)", "(c3-c1)*(s3-1)", "(s3-s1)*(s3-1)",
-    ]  # fmt: skip
-    with pytest.raises(NotTreated, match="has torsion"):
-        noether_components(toy_projection(conditions), timeout=60)
+def test_a_circle_and_an_isolated_point_are_split(singular):
+    """The products of the equations of the circle theta1 = theta2 = theta3 with those of
+    the point theta = (0, pi, pi/2) vanish exactly on their union: the route must find
+    the circle as its one curve and the point as a set of isolated configurations."""
+    circle = ["c2-c1", "s2-s1", "c3-c1", "s3-s1"]
+    point = ["c1-1", "s1", "c2+1", "s2", "c3", "s3-1"]
+    conditions = [f"({a})*({b})" for a in circle for b in point]
+    proved, notes = noether_components(toy_projection(conditions), timeout=60)
+    assert [c.prime.dimension for c in proved] == [1, 0]
+    assert "1 set(s) of isolated configurations" in notes[0]
+    ring = toy_projection(conditions).ring
+    names = list(ring.variables)
+    at_point = dict(zip(names, [1, 0, -1, 0, 0, 1], strict=True))
+    on_circle = dict(zip(names, [0.6, 0.8] * 3, strict=True))
+    curve, isolated = proved
+    assert all(abs(eval(g.replace("^", "**"), {}, on_circle)) < 1e-12
+               for g in curve.prime.generators)  # fmt: skip
+    assert any(abs(eval(g.replace("^", "**"), {}, at_point)) > 1e-6
+               for g in curve.prime.generators)  # fmt: skip
+    assert all(eval(g.replace("^", "**"), {}, at_point) == 0 for g in isolated.prime.generators)
 
 
 @pytest.mark.parametrize("name", ["bricard-orthogonal", f"{LOOPS}/sarrus-offsets.toml"])
@@ -101,10 +111,21 @@ def test_plane_symmetric_bricard_is_one_certified_symmetric_mode(singular):
         assert np.abs(wrapped[[1, 2, 4, 5]]).max() < 1e-6
 
 
-def test_line_symmetric_bricard_with_isolated_assemblies_is_declined(singular):
-    projection = project(loop_ideal(loopmodes.load("bricard-line-symmetric")), timeout=60)
-    with pytest.raises(NotTreated, match="Noether position"):
-        noether_components(projection, timeout=60)
+def test_line_symmetric_bricard_splits_off_its_four_isolated_assemblies(singular):
+    """One curve and 4 isolated assemblies (the literature test of the preset gives two of
+    them to 6 digits); the point sets' degrees, counted here by Singular's vdim, add to 4."""
+    ideal = loop_ideal(loopmodes.load("bricard-line-symmetric"))
+    proved, notes = noether_components(project(ideal, timeout=60), timeout=120)
+    assert proved[0].prime.dimension == 1
+    points = [c for c in proved if c.prime.dimension == 0]
+    script = [ideal.ring.declaration("R")]
+    for c in points:
+        script.append(
+            'print("@@ "+string(vdim(std(ideal(' + ",".join(c.prime.generators) + ")))));"
+        )
+    out = run_singular("\n".join(script), timeout=60).output
+    assert sum(int(line.split()[1]) for line in out.splitlines() if line.startswith("@@ ")) == 4
+    assert "once its torsion is split off" in notes[0]
 
 
 def test_processor_limit_stops_singular(singular):

@@ -87,6 +87,14 @@ class NoetherCertificate:
         Degrees of the irreducible factors of the minimal polynomial at that fibre.
     forms : tuple of str
         The linear forms l_k.
+    torsion : int
+        Basis elements whose leading monomial involved the form (one form only): their
+        leading coefficients' product h was saturated away; 0 if M itself is free.
+    curve : tuple of str
+        The torsion-free part ``I' : h^infinity`` in the kept joints' variables (the
+        checks above are of it); empty when there was no torsion (it is I').
+    points : tuple of tuple of str
+        The minimal primes of the isolated configurations (kept joints' variables).
     """
 
     dimension: int
@@ -95,6 +103,9 @@ class NoetherCertificate:
     fibre: tuple[str, ...]
     orbits: tuple[int, ...]
     forms: tuple[str, ...]
+    torsion: int = 0
+    curve: tuple[str, ...] = ()
+    points: tuple[tuple[str, ...], ...] = ()
 
 
 def linear_forms(variables, count: int, style: int = 0) -> tuple[str, ...]:
@@ -142,6 +153,37 @@ def dimension_script(projection: Projection) -> str:
     ])  # fmt: skip
 
 
+def _torsion_lines(y: list[str], form: str, ring: str) -> list[str]:
+    """Singular lines that split off the torsion of M over one form X1 (see
+    `noether_components`): h, the product of the leading coefficients (in K[X1]) of the
+    basis elements whose leading monomial involves X1; E = I' : h^infinity (the curves,
+    printed ``@@C`` with X1 written as its form); the points of the fibres over the roots
+    of h that are not on E (``@@P``/``@@G``/``@@E`` blocks, minimal primes); G becomes E.
+    ``ring`` declares the ring K of the kept joints' variables."""
+    names = ",".join(y)
+    return [
+        "int torsion=0; poly h=1; matrix C;",
+        "for (j=1; j<=ncols(G); j++) { m=leadmonom(G[j]); if (m/X1!=0) { torsion++;",
+        "  C=coef(G[j]," + "*".join(y) + "); h=h*C[2,1]; } }",
+        'print("@@TORSION "+string(torsion));',
+        "ideal E=G; list LZ; ideal Z;",
+        'if (torsion>0) { def Es=sat(G,h); if (typeof(Es)=="list") { E=Es[1]; } else { E=Es; }',
+        "  E=std(E); ideal J=std(G+ideal(h)); def Zs=sat(J,E);",
+        '  if (typeof(Zs)=="list") { Z=Zs[1]; } else { Z=Zs; } Z=std(Z);',
+        '  print("@@ZDIM "+string(dim(Z))); if (dim(Z)==0) { LZ=minAssGTZ(Z); } }',
+        "int nz=size(LZ);",
+        ring,
+        f"map value=R,{names},{form};",
+        "ideal H=simplify(value(E),2);",
+        'for (j=1; j<=ncols(H); j++) { print("@@C "+string(H[j])); }',
+        "list LK; if (nz>0) { LK=value(LZ); }",
+        "for (k=1; k<=size(LK); k++) { H=simplify(LK[k],2);",
+        '  print("@@P"); for (j=1; j<=ncols(H); j++) { print("@@G "+string(H[j])); }',
+        '  print("@@E"); }',
+        "setring R; G=E;",
+    ]
+
+
 def noether_script(projection: Projection, d: int, characteristic: int = 0, style: int = 0) -> str:
     """The Singular script of the three checks over d forms (tagged lines, `_read`), over
     the mechanism's field or, as a quick filter, modulo a prime (``characteristic``)."""
@@ -151,6 +193,8 @@ def noether_script(projection: Projection, d: int, characteristic: int = 0, styl
     lines = [
         "short=0;",
         "option(redSB);",
+        'LIB "elim.lib";',
+        'LIB "primdec.lib";',
         _ring(projection, "R", xs, characteristic),
         "ideal I="
         + ",".join([*projection.conditions, *projection.kept_circles])
@@ -159,8 +203,13 @@ def noether_script(projection: Projection, d: int, characteristic: int = 0, styl
         + ";",
         "ideal G=std(I);",
         f'print("{_BEGIN}");',
-        'print("@@MULT "+string(mult(G))); print("@@DIMX "+string(dim(G)));',
         "int j; int k; int v; int bad=0; int pure; poly m;",
+        *(
+            _torsion_lines(y, forms[0], _ring(projection, "K", [], characteristic))
+            if d == 1
+            else ['print("@@TORSION 0");']
+        ),
+        'print("@@MULT "+string(mult(G))); print("@@DIMX "+string(dim(G)));',
         "for (j=1; j<=ncols(G); j++) { m=leadmonom(G[j]);",
         f"  for (k=1; k<={d}; k++) {{ if (m/var({len(y)}+k)!=0) {{ bad++; }} }} }}",
         'print("@@XLEAD "+string(bad));',
@@ -231,33 +280,54 @@ def noether_components(
         )
     kept = ", ".join(map(str, projection.kept))
     field = projection.ring.field_text()
+    split = (
+        f"; the {certificate.torsion} basis element(s) whose leading monomial involves X "
+        "have leading coefficients in Q[X] whose product h was saturated away (Singular "
+        "sat: the part of every component that dominates X); what remains"
+        if certificate.torsion
+        else ", and it"
+    )
     proof = (
-        f"the projection onto joints {kept} is one irreducible component of dimension {d}, "
+        f"the projection onto joints {kept} has one irreducible component of dimension {d}, "
         f"proved without a decomposition: Singular's Gröbner basis over {field} with "
         f"{', '.join(f'X{k + 1} = {f}' for k, f in enumerate(certificate.forms))} added, in "
-        "a block order ranking the joint variables above X, has no X in a leading term and "
-        "a pure power of every joint variable, so the coordinate ring is a free module of "
-        f"rank {certificate.rank} over the X (finite and torsion-free: every component has "
-        f"dimension {d}, none is embedded); at X = ({', '.join(certificate.fibre)}) the "
-        f"fibre is {certificate.rank} distinct reduced points (a square-free minimal "
-        f"polynomial of degree {certificate.rank}), irreducible over {field}: one Galois "
-        "orbit, so one component, and the projected ideal is its prime"
+        "a block order ranking the joint variables above X, has a pure power of every joint "
+        f"variable{split} has no X in a leading term, so its coordinate ring is a free "
+        f"module of rank {certificate.rank} over the X (finite and torsion-free: every "
+        f"component has dimension {d}, none is embedded); at X = "
+        f"({', '.join(certificate.fibre)}) the fibre is {certificate.rank} distinct reduced "
+        f"points (a square-free minimal polynomial of degree {certificate.rank}), "
+        f"irreducible over {field}: one Galois orbit, so one component, and that ideal is "
+        "its prime"
     )
-    prime = Component(
-        dimension=d,
-        generators=(*projection.conditions, *projection.kept_circles,
-                    *projection.lift_equations),
-        ring=projection.ring,
-        degree=None,
-    )  # fmt: skip
+    lifts = projection.lift_equations
+    generators = certificate.curve or (*projection.conditions, *projection.kept_circles)
+    prime = Component(dimension=d, generators=(*generators, *lifts), ring=projection.ring,
+                      degree=None)  # fmt: skip
+    found = [ProvedComponent(prime, proof, sliced=False)]
+    for point in certificate.points:
+        found.append(ProvedComponent(
+            Component(dimension=0, generators=(*point, *lifts), ring=projection.ring,
+                      degree=None),
+            "a set of isolated configurations: a minimal prime (Singular, zero-dimensional) "
+            "of the fibres over the roots of h that are not on the curve (those fibres "
+            "saturated by the curve's prime); every configuration off the curve lies over a "
+            "root of h, as the rest of the coordinate ring is free over X",
+            sliced=False,
+        ))  # fmt: skip
+    isolated = (
+        f"{len(certificate.points)} set(s) of isolated configurations from the torsion"
+        if certificate.torsion
+        else "no isolated configuration"
+    )
     notes = (
         f"elimination route: {projection.describe()}; checked exactly: the projected set is "
         f"in Noether position over {d} linear form(s) (a free module of rank "
-        f"{certificate.rank}, degree {certificate.degree} in the kept joints' variables) "
-        "with a reduced fibre of one Galois orbit: one component, no isolated "
-        "configuration",
+        f"{certificate.rank}, degree {certificate.degree} in the kept joints' variables"
+        + (", once its torsion is split off" if certificate.torsion else "")
+        + f") with a reduced fibre of one Galois orbit: one component, {isolated}",
     )
-    return (ProvedComponent(prime, proof, sliced=False),), notes
+    return tuple(found), notes
 
 
 def _limited(script: str, processor_seconds: float, timeout: float, cancel):
@@ -310,12 +380,25 @@ def _read(output: str, projection: Projection, d: int, *, style: int = 0) -> Noe
     values = {line.split()[0]: line.split()[1:] for line in body if line.startswith("@@")}
     if int(values["@@DIMX"][0]) != d:
         raise NotTreated(f"the dimension modulo a prime ({d}) is not the dimension over Q")
+    torsion = int(values["@@TORSION"][0])
+    if "@@ZDIM" in values and int(values["@@ZDIM"][0]) != 0:
+        raise NotTreated("the torsion's points are not a finite set")
     if int(values["@@XLEAD"][0]):
         raise NotTreated(
             "not in Noether position over the linear forms: a leading monomial involves "
             "them (the coordinate ring has torsion: isolated or embedded points, or the "
             "forms are not general enough)"
         )
+    curve = tuple(line[4:] for line in body if line.startswith("@@C ")) if torsion else ()
+    points, current = [], None
+    for line in body:
+        if line == "@@P":
+            current = []
+        elif line.startswith("@@G ") and current is not None:
+            current.append(line[4:])
+        elif line == "@@E" and current is not None:
+            points.append(tuple(current))
+            current = None
     missing = [y[int(v) - 1] for v, ok in (line.split()[1:] for line in body
                if line.startswith("@@PURE")) if ok == "0"]  # fmt: skip
     if missing:
@@ -335,5 +418,6 @@ def _read(output: str, projection: Projection, d: int, *, style: int = 0) -> Noe
             reasons.append(f"at X = ({point.replace(';', ', ')}) the fibre is not separated")
             continue
         return NoetherCertificate(d, rank, int(values["@@MULT"][0]), tuple(point.split(";")),
-                                  tuple(orbits), linear_forms(y, d, style))  # fmt: skip
+                                  tuple(orbits), linear_forms(y, d, style), torsion, curve,
+                                  tuple(points))  # fmt: skip
     raise NotTreated("; ".join(reasons) or "no fibre was examined")
