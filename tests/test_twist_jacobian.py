@@ -63,7 +63,7 @@ def test_orthogonal_bricard_has_no_singular_configuration():
     mechanism = load("bricard-orthogonal")
     result = find_modes_general(mechanism)
     (mode,) = result.modes
-    assert mode.dof == 1 and mode.route == "singular"
+    assert mode.dof == 1 and mode.route == "elimination"  # the Noether-position proof
     assert result.singular_known and not result.singular
     points = np.concatenate([b.points for b in mode.branches])
     ranks = {numerical_rank(mechanism, theta) for theta in points[:: max(1, len(points) // 200)]}
