@@ -4,9 +4,10 @@
 zero set V' of the conditions and circle equations (the ideal I') on the torus of the
 kept joints; the two other joints follow polynomially, so V and V' are isomorphic. When
 V' is neither a hypersurface nor a set of curves on a torus of two joints (a spatial
-loop of five to seven joints), `loopmodes.algebra.torus` does not apply. This module
-proves, without a primary decomposition, that V' is one irreducible component of
-dimension d and that I' is its prime ideal, from three exact computations by Singular
+loop of five or six joints), the other cases of `loopmodes.algebra.torus` do not apply.
+This module proves, without a primary decomposition, that V' is one irreducible
+component of dimension d (with, for d = 1, finitely many isolated configurations beside
+it) and gives its prime ideal, from exact computations by Singular
 over K = Q (a number field of twists in whole degrees is declined: there the Gröbner
 bases take minutes):
 
@@ -20,6 +21,14 @@ bases take minutes):
    l_k) is finite and onto on every component, so every component has dimension d.
    Free, hence torsion-free: no associated prime meets K[X] \\ 0, so there is no
    component of smaller dimension and no embedded one.
+   *Torsion* (d = 1 only): if leading monomials involve X, let h in K[X] be the product
+   of those elements' leading coefficients. Over K[X, 1/h] the basis has unit leading
+   coefficients, so M[1/h] is free and all torsion lies over the roots of h:
+   ``E = I'_X : h^infinity`` is the part of every component that dominates X (Gianni,
+   Trager and Zacharias), and the checks above and below are made on E (it must be
+   free). Every configuration off V(E) lies over a root of h: the isolated ones are
+   ``V((I'_X + (h)) : E^infinity)``, a zero-dimensional set whose minimal primes Singular
+   gives.
 2. *A reduced fibre.* At a rational point x of K^d, ``M / (X - x) M`` is the fibre's
    ring (dimension r, as M is free); its Gröbner basis gives its dimension (``vdim``),
    and the minimal polynomial m of a linear form u on it (the univariate element of a
@@ -32,9 +41,10 @@ bases take minutes):
    bound the number of components. One factor: V' is irreducible over K, and I' (radical
    with one minimal prime) is prime.
 
-If any check fails (a leading monomial with an X: torsion, e.g. isolated assemblies; a
+If any check fails (a leading monomial with an X after the torsion is split off; a
 missing pure power; no square-free minimal polynomial at the points tried; several
-orbits), the route declines (`NotTreated`) and says which check failed.
+orbits, i.e. possibly several components), the route declines (`NotTreated`) and says
+which check failed.
 """
 
 from __future__ import annotations
