@@ -20,8 +20,8 @@ ROW = re.compile(r"^\| (\d+) \| ((?:θ\d+|d\d+) = [^|]*) \|", re.MULTILINE)
 """A row of the isolated configurations table: its id and its joint values."""
 
 
-def _report(name, folder):
-    analysis = analyze(load(name))
+def _report(name, folder, engine="auto"):
+    analysis = analyze(load(name), engine=engine)
     return analysis, write_report(analysis, folder, animations=False)
 
 
@@ -118,7 +118,8 @@ def test_flat_four_bar_verdict_does_not_hide_what_is_not_proved(flat):
 
 
 def test_an_answer_that_is_not_certified_is_never_called_exact(tmp_path):
-    analysis, report = _report("bricard-line-symmetric", tmp_path)
+    # the witness route on purpose: the automatic one now proves this Bricard
+    analysis, report = _report("bricard-line-symmetric", tmp_path, engine="witness")
     assert not analysis.modes.certified and analysis.modes.engine == "witness"
     md = report.markdown.read_text("utf-8")
     modes = md.split("## Motion modes", 1)[1].split("\n## ", 1)[0]
