@@ -32,8 +32,9 @@ Engines:
     decomposed there (`loopmodes.algebra.torus`): proved for planar and spherical loops
     of any length (a hypersurface: the factors of one half-angle polynomial) and for
     loops of four joints; for spatial six-joint loops whose projection is one
-    irreducible component with no isolated configuration, proved by a free module over
-    linear forms (`loopmodes.algebra.noether`); declined for other loops.
+    irreducible component (with, for a curve, isolated configurations beside it), proved
+    by a free module over linear forms (`loopmodes.algebra.noether`); declined for other
+    loops.
 ``structured``
     the RRRRS family's fast route; a slot that `default_engines` fills when an
     implementation is given (the integrator plugs `loopmodes.families.rrrrs` in: its
@@ -449,13 +450,15 @@ class EliminationRoute:
                 "route: " + "; ".join(notes) + ")"
             )
         circuits = [exact_circuits(c, projection, mechanism) for c in proved]
+        # each component's singular locus: its own torus equations, else (a component known
+        # by its prime only) the twist Jacobian's rank drop, as on Singular's route
         own = [_singular_equations(c, projection, ideal) for c in proved]
         drops = rank_drop(mechanism, ideal, {c.prime.dimension for c, e in zip(proved, own,
                           strict=True) if e is None}, deadline)  # fmt: skip
-        criteria = ["twist" if e is None and drops.get(c.prime.dimension) is not None else ""
-                    for c, e in zip(proved, own, strict=True)]  # fmt: skip
-        own = [drops.get(c.prime.dimension) if e is None else e
-               for c, e in zip(proved, own, strict=True)]  # fmt: skip
+        loci = []  # (equations, criterion) per component
+        for c, e in zip(proved, own, strict=True):
+            twist = drops.get(c.prime.dimension) if e is None else None
+            loci.append((e, "") if twist is None else (twist, "twist"))
         components = tuple(
             Component(
                 index=k,
@@ -468,8 +471,8 @@ class EliminationRoute:
                 notes=(f"elimination route, certified: {c.proof}",)
                 + ((why,) if why and c.prime.dimension == 1 else ()),
                 certificate=f"elimination route: {c.proof}",
-                singular_equations=own[k - 1],
-                singular_criterion=criteria[k - 1],
+                singular_equations=loci[k - 1][0],
+                singular_criterion=loci[k - 1][1],
                 circuits=counted,
             )
             for k, (c, (counted, why)) in enumerate(zip(proved, circuits, strict=True), start=1)
