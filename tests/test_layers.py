@@ -12,6 +12,7 @@ import ast
 from pathlib import Path
 
 import loopmodes
+from loopmodes.analysis.engine_names import engine_choices, family_engine_names
 from loopmodes.analysis.family import families, family_of
 
 SRC = Path(loopmodes.__file__).resolve().parent
@@ -65,6 +66,33 @@ def test_the_core_names_no_family():
         for path in (SRC / layer).rglob("*.py")
         for other in _imports(path)
         if other.startswith("loopmodes.families")
+    ]
+    assert named == []
+
+
+def _string_constants(path: Path):
+    """The string literals of a module's code (not its docstrings, which may name a family
+    as an example)."""
+    tree = ast.parse(path.read_text())
+    prose = {id(node.value) for node in ast.walk(tree) if isinstance(node, ast.Expr)}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Constant) and isinstance(node.value, str):
+            if id(node) not in prose:
+                yield node.value
+
+
+def test_the_core_code_names_no_family_engine():
+    # the RRRRS's engine is named in pyproject.toml (entry point), not in the core's code
+    assert family_engine_names() == ("structured",)
+    assert "structured" in engine_choices()
+    core = ("model", "kinematics", "algebra", "analysis")
+    named = [
+        f"{path.relative_to(SRC)}: {text!r}"
+        for layer in core
+        for path in (SRC / layer).rglob("*.py")
+        for text in _string_constants(path)
+        for word in ("structured", "rrrrs", "RRRRS")
+        if word in text.split() or text == word
     ]
     assert named == []
 

@@ -130,7 +130,7 @@ def test_rrrrs_with_other_inputs_goes_the_general_solver(singular):
         (lambda b, p: loopmodes.qme_coefficients(b, 0.1), r"RRRRS.*rigid closure"),
         (lambda b, p: loopmodes.find_vanishing(b), r"RRRRS.*rigid closure"),
         (lambda b, p: loopmodes.find_modes(b, engine="fast"), r"engine: expected one of"),
-        (lambda b, p: loopmodes.find_modes(b, engine="structured"), r"RRRRS loops only"),
+        (lambda b, p: loopmodes.find_modes(b, engine="structured"), r"treats only RRRRS loops"),
         (lambda b, p: loopmodes.solve(b, {}), r"no input joint"),
         (lambda b, p: loopmodes.solve(b, {"theta9": 1.0}), r"theta9: unknown joint"),
         (lambda b, p: loopmodes.solve(b, {"theta1": [1, 2], "theta2": [1, 2, 3]}), "length"),

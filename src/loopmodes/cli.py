@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from loopmodes import __version__
-from loopmodes.analysis.engine_names import ENGINES
+from loopmodes.analysis.engine_names import engine_choices
 from loopmodes.destination import check_file, check_folder
 from loopmodes.errors import AnalysisError, InputError
 from loopmodes.limits import (
@@ -158,7 +158,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--engine",
-        choices=ENGINES,
+        choices=engine_choices(),
         default="auto",
         help=(
             "route to the components. 'auto': for an RRRRS the structured route (factor "

@@ -109,7 +109,8 @@ def analyze(
     modes : bool, optional
         Also find the motion modes and transitions (`loopmodes.analysis.modes.find_modes`).
     engine : str, optional
-        Route for the components (`loopmodes.analysis.modes.ENGINES`, see `find_modes`);
+        Route for the components (`loopmodes.analysis.engine_names.engine_choices`, see
+        `find_modes`);
         for a family's loop with ``singular``, the family's check (an RRRRS: Singular) runs
         in the background while its method runs.
     timeout : float, optional

@@ -12,9 +12,9 @@ generators as exact text in the ring of the ideal, its degree, and how it was ob
     primes over a large prime field, lifted to Q where possible), ``"msolve"`` (the
     points of a zero-dimensional loop ideal, split by factoring the eliminant over Q),
     ``"witness"`` (the whole configuration set, when a witness slice finds a single
-    top-dimensional component), ``"structured"`` (the RRRRS route), ``"numerical"``
-    (the whole configuration set, from configurations found numerically, when no engine
-    answered);
+    top-dimensional component), ``"numerical"`` (the whole configuration set, from
+    configurations found numerically, when no engine answered), or the name of a
+    family's engine (`loopmodes.analysis.engine_names.family_engine_names`);
 ``certified``
     True when the engine's answer is exact (a Gröbner-basis decomposition over the
     coefficient field, or msolve's certified solutions); False for a modular outline,
@@ -34,7 +34,8 @@ from loopmodes.algebra.evaluate import NumericPolynomial, numeric_polynomial
 from loopmodes.algebra.ring import Ring
 from loopmodes.algebra.torus_circuits import ExactCircuits
 
-ROUTES = ("singular", "elimination", "modular", "msolve", "witness", "structured", "numerical")
+ROUTES = ("singular", "elimination", "modular", "msolve", "witness", "numerical")
+"""The general core's routes (a family's engine adds its own name)."""
 
 
 @dataclass(frozen=True)
@@ -55,7 +56,7 @@ class Component:
     degree : int or None
         Degree of the component (for a point set: its number of complex points).
     route : str
-        One of `ROUTES`.
+        One of `ROUTES`, or a family's engine name (an identifier).
     certified : bool
         Whether the engine's answer is exact.
     notes : tuple of str
@@ -94,8 +95,9 @@ class Component:
     circuits: ExactCircuits | None = None
 
     def __post_init__(self) -> None:
-        if self.route not in ROUTES:
-            raise ValueError(f"route must be one of {', '.join(ROUTES)}, got {self.route!r}")
+        if self.route not in ROUTES and not self.route.isidentifier():
+            raise ValueError(f"route must be one of {', '.join(ROUTES)} or a family's engine "
+                             f"name, got {self.route!r}")  # fmt: skip
 
     @property
     def field(self) -> str:

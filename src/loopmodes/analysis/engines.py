@@ -35,24 +35,25 @@ Engines:
     irreducible component (with, for a curve, isolated configurations beside it), proved
     by a free module over linear forms (`loopmodes.algebra.noether`); declined for other
     loops.
-``structured``
-    the RRRRS family's fast route; a slot that `default_engines` fills when an
-    implementation is given (the integrator plugs `loopmodes.families.rrrrs` in: its
-    ``supports`` says whether the mechanism is an RRRRS, its ``run`` may return the
-    finished `ModeAnalysis` of `loopmodes.analysis.modes.find_modes`).
+a family's engine
+    a registered family's own route (`loopmodes.analysis.family.Family.engine`), named
+    by its entry point (`loopmodes.analysis.engine_names`); `default_engines` adds the
+    families' engines it is given. Its ``supports`` says whether the mechanism belongs to
+    the family; its ``run`` may return a finished `ModeAnalysis`.
 
-`AUTO_ORDER` is the order of ``engine="auto"``: the elimination route where it proves the
-answer (it declines in a fraction of a second otherwise), msolve's rigidity check, the
-structured route where it applies, then `race_exact` (in `RACE_SHARE` of the time left):
-Singular with `SINGULAR_SHARE` of it, and, once it has used `WITNESS_AFTER` seconds of
-processor time without finishing, the witness slice beside it, and the modular outline
-(lifted to Q) if the witness slice cannot answer. Once one of these has answered (a
-single top-dimensional component, or every modular component lifted and checked over Q),
-Singular is stopped when it has used `EXACT_WAIT` seconds of processor time; the result
-then says that it is not certified and why. Both waits count
-Singular's own processor time (`loopmodes.limits.ProcessClock`), not the wall clock, so
-whether Singular's exact answer is waited for does not depend on how busy the machine is.
-``engine="singular"`` gives Singular the whole budget.
+`loopmodes.analysis.engine_names.auto_order` is the order of ``engine="auto"``: the
+elimination route where it proves the answer (it declines in a fraction of a second
+otherwise), msolve's rigidity check, the families' engines where they apply, then
+`race_exact` (in `RACE_SHARE` of the time left): Singular with `SINGULAR_SHARE` of it,
+and, once it has used `WITNESS_AFTER` seconds of processor time without finishing, the
+witness slice beside it, and the modular outline (lifted to Q) if the witness slice
+cannot answer. Once one of these has answered (a single top-dimensional component, or
+every modular component lifted and checked over Q), Singular is stopped when it has used
+`EXACT_WAIT` seconds of processor time; the result then says that it is not certified
+and why. Both waits count Singular's own processor time
+(`loopmodes.limits.ProcessClock`), not the wall clock, so whether Singular's exact
+answer is waited for does not depend on how busy the machine is. ``engine="singular"``
+gives Singular the whole budget.
 """
 
 from __future__ import annotations
@@ -79,7 +80,7 @@ from loopmodes.algebra.torus_circuits import exact_circuits
 from loopmodes.algebra.torus_samples import sample_component
 from loopmodes.algebra.witness import witness_outline
 from loopmodes.analysis.components import Component
-from loopmodes.analysis.engine_names import AUTO_ORDER
+from loopmodes.analysis.engine_names import auto_order
 from loopmodes.errors import AnalysisError
 from loopmodes.limits import Deadline, ProcessClock, TimeLimitExceeded
 from loopmodes.model.mechanism import Mechanism
@@ -155,7 +156,7 @@ class Engine(Protocol):
 
     @property
     def name(self) -> str:
-        """The engine's name, one of `loopmodes.analysis.engine_names.AUTO_ORDER`."""
+        """The engine's name, one of `loopmodes.analysis.engine_names.auto_order`."""
 
     def supports(self, mechanism: Mechanism, ideal: LoopIdeal | None) -> str | None:
         """None if the engine can treat the mechanism, else the reason it cannot."""
@@ -165,9 +166,8 @@ class Engine(Protocol):
     ) -> Components | ModeAnalysis:
         """Decompose the configuration set (raises `EngineDeclined`, `TimeLimitExceeded`).
 
-        An engine that assembles its own modes (the RRRRS structured route, whose
-        `loopmodes.analysis.modes.find_modes` returns a finished `ModeAnalysis`) may return
-        that instead; `find_modes_general` then passes it through with its notes.
+        An engine that assembles its own modes (a family's route) may return a finished
+        `ModeAnalysis` instead; `find_modes_general` then passes it through with its notes.
         """
 
 
@@ -718,7 +718,7 @@ def race_exact(
         Must hold ``"singular"``; ``"witness"`` and ``"modular"`` are raced if present,
         in ``order`` and supported.
     order : sequence of str
-        The engine order (`AUTO_ORDER`).
+        The engine order (`auto_order`).
     deadline : Deadline
         The whole analysis's budget; each engine gets its share of it.
     say : callable, optional
@@ -813,7 +813,7 @@ def race_exact(
 
 
 def default_engines(extra: dict[str, Engine] | None = None) -> dict[str, Engine]:
-    """The registry: engine name -> engine, in `AUTO_ORDER`.
+    """The registry: engine name -> engine, in `auto_order`.
 
     Parameters
     ----------
@@ -828,7 +828,7 @@ def default_engines(extra: dict[str, Engine] | None = None) -> dict[str, Engine]
         "modular": ModularOutlineEngine(),
     }
     engines.update(extra or {})
-    return {name: engines[name] for name in AUTO_ORDER if name in engines}
+    return {name: engines[name] for name in auto_order() if name in engines}
 
 
 def real_of(found: Components, index: int) -> RealSampling | None:

@@ -47,6 +47,12 @@ class Family(Protocol):
     engines : tuple of str
         The values of ``engine=`` for which `find_modes` answers instead of the general
         core (``"auto"`` among them when it is the default route).
+    route : str
+        The name of the family's own engine, registered as an entry point of the group
+        `loopmodes.analysis.engine_names.GROUP` (e.g. ``"structured"``).
+    treats : str
+        The loops the family treats, as a phrase for messages (e.g. ``"RRRRS loops (4
+        revolute joints and a spherical closure)"``).
     """
 
     @property
@@ -56,6 +62,14 @@ class Family(Protocol):
     @property
     def engines(self) -> tuple[str, ...]:
         """Engines the family's route answers for."""
+
+    @property
+    def route(self) -> str:
+        """Name of the family's own engine."""
+
+    @property
+    def treats(self) -> str:
+        """The loops the family treats, for messages."""
 
     def applies(self, mechanism: Mechanism) -> bool:
         """True when the family's method and routes treat this loop."""

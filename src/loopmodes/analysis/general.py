@@ -1,8 +1,8 @@
 """Motion modes of any single loop of 3 to 7 joints: engines, real points, assembly.
 
 `find_modes_general` runs the engines of `loopmodes.analysis.engines` in order until one
-answers (``engine="auto"``: msolve's rigidity check, the RRRRS structured route where it
-applies and is given, then Singular's minimal primes raced against the witness slice and
+answers (``engine="auto"``: msolve's rigidity check, the families' engines where they
+apply and are given, then Singular's minimal primes raced against the witness slice and
 the modular outline lifted to Q, `loopmodes.analysis.engines.race_exact`), then,
 independently of the engine: real points of every component by exact
 slices (`loopmodes.algebra.realpoints`), meetings of the modes (`loopmodes.algebra.
@@ -56,9 +56,8 @@ from loopmodes.analysis.assembly import (
 )
 from loopmodes.analysis.components import Component
 from loopmodes.analysis.cranks import joint_limits, reach_every_circuit, with_limit_positions
-from loopmodes.analysis.engine_names import ENGINES
+from loopmodes.analysis.engine_names import auto_order, engine_choices
 from loopmodes.analysis.engines import (
-    AUTO_ORDER,
     NUMERICAL_FAILURES,
     Components,
     Engine,
@@ -82,7 +81,7 @@ from loopmodes.model.coaxial import coaxial_pair, merge_coaxial
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.tolerance import CLOSURE_TOLERANCE
 
-_SHARES = {"msolve": 0.25, "structured": 0.5, "elimination": 0.5, "singular": 0.9,
+_SHARES = {"msolve": 0.25, "elimination": 0.5, "singular": 0.9,
            "witness": 0.2, "modular": 0.6}  # fmt: skip
 """Share of the time left that each engine gets when run alone (no fixed caps: a step's
 time comes from the command's budget, so the route does not depend on the load)."""
@@ -130,13 +129,14 @@ def find_modes_general(
     ----------
     mechanism : Mechanism
         3 to 7 revolute or prismatic joints, spherical or rigid closure.
-    engine : {"auto", "msolve", "structured", "elimination", "singular", "witness", "modular"}
-        ``auto`` tries `AUTO_ORDER`; a named engine is used alone.
+    engine : str
+        One of `loopmodes.analysis.engine_names.engine_choices`: ``auto`` tries
+        `loopmodes.analysis.engine_names.auto_order`; a named engine is used alone.
     deadline : Deadline, optional
         Time budget of the whole analysis (default `DEFAULT_TIMEOUT` seconds).
     engines : dict of str to Engine, optional
         The registry (default `default_engines()`; pass ``default_engines(extra=...)``
-        to plug the RRRRS structured route in).
+        to plug the families' engines in).
     seed : int
         Seed of the random slices.
     progress : callable, optional
@@ -155,8 +155,9 @@ def find_modes_general(
     ValueError
         If ``engine`` is unknown.
     """
-    if engine not in ENGINES:
-        raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
+    choices = engine_choices()
+    if engine not in choices:
+        raise ValueError(f"engine must be one of {', '.join(choices)}, got {engine!r}")
     say = progress or (lambda message: None)
     deadline = deadline or Deadline.after(DEFAULT_TIMEOUT)
     registry = engines if engines is not None else default_engines()
@@ -458,7 +459,7 @@ def _unmerged_real_points(mechanism: Mechanism, merge, parts, found) -> dict:
 def decompose(mechanism: Mechanism, ideal, engine: str, registry, deadline: Deadline, say,
               notes: list, timings: dict, skip: set | None = None):  # fmt: skip
     """The components by the engines of ``registry`` in order (``engine="auto"``:
-    `AUTO_ORDER`, with Singular raced against the witness slice and the modular outline),
+    `auto_order`, with Singular raced against the witness slice and the modular outline),
     the first that answers; None if none does. Appends to ``notes`` and ``timings``. The
     engines named in ``skip`` (a set) are not run, and every engine run is added to it (so
     that a second call, after the answer failed, goes on with the next engine); an engine
@@ -473,7 +474,7 @@ def decompose(mechanism: Mechanism, ideal, engine: str, registry, deadline: Dead
     InputError
         If an engine proves that the loop cannot close anywhere.
     """
-    order = AUTO_ORDER if engine == "auto" else (engine,)
+    order = auto_order() if engine == "auto" else (engine,)
     found: Components | None = None
     tried: set[str] = skip if skip is not None else set()
     for name in order:

@@ -2,11 +2,11 @@
 
 `find_modes` chooses the route: for a loop of a registered family
 (`loopmodes.analysis.family`) the family's own route, if it answers for the engine asked
-(for an RRRRS the structured route, milliseconds; with ``engine="singular"`` checked
-against Singular's components); when the family's route declines a loop, and for any
-other loop, the general core (`loopmodes.analysis.general.find_modes_general`: the
-elimination route, msolve's rigidity check, Singular's minimal primes, a witness slice, the
-modular outline), with the families' engines in its registry. Both return the same
+(e.g. with ``engine="singular"`` checked against Singular's components); when the
+family's route declines a loop, and for any other loop, the general core
+(`loopmodes.analysis.general.find_modes_general`: the elimination route, msolve's
+rigidity check, Singular's minimal primes, a witness slice, the modular outline), with
+the families' engines in its registry. Both return the same
 `loopmodes.analysis.result.ModeAnalysis`.
 """
 
@@ -16,7 +16,7 @@ import dataclasses
 from collections.abc import Callable
 from typing import Any
 
-from loopmodes.analysis.engine_names import ENGINES
+from loopmodes.analysis.engine_names import engine_choices, family_engine_names
 from loopmodes.analysis.engines import default_engines
 from loopmodes.analysis.family import RouteDeclined, families, family_of
 from loopmodes.analysis.general import find_modes_general
@@ -26,7 +26,7 @@ from loopmodes.limits import DEFAULT_TIMEOUT, Deadline
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.tolerance import CLOSURE_TOLERANCE as TOLERANCE
 
-__all__ = ["ENGINES", "TOLERANCE", "find_modes"]
+__all__ = ["TOLERANCE", "find_modes"]
 
 
 def find_modes(
@@ -47,12 +47,13 @@ def find_modes(
     mechanism : Mechanism
         3 to 7 revolute or prismatic joints, spherical or rigid closure.
     engine : str
-        One of `ENGINES`. ``auto``: the family's route for a loop of a registered family
-        (an RRRRS: the structured route), else the general core's order;
-        ``structured``: a family's structured route (RRRRS loops); ``singular``: for an
-        RRRRS the structured route checked against Singular, else Singular's minimal
-        primes; ``elimination``, ``msolve``, ``witness``, ``modular``: that engine of the
-        general core.
+        One of `loopmodes.analysis.engine_names.engine_choices`. ``auto``: the family's
+        route for a loop of a registered family, else the general core's order; a
+        family's engine (`loopmodes.analysis.engine_names.family_engine_names`): that
+        family's route only; ``singular``: for a family whose route answers it (the
+        RRRRS) the route checked against Singular, else Singular's minimal primes;
+        ``elimination``, ``msolve``, ``witness``, ``modular``: that engine of the general
+        core.
     deadline : loopmodes.limits.Deadline, optional
         Budget of the whole analysis (default: `loopmodes.limits.DEFAULT_TIMEOUT` seconds
         from now).
@@ -75,11 +76,12 @@ def find_modes(
     Raises
     ------
     InputError
-        If ``engine`` is unknown, if ``engine="structured"`` is asked of a loop no family's
-        route treats, or if the loop cannot close anywhere.
+        If ``engine`` is unknown, if a family's engine is asked of a loop outside that
+        family, or if the loop cannot close anywhere.
     """
-    if engine not in ENGINES:
-        raise InputError(f"expected one of {', '.join(ENGINES)}, got {engine!r}", source="engine")
+    choices = engine_choices()
+    if engine not in choices:
+        raise InputError(f"expected one of {', '.join(choices)}, got {engine!r}", source="engine")
     if deadline is None:
         deadline = Deadline.after(DEFAULT_TIMEOUT)
     else:
@@ -91,11 +93,12 @@ def find_modes(
                                      timeout=timeout, progress=progress, method=method,
                                      check=check, **family_options)  # fmt: skip
         except RouteDeclined as exc:  # the general core answers, and says why
-            return _general_core(mechanism, str(exc), deadline, progress)
-    if engine == "structured":
+            return _general_core(mechanism, family, str(exc), deadline, progress)
+    if engine in family_engine_names():
+        owner = next(f for f in families() if f.route == engine)
         raise InputError(
-            "the structured engine treats RRRRS loops only (4 revolute joints and a "
-            "spherical closure); engine='auto' chooses a route for any loop",
+            f"the {engine} engine treats only {owner.treats}; engine='auto' chooses a "
+            "route for any loop",
             source=mechanism.source,
         )
     return find_modes_general(
@@ -113,11 +116,11 @@ def _family_engines() -> dict:
     return {e.name: e for e in engines if e is not None}
 
 
-def _general_core(mechanism: Mechanism, reason: str, deadline: Deadline, progress):
+def _general_core(mechanism: Mechanism, family, reason: str, deadline: Deadline, progress):
     """A family's loop its route declines, answered by the general core."""
     found = find_modes_general(
         mechanism, deadline=deadline, engines=default_engines(), progress=progress
     )
-    note = f"the structured route does not treat this architecture ({reason}); "
+    note = f"the {family.route} route does not treat this architecture ({reason}); "
     note += f"the general core answered ({found.engine})"
     return dataclasses.replace(found, engine_notes=(note, *found.engine_notes))

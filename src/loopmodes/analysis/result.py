@@ -438,7 +438,9 @@ class ModeAnalysis:
     mechanism : str
         Its name.
     engine : str
-        Route that produced the components: ``"structured"`` or ``"singular"``.
+        Route that produced the components: an engine name
+        (`loopmodes.analysis.engine_names.engine_choices` without ``"auto"``), or
+        ``"numerical"``.
     engine_notes : tuple of str
         What happened (Singular agreement, fall-backs).
     field : str

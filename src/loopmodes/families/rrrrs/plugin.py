@@ -1,7 +1,8 @@
 """The RRRRS family as a plug-in of the general core (`loopmodes.analysis.family`).
 
 Registered in ``pyproject.toml`` under the entry-point group ``loopmodes.families`` as
-``rrrrs = "loopmodes.families.rrrrs.plugin:FAMILY"``. It treats every RRRRS (four revolute
+``rrrrs = "loopmodes.families.rrrrs.plugin:FAMILY"``, and its engine under
+``loopmodes.engines`` as ``structured``. It treats every RRRRS (four revolute
 joints and a spherical closure): the paper's method (`loopmodes.families.rrrrs.method`),
 the structured route to the modes (`loopmodes.families.rrrrs.modes`), the batched solver
 at theta_1 values (`loopmodes.families.rrrrs.solver`) and the lean sweep signature
@@ -23,6 +24,8 @@ class RRRRSFamily:
 
     name: str = "rrrrs"
     engines: tuple[str, ...] = ("auto", "structured", "singular")
+    route: str = "structured"
+    treats: str = "RRRRS loops (4 revolute joints and a spherical closure)"
 
     def applies(self, mechanism: Mechanism) -> bool:
         """Four revolute joints and a spherical closure."""
