@@ -24,7 +24,7 @@ import numpy as np
 
 from loopmodes.algebra.absolute import AbsoluteComponent
 from loopmodes.algebra.decompose import Component as SingularComponent
-from loopmodes.families.rrrrs.structured import StructuredDecomposition
+from loopmodes.families.rrrrs.decomposition import StructuredDecomposition
 
 AGREEMENT_TOLERANCE = 1e-8
 """Largest relative residual of a generator at a sample point counted as zero."""

@@ -200,3 +200,16 @@ def univariate(poly, ring: PolyRing, index: int):
             raise ValueError("the polynomial involves another generator")
         out += coeff * x ** monom[index]
     return out
+
+
+def univariate_into(poly, ring, gen):
+    """A univariate ring element as a polynomial in ``gen`` of another ring."""
+    out = ring.zero
+    for (j,), c in poly.terms():
+        out += ring.ground_new(c) * power(gen, j)
+    return out
+
+
+def power(p, k: int):
+    """p**k in a polynomial ring, with 0**0 = 1."""
+    return p.ring.one if k == 0 else p**k

@@ -37,6 +37,7 @@ from loopmodes.analysis.result import (
 )
 from loopmodes.errors import AnalysisError
 from loopmodes.families.rrrrs.acnodes import acnodes
+from loopmodes.families.rrrrs.decomposition import StructuredDecomposition, StructuredUnsupported
 from loopmodes.families.rrrrs.describe import (
     JOINTS,
     readable_equations,
@@ -48,11 +49,7 @@ from loopmodes.families.rrrrs.pieces import KINDS, Piece
 from loopmodes.families.rrrrs.qme import is_rrrrs, qme_degeneracy
 from loopmodes.families.rrrrs.qme import qme_applies as qme_applies  # re-exported
 from loopmodes.families.rrrrs.sampling import piece_keys, sample_pieces
-from loopmodes.families.rrrrs.structured import (
-    StructuredDecomposition,
-    StructuredUnsupported,
-    structured_decomposition,
-)
+from loopmodes.families.rrrrs.structured import structured_decomposition
 from loopmodes.families.rrrrs.transitions import find_meetings
 from loopmodes.kinematics.projection import polish
 from loopmodes.limits import DEFAULT_TIMEOUT, Deadline

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from loopmodes.families.rrrrs.decomposition import StructuredDecomposition
 from loopmodes.families.rrrrs.lift import DPS, closure, mp_angle, near_theta2
 from loopmodes.families.rrrrs.pieces import (
     LIFTED_KINDS,
@@ -26,7 +27,6 @@ from loopmodes.families.rrrrs.pieces import (
     lift_cs,
     sheet_residual,
 )
-from loopmodes.families.rrrrs.structured import StructuredDecomposition
 from loopmodes.families.rrrrs.subchain import frame2_point, subchain_point, theta3_from
 from loopmodes.kinematics.forward import loop_residual
 from loopmodes.kinematics.joint_space import wrap_angle

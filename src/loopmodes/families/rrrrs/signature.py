@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from loopmodes.analysis.signature import Signature
+from loopmodes.families.rrrrs.decomposition import StructuredDecomposition
 from loopmodes.families.rrrrs.sampling import (
     MEMBERSHIP,
     folded_pieces,
@@ -31,7 +32,7 @@ from loopmodes.families.rrrrs.sampling import (
     piece_residual,
 )
 from loopmodes.families.rrrrs.solver import solve
-from loopmodes.families.rrrrs.structured import StructuredDecomposition, structured_decomposition
+from loopmodes.families.rrrrs.structured import structured_decomposition
 from loopmodes.families.rrrrs.subchain import subchain_point
 from loopmodes.families.rrrrs.transitions import find_meetings
 from loopmodes.families.rrrrs.vanishing import VanishingPoint, VanishingSet

@@ -27,6 +27,7 @@ import mpmath
 import numpy as np
 import sympy as sp
 
+from loopmodes.families.rrrrs.decomposition import StructuredDecomposition
 from loopmodes.families.rrrrs.lift import DPS, mp_angle, piece_closure
 from loopmodes.families.rrrrs.pieces import (
     BOTH_ANGLES,
@@ -34,7 +35,6 @@ from loopmodes.families.rrrrs.pieces import (
     Piece,
 )
 from loopmodes.families.rrrrs.sampling import MEMBERSHIP, piece_keys, piece_residual
-from loopmodes.families.rrrrs.structured import StructuredDecomposition
 from loopmodes.kinematics.forward import loop_residual
 from loopmodes.kinematics.joint_space import wrap_angle
 
