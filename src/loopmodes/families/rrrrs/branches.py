@@ -270,19 +270,11 @@ def _link(nodes: np.ndarray, configs: list[np.ndarray], free: np.ndarray, folded
         a, b = configs[k], configs[j]
         if free[k] or free[j] or not len(a) or not len(b):
             continue
-        predicted = a.copy()
         gap_now = _gap(nodes[k], nodes[j])
         regular = gap_now >= 0.5 * typical
-        for i in range(len(a)):
-            prev = predecessor.get((k, i))
-            if prev is not None and regular:
-                gap_before = _gap(nodes[prev[0]], nodes[k])
-                if gap_before < 0.5 * typical:
-                    continue  # just after an event node: no reliable slope
-                step = _angle_diff(a[i], configs[prev[0]][prev[1]])
-                if folded[k][i] or folded[prev[0]][prev[1]]:
-                    step[2] = 0.0  # theta_3 is arbitrary at one of the two points
-                predicted[i] = a[i] + step * min(gap_now / gap_before, 2.0)
+        predicted = a.copy()
+        if regular:
+            predicted = _predicted(k, gap_now, nodes, configs, predecessor, folded, typical)
         diff = np.abs(_angle_diff(predicted[:, None, 1:], b[None, :, 1:]))
         ignore3 = folded[k][:, None] | folded[j][None, :]
         diff[..., 1] = np.where(ignore3, 0.0, diff[..., 1])
@@ -293,6 +285,32 @@ def _link(nodes: np.ndarray, configs: list[np.ndarray], free: np.ndarray, folded
             if cost[r, c] <= limit:
                 successor[(k, r)] = (j, c)
                 predecessor[(j, c)] = (k, r)
+    return _chains(n, configs, successor, predecessor)
+
+
+def _predicted(k: int, gap_now: float, nodes, configs, predecessor, folded, typical: float):
+    """The configurations at node k moved on by their slope from their predecessors, to
+    the next node (a gap ``gap_now`` away); those without a reliable slope (no
+    predecessor, or one across an event node) stay where they are."""
+    a = configs[k]
+    predicted = a.copy()
+    for i in range(len(a)):
+        prev = predecessor.get((k, i))
+        if prev is None:
+            continue
+        gap_before = _gap(nodes[prev[0]], nodes[k])
+        if gap_before < 0.5 * typical:
+            continue  # just after an event node: no reliable slope
+        step = _angle_diff(a[i], configs[prev[0]][prev[1]])
+        if folded[k][i] or folded[prev[0]][prev[1]]:
+            step[2] = 0.0  # theta_3 is arbitrary at one of the two points
+        predicted[i] = a[i] + step * min(gap_now / gap_before, 2.0)
+    return predicted
+
+
+def _chains(n: int, configs: list[np.ndarray], successor: dict, predecessor: dict) -> list:
+    """The linked chains over the first n nodes, each with whether it is closed: first
+    those from every configuration without a predecessor, then the closed loops left."""
     chains = []
     seen: set[tuple[int, int]] = set()
     for k in range(n):
@@ -456,32 +474,43 @@ def _join_crossings(pieces: list[_Piece]) -> list[_Piece]:
         for a in pieces:
             if a.closed or a.stop_kind is not None:
                 continue
-            best, best_angle = None, 0.2
-            for b in pieces:
-                if b is a or b.closed or b.start_kind is not None:
-                    continue
-                gap = b.theta[0, 0] - a.theta[-1, 0]
-                gap = (gap + np.pi) % (2 * np.pi) - np.pi
-                if not -1e-12 <= gap <= 1e-6 or not _same_point(a.theta[-1], b.theta[0]):
-                    continue
-                da, db = _direction(a.theta, True), _direction(b.theta, False)
-                angle = float(np.arccos(np.clip(da @ db, -1, 1)))
-                if angle < best_angle:
-                    best, best_angle = b, angle
+            best = _continuation(a, pieces)
             if best is None:
                 continue
-            tail = best.theta.copy()
-            tail[:, 0] += np.round((a.theta[-1, 0] - tail[0, 0]) / (2 * np.pi)) * 2 * np.pi
-            if best is a:
-                continue
-            theta = np.vstack([a.theta, tail[1:]])
-            merged = _Piece(theta=theta, start_kind=a.start_kind, stop_kind=best.stop_kind)
-            if _wraps_onto_itself(merged):
-                merged = _Piece(theta=theta[:-1], start_kind=None, stop_kind=None, closed=True)
-            pieces = [p for p in pieces if p is not a and p is not best] + [merged]
+            pieces = [p for p in pieces if p is not a and p is not best] + [_joined(a, best)]
             joined = True
             break
     return pieces
+
+
+def _continuation(a: _Piece, pieces: list[_Piece]) -> _Piece | None:
+    """The open branch that starts where ``a`` stops (within 1e-6 rad of theta_1 ahead)
+    and turns least from its direction (less than 0.2 rad), or None."""
+    best, best_angle = None, 0.2
+    for b in pieces:
+        if b is a or b.closed or b.start_kind is not None:
+            continue
+        gap = b.theta[0, 0] - a.theta[-1, 0]
+        gap = (gap + np.pi) % (2 * np.pi) - np.pi
+        if not -1e-12 <= gap <= 1e-6 or not _same_point(a.theta[-1], b.theta[0]):
+            continue
+        da, db = _direction(a.theta, True), _direction(b.theta, False)
+        angle = float(np.arccos(np.clip(da @ db, -1, 1)))
+        if angle < best_angle:
+            best, best_angle = b, angle
+    return best
+
+
+def _joined(a: _Piece, b: _Piece) -> _Piece:
+    """Branch ``a`` followed by ``b`` (theta_1 of ``b`` shifted by whole turns to go on
+    from ``a``); closed if it comes back onto its start one turn later."""
+    tail = b.theta.copy()
+    tail[:, 0] += np.round((a.theta[-1, 0] - tail[0, 0]) / (2 * np.pi)) * 2 * np.pi
+    theta = np.vstack([a.theta, tail[1:]])
+    merged = _Piece(theta=theta, start_kind=a.start_kind, stop_kind=b.stop_kind)
+    if _wraps_onto_itself(merged):
+        merged = _Piece(theta=theta[:-1], start_kind=None, stop_kind=None, closed=True)
+    return merged
 
 
 def _wraps_onto_itself(piece: _Piece) -> bool:

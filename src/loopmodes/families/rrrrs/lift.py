@@ -125,6 +125,23 @@ def _limits(vm, case, piece: Piece, theta1, theta2, sign) -> list:
     lift, not rounding noise at the singular base point).
     """
     eps = mpmath.mpf(_EPS)
+    real = eps * mpmath.mpf("1e-6")
+    out = []
+    for t1, t2 in _nearby(piece, theta1, theta2, eps):
+        if abs(mpmath.im(t1)) > real or abs(mpmath.im(t2)) > real:
+            continue  # a complex branch
+        value = _lift_on_circle(vm, case, piece, mpmath.re(t1), mpmath.re(t2), sign)
+        if value is None:
+            continue
+        if not any(max(abs(x - y) for x, y in zip(value, o, strict=True)) < 1e-8 for o in out):
+            out.append(value)
+    return out
+
+
+def _nearby(piece: Piece, theta1, theta2, eps) -> list:
+    """Base points a step ``eps`` from (theta1, theta2) along the piece's local branches
+    (a fibre: in theta_2; a torus: in eight directions; a curve: in theta_1, and in
+    theta_2 where theta_2 is not fixed)."""
     nearby = []
     if piece.kind == "fibre":
         for direction in (1, -1):
@@ -139,23 +156,20 @@ def _limits(vm, case, piece: Piece, theta1, theta2, sign) -> list:
             if piece.theta2 is None:
                 t2 = theta2 + eps * direction
                 nearby += [(t1, t2) for t1 in _near_theta1(piece, t2, theta1)]
-    real = eps * mpmath.mpf("1e-6")
-    out = []
-    for t1, t2 in nearby:
-        if abs(mpmath.im(t1)) > real or abs(mpmath.im(t2)) > real:
-            continue  # a complex branch
-        t1, t2 = mpmath.re(t1), mpmath.re(t2)
-        c4, s4 = _theta4(vm, case, piece, t1, t2, sign)
-        rotation = _rotation(vm, t1, t2, c4, s4, tiny=0)
-        if rotation is None:
-            continue
-        c3, s3 = rotation
-        if abs(c3 * c3 + s3 * s3 - 1) > _ON_CIRCLE:
-            continue
-        value = (c3, s3, c4, s4)
-        if not any(max(abs(x - y) for x, y in zip(value, o, strict=True)) < 1e-8 for o in out):
-            out.append(value)
-    return out
+    return nearby
+
+
+def _lift_on_circle(vm, case, piece: Piece, t1, t2, sign):
+    """(c3, s3, c4, s4) of the lift over a real base point, or None where theta_3 is
+    undetermined or off the unit circle (rounding noise, not a point of the lift)."""
+    c4, s4 = _theta4(vm, case, piece, t1, t2, sign)
+    rotation = _rotation(vm, t1, t2, c4, s4, tiny=0)
+    if rotation is None:
+        return None
+    c3, s3 = rotation
+    if abs(c3 * c3 + s3 * s3 - 1) > _ON_CIRCLE:
+        return None
+    return (c3, s3, c4, s4)
 
 
 def near_theta2(piece: Piece, theta1, theta2) -> list:

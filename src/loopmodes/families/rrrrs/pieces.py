@@ -463,43 +463,40 @@ def configuration_cs(piece: Piece, values: ChainValues, case: str, params, arith
     list of 8 arrays
         c1, s1, c2, s2, c3, s3, c4, s4.
     """
-    if piece.kind in ("curve", "torus"):
-        theta1, theta2 = params
-    elif piece.kind == "fibre":
-        theta1, theta2 = piece.theta1.value, params[0]
     if piece.kind in LIFTED_KINDS:
-        if not arith.high:
-            theta1 = np.asarray(theta1, dtype=complex)
-            theta2 = np.asarray(theta2, dtype=complex)
-            theta1, theta2 = np.broadcast_arrays(theta1, theta2)
-        c3, s3, c4, s4 = lift_cs(values, case, piece.sheet, theta1, theta2, arith)
-        return [
-            arith.cos(theta1),
-            arith.sin(theta1),
-            arith.cos(theta2),
-            arith.sin(theta2),
-            c3,
-            s3,
-            c4,
-            s4,
-        ]
+        return _lifted_cs(piece, values, case, params, arith)
+    return _folded_cs(piece, values, params, arith)
+
+
+def _lifted_cs(piece: Piece, values: ChainValues, case: str, params, arith) -> list:
+    """`configuration_cs` of a curve, fibre or torus piece: theta_3 and theta_4 from the
+    lift over (theta_1, theta_2)."""
+    if piece.kind == "fibre":
+        theta1, theta2 = piece.theta1.value, params[0]
+    else:
+        theta1, theta2 = params
+    if not arith.high:
+        theta1 = np.asarray(theta1, dtype=complex)
+        theta2 = np.asarray(theta2, dtype=complex)
+        theta1, theta2 = np.broadcast_arrays(theta1, theta2)
+    c3, s3, c4, s4 = lift_cs(values, case, piece.sheet, theta1, theta2, arith)
+    return [arith.cos(theta1), arith.sin(theta1), arith.cos(theta2), arith.sin(theta2),
+            c3, s3, c4, s4]  # fmt: skip
+
+
+def _folded_cs(piece: Piece, values: ChainValues, params, arith) -> list:
+    """`configuration_cs` of a point, surface or sweep piece: theta_3 free (the last
+    parameter), the other angles fixed, free (a surface's theta_2) or swept (a sweep's
+    theta_1 and theta_2)."""
     theta3 = params[-1]
     fixed = [piece.theta1, piece.theta2, None, piece.theta4]
-    swept = None
+    theta2 = swept = None
     if piece.kind == "surface":
         theta2 = params[0]
         fixed[1] = None
     elif piece.kind == "sweep":
-        theta1 = params[0]
         fixed[0] = None
-        if not arith.high:
-            theta1, theta3 = np.broadcast_arrays(np.asarray(theta1, complex), theta3)
-        c1, s1 = arith.cos(theta1), arith.sin(theta1)
-        if arith.high:
-            c4, s4 = piece.theta4.mp
-        else:
-            c4, s4 = np.cos(piece.theta4.value), np.sin(piece.theta4.value)
-        swept = [c1, s1, *folded_theta2(values, c1, s1, subchain_point(values, c4, s4)[2])]
+        theta3, swept = _swept_cs(piece, values, params[0], theta3, arith)
     out = []
     for k, angle in enumerate(fixed):
         if k == 2:
@@ -509,10 +506,28 @@ def configuration_cs(piece: Piece, values: ChainValues, case: str, params, arith
         elif angle is None:
             out += [arith.cos(theta2), arith.sin(theta2)]
         else:
-            c, s = angle.mp if arith.high else (np.cos(angle.value), np.sin(angle.value))
-            if not arith.high:
-                shape = np.shape(theta3)
-                c = np.full(shape, c, dtype=complex)
-                s = np.full(shape, s, dtype=complex)
-            out += [c, s]
+            out += _fixed_cs(angle, theta3, arith)
     return out
+
+
+def _swept_cs(piece: Piece, values: ChainValues, theta1, theta3, arith):
+    """theta_3 (broadcast against theta_1) and (c1, s1, c2, s2) along a sweep: theta_2
+    follows theta_1 with S on the folded axis of joint 3."""
+    if not arith.high:
+        theta1, theta3 = np.broadcast_arrays(np.asarray(theta1, complex), theta3)
+    c1, s1 = arith.cos(theta1), arith.sin(theta1)
+    if arith.high:
+        c4, s4 = piece.theta4.mp
+    else:
+        c4, s4 = np.cos(piece.theta4.value), np.sin(piece.theta4.value)
+    return theta3, [c1, s1, *folded_theta2(values, c1, s1, subchain_point(values, c4, s4)[2])]
+
+
+def _fixed_cs(angle: Angle, theta3, arith) -> list:
+    """Cosine and sine of a fixed angle, at high precision, or as arrays shaped like
+    theta_3."""
+    if arith.high:
+        return list(angle.mp)
+    shape = np.shape(theta3)
+    return [np.full(shape, np.cos(angle.value), dtype=complex),
+            np.full(shape, np.sin(angle.value), dtype=complex)]  # fmt: skip

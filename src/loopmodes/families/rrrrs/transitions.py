@@ -108,31 +108,40 @@ def find_meetings(
 
 # ----- candidate base points ------------------------------------------------------------
 def _candidate_bases(decomposition, pieces: dict) -> list[tuple]:
-    out: list[tuple] = []
+    """Base points (theta_1, theta_2) where pieces may meet, each once: crossings of base
+    curves, curves over fixed input angles, theta_3-free points, zeros of split sheets."""
     curves = {}
-    for _key, p in pieces.items():
+    for p in pieces.values():
         if p.curve is not None:  # curves and sweeps
             curves.setdefault(id(p.curve), p)
     curve_list = list(curves.values())
-    # curve x curve
-    for i in range(len(curve_list)):
-        for j in range(i + 1, len(curve_list)):
-            out += _curve_intersections(decomposition, curve_list[i], curve_list[j])
-    # curve x fixed theta_1 (fibres, points, surfaces)
-    fixed1 = [p.theta1 for p in pieces.values() if p.theta1 is not None and p.theta1.is_real]
-    for p in curve_list:
-        for angle in fixed1:
-            t1 = mp_angle(angle)
-            for t2 in _curve_theta2(p, t1):
-                out.append((t1, t2))
-    # theta_3-free points
-    for p in pieces.values():
-        if p.kind == "point":
-            out.append((mp_angle(p.theta1), mp_angle(p.theta2)))
-    # zeros of split sheets
+    out = _curve_crossings(decomposition, curve_list)
+    out += _curves_over_fixed_inputs(curve_list, pieces)
+    out += [(mp_angle(p.theta1), mp_angle(p.theta2)) for p in pieces.values() if p.kind == "point"]
     for p in pieces.values():
         out += _sheet_zeros(p)
     return _unique_bases(out)
+
+
+def _curve_crossings(decomposition, curve_list: list[Piece]) -> list[tuple]:
+    """Real common points of every pair of base curves."""
+    out: list[tuple] = []
+    for i in range(len(curve_list)):
+        for j in range(i + 1, len(curve_list)):
+            out += _curve_intersections(decomposition, curve_list[i], curve_list[j])
+    return out
+
+
+def _curves_over_fixed_inputs(curve_list: list[Piece], pieces: dict) -> list[tuple]:
+    """Points of the base curves over the real fixed input angles of fibres, points and
+    surfaces."""
+    fixed1 = [p.theta1 for p in pieces.values() if p.theta1 is not None and p.theta1.is_real]
+    out = []
+    for p in curve_list:
+        for angle in fixed1:
+            t1 = mp_angle(angle)
+            out += [(t1, t2) for t2 in _curve_theta2(p, t1)]
+    return out
 
 
 def _unique_bases(points) -> list[tuple]:
