@@ -26,7 +26,7 @@ canonical for a given ring.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
@@ -256,6 +256,99 @@ def prime_degree(
     raise SingularFailed("cannot read the degree from Singular's output", output=run.output)
 
 
+_UNREAD_DIMENSION = -2
+"""Dimension of a block whose ``@@DIM`` line has not been read (kept if none follows)."""
+
+
+@dataclass
+class _Block:
+    """One ``@@COMPONENT`` block of `decomposition_script`'s output, as read so far."""
+
+    dimension: int = _UNREAD_DIMENSION
+    degree: int | None = None
+    generators: list[str] = field(default_factory=list)
+
+
+def _marked_int(line: str, marker: str, output: str) -> int:
+    """The integer that follows ``marker`` on a result line such as ``@@DIM 2``.
+
+    Raises
+    ------
+    SingularFailed
+        If the rest of the line is not an integer.
+    """
+    try:
+        return int(line[len(marker) :])
+    except ValueError:
+        raise SingularFailed(f"cannot read {line!r}", output=output) from None
+
+
+def _result_section(output: str) -> tuple[int, list[str]]:
+    """The announced number of components and the stripped lines between the markers.
+
+    Raises
+    ------
+    SingularFailed
+        If a marker is missing or the number cannot be read.
+    """
+    lines = [line.strip() for line in output.splitlines()]
+    try:
+        begin = next(i for i, line in enumerate(lines) if line.startswith(_BEGIN))
+        end = next(i for i in range(len(lines) - 1, -1, -1) if lines[i] == _END)
+    except StopIteration:
+        raise SingularFailed(
+            "Singular output is incomplete (no result markers)", output=output
+        ) from None
+    return _marked_int(lines[begin], _BEGIN, output), lines[begin + 1 : end]
+
+
+def _read_block_line(line: str, blocks: list[_Block], output: str) -> None:
+    """Add one non-empty line of the result section to the blocks read so far.
+
+    A ``@@DEG`` line belongs to the current block while it has no generators, a ``@@DIM``
+    line while its dimension is unread; after the dimension every line is a generator.
+
+    Raises
+    ------
+    SingularFailed
+        If the line fits nowhere or its number cannot be read.
+    """
+    current = blocks[-1] if blocks else None
+    if line == _COMPONENT:
+        blocks.append(_Block())
+    elif current is not None and line.startswith(_DEGREE) and not current.generators:
+        current.degree = _marked_int(line, _DEGREE, output)
+    elif current is not None and current.dimension == _UNREAD_DIMENSION:
+        if not line.startswith(_DIM):
+            raise SingularFailed(f"unexpected line in Singular output: {line!r}", output=output)
+        current.dimension = _marked_int(line, _DIM, output)
+    elif current is not None:
+        current.generators.append(line)
+    else:
+        raise SingularFailed(f"unexpected line in Singular output: {line!r}", output=output)
+
+
+def _checked_component(block: _Block, ring: Ring, output: str) -> Component:
+    """The `Component` of a block, once each generator is known to parse over ``ring``.
+
+    Raises
+    ------
+    SingularFailed
+        If a generator is not a polynomial of the ring.
+    """
+    for text in block.generators:
+        try:
+            ring.to_sympy(text)
+        except PolynomialSyntaxError as exc:
+            raise SingularFailed(f"cannot read a generator: {exc}", output=output) from None
+    return Component(
+        dimension=block.dimension,
+        generators=tuple(block.generators),
+        ring=ring,
+        degree=block.degree,
+    )
+
+
 def parse_components(output: str, ring: Ring) -> tuple[Component, ...]:
     """Read the components printed by `decomposition_script`.
 
@@ -276,56 +369,16 @@ def parse_components(output: str, ring: Ring) -> tuple[Component, ...]:
     SingularFailed
         If the output is incomplete or malformed.
     """
-    lines = [line.strip() for line in output.splitlines()]
-    try:
-        begin = next(i for i, line in enumerate(lines) if line.startswith(_BEGIN))
-        end = next(i for i in range(len(lines) - 1, -1, -1) if lines[i] == _END)
-    except StopIteration:
-        raise SingularFailed(
-            "Singular output is incomplete (no result markers)", output=output
-        ) from None
-    try:
-        expected = int(lines[begin][len(_BEGIN) :])
-    except ValueError:
-        raise SingularFailed(f"cannot read {lines[begin]!r}", output=output) from None
-
-    blocks: list[tuple[int, list[str]]] = []
-    degrees: list[int | None] = []
-    for line in lines[begin + 1 : end]:
-        if not line:
-            continue
-        if line.startswith(_DEGREE) and blocks and not blocks[-1][1]:
-            try:
-                degrees[-1] = int(line[len(_DEGREE) :])
-            except ValueError:
-                raise SingularFailed(f"cannot read {line!r}", output=output) from None
-            continue
-        if line == _COMPONENT:
-            degrees.append(None)
-            blocks.append((-2, []))
-        elif line.startswith(_DIM) and blocks and blocks[-1][0] == -2:
-            try:
-                blocks[-1] = (int(line[len(_DIM) :]), blocks[-1][1])
-            except ValueError:
-                raise SingularFailed(f"cannot read {line!r}", output=output) from None
-        elif blocks and blocks[-1][0] != -2:
-            blocks[-1][1].append(line)
-        else:
-            raise SingularFailed(f"unexpected line in Singular output: {line!r}", output=output)
+    expected, section = _result_section(output)
+    blocks: list[_Block] = []
+    for line in section:
+        if line:
+            _read_block_line(line, blocks, output)
     if len(blocks) != expected:
         raise SingularFailed(
             f"Singular announced {expected} components but printed {len(blocks)}", output=output
         )
-    components = []
-    for (dimension, generators), degree in zip(blocks, degrees, strict=True):
-        for text in generators:
-            try:
-                ring.to_sympy(text)
-            except PolynomialSyntaxError as exc:
-                raise SingularFailed(f"cannot read a generator: {exc}", output=output) from None
-        components.append(
-            Component(dimension=dimension, generators=tuple(generators), ring=ring, degree=degree)
-        )
+    components = [_checked_component(block, ring, output) for block in blocks]
     return tuple(sorted(components, key=lambda c: (-c.dimension, c.generators)))
 
 
