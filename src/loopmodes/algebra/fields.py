@@ -405,29 +405,55 @@ def _radicals_and_orders(values) -> tuple[set[tuple[sp.Expr, int]], list[int]] |
         value = sp.sympify(value)
         if value.is_Rational:
             continue
-        for power in value.atoms(sp.Pow):
-            exponent = power.exp
-            if exponent.is_Rational and not exponent.is_Integer:
-                radicals.add((power.base, int(exponent.q)))
-            elif not exponent.is_Integer:
-                return None
-        for f in value.atoms(sp.Function):
-            if not isinstance(f, (sp.cos, sp.sin, sp.tan)):
-                return None
-            ratio = f.args[0] / sp.pi
-            if not ratio.is_Rational:
-                return None
-            half = sp.Rational(ratio / 2)  # cos(r pi) = cos(2 pi r / 2)
-            if not isinstance(f, sp.sin):
-                orders.append(int(half.q))
-            if not isinstance(f, sp.cos):  # sin(r pi) = cos(2 pi (1/4 - r / 2))
-                orders.append(int((sp.Rational(1, 4) - half).q))
-        stripped = value.xreplace({f: sp.Dummy() for f in value.atoms(sp.Function)})
-        if stripped.has(sp.pi, sp.E, sp.I) or any(
-            not isinstance(x, sp.Dummy) for x in stripped.atoms(sp.Symbol)
-        ):
+        value_radicals = _radicals_in(value)
+        if value_radicals is None:
             return None
+        value_orders = _angle_orders_in(value)
+        if value_orders is None or _has_non_algebraic_parts(value):
+            return None
+        radicals |= value_radicals
+        orders += value_orders
     return radicals, orders
+
+
+def _radicals_in(value: sp.Expr) -> set[tuple[sp.Expr, int]] | None:
+    """Radicals (base, q) of the powers ``base^(p/q)`` in a value; None if some power has
+    an exponent that is not rational."""
+    radicals: set[tuple[sp.Expr, int]] = set()
+    for power in value.atoms(sp.Pow):
+        exponent = power.exp
+        if exponent.is_Rational and not exponent.is_Integer:
+            radicals.add((power.base, int(exponent.q)))
+        elif not exponent.is_Integer:
+            return None
+    return radicals
+
+
+def _angle_orders_in(value: sp.Expr) -> list[int] | None:
+    """Orders M of the ``cos(2 pi k / M)`` that the cos, sin and tan in a value are made
+    of; None if another function occurs or an argument is not a rational multiple of pi."""
+    orders: list[int] = []
+    for f in value.atoms(sp.Function):
+        if not isinstance(f, (sp.cos, sp.sin, sp.tan)):
+            return None
+        ratio = f.args[0] / sp.pi
+        if not ratio.is_Rational:
+            return None
+        half = sp.Rational(ratio / 2)  # cos(r pi) = cos(2 pi r / 2)
+        if not isinstance(f, sp.sin):
+            orders.append(int(half.q))
+        if not isinstance(f, sp.cos):  # sin(r pi) = cos(2 pi (1/4 - r / 2))
+            orders.append(int((sp.Rational(1, 4) - half).q))
+    return orders
+
+
+def _has_non_algebraic_parts(value: sp.Expr) -> bool:
+    """Whether pi, e, i or a free symbol occurs in a value outside its functions'
+    arguments."""
+    stripped = value.xreplace({f: sp.Dummy() for f in value.atoms(sp.Function)})
+    return stripped.has(sp.pi, sp.E, sp.I) or any(
+        not isinstance(x, sp.Dummy) for x in stripped.atoms(sp.Symbol)
+    )
 
 
 def _folded_order(radicals, orders: list[int]) -> int | None:
@@ -520,20 +546,49 @@ def number_field(
     """
     values = [(label, sp.sympify(value)) for label, value in values]
     if max_degree is not None:
-        bound = degree_bound(v for _, v in values if not _maybe_transcendental(v))
-        if max_degree < bound < math.inf:  # inf: unknown, minimal_polynomial decides
-            raise FieldTooLargeError(
-                f"{source}: the values generate a number field of degree up to "
-                f"{_degree_text(bound)} (more than {max_degree}); exact arithmetic over it "
-                "would not finish",
-                bound,
-                max_degree,
-            )
+        _refuse_large_field(values, source, max_degree)
     w = sp.Symbol(PARAMETER)
     direct = _cyclotomic_directly(values, w)
     if direct is not None:
         _check_representation(values, direct, source)
         return direct
+    rational, irrational = _minimal_polynomials(values, source)
+    if not irrational:
+        return NumberField(minpoly=None, root=None, root_value=None, representation=rational)
+    order = real_cyclotomic_order(irrational)
+    if order is not None:
+        cyclotomic = _cyclotomic_field(order, rational, irrational, w)
+        if cyclotomic is not None:
+            _check_representation(values, cyclotomic, source)
+            return cyclotomic
+    field = _primitive_element_field(rational, irrational, w, source)
+    _check_representation(values, field, source)
+    return field
+
+
+def _refuse_large_field(values, source: str, max_degree: int) -> None:
+    """Raise `FieldTooLargeError` if the `degree_bound` of the (possibly algebraic)
+    values exceeds ``max_degree``; an unknown (infinite) bound passes."""
+    bound = degree_bound(v for _, v in values if not _maybe_transcendental(v))
+    if max_degree < bound < math.inf:  # inf: unknown, minimal_polynomial decides
+        raise FieldTooLargeError(
+            f"{source}: the values generate a number field of degree up to "
+            f"{_degree_text(bound)} (more than {max_degree}); exact arithmetic over it "
+            "would not finish",
+            bound,
+            max_degree,
+        )
+
+
+def _minimal_polynomials(values, source: str) -> tuple[dict, dict]:
+    """The values split into rational ones (each mapped to itself as a rational) and
+    irrational ones (each mapped to its minimal polynomial).
+
+    Raises
+    ------
+    NotAlgebraicError
+        If a value has no minimal polynomial.
+    """
     rational: dict[sp.Expr, sp.Expr] = {}
     irrational: dict[sp.Expr, sp.Poly] = {}
     for label, value in values:
@@ -546,15 +601,17 @@ def number_field(
             rational[value] = sp.Rational(-coefficients[1], coefficients[0])
         else:
             irrational[value] = poly
-    if not irrational:
-        return NumberField(minpoly=None, root=None, root_value=None, representation=rational)
-    order = real_cyclotomic_order(irrational)
-    if order is not None:
-        cyclotomic = _cyclotomic_field(order, rational, irrational, w)
-        if cyclotomic is not None:
-            _check_representation(values, cyclotomic, source)
-            return cyclotomic
+    return rational, irrational
 
+
+def _primitive_element_field(rational: dict, irrational: dict, w, source: str) -> NumberField:
+    """Q(w) from SymPy's `primitive_element` of the irrational values' cores.
+
+    Raises
+    ------
+    NotAlgebraicError
+        If SymPy finds no primitive element.
+    """
     # Q(q0 + q1 * core) = Q(core): build the field from the cores, which gives nicer
     # primitive elements (sqrt(2) rather than sqrt(2)/2).
     cores: dict[sp.Expr, int] = {}
@@ -583,11 +640,9 @@ def number_field(
     representation = dict(rational)
     for value, (offset, scale, core) in affine.items():
         representation[value] = sp.expand(offset + scale * in_w[core])
-    field = NumberField(
+    return NumberField(
         minpoly=minpoly, root=root, root_value=float(root_value), representation=representation
     )
-    _check_representation(values, field, source)
-    return field
 
 
 def _cyclotomic_directly(values, w) -> NumberField | None:
