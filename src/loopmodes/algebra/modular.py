@@ -323,28 +323,11 @@ def lift_components(
     count = len(outline.components)
     if not ideal.ring.is_rational:
         return Lifted((None,) * count, (outline.prime,), ())
-    images = [[monic_image(c)] for c in outline.components]
-    lifts: list[tuple[str, ...] | None] = [None] * count
-    tried: list[tuple[str, ...] | None] = [None] * count
+    lifting = _Lifting(ideal, outline, deadline, binary, cancel)
     primes, notes, p = [outline.prime], [], outline.prime
-
-    def check(indices) -> None:
-        candidates = {}
-        for k in indices:
-            candidate = reconstruct(images[k], ideal.ring)
-            if candidate is not None and candidate != tried[k]:
-                candidates[k] = tried[k] = candidate
-        if not candidates:
-            return
-        todo = [(g, outline.components[k].dimension) for k, g in candidates.items()]
-        answers = check_lifts(ideal, todo, timeout=max(deadline.remaining(), 0.1),
-                              binary=binary, cancel=cancel)  # fmt: skip
-        for k, ok in zip(candidates, answers, strict=True):
-            lifts[k] = candidates[k] if ok else None
-
     try:
-        check(range(count))
-        while any(g is None for g in lifts) and len(primes) < max_primes:
+        lifting.check(range(count))
+        while any(g is None for g in lifting.lifts) and len(primes) < max_primes:
             seconds = deadline.remaining()
             if seconds < 0.5:
                 notes.append("lifting stopped by the time limit")
@@ -357,27 +340,78 @@ def lift_components(
                 notes.append(f"lifting stopped by the time limit (modulo {p})")
                 break
             primes.append(p)
-            candidates = [monic_image(c) for c in further.components]
-            grown = []
-            for k, c in enumerate(outline.components):
-                if lifts[k] is not None:
-                    continue
-                shape = _shape(images[k][0])
-                same = [
-                    i
-                    for i, d in zip(candidates, further.components, strict=True)
-                    if (d.dimension, d.degree) == (c.dimension, c.degree) and _shape(i) == shape
-                ]
-                same = [i for i in same if _agree(images[k][0], i)]
-                if len(same) == 1:
-                    images[k].append(same[0])
-                    grown.append(k)
-            check(grown)
+            lifting.check(lifting.add_images(further))
     except (SingularError, ValueError) as exc:
         notes.append(f"lifting stopped: {exc}")
-    done = sum(g is not None for g in lifts)
+    done = sum(g is not None for g in lifting.lifts)
     notes.insert(0, f"{done} of {count} component(s) lifted to Q with {len(primes)} prime(s)")
-    return Lifted(tuple(lifts), tuple(primes), tuple(notes))
+    return Lifted(tuple(lifting.lifts), tuple(primes), tuple(notes))
+
+
+class _Lifting:
+    """The lift of a modular outline's components in progress (`lift_components`).
+
+    Attributes
+    ----------
+    images : list of list of Image
+        Per component: its images at the primes used so far, the outline's first.
+    tried : list of (tuple of str or None)
+        Per component: the last candidate lift sent to the exact check.
+    lifts : list of (tuple of str or None)
+        Per component: the lift confirmed by the check, or None.
+    """
+
+    def __init__(self, ideal: Ideal, outline: ModularOutline, deadline: Deadline, binary, cancel):
+        self.ideal, self.outline, self.deadline = ideal, outline, deadline
+        self.binary, self.cancel = binary, cancel
+        count = len(outline.components)
+        self.images = [[monic_image(c)] for c in outline.components]
+        self.lifts: list[tuple[str, ...] | None] = [None] * count
+        self.tried: list[tuple[str, ...] | None] = [None] * count
+
+    def check(self, indices) -> None:
+        """Reconstruct the given components from their images and check, exactly over
+        Q, those whose candidate is new."""
+        candidates = {}
+        for k in indices:
+            candidate = reconstruct(self.images[k], self.ideal.ring)
+            if candidate is not None and candidate != self.tried[k]:
+                candidates[k] = self.tried[k] = candidate
+        if not candidates:
+            return
+        todo = [(g, self.outline.components[k].dimension) for k, g in candidates.items()]
+        answers = check_lifts(self.ideal, todo, timeout=max(self.deadline.remaining(), 0.1),
+                              binary=self.binary, cancel=self.cancel)  # fmt: skip
+        for k, ok in zip(candidates, answers, strict=True):
+            self.lifts[k] = candidates[k] if ok else None
+
+    def add_images(self, further: ModularOutline) -> list[int]:
+        """Add to each component not lifted yet its unique match in the outline at a
+        further prime; the indices of the components that got one."""
+        candidates = [monic_image(c) for c in further.components]
+        grown = []
+        for k, c in enumerate(self.outline.components):
+            if self.lifts[k] is not None:
+                continue
+            match = _unique_match(self.images[k][0], c, candidates, further.components)
+            if match is not None:
+                self.images[k].append(match)
+                grown.append(k)
+        return grown
+
+
+def _unique_match(first: Image, component: Component, candidates, components) -> Image | None:
+    """The one image among ``candidates`` (those of ``components`` at a further prime)
+    with the component's dimension and degree, the shape of its first image ``first``
+    and no disagreeing small coefficient; None if there is none or more than one."""
+    shape = _shape(first)
+    same = [
+        i
+        for i, d in zip(candidates, components, strict=True)
+        if (d.dimension, d.degree) == (component.dimension, component.degree) and _shape(i) == shape
+    ]
+    same = [i for i in same if _agree(first, i)]
+    return same[0] if len(same) == 1 else None
 
 
 def check_lifts(ideal: Ideal, lifts, *, timeout: float, binary=None, cancel=None) -> list[bool]:
