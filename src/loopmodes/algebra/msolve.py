@@ -343,6 +343,28 @@ def parse_msolve_output(text: str, variables: Sequence[str]) -> MsolveAnswer:
     MsolveFailed
         If the text does not have one of the known shapes.
     """
+    data = _answer_lists(text)
+    if data[0] == -1:
+        return MsolveAnswer("inconsistent")
+    if data[0] == 1:
+        return MsolveAnswer("positive-dimensional")
+    if data[0] != 0:
+        raise MsolveFailed(f"unexpected msolve dimension flag {data[0]!r}")
+    parametrization, boxes = _solution_blocks(data[1:])
+    boxes = _boxes_in_order(boxes, parametrization, list(variables))
+    status = "real points" if boxes else "no real points"
+    return MsolveAnswer(status, tuple(boxes), parametrization)
+
+
+def _answer_lists(text: str) -> list:
+    """The answer as nested lists (`_nested_lists`), comments and the final ':' removed;
+    its first entry is the dimension flag (an int).
+
+    Raises
+    ------
+    MsolveFailed
+        If the text is not such a list.
+    """
     body = "".join(line for line in text.splitlines() if not line.lstrip().startswith("#"))
     body = body.strip()
     if not body.endswith(":"):
@@ -356,21 +378,38 @@ def parse_msolve_output(text: str, variables: Sequence[str]) -> MsolveAnswer:
         raise MsolveFailed(f"unreadable msolve output ({exc}): {body[:200]!r}") from None
     if not isinstance(data, list) or not data or not isinstance(data[0], int):
         raise MsolveFailed(f"unexpected msolve output: {body[:200]!r}")
-    if data[0] == -1:
-        return MsolveAnswer("inconsistent")
-    if data[0] == 1:
-        return MsolveAnswer("positive-dimensional")
-    if data[0] != 0:
-        raise MsolveFailed(f"unexpected msolve dimension flag {data[0]!r}")
-    variables = list(variables)
+    return data
+
+
+def _solution_blocks(blocks) -> tuple[Parametrization | None, list]:
+    """The parametrisation (a block of six entries) and the real boxes (a block
+    ``[1, boxes]``) of a zero-dimensional answer; None and [] where absent.
+
+    Raises
+    ------
+    MsolveFailed
+        If a block has another shape.
+    """
     parametrization, boxes = None, []
-    for block in data[1:]:
+    for block in blocks:
         if isinstance(block, list) and len(block) == 2 and block[0] == 1:
             boxes = [tuple(_interval(iv) for iv in box) for box in block[1]]
         elif isinstance(block, list) and len(block) == 6:
             parametrization = _parametrization(block)
         else:
             raise MsolveFailed(f"unexpected block in msolve output: {str(block)[:200]}")
+    return parametrization, boxes
+
+
+def _boxes_in_order(boxes: list, parametrization: Parametrization | None, variables: list) -> list:
+    """The boxes with their intervals in the input order of the variables (msolve lists
+    them in its parametrisation's order).
+
+    Raises
+    ------
+    MsolveFailed
+        If the parametrisation lacks a variable or a box has the wrong length.
+    """
     if parametrization is not None and list(parametrization.order) != variables:
         order = list(parametrization.order)
         missing = [v for v in variables if v not in order]
@@ -381,8 +420,7 @@ def parse_msolve_output(text: str, variables: Sequence[str]) -> MsolveAnswer:
     for box in boxes:
         if len(box) != len(variables):
             raise MsolveFailed(f"a box of {len(box)} intervals for {len(variables)} variables")
-    status = "real points" if boxes else "no real points"
-    return MsolveAnswer(status, tuple(boxes), parametrization)
+    return boxes
 
 
 def _number(x) -> Fraction:
