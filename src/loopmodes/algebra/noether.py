@@ -388,6 +388,28 @@ def _read(output: str, projection: Projection, d: int, *, style: int = 0) -> Noe
     body = lines[begin + 1 : end]
     y = projection.kept_variables
     values = {line.split()[0]: line.split()[1:] for line in body if line.startswith("@@")}
+    torsion = _checked_torsion(values, d)
+    curve = tuple(line[4:] for line in body if line.startswith("@@C ")) if torsion else ()
+    points = _isolated_points(body)
+    missing = [y[int(v) - 1] for v, ok in (line.split()[1:] for line in body
+               if line.startswith("@@PURE")) if ok == "0"]  # fmt: skip
+    if missing:
+        raise NotTreated(f"not finite over the linear forms (no pure power of {missing})")
+    point, rank, orbits = _separated_fibre(body)
+    return NoetherCertificate(d, rank, int(values["@@MULT"][0]), tuple(point.split(";")),
+                              orbits, linear_forms(y, d, style), torsion, curve,
+                              points)  # fmt: skip
+
+
+def _checked_torsion(values: dict, d: int) -> int:
+    """The torsion count (``@@TORSION``), once the output shows the dimension d, finitely
+    many torsion points and leading monomials free of the linear forms.
+
+    Raises
+    ------
+    NotTreated
+        If one of these fails.
+    """
     if int(values["@@DIMX"][0]) != d:
         raise NotTreated(f"the dimension modulo a prime ({d}) is not the dimension over Q")
     torsion = int(values["@@TORSION"][0])
@@ -399,7 +421,12 @@ def _read(output: str, projection: Projection, d: int, *, style: int = 0) -> Noe
             "them (the coordinate ring has torsion: isolated or embedded points, or the "
             "forms are not general enough)"
         )
-    curve = tuple(line[4:] for line in body if line.startswith("@@C ")) if torsion else ()
+    return torsion
+
+
+def _isolated_points(body: list[str]) -> tuple[tuple[str, ...], ...]:
+    """The generators of each isolated configuration's prime (``@@P``, ``@@G`` lines,
+    ``@@E``)."""
     points, current = [], None
     for line in body:
         if line == "@@P":
@@ -409,10 +436,18 @@ def _read(output: str, projection: Projection, d: int, *, style: int = 0) -> Noe
         elif line == "@@E" and current is not None:
             points.append(tuple(current))
             current = None
-    missing = [y[int(v) - 1] for v, ok in (line.split()[1:] for line in body
-               if line.startswith("@@PURE")) if ok == "0"]  # fmt: skip
-    if missing:
-        raise NotTreated(f"not finite over the linear forms (no pure power of {missing})")
+    return tuple(points)
+
+
+def _separated_fibre(body: list[str]) -> tuple[str, int, tuple[int, ...]]:
+    """The first fibre (``@@FIBRE``) that is reduced and separated: its point (rationals
+    joined by ';'), its rank and the degrees of its Galois orbits (``@@ORBIT`` lines).
+
+    Raises
+    ------
+    NotTreated
+        If no fibre is, with the reasons.
+    """
     reasons = []
     for k, line in enumerate(body):
         if not line.startswith("@@FIBRE"):
@@ -427,7 +462,5 @@ def _read(output: str, projection: Projection, d: int, *, style: int = 0) -> Noe
         if int(degree) != rank or int(common) != 0:
             reasons.append(f"at X = ({point.replace(';', ', ')}) the fibre is not separated")
             continue
-        return NoetherCertificate(d, rank, int(values["@@MULT"][0]), tuple(point.split(";")),
-                                  tuple(orbits), linear_forms(y, d, style), torsion, curve,
-                                  tuple(points))  # fmt: skip
+        return point, rank, tuple(orbits)
     raise NotTreated("; ".join(reasons) or "no fibre was examined")
