@@ -844,6 +844,17 @@ class _Builder:
         return done[expr]
 
     def rebuild_node(self, node: sp.Basic, args: list[_Value]) -> _Value:
+        """One node of `rebuild` from its arguments, already rebuilt."""
+        leaf = self.rebuild_leaf(node)
+        if leaf is not None:
+            return leaf
+        operation = self.rebuild_operation(node, args)
+        if operation is not None:
+            return operation
+        raise self.rejection(node)
+
+    def rebuild_leaf(self, node: sp.Basic) -> _Value | None:
+        """A number, name or constant (pi, e) again; None for other nodes."""
         if node.is_Rational:
             return self.number(node)
         if isinstance(node, sp.Symbol):
@@ -854,6 +865,11 @@ class _Builder:
             return _Value(node, self.iv.e)
         if isinstance(node, sp.Float):
             return _Value(node, self.number(sp.Rational(node)).box)
+        return None
+
+    def rebuild_operation(self, node: sp.Basic, args: list[_Value]) -> _Value | None:
+        """A sum, product, power, abs or allowed function of rebuilt arguments; None for
+        other nodes."""
         if node.is_Add:
             return self.add(args)
         if node.is_Mul:
@@ -865,13 +881,17 @@ class _Builder:
         for name, function in FUNCTIONS.items():
             if name != "sqrt" and node.func == function:
                 return self.call(name, args[0])
+        return None
+
+    def rejection(self, node: sp.Basic) -> InputError:
+        """The error for a node that no value may contain (i, infinities, other parts)."""
         if node is sp.I:
-            raise self.fail(
+            return self.fail(
                 "the value is not real (it has an imaginary part); expected a real value"
             )
         if node in (sp.zoo, sp.oo, -sp.oo, sp.nan):
-            raise self.fail("the value is not finite; expected a finite value")
-        raise self.fail(f"unsupported part {type(node).__name__} (allowed: {_ALLOWED})")
+            return self.fail("the value is not finite; expected a finite value")
+        return self.fail(f"unsupported part {type(node).__name__} (allowed: {_ALLOWED})")
 
 
 def _fraction(q: sp.Expr) -> Fraction:
