@@ -70,6 +70,14 @@ def check_structure(data: dict, *, source: str = "<string>") -> None:
     def fail(field: str, message: str) -> InputError:
         return InputError(message, source=source, field=field)
 
+    _check_top_level(data, fail)
+    _check_joints(data["joints"], fail)
+    _check_closure(data["closure"], fail)
+
+
+def _check_top_level(data: dict, fail) -> None:
+    """The top-level keys: none unknown, the required ones present, the scalar ones of
+    the right type."""
     reject_unknown(data, TOP_KEYS, "", fail)
     for key in ("name", "joints", "closure"):
         if key not in data:
@@ -84,7 +92,10 @@ def check_structure(data: dict, *, source: str = "<string>") -> None:
         raise fail("angle_unit", f'expected "rad" or "deg", got {unit!r}')
     if not isinstance(data.get("parameters", {}), dict):
         raise fail("parameters", "expected a table of name = value")
-    rows = data["joints"]
+
+
+def _check_joints(rows, fail) -> None:
+    """The [[joints]] array: a supported number of tables, each a valid row."""
     if not isinstance(rows, list) or not rows or not all(isinstance(r, dict) for r in rows):
         raise fail("joints", "expected an array of tables ([[joints]]), one per joint")
     if not MIN_JOINTS <= len(rows) <= MAX_JOINTS:
@@ -95,7 +106,10 @@ def check_structure(data: dict, *, source: str = "<string>") -> None:
         )
     for i, row in enumerate(rows, 1):
         _check_joint(row, f"joints[{i}]", fail)
-    closure = data["closure"]
+
+
+def _check_closure(closure, fail) -> None:
+    """The [closure] table: a known type, and a centre exactly for a spherical one."""
     if not isinstance(closure, dict):
         raise fail("closure", "expected a table [closure] with a key type (and center)")
     reject_unknown(closure, dict.fromkeys(CLOSURE_KEYS, ""), "closure.", fail)
