@@ -338,18 +338,7 @@ def parse_family(text: str, *, source: str = "<string>", folder: Path | None = N
     if not isinstance(raw_parameters, dict):
         raise fail("parameters", "expected a table of name = value")
 
-    axes, fixed = [], {}
-    for name, raw in raw_parameters.items():
-        if isinstance(raw, dict):
-            axes.append(_axis(name, raw, fail))
-        else:
-            fixed[name] = raw
-    if not axes:
-        raise fail(
-            "parameters",
-            "a family needs at least one varied parameter "
-            "(a table such as { from = 0, to = 1, count = 5 })",
-        )
+    axes, fixed = _axes_and_fixed(raw_parameters, fail)
     samples, seed = _sampling(settings, axes, fail)
     _check_fixed(fixed, {a.name for a in axes}, list(raw_parameters), fail)
     first = {a.name: _first_text(a) for a in axes}
@@ -373,6 +362,35 @@ def parse_family(text: str, *, source: str = "<string>", folder: Path | None = N
         angle_parameters=_angle_parameters(mechanism, [a.name for a in axes]),
     )
     _check_used(family, fail)
+    _check_size(family, fail)
+    return family
+
+
+def _axes_and_fixed(raw_parameters: dict, fail) -> tuple[list[Axis], dict]:
+    """The varied parameters (tables) as axes and the fixed ones as raw values.
+
+    Raises
+    ------
+    InputError
+        If an axis is invalid or no parameter varies.
+    """
+    axes, fixed = [], {}
+    for name, raw in raw_parameters.items():
+        if isinstance(raw, dict):
+            axes.append(_axis(name, raw, fail))
+        else:
+            fixed[name] = raw
+    if not axes:
+        raise fail(
+            "parameters",
+            "a family needs at least one varied parameter "
+            "(a table such as { from = 0, to = 1, count = 5 })",
+        )
+    return axes, fixed
+
+
+def _check_size(family: Family, fail) -> None:
+    """Refuse a family without members or with more than `MAX_MEMBERS`."""
     if family.size == 0:
         raise fail("parameters", "the family has no members")
     if family.size > MAX_MEMBERS:
@@ -381,7 +399,6 @@ def parse_family(text: str, *, source: str = "<string>", folder: Path | None = N
             f"the family has {family.size:,} members; at most "
             f"{MAX_MEMBERS:,} are supported (use [family] samples)",
         )
-    return family
 
 
 def _from_base(base, data, fixed, first, source, folder, fail) -> Mechanism:
@@ -419,7 +436,20 @@ def _from_base(base, data, fixed, first, source, folder, fail) -> Mechanism:
 
 
 def _axis(name: str, raw: dict, fail) -> Axis:
+    """The axis of a varied parameter's table: a list of values, a range or a random
+    distribution."""
     where = f"parameters.{name}"
+    kind = _axis_kind(raw, where, fail)
+    if kind == "values":
+        return _values_axis(name, raw, where, fail)
+    if kind == "from":
+        return _range(name, raw, where, fail)
+    return _random_axis(name, kind, raw, where, fail)
+
+
+def _axis_kind(raw: dict, where: str, fail) -> str:
+    """Which of ``values``, ``from`` or a distribution an axis table gives, once its keys
+    are known and go with that kind."""
     _reject_unknown(raw, AXIS_KEYS, where + ".", fail)
     kinds = [k for k in ("values", "from", *DISTRIBUTIONS) if k in raw]
     if len(kinds) != 1:
@@ -435,16 +465,23 @@ def _axis(name: str, raw: dict, fail) -> Axis:
     for key in raw:
         if key not in allowed:
             raise fail(f"{where}.{key}", f"{key!r} does not go with {kind!r}")
-    if kind == "values":
-        items = raw["values"]
-        if not isinstance(items, list):
-            raise fail(f"{where}.values", f"expected a list of values, got {items!r}")
-        if not items:
-            raise fail(f"{where}.values", "the list is empty: the family has no members")
-        values = tuple(_constant(v, f"{where}.values[{k}]", fail) for k, v in enumerate(items, 1))
-        return Axis(name, "values", values=values)
-    if kind == "from":
-        return _range(name, raw, where, fail)
+    return kind
+
+
+def _values_axis(name: str, raw: dict, where: str, fail) -> Axis:
+    """An axis of listed values (``values = [...]``)."""
+    items = raw["values"]
+    if not isinstance(items, list):
+        raise fail(f"{where}.values", f"expected a list of values, got {items!r}")
+    if not items:
+        raise fail(f"{where}.values", "the list is empty: the family has no members")
+    values = tuple(_constant(v, f"{where}.values[{k}]", fail) for k, v in enumerate(items, 1))
+    return Axis(name, "values", values=values)
+
+
+def _random_axis(name: str, kind: str, raw: dict, where: str, fail) -> Axis:
+    """An axis of random values (``uniform = [low, high]`` or ``normal = [mean, sd]``,
+    rounded to ``digits``)."""
     pair = raw[kind]
     if not isinstance(pair, list) or len(pair) != 2:
         raise fail(f"{where}.{kind}", f"expected a list of two numbers, got {pair!r}")
@@ -460,6 +497,7 @@ def _axis(name: str, raw: dict, fail) -> Axis:
 
 
 def _range(name: str, raw: dict, where: str, fail) -> Axis:
+    """An axis of evenly spaced values from ``from`` to ``to``, by ``count`` or ``step``."""
     if "to" not in raw:
         raise fail(where, "a range needs from, to and count (or step)")
     start = _constant(raw["from"], f"{where}.from", fail)
@@ -467,24 +505,33 @@ def _range(name: str, raw: dict, where: str, fail) -> Axis:
     if ("count" in raw) == ("step" in raw):
         raise fail(where, "a range needs exactly one of count and step")
     if "count" in raw:
-        count = raw["count"]
-        if isinstance(count, bool) or not isinstance(count, int):
-            raise fail(f"{where}.count", f"expected a whole number, got {count!r}")
-        if count < 0:
-            raise fail(f"{where}.count", f"expected a count >= 1, got {count}")
-        if count == 0:
-            raise fail(f"{where}.count", "count = 0: the family has no members")
-        if count > MAX_MEMBERS:
-            raise fail(f"{where}.count", f"expected a count <= {MAX_MEMBERS:,}, got {count:,}")
-        if count == 1:
-            if sp.simplify(stop - start) != 0:
-                raise fail(f"{where}.count", "count = 1 needs from = to")
-            return Axis(name, "range", start=start, count=1, stop=stop)
-        return Axis(name, "range", start=start, delta=stop - start, divisor=count - 1,
-                    count=count, stop=stop)  # fmt: skip
-    step = _constant(raw["step"], f"{where}.step", fail)
+        return _counted_range(name, start, stop, raw["count"], where, fail)
+    return _stepped_range(name, start, stop, raw["step"], where, fail)
+
+
+def _counted_range(name: str, start, stop, count, where: str, fail) -> Axis:
+    """A range of ``count`` values, both ends included."""
+    if isinstance(count, bool) or not isinstance(count, int):
+        raise fail(f"{where}.count", f"expected a whole number, got {count!r}")
+    if count < 0:
+        raise fail(f"{where}.count", f"expected a count >= 1, got {count}")
+    if count == 0:
+        raise fail(f"{where}.count", "count = 0: the family has no members")
+    if count > MAX_MEMBERS:
+        raise fail(f"{where}.count", f"expected a count <= {MAX_MEMBERS:,}, got {count:,}")
+    if count == 1:
+        if sp.simplify(stop - start) != 0:
+            raise fail(f"{where}.count", "count = 1 needs from = to")
+        return Axis(name, "range", start=start, count=1, stop=stop)
+    return Axis(name, "range", start=start, delta=stop - start, divisor=count - 1,
+                count=count, stop=stop)  # fmt: skip
+
+
+def _stepped_range(name: str, start, stop, raw_step, where: str, fail) -> Axis:
+    """A range from ``start`` towards ``stop`` by a step, as far as it reaches."""
+    step = _constant(raw_step, f"{where}.step", fail)
     if not float(step) > 0:
-        raise fail(f"{where}.step", f"expected a step > 0, got {raw['step']!r}")
+        raise fail(f"{where}.step", f"expected a step > 0, got {raw_step!r}")
     span = float(sp.N(stop - start, 30))
     count = math.floor(abs(span) / float(sp.N(step, 30)) * (1 + 1e-12)) + 1
     if count > MAX_MEMBERS:
