@@ -341,52 +341,62 @@ def loop_ideal(mechanism: Mechanism, *, form: str = "split", values=None) -> Loo
 def _singular_text(expr: sp.Expr, symbols, w: sp.Symbol | None, minpoly: sp.Poly | None) -> str:
     """Write a polynomial with coefficients in Q[w] / (minpoly) in Singular syntax, scaled
     to integer coefficients (the zero set is the same; Singular misreads ``a*x^2/2``)."""
-    poly = sp.Poly(sp.expand(expr), *symbols, domain=sp.QQ[w] if w is not None else sp.QQ)
-    reduced_terms: list[tuple[tuple[int, ...], object]] = []
-    for monomial, coefficient in poly.terms():
-        if w is not None:
-            reduced = sp.Poly(coefficient.as_expr(), w, domain=sp.QQ)
-            if minpoly is not None:
-                reduced = reduced.rem(sp.Poly(minpoly, w, domain=sp.QQ))
-            if reduced.is_zero:
-                continue
-            reduced_terms.append((monomial, reduced))
-        else:
-            reduced_terms.append((monomial, sp.Rational(coefficient)))
+    reduced_terms = _reduced_terms(expr, symbols, w, minpoly)
     denominators = [
         sp.Rational(c).q
         for _, value in reduced_terms
         for c in (value.all_coeffs() if isinstance(value, sp.Poly) else [value])
     ]
     scale = math.lcm(*denominators) if denominators else 1
-    terms: list[tuple[tuple[int, ...], str]] = []
+    if not reduced_terms:
+        return "0"
+    names = [str(s) for s in symbols]
+    pieces = []
     for monomial, value in reduced_terms:
         if isinstance(value, sp.Poly):
             coefficient_text = _coefficient_text(value * scale)
         else:
             coefficient_text = _rational_text(value * scale)
-        terms.append((monomial, coefficient_text))
-    if not terms:
-        return "0"
-    pieces = []
-    for monomial, coefficient_text in terms:
-        factors = [
-            name if power == 1 else f"{name}^{power}"
-            for name, power in zip((str(s) for s in symbols), monomial, strict=True)
-            if power
-        ]
-        if not factors:
-            pieces.append(coefficient_text)
-        elif coefficient_text == "1":
-            pieces.append("*".join(factors))
-        elif coefficient_text == "-1":
-            pieces.append("-" + "*".join(factors))
-        else:
-            pieces.append(coefficient_text + "*" + "*".join(factors))
+        pieces.append(_term_text(monomial, coefficient_text, names))
     text = pieces[0]
     for piece in pieces[1:]:
         text += piece if piece.startswith("-") else "+" + piece
     return text
+
+
+def _reduced_terms(
+    expr: sp.Expr, symbols, w: sp.Symbol | None, minpoly: sp.Poly | None
+) -> list[tuple[tuple[int, ...], object]]:
+    """The terms (monomial in ``symbols``, coefficient) of a polynomial: coefficients are
+    rationals, or polynomials in w reduced modulo ``minpoly`` (zero ones dropped)."""
+    poly = sp.Poly(sp.expand(expr), *symbols, domain=sp.QQ[w] if w is not None else sp.QQ)
+    reduced_terms: list[tuple[tuple[int, ...], object]] = []
+    for monomial, coefficient in poly.terms():
+        if w is None:
+            reduced_terms.append((monomial, sp.Rational(coefficient)))
+            continue
+        reduced = sp.Poly(coefficient.as_expr(), w, domain=sp.QQ)
+        if minpoly is not None:
+            reduced = reduced.rem(sp.Poly(minpoly, w, domain=sp.QQ))
+        if not reduced.is_zero:
+            reduced_terms.append((monomial, reduced))
+    return reduced_terms
+
+
+def _term_text(monomial: tuple[int, ...], coefficient_text: str, names: list[str]) -> str:
+    """One term in Singular syntax (``3*c1^2*s2``), a coefficient of 1 or -1 left out."""
+    factors = [
+        name if power == 1 else f"{name}^{power}"
+        for name, power in zip(names, monomial, strict=True)
+        if power
+    ]
+    if not factors:
+        return coefficient_text
+    if coefficient_text == "1":
+        return "*".join(factors)
+    if coefficient_text == "-1":
+        return "-" + "*".join(factors)
+    return coefficient_text + "*" + "*".join(factors)
 
 
 def generator_text(poly, names, minpoly: sp.Poly | None) -> str:
