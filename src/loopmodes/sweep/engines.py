@@ -63,81 +63,20 @@ class ProcessEngine:
 
     def run(self, chunks: Iterator[Chunk], on_rows: Rows) -> None:
         """Run every chunk; call ``on_rows`` with each task's rows as it finishes."""
-        suspects: deque[tuple[Chunk, int]] = deque()  # (chunk, failures when run alone)
-        running: dict = {}  # future -> (chunk, failures, alone)
-        unsent: deque = deque()  # (chunk, failures, alone) a broken pool did not take
-        before = {p.pid for p in multiprocessing.active_children()}
-        pool = self._pool()
+        tasks = _PoolTasks(self, chunks, on_rows)
         finished_cleanly = False
-
-        def send(item) -> bool:
-            # a worker may die between two submissions: the pool then refuses the task
-            try:
-                running[_submit(pool, item[0])] = item
-            except BrokenProcessPool:
-                unsent.appendleft(item)
-                return False
-            return True
-
         try:
             while True:
-                broken = False
-                if unsent:
-                    while unsent and not broken:
-                        broken = not send(unsent.popleft())
-                elif not running and suspects:
-                    chunk, failures = suspects.popleft()
-                    broken = not send((chunk, failures, True))
-                elif not suspects:
-                    while len(running) < IN_FLIGHT * self.workers:
-                        chunk = next(chunks, None)
-                        if chunk is None:
-                            break
-                        if not send((chunk, 0, False)):
-                            broken = True
-                            break
-                if not running and not broken:
+                broken = tasks.dispatch()
+                if not tasks.running and not broken:
                     finished_cleanly = True
                     return
                 if not broken:
-                    finished, _ = wait(running, return_when=FIRST_COMPLETED)
-                    for future in finished:
-                        chunk, failures, alone = running.pop(future)
-                        try:
-                            rows = future.result()
-                        except BrokenProcessPool:
-                            broken = True
-                            self._retry(chunk, failures, alone, suspects, on_rows)
-                            continue
-                        on_rows(rows)
+                    broken = tasks.collect()
                 if broken:  # every task still running fails too: collect, then a new pool
-                    for future in wait(running).done:
-                        chunk, failures, alone = running.pop(future)
-                        try:
-                            on_rows(future.result())
-                        except BrokenProcessPool:
-                            self._retry(chunk, failures, alone, suspects, on_rows)
-                    pool.shutdown(wait=True)
-                    pool = self._pool()
+                    tasks.replace_pool()
         finally:
-            if finished_cleanly:
-                pool.shutdown(wait=True)
-            else:  # interrupted: end the workers still running a task
-                pool.shutdown(wait=False, cancel_futures=True)
-                for process in multiprocessing.active_children():
-                    if process.pid not in before:
-                        process.terminate()
-
-    @staticmethod
-    def _retry(chunk: Chunk, failures: int, alone: bool, suspects: deque, on_rows: Rows) -> None:
-        if not alone:
-            suspects.append((chunk, 0))  # not known to be the culprit: retry it alone
-        elif failures + 1 < ATTEMPTS:
-            suspects.appendleft((chunk, failures + 1))
-        elif len(chunk.members) > 1:
-            suspects.extendleft(reversed([(single, 0) for single in chunk.split()]))
-        else:
-            on_rows([lost_worker_row(chunk)])
+            tasks.shut_down(finished_cleanly)
 
     def _pool(self) -> ProcessPoolExecutor:
         context = multiprocessing.get_context("fork")
@@ -147,6 +86,116 @@ class ProcessEngine:
 
     def close(self) -> None:
         """Nothing to release (each `run` stops its processes)."""
+
+
+class _PoolTasks:
+    """The tasks of one `ProcessEngine.run` and the pool they run in.
+
+    Attributes
+    ----------
+    running : dict
+        Future -> (chunk, failures, alone) of the tasks sent to the pool.
+    unsent : deque of (chunk, failures, alone)
+        Tasks a broken pool did not take; sent first to the next pool.
+    suspects : deque of (chunk, failures)
+        Tasks that were running when a worker died, to run alone (failures: deaths of
+        their worker while they ran alone).
+    """
+
+    def __init__(self, engine: ProcessEngine, chunks: Iterator[Chunk], on_rows: Rows):
+        self.engine, self.chunks, self.on_rows = engine, chunks, on_rows
+        self.suspects: deque[tuple[Chunk, int]] = deque()
+        self.running: dict = {}
+        self.unsent: deque = deque()
+        self.before = {p.pid for p in multiprocessing.active_children()}
+        self.pool = engine._pool()
+
+    def send(self, item) -> bool:
+        """Submit one task; False if the pool is broken (the task is kept as unsent)."""
+        # a worker may die between two submissions: the pool then refuses the task
+        try:
+            self.running[_submit(self.pool, item[0])] = item
+        except BrokenProcessPool:
+            self.unsent.appendleft(item)
+            return False
+        return True
+
+    def dispatch(self) -> bool:
+        """Send what may run now: the unsent tasks; else, once the pool is idle, one
+        suspect alone; else, with no suspect waiting, new chunks up to `IN_FLIGHT` per
+        worker. Whether the pool broke."""
+        if self.unsent:
+            broken = False
+            while self.unsent and not broken:
+                broken = not self.send(self.unsent.popleft())
+            return broken
+        if not self.running and self.suspects:
+            chunk, failures = self.suspects.popleft()
+            return not self.send((chunk, failures, True))
+        if not self.suspects:
+            return self.fill()
+        return False
+
+    def fill(self) -> bool:
+        """Send new chunks until `IN_FLIGHT` per worker run; whether the pool broke."""
+        while len(self.running) < IN_FLIGHT * self.engine.workers:
+            chunk = next(self.chunks, None)
+            if chunk is None:
+                return False
+            if not self.send((chunk, 0, False)):
+                return True
+        return False
+
+    def collect(self) -> bool:
+        """Wait for the next task(s) to finish and hand on their rows; whether a worker
+        died (its tasks are retried, see `retry`)."""
+        broken = False
+        finished, _ = wait(self.running, return_when=FIRST_COMPLETED)
+        for future in finished:
+            chunk, failures, alone = self.running.pop(future)
+            try:
+                rows = future.result()
+            except BrokenProcessPool:
+                broken = True
+                self.retry(chunk, failures, alone)
+                continue
+            self.on_rows(rows)
+        return broken
+
+    def replace_pool(self) -> None:
+        """After a worker died: collect every task still running (those that fail are
+        retried), then start a new pool."""
+        for future in wait(self.running).done:
+            chunk, failures, alone = self.running.pop(future)
+            try:
+                self.on_rows(future.result())
+            except BrokenProcessPool:
+                self.retry(chunk, failures, alone)
+        self.pool.shutdown(wait=True)
+        self.pool = self.engine._pool()
+
+    def retry(self, chunk: Chunk, failures: int, alone: bool) -> None:
+        """Queue a task whose worker died: alone, up to `ATTEMPTS` times, then split
+        into its members; a single member is then recorded as an error row."""
+        if not alone:
+            self.suspects.append((chunk, 0))  # not known to be the culprit: retry it alone
+        elif failures + 1 < ATTEMPTS:
+            self.suspects.appendleft((chunk, failures + 1))
+        elif len(chunk.members) > 1:
+            self.suspects.extendleft(reversed([(single, 0) for single in chunk.split()]))
+        else:
+            self.on_rows([lost_worker_row(chunk)])
+
+    def shut_down(self, finished_cleanly: bool) -> None:
+        """Stop the pool: wait for it after a clean end, else (interrupted) end the
+        workers still running a task."""
+        if finished_cleanly:
+            self.pool.shutdown(wait=True)
+            return
+        self.pool.shutdown(wait=False, cancel_futures=True)
+        for process in multiprocessing.active_children():
+            if process.pid not in self.before:
+                process.terminate()
 
 
 class DaskEngine:
@@ -227,7 +276,6 @@ class DaskEngine:
     def run(self, chunks: Iterator[Chunk], on_rows: Rows) -> None:
         """Run every chunk; call ``on_rows`` with each task's rows as it finishes."""
         from distributed import as_completed
-        from distributed.scheduler import KilledWorker
 
         owners: dict = {}
         running = as_completed([], loop=self.client.loop)
@@ -250,21 +298,12 @@ class DaskEngine:
             refill()
             for future in running:
                 chunk = owners.pop(future)
-                if future.status == "finished":
-                    rows = future.result()
-                else:
-                    error = future.exception()
-                    if not isinstance(error, KilledWorker):
-                        raise AnalysisError(
-                            f"a sweep task failed on {self.description}: "
-                            f"{type(error).__name__}: {error}"
-                        )
-                    if len(chunk.members) > 1:
-                        for single in chunk.split():  # find the member that kills its worker
-                            submit(single)
-                        future.release()
-                        continue
-                    rows = [lost_worker_row(chunk)]
+                rows = self._rows(future, chunk)
+                if rows is None:
+                    for single in chunk.split():  # find the member that kills its worker
+                        submit(single)
+                    future.release()
+                    continue
                 future.release()
                 on_rows(rows)
                 refill()
@@ -274,6 +313,28 @@ class DaskEngine:
                     self.client.cancel(list(owners))
                 except Exception:
                     pass
+
+    def _rows(self, future, chunk: Chunk) -> list[dict] | None:
+        """The rows of a finished task; None if its worker died and the chunk has several
+        members (to be split), the error row of a single member.
+
+        Raises
+        ------
+        AnalysisError
+            If the task failed otherwise.
+        """
+        from distributed.scheduler import KilledWorker
+
+        if future.status == "finished":
+            return future.result()
+        error = future.exception()
+        if not isinstance(error, KilledWorker):
+            raise AnalysisError(
+                f"a sweep task failed on {self.description}: {type(error).__name__}: {error}"
+            )
+        if len(chunk.members) > 1:
+            return None
+        return [lost_worker_row(chunk)]
 
     def close(self) -> None:
         """Close the client (the cluster goes on)."""
