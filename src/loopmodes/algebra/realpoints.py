@@ -215,17 +215,7 @@ def sample_real_points(
     if dimension == 0:
         solutions = ring_real_solutions(generators, ring, timeout=_seconds(deadline))
         return every_real_point(solutions, ring, mechanism)
-    independent = independent_set(
-        ring_system(generators, ring), timeout=_seconds(deadline), expected=dimension
-    )
-    if independent is None or len(independent) != dimension:
-        # the engines disagree (e.g. a modular prime lifted to Q, of dimension 1 by
-        # Singular, that msolve finds to be the unit ideal modulo its primes)
-        found = "the unit ideal" if independent is None else f"of dimension {len(independent)}"
-        raise MsolveFailed(
-            f"msolve finds this component {found} (modulo primes), not of dimension "
-            f"{dimension}: no slices to search its real points on"
-        )
+    independent = _independent_variables(generators, ring, dimension, deadline)
     joints = sorted({joint_of(v) for v in independent})
     inputs = tuple(variable_name(kinds, j) for j in joints)
     mask = np.zeros(len(kinds), dtype=bool)
@@ -278,6 +268,31 @@ def sample_real_points(
     if timed_out:
         search += "; stopped by the time limit"
     return RealSampling(all_points, all_residuals, inputs, tried, False, search)
+
+
+def _independent_variables(
+    generators, ring: Ring, dimension: int, deadline: Deadline
+) -> tuple[str, ...]:
+    """A set of ``dimension`` variables independent modulo the component (msolve): the
+    inputs its slices fix.
+
+    Raises
+    ------
+    MsolveFailed
+        If msolve finds the unit ideal or another dimension.
+    """
+    independent = independent_set(
+        ring_system(generators, ring), timeout=_seconds(deadline), expected=dimension
+    )
+    if independent is None or len(independent) != dimension:
+        # the engines disagree (e.g. a modular prime lifted to Q, of dimension 1 by
+        # Singular, that msolve finds to be the unit ideal modulo its primes)
+        found = "the unit ideal" if independent is None else f"of dimension {len(independent)}"
+        raise MsolveFailed(
+            f"msolve finds this component {found} (modulo primes), not of dimension "
+            f"{dimension}: no slices to search its real points on"
+        )
+    return independent
 
 
 def every_real_point(solutions: RealSolutions, ring: Ring, mechanism: Mechanism) -> RealSampling:
