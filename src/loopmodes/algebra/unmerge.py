@@ -50,18 +50,8 @@ def unmerged_generators(
     """
     if (merged.minpoly, merged.parameter_value) != (ring.minpoly, ring.parameter_value):
         raise ValueError("the merged loop's field differs from the loop's")
-    n = len(ring.variables) // 2
     k = joint
-    images = []
-    for j in range(1, n):
-        if j < k:
-            images += [f"c{j}", f"s{j}"]
-        elif j == k:
-            op = "-" if sign > 0 else "+"
-            back = "+" if sign > 0 else "-"
-            images += [f"c{k}*c{k + 1}{op}s{k}*s{k + 1}", f"s{k}*c{k + 1}{back}c{k}*s{k + 1}"]
-        else:
-            images += [f"c{j + 1}", f"s{j + 1}"]
+    images = _unmerging_map(len(ring.variables) // 2, k, sign)
     lines = [merged.declaration("M"), ring.declaration("R"), "short=0;", "setring M;"]
     for index, generators in enumerate(primes):
         lines.append(f"ideal P{index}=" + ",".join(generators) + ";")
@@ -75,6 +65,34 @@ def unmerged_generators(
         ]
     lines.append('print("@@END");')
     output = run_singular("\n".join(lines), timeout=timeout, cancel=cancel).output
+    return _read_unmerged(output, len(primes))
+
+
+def _unmerging_map(n: int, k: int, sign: int) -> list[str]:
+    """Images in the loop's ring (n joints) of the merged ring's variables c'_j, s'_j,
+    j = 1..n-1, joint k merged (see the module docstring)."""
+    images = []
+    for j in range(1, n):
+        if j < k:
+            images += [f"c{j}", f"s{j}"]
+        elif j == k:
+            op = "-" if sign > 0 else "+"
+            back = "+" if sign > 0 else "-"
+            images += [f"c{k}*c{k + 1}{op}s{k}*s{k + 1}", f"s{k}*c{k + 1}{back}c{k}*s{k + 1}"]
+        else:
+            images += [f"c{j + 1}", f"s{j + 1}"]
+    return images
+
+
+def _read_unmerged(output: str, count: int) -> list[tuple[str, ...]]:
+    """The generators of each image prime from the script's output (``@@P``, ``@@G``
+    lines, ``@@END``).
+
+    Raises
+    ------
+    SingularFailed
+        If the output ends early or has another number of primes than ``count``.
+    """
     out: list[list[str]] = []
     done = False
     for line in (s.strip() for s in output.splitlines()):
@@ -84,6 +102,6 @@ def unmerged_generators(
             out[-1].append(line[4:])
         elif line == "@@END":
             done = True
-    if not done or len(out) != len(primes):
+    if not done or len(out) != count:
         raise SingularFailed("incomplete Singular output (unmerged primes)", output=output)
     return [tuple(g) for g in out]
