@@ -298,6 +298,22 @@ def _script(curve: FamilyCurve) -> str:
 
 def _critical(factors, ulo, uhi, vlo, vhi) -> list[RealRoot]:
     """The critical values of u strictly inside the box, increasing."""
+    values: list[RealRoot] = []
+    for piece in _critical_polynomials(factors, vlo, vhi):
+        values += _roots_between(piece, ulo, uhi)
+    values.sort(key=functools.cmp_to_key(compare))
+    out: list[RealRoot] = []
+    for r in values:
+        if not out or compare(out[-1], r) != 0:
+            out.append(r)
+    return out
+
+
+def _critical_polynomials(factors, vlo, vhi) -> list[sp.Expr]:
+    """Polynomials in u whose roots include every critical value of the curves: the
+    factors free of v, and for the others their leading coefficient in v, their
+    discriminant, their values on the box's edges v = vlo, vhi and their resultants with
+    the later factors."""
     pieces = []
     for k, f in enumerate(factors):
         if sp.degree(f, V) == 0:
@@ -311,21 +327,21 @@ def _critical(factors, ulo, uhi, vlo, vhi) -> list[RealRoot]:
         for g in factors[k + 1 :]:
             if sp.degree(g, V) > 0:
                 pieces.append(sp.resultant(f.as_expr(), g.as_expr(), V))
+    return pieces
+
+
+def _roots_between(piece: sp.Expr, ulo, uhi) -> list[RealRoot]:
+    """The real roots of a polynomial in u strictly between ulo and uhi (none if it is
+    zero or constant)."""
+    piece = sp.expand(piece)
+    if piece == 0 or not piece.has(U):
+        return []
     values: list[RealRoot] = []
-    for piece in pieces:
-        piece = sp.expand(piece)
-        if piece == 0 or not piece.has(U):
-            continue
-        for factor, _ in sp.factor_list(piece, U)[1]:
-            if factor.has(U):
-                values += [r for r in real_roots(sp.Poly(factor, U))
-                           if compare(r, ulo) > 0 and compare(r, uhi) < 0]  # fmt: skip
-    values.sort(key=functools.cmp_to_key(compare))
-    out: list[RealRoot] = []
-    for r in values:
-        if not out or compare(out[-1], r) != 0:
-            out.append(r)
-    return out
+    for factor, _ in sp.factor_list(piece, U)[1]:
+        if factor.has(U):
+            values += [r for r in real_roots(sp.Poly(factor, U))
+                       if compare(r, ulo) > 0 and compare(r, uhi) < 0]  # fmt: skip
+    return values
 
 
 def _at_v(f: sp.Poly, edge: RealRoot) -> sp.Expr:
