@@ -118,126 +118,199 @@ def group_by_orbits(
     held, varied = joints[:-1], joints[-1]
     rng = np.random.default_rng(seed)
     base = random_fixings(kinds, held, rng, mechanism.length_scale)
-    points: list[np.ndarray] = []
-    labels: list = []
-    solved = 0
-
-    def add_fibre(values: dict, key, fibre_joints) -> bool:
-        nonlocal solved
-        try:
-            found, orbits = _fibre(mechanism, ideal, values, fibre_joints, deadline,
-                                   seed + solved)  # fmt: skip
-        except (MsolveError, TimeLimitExceeded):
-            return False
-        solved += 1
-        points.extend(found)
-        labels.extend((key, j) for j in orbits)
-        return True
-
+    found = _FibrePoints(mechanism, ideal, deadline, seed)
     for k in range(FIBRES):
         if deadline.expired():
             break
         values = {**base, **random_fixings(kinds, [varied], rng, mechanism.length_scale,
                                            [(k, FIBRES)])}  # fmt: skip
-        add_fibre(values, k, joints)
-    if not solved:
+        found.add_fibre(values, k, joints)
+    if not found.solved:
         return None
     curves = len(independent) == 1
     if curves and extra is not None:
-        points.extend(extra)
-        labels.extend(("search", k) for k in range(len(extra)))
+        found.add_search(extra)
     equations = joint_equations(ideal.generators, ideal.ring, kinds)
     indices = [j - 1 for j in held]
     values = [_joint_value(base, j) for j in held]
     curve = fibre_equations(equations, indices, values) if held else equations
-    revolute = mechanism.dh.revolute
-    parent: dict = {}
-    branches: list[np.ndarray] = []
-    owner: list = []  # the label each branch was traced from
-    meeting: set[int] = set()  # points on circuits of several groups
-    placed: set[int] = set()  # points on a traced curve
+    links = _CircuitLinks(found, curve, mechanism, varied, deadline)
+    links.trace_all()
+    if curves:
+        _link_by_pair_fibres(links, found, deadline)
+    groups, left = links.groups()
+    return Grouping(
+        groups=groups,
+        fibres=found.solved,
+        orbits=len({label for label in found.labels if label[0] != "search"}),
+        inputs=tuple(j - 1 for j in joints),
+        unplaced=left,
+    )
 
-    def root(x):
+
+class _FibrePoints:
+    """Real configurations gathered fibre by fibre, each with its label: (fibre key,
+    Galois orbit) for a fibre's points, ("search", k) for the k-th extra configuration.
+
+    Attributes
+    ----------
+    points : list of numpy.ndarray, shape (n,)
+    labels : list of tuple
+        One per point.
+    solved : int
+        Fibres solved.
+    """
+
+    def __init__(self, mechanism: Mechanism, ideal, deadline: Deadline, seed: int) -> None:
+        self.mechanism, self.ideal, self.deadline, self.seed = mechanism, ideal, deadline, seed
+        self.points: list[np.ndarray] = []
+        self.labels: list = []
+        self.solved = 0
+
+    def add_fibre(self, values: dict, key, fibre_joints) -> bool:
+        """Solve the fibre where the loop variables take ``values`` (the joints
+        ``fibre_joints`` held) and add its real points; False if it could not be solved."""
+        try:
+            found, orbits = _fibre(self.mechanism, self.ideal, values, fibre_joints,
+                                   self.deadline, self.seed + self.solved)  # fmt: skip
+        except (MsolveError, TimeLimitExceeded):
+            return False
+        self.solved += 1
+        self.points.extend(found)
+        self.labels.extend((key, j) for j in orbits)
+        return True
+
+    def add_search(self, extra) -> None:
+        """Add further configurations (e.g. of a numerical search), each its own label."""
+        self.points.extend(extra)
+        self.labels.extend(("search", k) for k in range(len(extra)))
+
+
+class _CircuitLinks:
+    """Labels of `_FibrePoints` joined where one traced curve passes through their points
+    (a union-find over the labels), with the curves traced so far.
+
+    Attributes
+    ----------
+    branches : list of numpy.ndarray, shape (N_k, n)
+        The traced curves.
+    owner : list
+        The label each branch was traced from.
+    meeting : set of int
+        Points on circuits of several groups (no evidence, in no group).
+    placed : set of int
+        Points on a traced curve.
+    """
+
+    def __init__(self, found: _FibrePoints, curve, mechanism: Mechanism, varied: int,
+                 deadline: Deadline) -> None:  # fmt: skip
+        self.found, self.curve, self.deadline = found, curve, deadline
+        self.revolute = mechanism.dh.revolute
+        self.input_joint = varied - 1
+        self.bound = 100 * mechanism.length_scale
+        self.parent: dict = {}
+        self.branches: list[np.ndarray] = []
+        self.owner: list = []
+        self.meeting: set[int] = set()
+        self.placed: set[int] = set()
+
+    def root(self, x):
+        """The representative of label ``x``'s class (with path halving)."""
+        parent = self.parent
         parent.setdefault(x, x)
         while parent[x] != x:
             parent[x] = parent[parent[x]]
             x = parent[x]
         return x
 
-    def on(point, branch) -> bool:
-        return polyline_distance(point[None], branch, revolute) < _ON
+    def _on(self, point, branch) -> bool:
+        return polyline_distance(point[None], branch, self.revolute) < _ON
 
-    def trace_all() -> None:
+    def branches_of(self, root) -> list[np.ndarray]:
+        """The traced curves of one class."""
+        return [b for b, o in zip(self.branches, self.owner, strict=True) if self.root(o) == root]
+
+    def trace_all(self) -> None:
+        """Place every point: on a curve already traced (its label joins that curve's
+        class), where curves of several classes meet (in `meeting`), or else trace a new
+        curve from it, which joins the labels of every point it passes through."""
+        points, labels, root = self.found.points, self.found.labels, self.root
         for k, p in enumerate(points):
-            if deadline.expired():
+            if self.deadline.expired():
                 return
-            lying = {root(o) for b, o in zip(branches, owner, strict=True) if on(p, b)}
+            lying = {root(o) for b, o in zip(self.branches, self.owner, strict=True)
+                     if self._on(p, b)}  # fmt: skip
             if len(lying) > 1:  # where circuits meet: no evidence, and in no group
-                meeting.add(k)
+                self.meeting.add(k)
                 continue
             if lying:
-                parent[root(labels[k])] = lying.pop()
-                placed.add(k)
+                self.parent[root(labels[k])] = lying.pop()
+                self.placed.add(k)
                 continue
-            branch = trace_branch(
-                curve,
-                p,
-                revolute=revolute,
-                deadline=deadline,
-                input_joint=varied - 1,
-                bound=100 * mechanism.length_scale,
-            )
-            branches.append(branch.points)  # fmt: skip
-            owner.append(labels[k])
-            for j, q in enumerate(points):
-                if j == k or on(q, branch.points):
-                    parent[root(labels[j])] = root(labels[k])
-                    placed.add(j)
+            self._trace_from(k)
 
-    trace_all()
+    def _trace_from(self, k: int) -> None:
+        """Trace the curve through point ``k`` and join the labels of the points on it."""
+        points, labels, root = self.found.points, self.found.labels, self.root
+        branch = trace_branch(
+            self.curve,
+            points[k],
+            revolute=self.revolute,
+            deadline=self.deadline,
+            input_joint=self.input_joint,
+            bound=self.bound,
+        )
+        self.branches.append(branch.points)
+        self.owner.append(labels[k])
+        for j, q in enumerate(points):
+            if j == k or self._on(q, branch.points):
+                self.parent[root(labels[j])] = root(labels[k])
+                self.placed.add(j)
+
+    def groups(self) -> tuple[tuple[np.ndarray, ...], int]:
+        """The points by class, one array (N_k, n) per class with a traced curve, and the
+        number of points left out: a group needs a traced curve, so points left untraced
+        when time ran out join the group of an orbit-mate on one, or none (never a group
+        of their own); points in `meeting` are in none."""
+        labels, root = self.found.labels, self.root
+        evidence = {root(labels[k]) for k in self.placed}
+        groups: dict = {}
+        left = 0
+        for k, (point, label) in enumerate(zip(self.found.points, labels, strict=True)):
+            if k in self.meeting:
+                continue
+            if root(label) in evidence:
+                groups.setdefault(root(label), []).append(point)
+            else:
+                left += 1
+        return tuple(np.array(g) for g in groups.values()), left
+
+
+def _link_by_pair_fibres(links: _CircuitLinks, found: _FibrePoints, deadline: Deadline) -> None:
+    """Give two classes still apart a fibre of their own (`PAIR_FIBRES` at most): at a
+    joint and an angle both reach (`_common_angle`); the curves traced from its points
+    join the classes through a common orbit, else they stay apart."""
     apart: set = set()
-    for _ in range(PAIR_FIBRES if curves else 0):
-        classes = sorted({root(label) for label in labels}, key=str)
+    for _ in range(PAIR_FIBRES):
+        classes = sorted({links.root(label) for label in found.labels}, key=str)
         pair = next(((a, b) for i, a in enumerate(classes) for b in classes[i + 1 :]
                      if (a, b) not in apart), None)  # fmt: skip
         if pair is None or deadline.expired():
             break
-        common = _common_angle(
-            [b for b, o in zip(branches, owner, strict=True) if root(o) == pair[0]],
-            [b for b, o in zip(branches, owner, strict=True) if root(o) == pair[1]],
-            revolute,
-        )
+        common = _common_angle(links.branches_of(pair[0]), links.branches_of(pair[1]),
+                               links.revolute)  # fmt: skip
         if common is None:
             apart.add(pair)
             continue
         joint, angle = common
         c, s = circle_point(float(np.tan(angle / 2)), 64)
-        if not add_fibre({f"c{joint + 1}": c, f"s{joint + 1}": s}, f"pair {len(apart)}",
-                         [joint + 1]):  # fmt: skip
+        if not found.add_fibre({f"c{joint + 1}": c, f"s{joint + 1}": s}, f"pair {len(apart)}",
+                               [joint + 1]):  # fmt: skip
             apart.add(pair)
             continue
-        trace_all()
-        if root(pair[0]) != root(pair[1]):
+        links.trace_all()
+        if links.root(pair[0]) != links.root(pair[1]):
             apart.add(pair)
-    # a group needs a traced curve: points left untraced when time ran out join the group
-    # of an orbit-mate on one, or none (never a group of their own)
-    evidence = {root(labels[k]) for k in placed}
-    groups: dict = {}
-    left = 0
-    for k, (point, label) in enumerate(zip(points, labels, strict=True)):
-        if k in meeting:
-            continue
-        if root(label) in evidence:
-            groups.setdefault(root(label), []).append(point)
-        else:
-            left += 1
-    return Grouping(
-        groups=tuple(np.array(g) for g in groups.values()),
-        fibres=solved,
-        orbits=len({label for label in labels if label[0] != "search"}),
-        inputs=tuple(j - 1 for j in joints),
-        unplaced=left,
-    )
 
 
 def _common_angle(first, second, revolute, near: float = 0.05, apart: float = 0.3):
