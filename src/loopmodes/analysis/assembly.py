@@ -172,6 +172,12 @@ def _circular_spread(values: np.ndarray) -> float:
     return float(np.max(np.abs(z - z.mean()))) if len(z) else 0.0
 
 
+def _constant_to_first_order(vector: np.ndarray, tangents: list[np.ndarray]) -> bool:
+    """Whether ``vector . theta`` does not change along the mode to first order: the
+    vector (n,) is orthogonal to every tangent basis (n, dof)."""
+    return all(np.linalg.norm(vector @ t) < _TANGENT for t in tangents)
+
+
 def describe(
     component: Component, points: np.ndarray, mechanism: Mechanism, equations: JointEquations
 ) -> Description:
@@ -184,23 +190,53 @@ def describe(
     """
     dof = component.dimension
     names = mechanism.variable_names
-    revolute = mechanism.dh.revolute
     n = len(names)
     probe = spread_samples(mechanism, points, np.zeros((0, n)), 6)
     tangents = _tangent_spaces(equations, probe, dof)
     notes = []
     if not tangents:
         notes.append("no smooth sample: locked joints and relations read from samples only")
+    locked, locked_exact, rows = _locked_joints(points, mechanism, tangents)
+    equations_text = [f"{name} = {text}" for name, text in locked_exact.items()]
+    free = tuple(name for name in names if name not in locked)
+    codimension = n - dof
+    equations_text += _relations(points, mechanism, locked, rows, codimension, tangents)
+    rank = np.linalg.matrix_rank(np.array(rows)) if rows else 0
+    if rank < codimension:
+        polynomial = _cutting(component, equations, probe, dof, rows)
+        equations_text += [f"{readable_polynomial(g, component.ring)} = 0" for g in polynomial]
+        if len(polynomial) < len([g for g in component.generators if not _trivial(g, component)]):
+            notes.append(
+                "the polynomial equations shown cut the mode out near its samples (with the "
+                "relations above); the whole prime is in its definition"
+            )
+        notes.append(_variables_note(component, mechanism))
+    return Description(tuple(equations_text), locked, locked_exact, free, tuple(notes))
 
-    def flat(vector: np.ndarray) -> bool:
-        return all(np.linalg.norm(vector @ t) < _TANGENT for t in tangents)
 
-    locked, locked_exact, rows, equations_text = {}, {}, [], []
-    for j, name in enumerate(names):
+def _locked_joints(
+    points: np.ndarray, mechanism: Mechanism, tangents: list[np.ndarray]
+) -> tuple[dict[str, float], dict[str, str], list[np.ndarray]]:
+    """The joints at one value on every point (within `_CONSTANT`) that are also constant
+    to first order along the mode.
+
+    Returns
+    -------
+    locked : dict of str to float
+        Joint name -> its value (radians, in (-pi, pi]; length units).
+    locked_exact : dict of str to str
+        Joint name -> the value as written (rational multiples of pi where they are one).
+    rows : list of numpy.ndarray, shape (n,)
+        One unit row per locked joint (the normals of the equations found so far).
+    """
+    revolute = mechanism.dh.revolute
+    n = len(mechanism.variable_names)
+    locked, locked_exact, rows = {}, {}, []
+    for j, name in enumerate(mechanism.variable_names):
         values = points[:, j]
         spread = _circular_spread(values) if revolute[j] else float(np.ptp(values))
         scale = 1.0 if revolute[j] else mechanism.length_scale
-        if spread > _CONSTANT * scale or not flat(np.eye(n)[j]):
+        if spread > _CONSTANT * scale or not _constant_to_first_order(np.eye(n)[j], tangents):
             continue
         if revolute[j]:
             value = float(np.angle(np.exp(1j * values).mean()))
@@ -211,9 +247,18 @@ def describe(
             text = f"{value:.12g}"
         locked[name], locked_exact[name] = value, text
         rows.append(np.eye(n)[j])
-        equations_text.append(f"{name} = {text}")
-    free = tuple(name for name in names if name not in locked)
-    codimension = n - dof
+    return locked, locked_exact, rows
+
+
+def _relations(points: np.ndarray, mechanism: Mechanism, locked, rows: list, codimension: int,
+               tangents: list[np.ndarray]) -> list[str]:  # fmt: skip
+    """Relations ``theta_b +- theta_a = constant`` between revolute joints not locked, each
+    kept while independent of ``rows`` (extended in place by its normal), until the rows
+    reach the codimension."""
+    names = mechanism.variable_names
+    revolute = mechanism.dh.revolute
+    n = len(names)
+    texts = []
     for a in range(n):
         for b in range(a + 1, n):
             if len(rows) and np.linalg.matrix_rank(np.array(rows)) >= codimension:
@@ -221,37 +266,45 @@ def describe(
             if names[a] in locked or names[b] in locked or not (revolute[a] and revolute[b]):
                 continue
             for sign in (-1, 1):
-                vector = np.eye(n)[b] + sign * np.eye(n)[a]
-                combined = points[:, b] + sign * points[:, a]
-                if _circular_spread(combined) > _CONSTANT or not flat(vector):
+                relation = _relation(points, a, b, sign, rows, tangents)
+                if relation is None:
                     continue
-                trial = np.array([*rows, vector])
-                if np.linalg.matrix_rank(trial) <= len(rows):
-                    continue
+                vector, constant = relation
                 rows.append(vector)
-                constant = float(np.angle(np.exp(1j * combined).mean()))
-                constant = math.pi if constant <= -math.pi + 1e-9 else constant
-                equations_text.append(relation_text(names[a], names[b], sign, constant))
-    rank = np.linalg.matrix_rank(np.array(rows)) if rows else 0
-    if rank < codimension:
-        polynomial = _cutting(component, equations, probe, dof, rows)
-        equations_text += [f"{readable_polynomial(g, component.ring)} = 0" for g in polynomial]
-        if len(polynomial) < len([g for g in component.generators if not _trivial(g, component)]):
-            notes.append(
-                "the polynomial equations shown cut the mode out near its samples (with the "
-                "relations above); the whole prime is in its definition"
-            )
-        notes.append(
-            "equations in c_i = cos(theta_i), s_i = sin(theta_i)"
-            + (", d_i" if not all(revolute) else "")
-            + f" over {component.field}"
-            + (
-                " (w = " + str(component.ring.parameter_expr) + ")"
-                if not component.ring.is_rational
-                else ""
-            )
+                texts.append(relation_text(names[a], names[b], sign, constant))
+    return texts
+
+
+def _relation(points: np.ndarray, a: int, b: int, sign: int, rows: list,
+              tangents: list[np.ndarray]) -> tuple[np.ndarray, float] | None:  # fmt: skip
+    """The normal (n,) and the constant (radians, in (-pi, pi]) of ``theta_b + sign *
+    theta_a = constant`` if it holds on every point, to first order along the mode, and
+    is independent of ``rows``; else None."""
+    n = points.shape[1]
+    vector = np.eye(n)[b] + sign * np.eye(n)[a]
+    combined = points[:, b] + sign * points[:, a]
+    if _circular_spread(combined) > _CONSTANT or not _constant_to_first_order(vector, tangents):
+        return None
+    trial = np.array([*rows, vector])
+    if np.linalg.matrix_rank(trial) <= len(rows):
+        return None
+    constant = float(np.angle(np.exp(1j * combined).mean()))
+    constant = math.pi if constant <= -math.pi + 1e-9 else constant
+    return vector, constant
+
+
+def _variables_note(component: Component, mechanism: Mechanism) -> str:
+    """What the variables of the polynomial equations are, and over which field."""
+    return (
+        "equations in c_i = cos(theta_i), s_i = sin(theta_i)"
+        + (", d_i" if not all(mechanism.dh.revolute) else "")
+        + f" over {component.field}"
+        + (
+            " (w = " + str(component.ring.parameter_expr) + ")"
+            if not component.ring.is_rational
+            else ""
         )
-    return Description(tuple(equations_text), locked, locked_exact, free, tuple(notes))
+    )
 
 
 def _cutting(component, equations: JointEquations, probe, dof, rows) -> list[str]:
