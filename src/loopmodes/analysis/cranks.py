@@ -104,36 +104,61 @@ def joint_limits(
         points = [theta for theta, _ in points]
         moving = [(j, e) for j, e in equations_of.items()
                   if e and names[j - 1] not in locked.get(mode, ())]  # fmt: skip
-
-        def solve(item, c=c):
-            if known and (c.index, item[0]) in known:
-                return known[(c.index, item[0])]
-            return meeting(c.generators, item[1], c.ring, mechanism,
-                           pair=(c.index, c.index), deadline=deadline)  # fmt: skip
-
-        with ThreadPoolExecutor(max_workers=WORKERS) as pool:  # msolve runs: one per core
-            solved = list(pool.map(solve, moving))
+        solved = _solve_limits(mechanism, c, moving, deadline, known)
         for (joint, _), found in zip(moving, solved, strict=True):
-            if found.dimension is None:
-                notes.append(f"mode {mode}: limit positions of {names[joint - 1]} not "
-                             "decided (time)")  # fmt: skip
+            undecided = _undecided(mode, names[joint - 1], found)
+            if undecided is not None:
+                notes.append(undecided)
                 continue
-            if found.dimension > 0:
-                notes.append(f"mode {mode}: {names[joint - 1]} stops along a set of dimension "
-                             f"{found.dimension}; its limits not listed")  # fmt: skip
-                continue
-            limits, excused = [], 0
-            for theta in found.points if found.real is not None else ():
-                at = [k for k, q in enumerate(points)
-                      if configuration_distance(mechanism, q, theta) < 1e-6]  # fmt: skip
-                if at and tangents[at[0]] and all(abs(t[joint - 1]) > STOPPED
-                                                  for t in tangents[at[0]]):  # fmt: skip
-                    excused += 1  # a singular configuration or transition that every branch
-                    continue  # of this mode passes moving this joint
-                limits.append(tuple(float(x) for x in wrap_configuration(mechanism, theta)))
-            limits.sort(key=lambda q: q[joint - 1])
+            limits, excused = _limit_positions(mechanism, found, joint, points, tangents)
             out.append(_joint_limits(mode, names[joint - 1], joint, limits, c.certified, excused))
     return tuple(out), notes
+
+
+def _solve_limits(mechanism: Mechanism, component, moving, deadline: Deadline,
+                  known: dict[tuple[int, int], Meeting] | None) -> list[Meeting]:  # fmt: skip
+    """The limit positions of each moving joint (``moving``: (joint, its limit equations))
+    on the component: those ``known`` already, the others solved by msolve, `WORKERS` at
+    a time."""
+
+    def solve(item):
+        if known and (component.index, item[0]) in known:
+            return known[(component.index, item[0])]
+        return meeting(component.generators, item[1], component.ring, mechanism,
+                       pair=(component.index, component.index), deadline=deadline)  # fmt: skip
+
+    with ThreadPoolExecutor(max_workers=WORKERS) as pool:  # msolve runs: one per core
+        return list(pool.map(solve, moving))
+
+
+def _undecided(mode: int, name: str, found: Meeting) -> str | None:
+    """The note when a joint's limit positions are not listed (not decided in time, or
+    a set of positive dimension); None when they are."""
+    if found.dimension is None:
+        return f"mode {mode}: limit positions of {name} not decided (time)"
+    if found.dimension > 0:
+        return (f"mode {mode}: {name} stops along a set of dimension {found.dimension}; its "
+                "limits not listed")  # fmt: skip
+    return None
+
+
+def _limit_positions(mechanism: Mechanism, found: Meeting, joint: int, points,
+                     tangents) -> tuple[list[tuple[float, ...]], int]:  # fmt: skip
+    """The real limit positions of a joint (1-based), wrapped and sorted by its value,
+    and how many were excused: at a singular configuration or transition of the mode
+    (``points``, with the mode's branch tangents there, ``tangents``) where every branch
+    of the mode passes moving the joint."""
+    limits, excused = [], 0
+    for theta in found.points if found.real is not None else ():
+        at = [k for k, q in enumerate(points)
+              if configuration_distance(mechanism, q, theta) < 1e-6]  # fmt: skip
+        if at and tangents[at[0]] and all(abs(t[joint - 1]) > STOPPED
+                                          for t in tangents[at[0]]):  # fmt: skip
+            excused += 1  # a singular configuration or transition that every branch
+            continue  # of this mode passes moving this joint
+        limits.append(tuple(float(x) for x in wrap_configuration(mechanism, theta)))
+    limits.sort(key=lambda q: q[joint - 1])
+    return limits, excused
 
 
 def reach_every_circuit(
