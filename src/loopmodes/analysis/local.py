@@ -203,24 +203,7 @@ def local_mobilities(
     if not np.all(np.isfinite(thetas)):
         raise InputError("joint angles must be finite numbers", field="theta")
     scale = mechanism.length_scale
-    residuals = np.linalg.norm(closure_residual(mechanism, thetas), axis=-1)
-    off = residuals > CLOSURE_TOLERANCE * scale
-    if off.any():  # the tolerance policy: project what is slightly off, refuse the rest
-        moved = project_to_loop(mechanism, thetas[off])
-        far = ~moved.closed | (moved.moved > PROJECTION_LIMIT)
-        if far.any():
-            theta, residual = thetas[off][far][0], residuals[off][far][0]
-            deg = ", ".join(f"{math.degrees(x):.6g}" for x in theta)
-            raise InputError(
-                f"theta = [{deg}] deg does not close the loop (residual {residual:.3g}, and "
-                f"the nearest closing configuration found is more than {PROJECTION_LIMIT:g} "
-                "away); local mobility is defined on configurations of the mechanism (e.g. "
-                "from loopmodes.solve)",
-                field="theta",
-            )
-        thetas = thetas.copy()
-        thetas[off] = moved.theta
-        residuals = np.linalg.norm(closure_residual(mechanism, thetas), axis=-1)
+    thetas, residuals = _onto_loop(mechanism, thetas)
     sv = np.linalg.svd(loop_jacobian(mechanism, thetas), compute_uv=False)
     ranks = (sv > RANK_TOLERANCE * scale).sum(axis=-1)
     rng = np.random.default_rng(seed)
@@ -228,18 +211,7 @@ def local_mobilities(
     # Second round: where the tangents found do not span the Jacobian's kernel, start
     # again from the directions of the kernel they miss (a branch with a small basin,
     # e.g. a line leaving a plane).
-    _, _, vt = np.linalg.svd(loop_jacobian(mechanism, thetas))
-    extra_dirs = []
-    for k, theta in enumerate(thetas):
-        kernel = vt[k, ranks[k] :]
-        mine = points[owners == k]
-        dofs = first_order_dof(mechanism, mine) if len(mine) else np.zeros(0, dtype=int)
-        found = _branches(theta, mine, dofs, radius)
-        span = np.concatenate([b.tangent for b in found]) if found else np.zeros((0, len(theta)))
-        rest = kernel - (kernel @ np.linalg.pinv(span) @ span if len(span) else 0)
-        u, weight, _ = np.linalg.svd(rest.T, full_matrices=False)
-        missing = u[:, weight > 0.3].T
-        extra_dirs.append(missing)
+    extra_dirs = _missed_directions(mechanism, thetas, ranks, points, owners, radius)
     if any(len(d) for d in extra_dirs):
         more, more_owners = _link_points(mechanism, thetas, radius, rng, 16, extra_dirs)
         points = np.concatenate([points, more])
@@ -258,14 +230,6 @@ def local_mobilities(
         else:
             branches = _branches(theta, points[mine], dofs[mine], radius)
         local = max((b.dimension for b in branches), default=0)
-        if local == 0:
-            kind = "isolated"
-        elif len(branches) >= 2:
-            kind = "transition"
-        elif first > local:
-            kind = "singular"
-        else:
-            kind = "regular"
         out.append(
             LocalMobility(
                 theta=theta,
@@ -275,12 +239,70 @@ def local_mobilities(
                 first_order_dof=first,
                 local_dof=local,
                 branches=branches,
-                classification=kind,
+                classification=_classification(local, len(branches), first),
                 radius=radius,
                 probes=int(mine.sum()),
             )
         )
     return out
+
+
+def _onto_loop(mechanism: Mechanism, thetas: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The tolerance policy: configurations (m, n) slightly off the loop projected onto
+    it, with the loop residuals (m,) (length units) after; `InputError` for one farther
+    than `PROJECTION_LIMIT`."""
+    residuals = np.linalg.norm(closure_residual(mechanism, thetas), axis=-1)
+    off = residuals > CLOSURE_TOLERANCE * mechanism.length_scale
+    if not off.any():
+        return thetas, residuals
+    moved = project_to_loop(mechanism, thetas[off])
+    far = ~moved.closed | (moved.moved > PROJECTION_LIMIT)
+    if far.any():
+        theta, residual = thetas[off][far][0], residuals[off][far][0]
+        deg = ", ".join(f"{math.degrees(x):.6g}" for x in theta)
+        raise InputError(
+            f"theta = [{deg}] deg does not close the loop (residual {residual:.3g}, and "
+            f"the nearest closing configuration found is more than {PROJECTION_LIMIT:g} "
+            "away); local mobility is defined on configurations of the mechanism (e.g. "
+            "from loopmodes.solve)",
+            field="theta",
+        )
+    thetas = thetas.copy()
+    thetas[off] = moved.theta
+    return thetas, np.linalg.norm(closure_residual(mechanism, thetas), axis=-1)
+
+
+def _missed_directions(mechanism: Mechanism, thetas: np.ndarray, ranks: np.ndarray,
+                       points: np.ndarray, owners: np.ndarray,
+                       radius: float) -> list[np.ndarray]:  # fmt: skip
+    """Per configuration, the unit directions (j, n) of the Jacobian's kernel that the
+    tangents of the branches found from ``points`` (those of ``owners``) do not span."""
+    _, _, vt = np.linalg.svd(loop_jacobian(mechanism, thetas))
+    extra_dirs = []
+    for k, theta in enumerate(thetas):
+        kernel = vt[k, ranks[k] :]
+        mine = points[owners == k]
+        dofs = first_order_dof(mechanism, mine) if len(mine) else np.zeros(0, dtype=int)
+        found = _branches(theta, mine, dofs, radius)
+        span = np.concatenate([b.tangent for b in found]) if found else np.zeros((0, len(theta)))
+        rest = kernel - (kernel @ np.linalg.pinv(span) @ span if len(span) else 0)
+        u, weight, _ = np.linalg.svd(rest.T, full_matrices=False)
+        missing = u[:, weight > 0.3].T
+        extra_dirs.append(missing)
+    return extra_dirs
+
+
+def _classification(local: int, branches: int, first: int) -> str:
+    """``isolated`` where nothing moves (local DOF 0), ``transition`` where two or more
+    branches meet, ``singular`` where the first-order DOF exceeds the local DOF,
+    ``regular`` otherwise."""
+    if local == 0:
+        return "isolated"
+    if branches >= 2:
+        return "transition"
+    if first > local:
+        return "singular"
+    return "regular"
 
 
 def _link_points(
