@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from loopmodes.algebra.meetings import meeting
+from loopmodes.algebra.meetings import Meeting, meeting
 from loopmodes.analysis.local import local_mobility
 from loopmodes.analysis.result import SingularConfiguration, Transition
 from loopmodes.kinematics.forward import loop_residual
@@ -84,24 +84,38 @@ def singular_configurations(
             continue
         if locus.dimension < 0 or locus.real is None:
             continue
-        complete = locus.dimension == 0 and c.certified
-        if locus.dimension > 0:
-            notes.append(
-                f"mode {mode}: singular along a set of dimension {locus.dimension}; "
-                f"{locus.real.count} sample(s) of it listed"
-            )
-        skipped = 0
-        for theta in locus.points:
-            if c.singular_criterion == "twist" and _transitions_at(mechanism, theta, transitions):
-                skipped += 1  # the twist Jacobian drops rank where modes meet: a transition
-                continue
-            found.append(_examined(mechanism, theta, mode, c.dimension, transitions,
-                                   complete, len(found) + 1, locus.dimension,
-                                   c.singular_criterion))  # fmt: skip
-        if skipped:
-            notes.append(f"mode {mode}: {skipped} point(s) where the twist Jacobian drops rank "
-                         "are transitions (listed there)")  # fmt: skip
+        examined, said = _examined_locus(mechanism, c, mode, locus, transitions, len(found))
+        found += examined
+        notes += said
     return tuple(found), known, notes
+
+
+def _examined_locus(mechanism: Mechanism, component, mode: int, locus: Meeting, transitions,
+                    numbered: int) -> tuple[list[SingularConfiguration], list[str]]:  # fmt: skip
+    """The real points of one mode's singular locus, each examined by the local test
+    (numbered after the ``numbered`` found before), and the notes on them; under the twist
+    criterion, points at transitions are left to the transitions."""
+    found: list[SingularConfiguration] = []
+    notes: list[str] = []
+    complete = locus.dimension == 0 and component.certified
+    if locus.dimension > 0:
+        notes.append(
+            f"mode {mode}: singular along a set of dimension {locus.dimension}; "
+            f"{locus.real.count} sample(s) of it listed"
+        )
+    skipped = 0
+    twist = component.singular_criterion == "twist"
+    for theta in locus.points:
+        if twist and _transitions_at(mechanism, theta, transitions):
+            skipped += 1  # the twist Jacobian drops rank where modes meet: a transition
+            continue
+        found.append(_examined(mechanism, theta, mode, component.dimension, transitions,
+                               complete, numbered + len(found) + 1, locus.dimension,
+                               component.singular_criterion))  # fmt: skip
+    if skipped:
+        notes.append(f"mode {mode}: {skipped} point(s) where the twist Jacobian drops rank "
+                     "are transitions (listed there)")  # fmt: skip
+    return found, notes
 
 
 def _transitions_at(mechanism: Mechanism, theta, transitions) -> tuple[int, ...]:
