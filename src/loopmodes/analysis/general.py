@@ -490,40 +490,55 @@ def decompose(mechanism: Mechanism, ideal, engine: str, registry, deadline: Dead
             notes.append(f"engine {name} not used: {reason}")
             continue
         if name == "singular" and engine == "auto":
-            try:
-                outcome = race_exact(registry, order, mechanism, ideal, deadline, say=say)
-            except LoopCannotClose as exc:
-                raise InputError(f"the loop cannot close anywhere: {exc}",
-                                 source=mechanism.source, field="joints") from None  # fmt: skip
-            tried.update(outcome.tried)
-            notes += list(outcome.notes)
-            timings.update(outcome.timings)
-            found = outcome.found
-            if found is None:
-                continue
+            found = _raced(registry, order, mechanism, ideal, deadline, say, notes, timings, tried)
+        else:
+            fraction = _SHARES.get(name, 0.5)
+            share = deadline.share(fraction if name != order[-1] else 0.9)
+            found = _run_engine(name, candidate, mechanism, ideal, share, say, notes, timings)
+        if found is not None:
             break
-        fraction = _SHARES.get(name, 0.5)
-        share = deadline.share(fraction if name != order[-1] else 0.9)
-        say(f"components ({name})")
-        t = time.perf_counter()
-        try:
-            found = candidate.run(mechanism, ideal, share)
-        except LoopCannotClose as exc:
-            raise InputError(f"the loop cannot close anywhere: {exc}", source=mechanism.source,
-                             field="joints") from None  # fmt: skip
-        except EngineDeclined as exc:
-            notes.append(str(exc))
-            continue
-        except TimeLimitExceeded as exc:
-            notes.append(f"engine {name}: {exc}; falling back")
-            continue
-        except NUMERICAL_FAILURES as exc:
-            notes.append(numerical_failure(f"engine {name}", exc))
-            continue
-        finally:
-            timings[name] = time.perf_counter() - t
-        break
     return found
+
+
+def _cannot_close(mechanism: Mechanism, exc: LoopCannotClose) -> InputError:
+    """The error for a loop that an engine proved cannot close anywhere."""
+    return InputError(f"the loop cannot close anywhere: {exc}", source=mechanism.source,
+                      field="joints")  # fmt: skip
+
+
+def _raced(registry, order, mechanism: Mechanism, ideal, deadline: Deadline, say, notes: list,
+           timings: dict, tried: set[str]):  # fmt: skip
+    """The answer of `race_exact` (None if no raced engine answered); the engines it ran
+    are added to ``tried``."""
+    try:
+        outcome = race_exact(registry, order, mechanism, ideal, deadline, say=say)
+    except LoopCannotClose as exc:
+        raise _cannot_close(mechanism, exc) from None
+    tried.update(outcome.tried)
+    notes += list(outcome.notes)
+    timings.update(outcome.timings)
+    return outcome.found
+
+
+def _run_engine(name: str, engine, mechanism: Mechanism, ideal, share: Deadline, say,
+                notes: list, timings: dict):  # fmt: skip
+    """One engine's answer in its share of the time; None (and a note) if it declines,
+    runs out of time or fails numerically. Its time goes to ``timings``."""
+    say(f"components ({name})")
+    t = time.perf_counter()
+    try:
+        return engine.run(mechanism, ideal, share)
+    except LoopCannotClose as exc:
+        raise _cannot_close(mechanism, exc) from None
+    except EngineDeclined as exc:
+        notes.append(str(exc))
+    except TimeLimitExceeded as exc:
+        notes.append(f"engine {name}: {exc}; falling back")
+    except NUMERICAL_FAILURES as exc:
+        notes.append(numerical_failure(f"engine {name}", exc))
+    finally:
+        timings[name] = time.perf_counter() - t
+    return None
 
 
 def numerical_route(
@@ -798,42 +813,15 @@ def _rigid_points(mechanism: Mechanism, ideal, found, components, reals, numeric
     """
     if not len(numeric):
         return tuple(components), []
-    top = max(c.dimension for c in components)
-    first = first_order_dof(mechanism, numeric)
-    candidates = (first == 0) | (hits >= 2) | (first > top)
-    listed = [
-        reals[c.index].points
-        for c in components
-        if c.index in reals and (c.dimension == 0 or reals[c.index].isolated)
-    ]
-    listed = [points for points in listed if len(points)]
-    if listed:
-        candidates &= distances(mechanism, numeric, np.concatenate(listed)).min(axis=1) > 1e-6
-    if not candidates.any():
-        return tuple(components), []
-    checks = local_mobilities(mechanism, numeric[candidates], starts=16)
-    rigid = numeric[candidates][[c.local_dof == 0 for c in checks]]
+    rigid = _rigid_unlisted(mechanism, components, reals, numeric, hits)
     if not len(rigid):
         return tuple(components), []
     # the witness and numerical routes know only the whole set (the loop equations): a
     # rigid point is placed by complex probes, not by the generators vanishing there
     witness = found.engine in ("witness", "numerical")
-    point = variable_point(mechanism.kinds, rigid)
-    on_curves: dict[int, list[np.ndarray]] = {}
-    alone: list[np.ndarray] = []
-    on_curve = on_positive_dimensional(ideal.generators, ideal.ring, point) if witness else None
-    for k, (theta, x) in enumerate(zip(rigid, point, strict=True)):
-        if witness:
-            if on_curve[k]:
-                on_curves.setdefault(components[0].index, []).append(theta)
-            else:
-                alone.append(theta)
-            continue
-        on = [c for c in components if c.exact and c.dimension > 0
-              and max(float(p.normalized(x)) for p in c.numeric) < _MEMBERSHIP]  # fmt: skip
-        if on:
-            on_curves.setdefault(on[0].index, []).append(theta)
+    on_curves, alone = _rigid_by_component(mechanism, ideal, components, rigid, witness)
     search = f"numerical search ({_NUMERIC_STARTS} random starts projected onto the loop)"
+    top = max(c.dimension for c in components)
     out = []
     for index, thetas in on_curves.items():
         c = next(c for c in components if c.index == index)
@@ -850,6 +838,63 @@ def _rigid_points(mechanism: Mechanism, ideal, found, components, reals, numeric
         )
     if not alone:
         return tuple(components), out
+    extra = _off_top_point_set(mechanism, components, alone, search, reals)
+    notes.append(extra.notes[0])
+    return (*components, extra), out
+
+
+def _rigid_unlisted(mechanism: Mechanism, components, reals, numeric: np.ndarray,
+                    hits: np.ndarray) -> np.ndarray:  # fmt: skip
+    """The configurations of the numerical search (N, n) that may be rigid (first-order
+    DOF 0, above the top dimension, or reached by ``hits`` >= 2 starts), not among the
+    isolated real points already listed, and rigid by the local test (local DOF 0);
+    shape (M, n)."""
+    top = max(c.dimension for c in components)
+    first = first_order_dof(mechanism, numeric)
+    candidates = (first == 0) | (hits >= 2) | (first > top)
+    listed = [
+        reals[c.index].points
+        for c in components
+        if c.index in reals and (c.dimension == 0 or reals[c.index].isolated)
+    ]
+    listed = [points for points in listed if len(points)]
+    if listed:
+        candidates &= distances(mechanism, numeric, np.concatenate(listed)).min(axis=1) > 1e-6
+    if not candidates.any():
+        return numeric[candidates]
+    checks = local_mobilities(mechanism, numeric[candidates], starts=16)
+    return numeric[candidates][[c.local_dof == 0 for c in checks]]
+
+
+def _rigid_by_component(mechanism: Mechanism, ideal, components, rigid: np.ndarray,
+            witness: bool) -> tuple[dict[int, list[np.ndarray]], list[np.ndarray]]:  # fmt: skip
+    """The rigid configurations (M, n) by the component of positive dimension they lie on
+    (component index -> configurations) and those on none: with ``witness``, by complex
+    probes (on the top-dimensional component, else alone); else on the first exact
+    component whose generators vanish there (else dropped)."""
+    point = variable_point(mechanism.kinds, rigid)
+    on_curves: dict[int, list[np.ndarray]] = {}
+    alone: list[np.ndarray] = []
+    on_curve = on_positive_dimensional(ideal.generators, ideal.ring, point) if witness else None
+    for k, (theta, x) in enumerate(zip(rigid, point, strict=True)):
+        if witness:
+            if on_curve[k]:
+                on_curves.setdefault(components[0].index, []).append(theta)
+            else:
+                alone.append(theta)
+            continue
+        on = [c for c in components if c.exact and c.dimension > 0
+              and max(float(p.normalized(x)) for p in c.numeric) < _MEMBERSHIP]  # fmt: skip
+        if on:
+            on_curves.setdefault(on[0].index, []).append(theta)
+    return on_curves, alone
+
+
+def _off_top_point_set(mechanism: Mechanism, components, alone: list[np.ndarray], search: str,
+                       reals: dict) -> Component:  # fmt: skip
+    """The extra point set (a 0-dimensional component, not certified) of the rigid
+    configurations off the top-dimensional component; its real points are added to
+    ``reals``."""
     index = max(c.index for c in components) + 1
     base = components[0]
     extra = Component(
@@ -878,8 +923,7 @@ def _rigid_points(mechanism: Mechanism, ideal, found, components, reals, numeric
         complete=False,
         search=search,
     )
-    notes.append(extra.notes[0])
-    return (*components, extra), out
+    return extra
 
 
 def _refuse(mechanism: Mechanism, components, reals, smallest: float) -> None:
