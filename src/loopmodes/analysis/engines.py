@@ -731,85 +731,136 @@ def race_exact(
     say = say or (lambda message: None)
     backups = [n for n in ("witness", "modular") if n in order and n in registry
                and registry[n].supports(mechanism, ideal) is None]  # fmt: skip
-    stop_singular, stop_all = threading.Event(), threading.Event()
-    pool = ThreadPoolExecutor(max_workers=2, thread_name_prefix="engine")
-    running: dict = {}
-    started: dict[str, float] = {}
-    results: dict[str, Components] = {}
-    notes: list[str] = []
-    timings: dict[str, float] = {}
+    race = _ExactRace(registry, backups, mechanism, ideal, deadline, say)
+    race.run()
+    return RaceOutcome(race.best(), tuple(race.started), tuple(race.notes), race.timings)
 
-    def launch(name: str) -> None:
-        if name in started or (name != "singular" and name not in backups):
-            return
-        say(f"components ({name})")
-        if name == "singular":
-            share = race.share(SINGULAR_SHARE)
-            options = {"cancel": stop_singular, "clocks": clocks}
-        else:
-            share = race.share(BACKUP_SHARES[name])
-            options = {"cancel": stop_all} if name == "modular" else {}
-        started[name] = time.monotonic()
-        running[pool.submit(registry[name].run, mechanism, ideal, share, **options)] = name
 
-    def finish(future) -> None:
-        name = running.pop(future)
-        timings[name] = time.monotonic() - started[name]
+class _ExactRace:
+    """One run of `race_exact`: Singular and the backups (``backups``: the witness slice,
+    then the modular outline, those supported) on two threads, what they answered, their
+    notes and their times.
+
+    Attributes
+    ----------
+    started : dict of str to float
+        Engine name -> its start (`time.monotonic`), in the order started.
+    results : dict of str to Components
+        The engines that answered.
+    notes : list of str
+    timings : dict of str to float
+        Seconds per engine that finished.
+    """
+
+    def __init__(self, registry: dict[str, Engine], backups: list[str], mechanism: Mechanism,
+                 ideal: LoopIdeal, deadline: Deadline, say) -> None:  # fmt: skip
+        self.registry, self.backups = registry, backups
+        self.mechanism, self.ideal, self.say = mechanism, ideal, say
+        self.stop_singular, self.stop_all = threading.Event(), threading.Event()
+        self.pool = ThreadPoolExecutor(max_workers=2, thread_name_prefix="engine")
+        self.running: dict = {}  # future -> engine name
+        self.started: dict[str, float] = {}
+        self.results: dict[str, Components] = {}
+        self.notes: list[str] = []
+        self.timings: dict[str, float] = {}
+        self.clocks: list[ProcessClock] = []  # Singular's processes, filled by its engine
+        self.race = deadline.share(RACE_SHARE)
+
+    def run(self) -> None:
+        """Start Singular, then follow the race until Singular answers or nothing runs;
+        every engine still running is stopped at the end."""
+        self.launch("singular")
         try:
-            results[name] = future.result()
+            while self.running and "singular" not in self.results:
+                self._step()
+        finally:
+            self.stop_singular.set()
+            self.stop_all.set()
+            self.pool.shutdown(wait=False)
+
+    def launch(self, name: str) -> None:
+        """Start an engine (Singular or a backup) in its share of the race, once."""
+        if name in self.started or (name != "singular" and name not in self.backups):
+            return
+        self.say(f"components ({name})")
+        if name == "singular":
+            share = self.race.share(SINGULAR_SHARE)
+            options = {"cancel": self.stop_singular, "clocks": self.clocks}
+        else:
+            share = self.race.share(BACKUP_SHARES[name])
+            options = {"cancel": self.stop_all} if name == "modular" else {}
+        self.started[name] = time.monotonic()
+        engine = self.registry[name]
+        self.running[self.pool.submit(engine.run, self.mechanism, self.ideal, share,
+                                      **options)] = name  # fmt: skip
+
+    def finish(self, future) -> None:
+        """Record a finished engine's answer, or the note why it gave none (not for one
+        declining because it was stopped); the modular outline starts when the witness
+        slice gave no answer."""
+        name = self.running.pop(future)
+        self.timings[name] = time.monotonic() - self.started[name]
+        try:
+            self.results[name] = future.result()
         except EngineDeclined as exc:
-            if not stop_all.is_set() and not (name == "singular" and stop_singular.is_set()):
-                notes.append(str(exc))
+            stopped = self.stop_all.is_set() or (name == "singular" and self.stop_singular.is_set())
+            if not stopped:
+                self.notes.append(str(exc))
         except TimeLimitExceeded as exc:
-            notes.append(f"engine {name}: {exc}; falling back")
+            self.notes.append(f"engine {name}: {exc}; falling back")
         except NUMERICAL_FAILURES as exc:
-            notes.append(numerical_failure(f"engine {name}", exc))
-        if name == "witness" and name not in results:
-            launch("modular")
+            self.notes.append(numerical_failure(f"engine {name}", exc))
+        if name == "witness" and name not in self.results:
+            self.launch("modular")
 
-    clocks: list[ProcessClock] = []
-    race = deadline.share(RACE_SHARE)
+    def singular_seconds(self) -> float:
+        """Processor seconds Singular has used (its busiest process)."""
+        return max((c.seconds() for c in self.clocks), default=0.0)
 
-    def singular_seconds() -> float:
-        return max((c.seconds() for c in clocks), default=0.0)
+    def _step(self) -> None:
+        """Start the first backup once Singular has used `WITNESS_AFTER` processor seconds
+        (or stopped), stop Singular once a probabilistic answer is in and Singular has used
+        `EXACT_WAIT`, and wait for an engine to finish or for the next of these times."""
+        elapsed = self.singular_seconds()
+        singular_running = "singular" in self.running.values()
+        if self.backups and (elapsed >= WITNESS_AFTER or not singular_running):
+            self.launch(self.backups[0])
+        if self._waiting_for_singular(singular_running) and elapsed >= EXACT_WAIT:
+            self._stop_singular(elapsed)
+        waits = []
+        if self.backups and self.backups[0] not in self.started:
+            waits.append(WITNESS_AFTER - elapsed)
+        if self._waiting_for_singular(singular_running):
+            waits.append(EXACT_WAIT - elapsed)
+        timeout = max(0.05, min(waits)) if waits else None
+        done, _ = wait(list(self.running), timeout=timeout, return_when=FIRST_COMPLETED)
+        for future in done:
+            self.finish(future)
 
-    launch("singular")
-    try:
-        while running:
-            elapsed = singular_seconds()
-            singular_running = "singular" in running.values()
-            if "singular" in results:
-                break
-            if backups and (elapsed >= WITNESS_AFTER or not singular_running):
-                launch(backups[0])
-            probable = _complete(results.get("modular")) or "witness" in results
-            if singular_running and probable and not stop_singular.is_set():
-                if elapsed >= EXACT_WAIT:
-                    stop_singular.set()
-                    route = "witness slice" if "witness" in results else "modular outline"
-                    notes.append(
-                        f"Singular over {ideal.ring.field_text()} stopped after {elapsed:.1f} "
-                        f"s of processor time: the {route} had answered (not certified); "
-                        "engine singular gives Singular the whole time limit"
-                    )
-            waits = []
-            if backups and backups[0] not in started:
-                waits.append(WITNESS_AFTER - elapsed)
-            if singular_running and probable and not stop_singular.is_set():
-                waits.append(EXACT_WAIT - elapsed)
-            timeout = max(0.05, min(waits)) if waits else None
-            done, _ = wait(list(running), timeout=timeout, return_when=FIRST_COMPLETED)
-            for future in done:
-                finish(future)
-    finally:
-        stop_singular.set()
-        stop_all.set()
-        pool.shutdown(wait=False)
-    found = results.get("singular")
-    if found is None:
-        modular = results.get("modular")
-        found = modular if _complete(modular) else results.get("witness") or modular
-    return RaceOutcome(found, tuple(started), tuple(notes), timings)
+    def _waiting_for_singular(self, singular_running: bool) -> bool:
+        """Whether Singular still runs, not stopped, while a probabilistic route (the
+        witness slice, or the modular outline with every component lifted) has answered."""
+        probable = _complete(self.results.get("modular")) or "witness" in self.results
+        return singular_running and probable and not self.stop_singular.is_set()
+
+    def _stop_singular(self, elapsed: float) -> None:
+        """Stop Singular after ``elapsed`` processor seconds, with the note why."""
+        self.stop_singular.set()
+        route = "witness slice" if "witness" in self.results else "modular outline"
+        self.notes.append(
+            f"Singular over {self.ideal.ring.field_text()} stopped after {elapsed:.1f} "
+            f"s of processor time: the {route} had answered (not certified); "
+            "engine singular gives Singular the whole time limit"
+        )
+
+    def best(self) -> Components | None:
+        """Singular's answer, else the modular outline with every component lifted, else
+        the witness slice's, else a partial modular outline; None if none answered."""
+        found = self.results.get("singular")
+        if found is None:
+            modular = self.results.get("modular")
+            found = modular if _complete(modular) else self.results.get("witness") or modular
+        return found
 
 
 def default_engines(extra: dict[str, Engine] | None = None) -> dict[str, Engine]:
