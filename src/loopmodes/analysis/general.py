@@ -3,7 +3,7 @@
 `find_modes_general` runs the engines of `loopmodes.analysis.engines` in order until one
 answers (``engine="auto"``: msolve's rigidity check, the families' engines where they
 apply and are given, then Singular's minimal primes raced against the witness slice and
-the modular outline lifted to Q, `loopmodes.analysis.engines.race_exact`), then,
+the modular outline lifted to Q, `loopmodes.analysis.race.race_exact`), then,
 independently of the engine: real points of every component by exact
 slices (`loopmodes.algebra.realpoints`), meetings of the modes (`loopmodes.algebra.
 meetings`), and the assembly of modes, transitions, isolated configurations and
@@ -65,9 +65,9 @@ from loopmodes.analysis.engines import (
     LoopCannotClose,
     default_engines,
     numerical_failure,
-    race_exact,
 )
 from loopmodes.analysis.local import RADIUS, local_mobilities
+from loopmodes.analysis.race import race_exact
 from loopmodes.analysis.result import ModeAnalysis
 from loopmodes.analysis.separation import group_by_orbits
 from loopmodes.analysis.singularities import singular_configurations
