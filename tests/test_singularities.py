@@ -105,7 +105,7 @@ def test_singular_configurations_survive_json():
 
 
 def test_a_path_through_the_crossing_switches_branch():
-    from loopmodes.analysis.paths import compute_paths
+    from loopmodes.analysis.path_computation import compute_paths
 
     analysis, mechanism = analysed((3, 5, 4, 6))
     (path,) = compute_paths(mechanism, analysis).singular

@@ -18,7 +18,8 @@ from typing import Any
 
 from loopmodes.analysis.family import family_of
 from loopmodes.analysis.modes import find_modes
-from loopmodes.analysis.paths import Paths, compute_paths
+from loopmodes.analysis.path_computation import compute_paths
+from loopmodes.analysis.paths import Paths
 from loopmodes.analysis.result import ModeAnalysis
 from loopmodes.errors import AnalysisError
 from loopmodes.limits import Deadline
@@ -117,7 +118,7 @@ def analyze(
     binary : path-like, optional
         Singular binary.
     paths : bool, optional
-        Compute the configuration paths (`loopmodes.analysis.paths.compute_paths`);
+        Compute the configuration paths (`loopmodes.analysis.path_computation.compute_paths`);
         without them ``paths`` is empty.
     deadline : loopmodes.limits.Deadline, optional
         Budget of the mode analysis (its engines fall back within it); paths not

@@ -33,12 +33,8 @@ from pathlib import Path
 import numpy as np
 from PIL import Image, ImageDraw
 
-from loopmodes.analysis.paths import (
-    ConfigurationPath,
-    degrees_wrapped,
-    joint_symbol,
-    joint_value_text,
-)
+from loopmodes.analysis.joint_text import degrees_wrapped, joint_symbol, joint_value_text
+from loopmodes.analysis.paths import ConfigurationPath
 from loopmodes.kinematics.forward import loop_residual
 from loopmodes.limits import fork_call
 from loopmodes.tolerance import CLOSURE_TOLERANCE, closure_limit

@@ -27,7 +27,7 @@ from matplotlib.legend_handler import HandlerTuple
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
-from loopmodes.analysis.paths import SEAM, degrees_wrapped, joint_symbol, seam_copies
+from loopmodes.analysis.joint_text import SEAM, degrees_wrapped, joint_symbol, seam_copies
 from loopmodes.views.palette import branch_style, mode_hex
 
 COEFFICIENT_COLORS = ("#1b9e77", "#d95f02", "#7570b3", "#e7298a", "#66a61e")

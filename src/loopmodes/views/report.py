@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from loopmodes.analysis.paths import degrees_wrapped, joint_symbol, joint_value_text
+from loopmodes.analysis.joint_text import degrees_wrapped, joint_symbol, joint_value_text
 from loopmodes.geometry.solid import SolidExtent
 from loopmodes.views.animation import (
     AnimationJob,

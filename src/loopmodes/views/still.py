@@ -18,7 +18,7 @@ import numpy as np
 from matplotlib import font_manager
 from PIL import Image, ImageDraw, ImageFont
 
-from loopmodes.analysis.paths import joint_value_text
+from loopmodes.analysis.joint_text import joint_value_text
 from loopmodes.geometry.solid import AXIS_COLORS, joint_anchor
 from loopmodes.kinematics.forward import frames
 from loopmodes.model.mechanism import Mechanism

@@ -34,7 +34,8 @@ from string import Template
 
 import numpy as np
 
-from loopmodes.analysis.paths import ConfigurationPath, degrees_wrapped, joint_symbol, seam_copies
+from loopmodes.analysis.joint_text import degrees_wrapped, joint_symbol, seam_copies
+from loopmodes.analysis.paths import ConfigurationPath
 from loopmodes.geometry.solid import SolidExtent, SolidStyle, joint_anchor, solid_parts
 from loopmodes.tolerance import CLOSURE_TOLERANCE
 from loopmodes.views.palette import mode_hex
