@@ -63,11 +63,7 @@ def continue_curves(mechanism, x0, t0, locked, weights, deadline) -> list[tuple[
     while active.any() and not deadline.expired():
         idx = rows[active]
         drive = np.argmax(np.abs(t[idx]) * ~locked[idx], axis=1)
-        guess = x[idx] + h[idx, None] * t[idx] / weights
-        for k, b in enumerate(idx):
-            if len(traces[b]) >= 3:
-                guess[k] = _extrapolate(traces[b][-3:], arcs[b][-3:], arcs[b][-1] + h[b])
-                guess[k, locked[b]] = x0[b, locked[b]]  # held exactly, no rounding drift
+        guess = _predictions(idx, x, t, h, traces, arcs, x0, locked, weights)
         fixed = locked[idx].copy()
         fixed[np.arange(len(idx)), drive] = True
         proj = project_to_loop(mechanism, guess, fixed=fixed)
@@ -104,6 +100,19 @@ def continue_curves(mechanism, x0, t0, locked, weights, deadline) -> list[tuple[
             elif length[b] > _MAX_LENGTH:
                 active[b] = False
     return [(np.array(traces[b]), bool(closed[b])) for b in range(count)]
+
+
+def _predictions(idx, x, t, h, traces, arcs, x0, locked, weights) -> np.ndarray:
+    """The predicted next configurations of the traces ``idx``, shape (len(idx), n): a
+    step of ``h`` along the tangent ``t`` from ``x``, or, once a trace has three
+    configurations, the quadratic extrapolation of its last three at its arc length plus
+    ``h`` (its locked joints held exactly at their start values ``x0``)."""
+    guess = x[idx] + h[idx, None] * t[idx] / weights
+    for k, b in enumerate(idx):
+        if len(traces[b]) >= 3:
+            guess[k] = _extrapolate(traces[b][-3:], arcs[b][-3:], arcs[b][-1] + h[b])
+            guess[k, locked[b]] = x0[b, locked[b]]  # held exactly, no rounding drift
+    return guess
 
 
 def _extrapolate(points, arcs, at: float) -> np.ndarray:

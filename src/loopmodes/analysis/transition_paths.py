@@ -20,6 +20,8 @@ from loopmodes.tolerance import closure_limit
 APPROACH = 1.2
 """Joint-space length a transition path travels on each mode (at most), joint units."""
 
+_LINE_STEPS = int(np.ceil(APPROACH / STEP))  # steps of a straight leg, `APPROACH` long
+
 
 def transition_path(mechanism, transition, by_id, mode_paths, starts):
     """In along the first mode of the transition, rest there, out along the second."""
@@ -148,28 +150,44 @@ def _in_rest_out(mechanism, first, second, point):
 
 
 def _leg(mechanism, mode, point, mode_paths, start, weights):
-    """Configurations along a mode arriving at ``point`` (last row), about `APPROACH` long."""
+    """Configurations along a mode arriving at ``point`` (last row), about `APPROACH`
+    long; None where none reaches it."""
     if mode.dof == 1:
-        for path in (p for p in mode_paths if p.modes == (mode.id,)):
-            k, gap = nearest_configuration(path.theta, point, mechanism, weights)
-            if gap > NEAR:
-                continue
-            return _before(path, k, weights)
-        # not on a traced circuit: trace the mode from the transition itself
-        locked = locked_mask(mechanism, mode)
-        basis = tangent_basis(mechanism, point, locked, weights)
-        if basis.shape[1] != 1:
-            return None
-        ((trace, _),) = continue_curves(
-            mechanism, point[None], basis[:, :1].T, locked[None], weights, Deadline.none()
-        )
-        if len(trace) < 3:
-            return None
-        return _cut(trace[::-1], weights)
+        return _leg_along_curve(mechanism, mode, point, mode_paths, weights)
     if start is None or mode.dof < 1:
         return None
-    _, basis, locked = start
-    drive = driving_joints(tangent_basis(mechanism, start[0], locked, weights), mode.dof, locked)
+    return _leg_over_driving_joints(mechanism, mode, point, start, weights)
+
+
+def _leg_along_curve(mechanism, mode, point, mode_paths, weights):
+    """The leg along a 1-DOF mode: the stretch of its traced circuit that arrives at
+    ``point`` or, where the point lies on no traced circuit, a trace of the mode from the
+    point itself."""
+    for path in (p for p in mode_paths if p.modes == (mode.id,)):
+        k, gap = nearest_configuration(path.theta, point, mechanism, weights)
+        if gap > NEAR:
+            continue
+        return _before(path, k, weights)
+    # not on a traced circuit: trace the mode from the transition itself
+    locked = locked_mask(mechanism, mode)
+    basis = tangent_basis(mechanism, point, locked, weights)
+    if basis.shape[1] != 1:
+        return None
+    ((trace, _),) = continue_curves(
+        mechanism, point[None], basis[:, :1].T, locked[None], weights, Deadline.none()
+    )
+    if len(trace) < 3:
+        return None
+    return _cut(trace[::-1], weights)
+
+
+def _leg_over_driving_joints(mechanism, mode, point, start, weights):
+    """The leg along a mode of 2+ DOF: a straight line from ``point`` over the mode's
+    first two driving joints (at its start sample), in the first of the four diagonal
+    directions that stays on the loop for half of `APPROACH` at least; reversed, so that
+    it arrives at the point."""
+    theta, _, locked = start
+    drive = driving_joints(tangent_basis(mechanism, theta, locked, weights), mode.dof, locked)
     fixed = locked.copy()
     fixed[list(drive)] = True
     for signs in ((1, 1), (1, -1), (-1, 1), (-1, -1)):
@@ -177,20 +195,28 @@ def _leg(mechanism, mode, point, mode_paths, start, weights):
         for s, j in zip(signs, drive[:2], strict=False):
             direction[j] = s / weights[j]
         direction /= np.linalg.norm(direction * weights)
-        steps = int(np.ceil(APPROACH / STEP))
-        line = [point.copy()]
-        for k in range(1, steps + 1):
-            guess = line[-1] + STEP * direction
-            if len(line) > 1:
-                guess = line[-1] + (line[-1] - line[-2])
-            guess[fixed] = (point + k * STEP * direction)[fixed]
-            proj = project_to_loop(mechanism, guess[None], fixed=fixed)
-            if not proj.closed[0] or np.linalg.norm((proj.theta[0] - guess) * weights) > 3 * STEP:
-                break
-            line.append(np.array(proj.theta[0]))
-        if len(line) > steps // 2:
+        line = _straight_line(mechanism, point, direction, fixed, weights)
+        if len(line) > _LINE_STEPS // 2:
             return np.array(line[::-1])
     return None
+
+
+def _straight_line(mechanism, point, direction, fixed, weights) -> list[np.ndarray]:
+    """Configurations from ``point`` in steps of `STEP` along ``direction`` (a unit vector
+    in weighted coordinates), up to `APPROACH` long: the fixed joints set on the line, the
+    others projected onto the loop (secant predictor); stops before the first step that
+    does not close or jumps. Starts with ``point``."""
+    line = [point.copy()]
+    for k in range(1, _LINE_STEPS + 1):
+        guess = line[-1] + STEP * direction
+        if len(line) > 1:
+            guess = line[-1] + (line[-1] - line[-2])
+        guess[fixed] = (point + k * STEP * direction)[fixed]
+        proj = project_to_loop(mechanism, guess[None], fixed=fixed)
+        if not proj.closed[0] or np.linalg.norm((proj.theta[0] - guess) * weights) > 3 * STEP:
+            break
+        line.append(np.array(proj.theta[0]))
+    return line
 
 
 def _before(path: ConfigurationPath, k: int, weights) -> np.ndarray:
