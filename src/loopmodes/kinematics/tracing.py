@@ -141,30 +141,44 @@ def follow(
             return np.array(points), "points"
         if deadline.expired():
             return np.array(points), "time"
-        y, _, ok = correct(equations, x + h * t, t)
-        distance = float(np.linalg.norm(y - x))
-        if ok and distance <= 2 * h:
-            _, jac = equations(y[None, :])
-            t_new = tangent(jac)[0]
-            if t_new @ t < 0:
-                t_new = -t_new
-            if math.acos(min(1.0, float(t_new @ t))) <= _TURN or h <= 4 * MIN_STEP:
-                travelled += distance
-                x, t = y, t_new
-                points.append(x.copy())
-                if travelled > 4 * step and _closes(x, start, revolute, h):
-                    gap = start - x
-                    gap[revolute] = np.angle(np.exp(1j * gap[revolute]))
-                    points.append(x + gap)  # the start again, continuing the unwrapped path
-                    return np.array(points), "closed"
-                if np.any(np.abs(x[~revolute]) > bound):
-                    return np.array(points), "bound"
-                if distance > 0.8 * h:
-                    h = min(step, 1.5 * h)
-                continue
-        h /= 2
-        if h < MIN_STEP:
-            return np.array(points), "singular point"
+        moved = _step(equations, x, t, h)
+        if moved is None:
+            h /= 2
+            if h < MIN_STEP:
+                return np.array(points), "singular point"
+            continue
+        x, t, distance = moved
+        travelled += distance
+        points.append(x.copy())
+        if travelled > 4 * step and _closes(x, start, revolute, h):
+            gap = start - x
+            gap[revolute] = np.angle(np.exp(1j * gap[revolute]))
+            points.append(x + gap)  # the start again, continuing the unwrapped path
+            return np.array(points), "closed"
+        if np.any(np.abs(x[~revolute]) > bound):
+            return np.array(points), "bound"
+        if distance > 0.8 * h:
+            h = min(step, 1.5 * h)
+
+
+def _step(
+    equations: Equations, x: np.ndarray, t: np.ndarray, h: float
+) -> tuple[np.ndarray, np.ndarray, float] | None:
+    """One predictor-corrector step of length ``h`` from ``x`` along the unit tangent
+    ``t``: the corrected point, its unit tangent (oriented like ``t``) and the distance
+    moved; None when the corrector fails, jumps farther than ``2 h``, or the direction
+    turns by more than `_TURN` (unless the step is already within four `MIN_STEP`)."""
+    y, _, ok = correct(equations, x + h * t, t)
+    distance = float(np.linalg.norm(y - x))
+    if not (ok and distance <= 2 * h):
+        return None
+    _, jac = equations(y[None, :])
+    t_new = tangent(jac)[0]
+    if t_new @ t < 0:
+        t_new = -t_new
+    if not (math.acos(min(1.0, float(t_new @ t))) <= _TURN or h <= 4 * MIN_STEP):
+        return None
+    return y, t_new, distance
 
 
 def _closes(x: np.ndarray, start: np.ndarray, revolute: np.ndarray, h: float) -> bool:
