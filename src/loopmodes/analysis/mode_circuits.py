@@ -75,6 +75,8 @@ def trace_modes(mechanism, curves, starts, deadline) -> dict[int, list[Configura
 
 
 def _two_ways(mechanism, theta, mask, weights) -> np.ndarray:
+    """The unit tangent of a 1-DOF mode at ``theta`` and its opposite, shape (2, n)
+    (zero where the mode has no tangent direction there)."""
     basis = tangent_basis(mechanism, theta, mask, weights)
     tangent = basis[:, 0] if basis.shape[1] else np.zeros(len(theta))
     return np.array([tangent, -tangent])

@@ -20,7 +20,7 @@ from loopmodes.tolerance import closure_limit
 
 
 def start_sample(mechanism: Mechanism, mode):
-    """(configuration, tangent basis of the unlocked joints, unlocked mask) at the best
+    """(configuration, tangent basis of the unlocked joints, locked mask) at the best
     sample of a mode: regular, with as many tangent directions as DOF, then the most open
     (its moving revolute joints farthest from 0 and 180 deg, so that the picture of the mode
     does not show links folded onto each other); None without one."""
@@ -45,6 +45,7 @@ def start_sample(mechanism: Mechanism, mode):
 
 
 def locked_mask(mechanism: Mechanism, mode) -> np.ndarray:
+    """Which joints the mode locks, shape (n,) of bool."""
     names = mechanism.variable_names
     return np.array([name in mode.locked for name in names])
 

@@ -35,6 +35,8 @@ def nearest_configuration(
 
 
 def joint_distance(delta: np.ndarray, mechanism, weights) -> np.ndarray:
+    """Joint-space length of differences of configurations ``delta`` (shape (..., n)),
+    whole turns of revolute joints ignored; shape (...)."""
     delta = np.array(delta, dtype=float)
     revolute = mechanism.dh.revolute
     delta[..., revolute] = wrap_angle(delta[..., revolute])
