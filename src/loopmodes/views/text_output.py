@@ -238,77 +238,115 @@ def modes_text(analysis: Analysis) -> list[str]:
         return lines
     m: ModeAnalysis = analysis.modes
     mech = analysis.mechanism
+    lines += _modes_heading(m)
+    lines += _isolated_text(m, mech)
+    if not m.modes:
+        return lines + _no_modes_text(m)
+    lines += _modes_table_text(m)
+    lines += _mode_ranges_text(m)
+    lines += _samples_text(m, mech)
+    lines += _transitions_text(m, mech)
+    lines += singular_text(m, mech)
+    lines += _complex_text(m)
+    lines += certificate_text(m)
+    lines += _paper_text(analysis)
+    return lines
+
+
+def _modes_heading(m: ModeAnalysis) -> list[str]:
+    """How many modes, which route found them and how exact it is, with the engines'
+    notes and what is known and not known."""
     exactness = "exact" if m.certified else "NOT CERTIFIED (modular, witness or numerical outline)"
     if m.route != "exact":
         exactness += ", on rational approximations of some values"
     if m.engine == "none":
-        lines.append(
+        lines = [
             "Motion modes: NOT KNOWN (no engine answered within the time limit: each "
             "declined, ran out of time or failed numerically, as the notes say; what is "
             "known is listed below)"
-        )
+        ]
     else:
         what = f"{len(m.modes)} (components with real points; " if m.modes else "none ("
-        lines.append(f"Motion modes: {what}{m.engine} route, {exactness} over {m.field})")
+        lines = [f"Motion modes: {what}{m.engine} route, {exactness} over {m.field})"]
     for note in m.engine_notes:
         lines += textwrap.wrap(note, 92, initial_indent="  ", subsequent_indent="    ")
     for note in m.outline:
         lines += textwrap.wrap(
             f"known / not known: {note}", 92, initial_indent="  ", subsequent_indent="    "
         )
-    if m.isolated:
-        count = f" of {m.complex_count} complex" if m.complex_count is not None else ""
-        lines.append("")
-        kinds = {isolated_kind(c) for c in m.isolated}
-        each = ""
-        if len(kinds) == 1:
-            each = f"{', each' if len(m.isolated) > 1 else ':'} {next(iter(kinds))}"
-        lines += textwrap.wrap(
-            f"Isolated configurations ({len(m.isolated)}{count}): real configurations that "
-            f"cannot move{each}",
-            92,
-            subsequent_indent="    ",
+    return lines
+
+
+def _isolated_text(m: ModeAnalysis, mech: Mechanism) -> list[str]:
+    """The isolated configurations (real configurations that cannot move), what each is
+    said once when they are all alike."""
+    if not m.isolated:
+        return []
+    count = f" of {m.complex_count} complex" if m.complex_count is not None else ""
+    kinds = {isolated_kind(c) for c in m.isolated}
+    each = ""
+    if len(kinds) == 1:
+        each = f"{', each' if len(m.isolated) > 1 else ':'} {next(iter(kinds))}"
+    lines = [""]
+    lines += textwrap.wrap(
+        f"Isolated configurations ({len(m.isolated)}{count}): real configurations that "
+        f"cannot move{each}",
+        92,
+        subsequent_indent="    ",
+    )
+    for c in m.isolated:
+        kind = "" if each else f"; {isolated_kind(c)}"
+        lines.append(
+            f"  {c.id:4d}  {_values_prefix(mech)} {configuration_text(mech, c.theta)}  "
+            f"residual {c.residual:.1e}  local DOF {c.local_dof}, first-order "
+            f"{c.first_order_dof}{kind}"
         )
-        for c in m.isolated:
-            kind = "" if each else f"; {isolated_kind(c)}"
-            lines.append(
-                f"  {c.id:4d}  {_values_prefix(mech)} {configuration_text(mech, c.theta)}  "
-                f"residual {c.residual:.1e}  local DOF {c.local_dof}, first-order "
-                f"{c.first_order_dof}{kind}"
-            )
-    if not m.modes:
-        lines.append("")
-        if m.engine == "none":
-            lines.append(
-                "Modes not known: no engine decomposed the configuration set in time "
-                "(a larger --timeout may let one finish)."
-            )
-        elif m.certified:
-            lines.append("No motion mode: no component with real points moves.")
-        else:
-            lines.append(
-                "No motion mode found (not certified: components known only modulo a prime "
-                "were not searched for real points)."
-            )
-        if m.engine != "none":
-            lines += certificate_text(m)
-        return lines
-    lines.append("")
-    lines.append("  mode  DOF  1st-order  equations")
+    return lines
+
+
+def _no_modes_text(m: ModeAnalysis) -> list[str]:
+    """Why there is no motion mode (none moves, none was found, or none is known), and
+    the certificate when an engine answered."""
+    lines = [""]
+    if m.engine == "none":
+        lines.append(
+            "Modes not known: no engine decomposed the configuration set in time "
+            "(a larger --timeout may let one finish)."
+        )
+    elif m.certified:
+        lines.append("No motion mode: no component with real points moves.")
+    else:
+        lines.append(
+            "No motion mode found (not certified: components known only modulo a prime "
+            "were not searched for real points)."
+        )
+    if m.engine != "none":
+        lines += certificate_text(m)
+    return lines
+
+
+def _modes_table_text(m: ModeAnalysis) -> list[str]:
+    """One row per mode: its DOF, first-order DOF and equations (wrapped), and whether
+    it is singular all along."""
+    lines = ["", "  mode  DOF  1st-order  equations"]
     for mode in m.modes:
-        flag = "  singular" if mode.singular else ""
         text = equations_text(mode.equations)
         wrapped = textwrap.wrap(text, 70) or [""]
         lines.append(f"  {mode.id:4d}  {mode.dof:3d}  {mode.first_order_dof:9d}  {wrapped[0]}")
         for extra in wrapped[1:]:
             lines.append(" " * 26 + extra)
-        if flag:
+        if mode.singular:
             lines.append(
                 " " * 26 + f"SINGULAR: first-order DOF {mode.first_order_dof} > DOF {mode.dof} "
                 "all along it"
             )
-    lines.append("")
-    lines.append("  Locked and free joints, real ranges (deg; prismatic joints in length units):")
+    return lines
+
+
+def _mode_ranges_text(m: ModeAnalysis) -> list[str]:
+    """Each mode's locked joints, the real ranges of its free joints, its cranks and
+    limit positions, and its real circuits."""
+    lines = ["", "  Locked and free joints, real ranges (deg; prismatic joints in length units):"]
     for mode in m.modes:
         locked = ", ".join(f"{k} = {v}" for k, v in mode.locked_exact.items()) or "none"
         ranges = "; ".join(
@@ -318,12 +356,17 @@ def modes_text(analysis: Analysis) -> list[str]:
         lines.append(f"        free: {ranges}")
         lines += _turning_text(m, mode.id)
         lines += _circuits_text(mode)
-    lines.append("")
-    lines.append(
+    return lines
+
+
+def _samples_text(m: ModeAnalysis, mech: Mechanism) -> list[str]:
+    """The sample configurations of every mode, each with its residual and local test."""
+    lines = [
+        "",
         f"  Sample configurations, {values_label(mech)}; each closes the loop (residual <= "
         f"{m.tolerance:g} x "
-        f"{m.length_scale:g}), local DOF by the higher-order test (radius {m.local_radius:g} rad):"
-    )
+        f"{m.length_scale:g}), local DOF by the higher-order test (radius {m.local_radius:g} rad):",
+    ]
     for mode in m.modes:
         for s in mode.samples:
             lines.append(
@@ -332,54 +375,67 @@ def modes_text(analysis: Analysis) -> list[str]:
                 f"{s.residual:.1e}  local DOF "
                 f"{s.local_dof}, first-order {s.first_order_dof}, {s.classification}"
             )
-    lines.append("")
-    if m.transitions:
-        lines.append(f"Transitions ({len(m.transitions)}): configurations where modes meet")
-        lines.append(f"     #  modes     {values_label(mech):<44}  residual")
-        for t in m.transitions:
-            modes = ", ".join(str(x) for x in t.modes)
-            lines.append(
-                f"  {t.id:4d}  {modes:<8}  {configuration_text(mech, t.theta)}  {t.residual:.1e}"
-            )
-    else:
-        lines.append("Transitions: none (no two modes meet)")
-    lines.append("")
-    lines += singular_text(m, mech)
-    if m.complex_components:
-        lines.append("Components without real points:")
-        for c in m.complex_components:
-            eq = equations_text(c.equations)
-            lines.append(f"  component {c.component} (dimension {c.dimension}, {c.kind}): {eq}")
-            lines.append(f"      {c.reason}")
-    else:
-        lines.append("Components without real points: none")
-    lines += certificate_text(m)
+    return lines
+
+
+def _transitions_text(m: ModeAnalysis, mech: Mechanism) -> list[str]:
+    """The transitions (configurations where modes meet), between blank lines."""
+    if not m.transitions:
+        return ["", "Transitions: none (no two modes meet)", ""]
+    lines = [
+        "",
+        f"Transitions ({len(m.transitions)}): configurations where modes meet",
+        f"     #  modes     {values_label(mech):<44}  residual",
+    ]
+    for t in m.transitions:
+        modes = ", ".join(str(x) for x in t.modes)
+        lines.append(
+            f"  {t.id:4d}  {modes:<8}  {configuration_text(mech, t.theta)}  {t.residual:.1e}"
+        )
+    return [*lines, ""]
+
+
+def _complex_text(m: ModeAnalysis) -> list[str]:
+    """The components without real points, each with its equations and why it has none."""
+    if not m.complex_components:
+        return ["Components without real points: none"]
+    lines = ["Components without real points:"]
+    for c in m.complex_components:
+        eq = equations_text(c.equations)
+        lines.append(f"  component {c.component} (dimension {c.dimension}, {c.kind}): {eq}")
+        lines.append(f"      {c.reason}")
+    return lines
+
+
+def _paper_text(analysis: Analysis) -> list[str]:
+    """The paper's claims (Ruggiu & Kong 2018) beside what loopmodes finds, for the
+    paper's own architectures."""
     paper = analysis.method.paper if analysis.method is not None else ()
-    if paper:
-        lines.append("")
-        lines.append("Compared with the paper (Ruggiu & Kong 2018):")
-        for claim in paper:
-            state = "agrees" if claim.agrees else "DIFFERS"
+    if not paper:
+        return []
+    lines = ["", "Compared with the paper (Ruggiu & Kong 2018):"]
+    for claim in paper:
+        state = "agrees" if claim.agrees else "DIFFERS"
+        lines += textwrap.wrap(
+            f"[{state}] paper: {claim.claim}",
+            92,
+            initial_indent="  ",
+            subsequent_indent="      ",
+        )
+        lines += textwrap.wrap(
+            f"loopmodes: {claim.finding}",
+            92,
+            initial_indent="      ",
+            subsequent_indent="      ",
+        )
+        if claim.evidence:
+            ev = claim.evidence
             lines += textwrap.wrap(
-                f"[{state}] paper: {claim.claim}",
-                92,
-                initial_indent="  ",
-                subsequent_indent="      ",
-            )
-            lines += textwrap.wrap(
-                f"loopmodes: {claim.finding}",
+                f"check: theta = {deg(ev['theta'])} deg: {ev['check']}",
                 92,
                 initial_indent="      ",
-                subsequent_indent="      ",
+                subsequent_indent="        ",
             )
-            if claim.evidence:
-                ev = claim.evidence
-                lines += textwrap.wrap(
-                    f"check: theta = {deg(ev['theta'])} deg: {ev['check']}",
-                    92,
-                    initial_indent="      ",
-                    subsequent_indent="        ",
-                )
     return lines
 
 
