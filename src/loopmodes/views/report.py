@@ -41,10 +41,11 @@ from loopmodes.views.animation import (
     ModePlot,
     write_animations,
 )
+from loopmodes.views.certificate import certificate_entries, certificate_verdict
 from loopmodes.views.plot import write_figures
 from loopmodes.views.raster import RasterScene
 from loopmodes.views.still import StillStyle, save_still, still
-from loopmodes.views.text_output import certificate_entries, certificate_verdict, isolated_kind
+from loopmodes.views.text_output import isolated_kind
 from loopmodes.views.viewer import write_viewer
 
 ANIMATION_FRAMES = 36
