@@ -23,9 +23,6 @@ Nothing here computes a configuration: every one shown comes from the analysis's
 
 from __future__ import annotations
 
-import base64
-import html
-import re
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -42,6 +39,7 @@ from loopmodes.views.animation import (
     write_animations,
 )
 from loopmodes.views.certificate import certificate_entries, certificate_verdict
+from loopmodes.views.document import Document
 from loopmodes.views.plot import write_figures
 from loopmodes.views.raster import RasterScene
 from loopmodes.views.still import StillStyle, save_still, still
@@ -245,7 +243,7 @@ def write_report(
     figures, pictures, viewer = done["figures"], done["pictures"], done["viewer"]
     isolated_pictures = done["isolated"]
     say("report")
-    doc = _Document(folder)
+    doc = Document(folder)
     _contents(doc, analysis, figures, pictures, movies, viewer, animation_frames)
     _isolated_gallery(doc, analysis, isolated_pictures)
     md_path = _write(folder / "report.md", doc.markdown())
@@ -368,35 +366,14 @@ def _contents(doc, analysis, figures, pictures, movies, viewer, frames) -> None:
 
 
 def _modes_section(doc, analysis) -> None:
+    """The motion modes: what was found and how, the modes table, the transitions, the
+    components without real points and the isolated configurations."""
     doc.heading(2, "Motion modes")
     modes = analysis.modes
-    names = analysis.mechanism.variable_names
     if modes is None:
         doc.paragraph(f"Motion modes not computed: {analysis.modes_error or 'not asked for'}.")
         return
-    if modes.engine == "none":
-        doc.paragraph(
-            "Motion modes **NOT KNOWN**: no engine answered within the time limit (each "
-            "declined, ran out of time or failed numerically, as the notes say); what is "
-            "known is listed below."
-        )
-    elif modes.modes:
-        count = len(modes.modes)
-        dofs = ", ".join(str(m.dof) for m in modes.modes)
-        doc.paragraph(
-            f"{count} motion mode{'s' if count > 1 else ''} (DOF {dofs}): the irreducible "
-            f"components of the configuration set that have real points ({_route(modes)}). "
-            "Singular: the first-order DOF exceeds the DOF all along the mode. Driven by: the "
-            "joints stepped in the animation and the viewer (the others follow by projection "
-            "onto the loop, locked joints held)."
-        )
-    elif modes.certified:
-        doc.paragraph(f"No motion mode: no component with real points moves ({_route(modes)}).")
-    else:
-        doc.paragraph(
-            f"No motion mode found ({_route(modes)}: components known only modulo a prime "
-            "were not searched for real points)."
-        )
+    doc.paragraph(_modes_summary(modes))
     for note in modes.engine_notes:
         doc.paragraph(note)
     if modes.outline:
@@ -404,21 +381,53 @@ def _modes_section(doc, analysis) -> None:
         doc.bullets(list(modes.outline))
     if modes.modes:
         _modes_table(doc, analysis)
-        if modes.transitions:
-            rows = [["transition", "modes", "configuration", "residual"]]
-            for t in modes.transitions:
-                where = ", ".join(
-                    joint_value_text(n, v) for n, v in zip(names, t.theta, strict=True)
-                )
-                rows.append([str(t.id), ", ".join(map(str, t.modes)), where, f"{t.residual:.1e}"])
-            doc.table(rows)
-        else:
-            doc.paragraph("No transitions: no two modes meet.")
+        _transitions_table(doc, analysis)
     if modes.complex_components:
         doc.paragraph(f"{len(modes.complex_components)} component(s) without real points.")
     _isolated_section(doc, analysis)
     for note in analysis.paths.notes:
         doc.paragraph(f"Not animated: {note}.")
+
+
+def _modes_summary(modes) -> str:
+    """The paragraph opening the modes section: how many modes (or why none is known)
+    and which route found them."""
+    if modes.engine == "none":
+        return (
+            "Motion modes **NOT KNOWN**: no engine answered within the time limit (each "
+            "declined, ran out of time or failed numerically, as the notes say); what is "
+            "known is listed below."
+        )
+    if modes.modes:
+        count = len(modes.modes)
+        dofs = ", ".join(str(m.dof) for m in modes.modes)
+        return (
+            f"{count} motion mode{'s' if count > 1 else ''} (DOF {dofs}): the irreducible "
+            f"components of the configuration set that have real points ({_route(modes)}). "
+            "Singular: the first-order DOF exceeds the DOF all along the mode. Driven by: the "
+            "joints stepped in the animation and the viewer (the others follow by projection "
+            "onto the loop, locked joints held)."
+        )
+    if modes.certified:
+        return f"No motion mode: no component with real points moves ({_route(modes)})."
+    return (
+        f"No motion mode found ({_route(modes)}: components known only modulo a prime "
+        "were not searched for real points)."
+    )
+
+
+def _transitions_table(doc, analysis) -> None:
+    """The transitions (configurations where modes meet), or that there is none."""
+    modes = analysis.modes
+    if not modes.transitions:
+        doc.paragraph("No transitions: no two modes meet.")
+        return
+    names = analysis.mechanism.variable_names
+    rows = [["transition", "modes", "configuration", "residual"]]
+    for t in modes.transitions:
+        where = ", ".join(joint_value_text(n, v) for n, v in zip(names, t.theta, strict=True))
+        rows.append([str(t.id), ", ".join(map(str, t.modes)), where, f"{t.residual:.1e}"])
+    doc.table(rows)
 
 
 def _route(modes) -> str:
@@ -689,135 +698,6 @@ def _movie(doc, path, result) -> None:
 
 def _png(paths) -> Path:
     return next(p for p in paths if p.suffix == ".png")
-
-
-# ----- a tiny two-format document ---------------------------------------------------------
-class _Document:
-    """Blocks rendered both as Markdown (relative links) and HTML (images inlined)."""
-
-    def __init__(self, folder: Path):
-        self.folder = folder
-        self.blocks: list[tuple[str, tuple]] = []
-
-    def heading(self, level: int, text: str) -> None:
-        self.blocks.append(("heading", (level, text)))
-
-    def paragraph(self, text: str) -> None:
-        self.blocks.append(("paragraph", (text,)))
-
-    def notice(self, text: str) -> None:
-        self.blocks.append(("notice", (text,)))
-
-    def link(self, text: str, target: str) -> None:
-        self.blocks.append(("link", (text, target)))
-
-    def table(self, rows: list[list[str]]) -> None:
-        self.blocks.append(("table", (rows,)))
-
-    def bullets(self, items: list[str]) -> None:
-        self.blocks.append(("bullets", (items,)))
-
-    def image(self, path: Path, caption: str) -> None:
-        self.blocks.append(("image", (path, caption)))
-
-    def preformatted(self, text: str) -> None:
-        self.blocks.append(("pre", (text,)))
-
-    def markdown(self) -> str:
-        out = []
-        for kind, args in self.blocks:
-            if kind == "heading":
-                out.append("#" * args[0] + " " + args[1])
-            elif kind == "paragraph":
-                out.append(args[0])
-            elif kind == "notice":
-                out.append(f"> **{args[0]}**")
-            elif kind == "link":
-                out.append(f"[{args[0]}]({args[1]})")
-            elif kind == "table":
-                rows = [[c.replace("|", "\\|") for c in r] for r in args[0]]
-                out.append("| " + " | ".join(rows[0]) + " |")
-                out[-1] += "\n|" + "---|" * len(rows[0])
-                for r in rows[1:]:
-                    out[-1] += "\n| " + " | ".join(r) + " |"
-            elif kind == "bullets":
-                out.append("\n".join(f"- {item}" for item in args[0]))
-            elif kind == "image":
-                rel = args[0].relative_to(self.folder).as_posix()
-                out.append(f"![{args[1]}]({rel})\n\n*{args[1]}*")
-            elif kind == "pre":
-                out.append("```\n" + args[0] + "\n```")
-        return "\n\n".join(out) + "\n"
-
-    def html(self, title: str) -> str:
-        e = html.escape
-        body = []
-        for kind, args in self.blocks:
-            if kind == "heading":
-                body.append(f"<h{args[0]}>{e(args[1])}</h{args[0]}>")
-            elif kind == "paragraph":
-                body.append(f"<p>{_code(e(args[0]))}</p>")
-            elif kind == "notice":
-                body.append(f'<p class="notice">{e(args[0])}</p>')
-            elif kind == "link":
-                body.append(f'<p class="viewer"><a href="{e(args[1])}">{e(args[0])}</a></p>')
-            elif kind == "table":
-                head = "".join(f"<th>{e(c)}</th>" for c in args[0][0])
-                rows = "".join(
-                    "<tr>" + "".join(f"<td>{_bold(e(c))}</td>" for c in r) + "</tr>"
-                    for r in args[0][1:]
-                )
-                body.append(f"<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
-            elif kind == "bullets":
-                body.append("<ul>" + "".join(f"<li>{e(i)}</li>" for i in args[0]) + "</ul>")
-            elif kind == "image":
-                body.append(
-                    f'<figure><img src="{_data_uri(args[0])}" alt="{e(args[1])}">'
-                    f"<figcaption>{e(args[1])}</figcaption></figure>"
-                )
-            elif kind == "pre":
-                body.append(f"<pre>{e(args[0])}</pre>")
-        return (
-            '<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
-            '<meta name="viewport" content="width=device-width, initial-scale=1">\n'
-            f'<link rel="icon" href="data:,">\n<title>{e(title)}</title>\n'
-            f"<style>{_CSS}</style>\n</head>\n<body>\n<main>\n"
-            + "\n".join(body)
-            + "\n</main>\n</body>\n</html>\n"
-        )
-
-
-_CSS = """
-body { margin: 0; background: #f6f6f4; color: #222;
-  font: 15px/1.5 "DejaVu Sans", "Segoe UI", Helvetica, Arial, sans-serif; }
-main { max-width: 980px; margin: 0 auto; padding: 18px 24px 60px; background: #fff; }
-h1 { font-size: 24px; } h2 { font-size: 19px; margin-top: 34px; border-bottom: 1px solid #ddd; }
-h3 { font-size: 16px; margin-top: 22px; }
-table { border-collapse: collapse; margin: 10px 0; font-size: 13.5px; }
-th, td { border: 1px solid #d6d6d6; padding: 3px 8px; text-align: left; }
-th { background: #f0f0ee; }
-figure { margin: 14px 0; } figure img { max-width: min(100%, 760px); border: 1px solid #e4e4e4; }
-figcaption { color: #555; font-size: 13px; }
-.notice { border-left: 5px solid #c0392b; background: #fbeeee; color: #7a1d14; padding: 6px 10px; }
-.viewer a { font-weight: bold; }
-code { background: #f2f2f2; padding: 0 3px; }
-pre { background: #f6f6f6; padding: 8px; overflow-x: auto; font-size: 12.5px; }
-"""
-
-
-def _code(escaped: str) -> str:
-    parts = escaped.split("`")
-    return "".join(f"<code>{p}</code>" if k % 2 else _bold(p) for k, p in enumerate(parts))
-
-
-def _bold(escaped: str) -> str:
-    """Markdown's ``**text**`` as <strong> (the HTML shows what the Markdown means)."""
-    return re.sub(r"\*\*(.+?)\*\*", r"<strong>\1</strong>", escaped)
-
-
-def _data_uri(path: Path) -> str:
-    kind = {".png": "image/png", ".gif": "image/gif", ".svg": "image/svg+xml"}[path.suffix]
-    return f"data:{kind};base64," + base64.b64encode(path.read_bytes()).decode("ascii")
 
 
 def _write(path: Path, text: str) -> Path:
