@@ -530,7 +530,6 @@ class ModeAnalysis:
 
     def report_markdown(self) -> str:
         """Markdown section of the modes and transitions (read by `loopmodes.views.report`)."""
-        exactness = "exact" if self.certified else "not certified"
         if self.engine == "none":
             return "\n".join(
                 [
@@ -541,6 +540,19 @@ class ModeAnalysis:
                     "",
                 ]
             )
+        lines = [*self._modes_markdown(), ""]
+        lines += self._transitions_markdown()
+        lines += self._singular_markdown()
+        lines += self._isolated_markdown()
+        if self.complex_components:
+            lines += ["", f"{len(self.complex_components)} component(s) without real points."]
+        if self.outline:
+            lines += ["", *self.outline]
+        return "\n".join(lines)
+
+    def _modes_markdown(self) -> list[str]:
+        """How many modes and which route found them, then the modes table."""
+        exactness = "exact" if self.certified else "not certified"
         lines = [
             f"{len(self.modes)} motion modes (components with real points; {self.engine} "
             f"route, {exactness} over {self.field}"
@@ -556,38 +568,47 @@ class ModeAnalysis:
                 f"| {m.id} | {m.dof} | {'yes' if m.singular else 'no'} | {equations} | "
                 f"{', '.join(m.free)} |"
             )
-        lines.append("")
-        if self.transitions:
-            lines += ["| transition | modes | joint values (deg; lengths for d) |", "|---|---|---|"]
-            for t in self.transitions:
-                deg = self._values_text(t.theta)
-                lines.append(f"| {t.id} | {', '.join(map(str, t.modes))} | {deg} |")
-        else:
-            lines.append("No transitions: no two modes meet.")
-        if self.singular:
-            lines += ["", "| singular configuration | mode | kind | branches | joint values "
-                      "(deg) |", "|---|---|---|---|---|"]  # fmt: skip
-            for c in self.singular:
-                branches = "-" if c.branches is None else str(c.branches)
-                lines.append(f"| {c.id} | {c.mode} | {c.kind} | {branches} | "
-                             f"{self._values_text(c.theta)} |")  # fmt: skip
-        elif self.singular_known:
-            lines += ["", "No singular configurations inside the modes: every mode is smooth."]
-        if self.isolated:
-            lines += ["", f"{len(self.isolated)} isolated configuration(s) (rigid assemblies):"]
-            for iso in self.isolated:
-                deg = self._values_text(iso.theta)
-                on = (
-                    f"; an isolated real point of a {iso.dimension}-dimensional complex component"
-                    if iso.dimension
-                    else ""
-                )
-                lines.append(f"- {iso.id}: {deg} deg (local DOF {iso.local_dof}{on})")
-        if self.complex_components:
-            lines += ["", f"{len(self.complex_components)} component(s) without real points."]
-        if self.outline:
-            lines += ["", *self.outline]
-        return "\n".join(lines)
+        return lines
+
+    def _transitions_markdown(self) -> list[str]:
+        """The transitions table, or that no two modes meet."""
+        if not self.transitions:
+            return ["No transitions: no two modes meet."]
+        lines = ["| transition | modes | joint values (deg; lengths for d) |", "|---|---|---|"]
+        for t in self.transitions:
+            deg = self._values_text(t.theta)
+            lines.append(f"| {t.id} | {', '.join(map(str, t.modes))} | {deg} |")
+        return lines
+
+    def _singular_markdown(self) -> list[str]:
+        """The singular configurations inside the modes, after a blank line (nothing when
+        they are not known)."""
+        if not self.singular:
+            if self.singular_known:
+                return ["", "No singular configurations inside the modes: every mode is smooth."]
+            return []
+        lines = ["", "| singular configuration | mode | kind | branches | joint values "
+                 "(deg) |", "|---|---|---|---|---|"]  # fmt: skip
+        for c in self.singular:
+            branches = "-" if c.branches is None else str(c.branches)
+            lines.append(f"| {c.id} | {c.mode} | {c.kind} | {branches} | "
+                         f"{self._values_text(c.theta)} |")  # fmt: skip
+        return lines
+
+    def _isolated_markdown(self) -> list[str]:
+        """The isolated configurations as a list, after a blank line."""
+        if not self.isolated:
+            return []
+        lines = ["", f"{len(self.isolated)} isolated configuration(s) (rigid assemblies):"]
+        for iso in self.isolated:
+            deg = self._values_text(iso.theta)
+            on = (
+                f"; an isolated real point of a {iso.dimension}-dimensional complex component"
+                if iso.dimension
+                else ""
+            )
+            lines.append(f"- {iso.id}: {deg} deg (local DOF {iso.local_dof}{on})")
+        return lines
 
     def __repr__(self) -> str:
         dofs = ", ".join(str(m.dof) for m in self.modes)
