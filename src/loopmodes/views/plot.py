@@ -211,49 +211,11 @@ def modes_figure(analysis) -> Figure:
     grids = {grid.mode: grid for grid in analysis.paths.grids}
     order = sorted({p.modes[0] for p in analysis.paths.modes} | set(grids))
     seen: dict[int, set[str]] = {m: set() for m in order}  # "area", "line", "disc"
-    stacked = set()
+    stacked: set[str] = set()
     for row, ax in enumerate(axes, start=1):
-        ax.grid(True, color="0.88", lw=0.6)
-        if revolute[0]:
-            ax.set_xlim(-190, 190)  # a margin: lines and marks at +-180 lie inside
-            ax.set_xticks(np.arange(-180, 181, 45))
-        if revolute[row]:
-            ax.set_ylim(-200, 200)  # room for the widest line at +-180
-            ax.set_yticks(np.arange(-180, 181, 90))
-        unit = " (deg)" if revolute[row] else ""
-        ax.set_ylabel(f"{joint_symbol(names[row])}{unit}")
-        lines, points = {}, {}
-        for m in order:
-            if m in grids:
-                areas, pieces = _region_parts(grids[m], 0, row, revolute)
-                if len(areas):
-                    ax.add_collection(PolyCollection(areas, facecolors=mode_hex(m),
-                                                     edgecolors="none", alpha=REGION_ALPHA,
-                                                     zorder=1.5))  # fmt: skip
-                    seen[m].add("area")
-            else:
-                pieces = _mode_pieces(analysis.paths.modes, m, row, revolute)
-            lines[m] = [p for p in pieces if _extent(p) > 1e-6]
-            points[m] = [] if lines[m] else sorted({(x[0], y[0]) for x, y in pieces})
-        _fit(ax, [p for m in order for p in lines[m]] + [([x], [y]) for m in order
-                                                           for x, y in points[m]])  # fmt: skip
-        drawn = [m for m in order if lines[m]]
-        widths = dict(zip(drawn, _widths(ax, [lines[m] for m in drawn]), strict=True))
-        dotted = [m for m in order if points[m]]
-        sizes = _widths(ax, [[([x], [y]) for x, y in points[m]] for m in dotted],
-                        base=DISC_SIZE, step=DISC_STEP)  # fmt: skip
-        sizes = dict(zip(dotted, sizes, strict=True))
-        stacked |= {"line"} if len(set(widths.values())) > 1 else set()
-        stacked |= {"disc"} if len(set(sizes.values())) > 1 else set()
-        for layer, m in enumerate(order):
-            if lines[m]:
-                _draw_lines(ax, lines[m], mode_hex(m), widths[m], 2 + 0.01 * layer)
-                seen[m].add("line")
-            if points[m]:
-                x, y = np.array(points[m]).T
-                ax.plot(x, y, marker="o", ms=sizes[m], ls="none", color=mode_hex(m), mec="white",
-                        mew=1.0, zorder=4 + 0.01 * layer, clip_on=False)  # fmt: skip
-                seen[m].add("disc")
+        _modes_panel_axes(ax, names, revolute, row)
+        lines, points = _modes_panel_shapes(ax, analysis, order, grids, row, seen)
+        stacked |= _draw_modes_panel(ax, order, lines, points, seen)
         if analysis.modes is not None:
             _mark_transitions(ax, analysis.modes.transitions, 0, row, revolute)
             _mark_singular(ax, analysis.modes, 0, row, revolute)
@@ -261,6 +223,91 @@ def modes_figure(analysis) -> Figure:
     unit = " (deg)" if revolute[0] else ""
     axes[-1].set_xlabel(f"{joint_symbol(names[0])}{unit}")
     axes[0].set_title(_title(analysis, "joint values along every mode"), fontsize=10)
+    handles, labels = _modes_legend(analysis, axes, order, seen, stacked)
+    if handles:
+        fig.legend(handles, labels, loc="outside right upper", fontsize=7.5, frameon=False,
+                   handler_map={tuple: HandlerTuple(ndivide=1)})  # fmt: skip
+    return fig
+
+
+def _modes_panel_axes(ax, names, revolute, row: int) -> None:
+    """Grid, limits, ticks and label of the panel of joint ``row`` against joint 0 (angles
+    over a full turn with a margin, lengths scaled to what is drawn)."""
+    ax.grid(True, color="0.88", lw=0.6)
+    if revolute[0]:
+        ax.set_xlim(-190, 190)  # a margin: lines and marks at +-180 lie inside
+        ax.set_xticks(np.arange(-180, 181, 45))
+    if revolute[row]:
+        ax.set_ylim(-200, 200)  # room for the widest line at +-180
+        ax.set_yticks(np.arange(-180, 181, 90))
+    unit = " (deg)" if revolute[row] else ""
+    ax.set_ylabel(f"{joint_symbol(names[row])}{unit}")
+
+
+def _modes_panel_shapes(ax, analysis, order, grids, row: int, seen) -> tuple[dict, dict]:
+    """What each mode is in the panel of joint ``row`` against joint 0: the areas of the
+    modes of 2 DOF (drawn here, and noted in ``seen``), then each mode's lines and, for
+    a mode that is one point there, its points.
+
+    Returns
+    -------
+    lines : dict of int to list of (x, y)
+        Pieces of positive length of each mode.
+    points : dict of int to list of (float, float)
+        The points of a mode that has no line in the panel (empty otherwise).
+    """
+    revolute = analysis.mechanism.dh.revolute
+    lines, points = {}, {}
+    for m in order:
+        if m in grids:
+            areas, pieces = _region_parts(grids[m], 0, row, revolute)
+            if len(areas):
+                ax.add_collection(PolyCollection(areas, facecolors=mode_hex(m),
+                                                 edgecolors="none", alpha=REGION_ALPHA,
+                                                 zorder=1.5))  # fmt: skip
+                seen[m].add("area")
+        else:
+            pieces = _mode_pieces(analysis.paths.modes, m, row, revolute)
+        lines[m] = [p for p in pieces if _extent(p) > 1e-6]
+        points[m] = [] if lines[m] else sorted({(x[0], y[0]) for x, y in pieces})
+    return lines, points
+
+
+def _draw_modes_panel(ax, order, lines, points, seen) -> set[str]:
+    """Draw each mode's lines and discs in a panel, the axes first fitted to them, the
+    ones that coincide stacked (`_widths`); the kinds drawn are noted in ``seen``.
+
+    Returns
+    -------
+    set of str
+        ``"line"`` and ``"disc"`` where lines or discs of different widths were stacked.
+    """
+    _fit(ax, [p for m in order for p in lines[m]] + [([x], [y]) for m in order
+                                                       for x, y in points[m]])  # fmt: skip
+    drawn = [m for m in order if lines[m]]
+    widths = dict(zip(drawn, _widths(ax, [lines[m] for m in drawn]), strict=True))
+    dotted = [m for m in order if points[m]]
+    sizes = _widths(ax, [[([x], [y]) for x, y in points[m]] for m in dotted],
+                    base=DISC_SIZE, step=DISC_STEP)  # fmt: skip
+    sizes = dict(zip(dotted, sizes, strict=True))
+    stacked = {"line"} if len(set(widths.values())) > 1 else set()
+    stacked |= {"disc"} if len(set(sizes.values())) > 1 else set()
+    for layer, m in enumerate(order):
+        if lines[m]:
+            _draw_lines(ax, lines[m], mode_hex(m), widths[m], 2 + 0.01 * layer)
+            seen[m].add("line")
+        if points[m]:
+            x, y = np.array(points[m]).T
+            ax.plot(x, y, marker="o", ms=sizes[m], ls="none", color=mode_hex(m), mec="white",
+                    mew=1.0, zorder=4 + 0.01 * layer, clip_on=False)  # fmt: skip
+            seen[m].add("disc")
+    return stacked
+
+
+def _modes_legend(analysis, axes, order, seen, stacked) -> tuple[list, list[str]]:
+    """The modes figure's legend entries: the modes as drawn (`_mode_keys`), what a disc
+    and stacked lines mean where there are any, then the transitions, singular and
+    isolated configurations marked in the panels, once each."""
     handles, labels = _mode_keys(analysis, order, seen)
     if any("disc" in kinds for kinds in seen.values()):
         handles.append(Line2D([], [], ls="none", marker="o", ms=9, color="0.55", mec="white"))
@@ -269,15 +316,12 @@ def modes_figure(analysis) -> Figure:
         handle, label = _stacked_key("modes")
         handles.append(handle)
         labels.append(label)
-    for ax in axes:  # transitions, singular and isolated configurations, once each
+    for ax in axes:
         for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
             if label not in labels:
                 handles.append(handle)
                 labels.append(label)
-    if handles:
-        fig.legend(handles, labels, loc="outside right upper", fontsize=7.5, frameon=False,
-                   handler_map={tuple: HandlerTuple(ndivide=1)})  # fmt: skip
-    return fig
+    return handles, labels
 
 
 def _mode_pieces(paths, mode_id: int, row: int, revolute) -> list:
