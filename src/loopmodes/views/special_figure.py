@@ -98,56 +98,16 @@ def draw_family_plane(result, path: str | Path, *, resolution: int = 300) -> Non
         if curve.member.signature not in signatures:
             signatures.append(curve.member.signature)
     colour = dict(zip(signatures, distinct_colors(len(signatures)), strict=True))
-    xs = np.linspace(a, b, resolution)
-    ys = np.linspace(c, d, resolution)
-    to_u, to_v = cu.numeric, cv.numeric
-    bottom = to_v(c)
-    grid = np.full((resolution, resolution), -1, dtype=int)
-    polys = [sp.Poly(f.as_expr(), sp.Symbol("v")) for f in result.factors]
-    u_symbol = sp.Symbol("u")
-    sectors = [{cell.index: cell for cell in result.cells if cell.slab == slab}
-               for slab in result.slabs]  # fmt: skip
-    for col, x in enumerate(xs):
-        slab = next((k for k, (lo, hi) in enumerate(result.slabs) if lo <= x <= hi), None)
-        if slab is None:
-            continue
-        u = to_u(x)
-        roots = []
-        for poly in polys:
-            if poly.degree() <= 0:
-                continue
-            coefficients = [float(sp.N(cf.subs(u_symbol, u))) for cf in poly.all_coeffs()]
-            for r in np.roots(coefficients):
-                if abs(r.imag) < 1e-9:
-                    roots.append(r.real)
-        for row, y in enumerate(ys):
-            v = to_v(y)
-            index = sum(1 for r in roots if bottom < r < v)
-            cell = sectors[slab].get(index)
-            if cell is not None:
-                grid[row, col] = signatures.index(cell.member.signature)
+    grid = _cell_grid(result, np.linspace(a, b, resolution), np.linspace(c, d, resolution),
+                      signatures)  # fmt: skip
     fig, ax = plt.subplots(figsize=(8, 6.4), layout="constrained")
     cmap = ListedColormap([colour[s] for s in signatures])
     masked = np.ma.masked_less(grid, 0)
     top = len(signatures) - 0.5
     ax.imshow(masked, origin="lower", extent=(a, b, c, d), aspect="auto", cmap=cmap,
               vmin=-0.5, vmax=top, alpha=0.7, interpolation="nearest")  # fmt: skip
-    gx, gy = np.meshgrid(np.linspace(a, b, 600), np.linspace(c, d, 600))
-    gu, gv = to_u(gx), to_v(gy)
-    for f, curve in zip(result.factors, result.curves, strict=True):
-        function = sp.lambdify((sp.Symbol("u"), sp.Symbol("v")), f.as_expr(), "numpy")
-        values = np.broadcast_to(function(gu, gv), gu.shape)
-        ax.contour(gx, gy, values, levels=[0], colors=[colour[curve.member.signature]],
-                   linewidths=2.2)  # fmt: skip
-    handles = [plt.Rectangle((0, 0), 1, 1, color=colour[s], alpha=0.7) for s in result.regions()]
-    labels = list(result.regions())
-    for curve in result.curves:
-        handles.append(plt.Line2D([], [], color=colour[curve.member.signature], lw=2.2))
-        labels.append(f"{curve.polynomial}: {curve.member.signature}")
-    twists = [c.text() for c in (cu, cv) if c.kind == "twist"]
-    ax.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=1,
-              fontsize=8, frameon=False, title=", ".join(twists) or None,
-              title_fontsize=8)  # fmt: skip
+    _draw_special_curves(ax, result, (a, b, c, d), colour)
+    _plane_legend(ax, result, colour)
     ax.set_xlabel(cu.parameter)
     ax.set_ylabel(cv.parameter)
     certified = "certified" if result.certified else "NOT certified"
@@ -156,3 +116,93 @@ def draw_family_plane(result, path: str | Path, *, resolution: int = 300) -> Non
     name = Path(path).name
     fig.savefig(path, format="svg" if name.lower().endswith(".svg") else "png", dpi=150)
     plt.close(fig)
+
+
+def _cell_grid(result, xs, ys, signatures: list[str]):
+    """Which signature each pixel of the map shows: its index in ``signatures``, -1
+    outside every slab.
+
+    Parameters
+    ----------
+    result : FamilyPlane
+    xs, ys : numpy.ndarray, shape (W,) and (H,)
+        The pixels' parameter values, increasing; ``ys[0]`` is the bottom of the box.
+    signatures : list of str
+
+    Returns
+    -------
+    numpy.ndarray of int, shape (H, W)
+    """
+    import numpy as np
+    import sympy as sp
+
+    cu, cv = result.curve.coordinates
+    to_u, to_v = cu.numeric, cv.numeric
+    bottom = to_v(ys[0])
+    grid = np.full((len(ys), len(xs)), -1, dtype=int)
+    polys = [sp.Poly(f.as_expr(), sp.Symbol("v")) for f in result.factors]
+    sectors = [{cell.index: cell for cell in result.cells if cell.slab == slab}
+               for slab in result.slabs]  # fmt: skip
+    for col, x in enumerate(xs):
+        slab = next((k for k, (lo, hi) in enumerate(result.slabs) if lo <= x <= hi), None)
+        if slab is None:
+            continue
+        roots = _real_roots_at(polys, to_u(x))
+        for row, y in enumerate(ys):
+            v = to_v(y)
+            index = sum(1 for r in roots if bottom < r < v)  # the sector above the bottom
+            cell = sectors[slab].get(index)
+            if cell is not None:
+                grid[row, col] = signatures.index(cell.member.signature)
+    return grid
+
+
+def _real_roots_at(polys, u: float) -> list[float]:
+    """The real roots in v of the special curves' polynomials (in u and v) at one value
+    of u, numerically (numpy)."""
+    import numpy as np
+    import sympy as sp
+
+    u_symbol = sp.Symbol("u")
+    roots = []
+    for poly in polys:
+        if poly.degree() <= 0:
+            continue
+        coefficients = [float(sp.N(cf.subs(u_symbol, u))) for cf in poly.all_coeffs()]
+        for r in np.roots(coefficients):
+            if abs(r.imag) < 1e-9:
+                roots.append(r.real)
+    return roots
+
+
+def _draw_special_curves(ax, result, box, colour) -> None:
+    """Each special curve as the zero contour of its polynomial over ``box`` (x from,
+    x to, y from, y to), in its signature's colour."""
+    import numpy as np
+    import sympy as sp
+
+    a, b, c, d = box
+    cu, cv = result.curve.coordinates
+    gx, gy = np.meshgrid(np.linspace(a, b, 600), np.linspace(c, d, 600))
+    gu, gv = cu.numeric(gx), cv.numeric(gy)
+    for f, curve in zip(result.factors, result.curves, strict=True):
+        function = sp.lambdify((sp.Symbol("u"), sp.Symbol("v")), f.as_expr(), "numpy")
+        values = np.broadcast_to(function(gu, gv), gu.shape)
+        ax.contour(gx, gy, values, levels=[0], colors=[colour[curve.member.signature]],
+                   linewidths=2.2)  # fmt: skip
+
+
+def _plane_legend(ax, result, colour) -> None:
+    """The legend below the map: each region's signature, then each special curve with
+    its polynomial and signature; titled with the twists' coordinates, if any."""
+    import matplotlib.pyplot as plt
+
+    handles = [plt.Rectangle((0, 0), 1, 1, color=colour[s], alpha=0.7) for s in result.regions()]
+    labels = list(result.regions())
+    for curve in result.curves:
+        handles.append(plt.Line2D([], [], color=colour[curve.member.signature], lw=2.2))
+        labels.append(f"{curve.polynomial}: {curve.member.signature}")
+    twists = [c.text() for c in result.curve.coordinates if c.kind == "twist"]
+    ax.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=1,
+              fontsize=8, frameon=False, title=", ".join(twists) or None,
+              title_fontsize=8)  # fmt: skip
