@@ -501,12 +501,31 @@ def write_animations(
     if workers == 1:
         return run(list(range(len(jobs))))
     cost = [len(j.path) if j.frames is None else j.frames for j in jobs]
+    results = _run_forked(run, _shares(cost, workers, meanwhile_frames), meanwhile)
+    return [results[k] for k in range(len(jobs))]
+
+
+def _shares(cost: list[int], workers: int, meanwhile_frames: int) -> list[list[int]]:
+    """The jobs (by index) each worker writes: the longest first, each to the worker
+    with the least work so far, worker 0 starting with ``meanwhile_frames`` frames of
+    other work."""
     shares: list[list[int]] = [[] for _ in range(workers)]
     load = [meanwhile_frames] + [0] * (workers - 1)
-    for k in sorted(range(len(jobs)), key=lambda k: -cost[k]):  # longest first
+    for k in sorted(range(len(cost)), key=lambda k: -cost[k]):  # longest first
         w = load.index(min(load))
         shares[w].append(k)
         load[w] += cost[k]
+    return shares
+
+
+def _run_forked(
+    run: Callable[[list[int]], list[AnimationResult]],
+    shares: list[list[int]],
+    meanwhile: Callable[[], object] | None,
+) -> dict[int, AnimationResult]:
+    """Run every share but the first in a forked child, and here ``meanwhile`` then the
+    first share; the results by job index. The first exception (here, else in the
+    children in order) is raised once every child is collected."""
     children = [fork_call(run, share) for share in shares[1:]]
     results: dict[int, AnimationResult] = {}
     failure: BaseException | None = None
@@ -524,7 +543,7 @@ def write_animations(
             failure = value
     if failure is not None:
         raise failure
-    return [results[k] for k in range(len(jobs))]
+    return results
 
 
 def _collect(pid: int, fd: int) -> tuple[bool, object]:
