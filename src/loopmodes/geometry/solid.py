@@ -421,46 +421,9 @@ def solid_parts(
     anchor = joint_anchor(mechanism)
     parts = [_ground(dh.center if spherical else None, style, scale, extent.floor, anchor,
                      beside=not dh.revolute[0] or extent.crowded)]  # fmt: skip
-    h = style.joint_half_length * scale
+    parts += [_joint(dh, i, style, scale, anchor) for i in range(1, n + 1)]
     for i in range(1, n + 1):
-        if dh.revolute[i - 1]:
-            axis = Cylinder(
-                _vec(0, 0, anchor - h), _vec(0, 0, anchor + h), style.joint_radius * scale
-            )
-        else:  # a sleeve of square section around the rail
-            side = 1.25 * style.joint_radius * scale
-            axis = Box(_vec(0, 0, 0), np.eye(3), _vec(side, side, h))
-        parts.append(Part(f"joint{i}", "joint", i - 1, style.joint_color, (axis,)))
-    for i in range(1, n + 1):
-        a, d = dh.a[i - 1], dh.d[i - 1]
-        p, q = dh.cos_alpha[i - 1], dh.sin_alpha[i - 1]
-        # Points of link i in frame i: O_{i-1}, H_{i-1} and O_i; Z_{i-1} in frame i.
-        o_prev, h_prev, o_i = _vec(-a, -d * q, -d * p), _vec(-a, 0, 0), _vec(0, 0, 0)
-        z_prev = _vec(0, q, p)
-        taper = max(0.5, 1 + style.link_taper * ((n + 1) / 2 - i))
-        r_link = style.link_radius * scale * taper
-        prims: list[Primitive] = []
-        if anchor:  # concurrent axes: an arc on the sphere of radius `anchor`
-            prims += _arc(anchor * z_prev, anchor * _vec(0, 0, 1), r_link, style)
-        elif not dh.revolute[i - 1]:  # the rail slides through the sleeve at O_{i-1}
-            lo, hi = extent.travel.get(i, (0.0, 2.0 * scale))
-            margin = (style.joint_half_length + style.rail_margin) * scale
-            # from beyond the sleeve's farthest position to the elbow H_{i-1} (or past it)
-            far = h_prev - (hi + margin) * z_prev
-            near = h_prev - min(0.0, lo - margin) * z_prev
-            prims.append(Cylinder(far, near, r_link))
-        elif _is_plate(dh, i, eps):
-            # a corner between two groups of parallel hinges: the axes meet (a = 0) at an
-            # angle, so the link is a plate in their plane carrying both (a Sarrus's plates)
-            prims.append(_plate(o_prev, z_prev, h, style.joint_radius * scale, r_link))
-        elif abs(d) > eps:
-            prims.append(Cylinder(o_prev, h_prev, r_link))
-        if abs(a) > eps and not anchor:
-            prims.append(Cylinder(h_prev, o_i, r_link))
-        if len(prims) == 2 and not anchor:
-            prims.append(Sphere(h_prev, _corner(r_link, style)))
-        if not prims:  # coincident joint axes: keep the link visible and massive
-            prims.append(Sphere(o_i, 1.5 * r_link))
+        prims = _link_primitives(dh, i, style, scale, anchor, extent, eps)
         color = style.link_colors[(i - 1) % len(style.link_colors)]
         if i == n and not spherical:
             color = style.ground_color
@@ -684,6 +647,68 @@ def _ground(
     )
     prims.append(plate)
     return Part("ground", "ground", 0, style.ground_color, tuple(prims))
+
+
+def _joint(dh, i: int, style: SolidStyle, scale: float, anchor: float) -> Part:
+    """Joint i (1-based), carried by body i - 1: a cylinder along Z_{i-1} (centred at
+    ``anchor`` along it) for a revolute joint, a sleeve of square section around the
+    rail for a prismatic one."""
+    h = style.joint_half_length * scale
+    if dh.revolute[i - 1]:
+        axis: Primitive = Cylinder(
+            _vec(0, 0, anchor - h), _vec(0, 0, anchor + h), style.joint_radius * scale
+        )
+    else:  # a sleeve of square section around the rail
+        side = 1.25 * style.joint_radius * scale
+        axis = Box(_vec(0, 0, 0), np.eye(3), _vec(side, side, h))
+    return Part(f"joint{i}", "joint", i - 1, style.joint_color, (axis,))
+
+
+def _link_primitives(
+    dh, i: int, style: SolidStyle, scale: float, anchor: float, extent: SolidExtent, eps: float
+) -> list[Primitive]:
+    """Link i (1-based) in frame i: along Z_{i-1} an arc (concurrent axes), the rail of a
+    prismatic joint, a corner plate (`_is_plate`) or a rod of length d_i; then a rod of
+    length a_i along X_i, rounded at the elbow; a ball where the link has no length."""
+    a, d = dh.a[i - 1], dh.d[i - 1]
+    p, q = dh.cos_alpha[i - 1], dh.sin_alpha[i - 1]
+    # Points of link i in frame i: O_{i-1}, H_{i-1} and O_i; Z_{i-1} in frame i.
+    o_prev, h_prev, o_i = _vec(-a, -d * q, -d * p), _vec(-a, 0, 0), _vec(0, 0, 0)
+    z_prev = _vec(0, q, p)
+    taper = max(0.5, 1 + style.link_taper * ((dh.n + 1) / 2 - i))
+    r_link = style.link_radius * scale * taper
+    prims: list[Primitive] = []
+    if anchor:  # concurrent axes: an arc on the sphere of radius `anchor`
+        prims += _arc(anchor * z_prev, anchor * _vec(0, 0, 1), r_link, style)
+    elif not dh.revolute[i - 1]:  # the rail slides through the sleeve at O_{i-1}
+        travel = extent.travel.get(i, (0.0, 2.0 * scale))
+        prims.append(_rail(h_prev, z_prev, travel, r_link, style, scale))
+    elif _is_plate(dh, i, eps):
+        # a corner between two groups of parallel hinges: the axes meet (a = 0) at an
+        # angle, so the link is a plate in their plane carrying both (a Sarrus's plates)
+        h = style.joint_half_length * scale
+        prims.append(_plate(o_prev, z_prev, h, style.joint_radius * scale, r_link))
+    elif abs(d) > eps:
+        prims.append(Cylinder(o_prev, h_prev, r_link))
+    if abs(a) > eps and not anchor:
+        prims.append(Cylinder(h_prev, o_i, r_link))
+    if len(prims) == 2 and not anchor:
+        prims.append(Sphere(h_prev, _corner(r_link, style)))
+    if not prims:  # coincident joint axes: keep the link visible and massive
+        prims.append(Sphere(o_i, 1.5 * r_link))
+    return prims
+
+
+def _rail(h_prev: np.ndarray, z_prev: np.ndarray, travel: tuple[float, float], radius: float,
+          style: SolidStyle, scale: float) -> Cylinder:  # fmt: skip
+    """The rail of a prismatic joint along ``z_prev``, ending at the elbow ``h_prev`` (link
+    frame): long enough that the sleeve stays on it over ``travel`` (d from, d to)."""
+    lo, hi = travel
+    margin = (style.joint_half_length + style.rail_margin) * scale
+    # from beyond the sleeve's farthest position to the elbow H_{i-1} (or past it)
+    far = h_prev - (hi + margin) * z_prev
+    near = h_prev - min(0.0, lo - margin) * z_prev
+    return Cylinder(far, near, radius)
 
 
 def _is_plate(dh, i: int, eps: float) -> bool:
