@@ -39,6 +39,9 @@ from loopmodes.lifetime import die_with_parent
 
 DEFAULT_TIMEOUT = 300.0
 """Default budget of one command, seconds (``--timeout``)."""
+RUN_TIMEOUT = 60.0
+"""Default time limit of one run of an external program (a Singular job) and of a
+family's background check, seconds, when no command budget is given."""
 STOP_GRACE = 5.0
 """Seconds after its deadline by which a command stuck inside one call is ended."""
 

@@ -36,13 +36,12 @@ from loopmodes.algebra.decompose import Component
 from loopmodes.algebra.evaluate import NumericPolynomial
 from loopmodes.algebra.parse import parse_polynomial
 from loopmodes.algebra.singular import (
-    DEFAULT_TIMEOUT,
     SingularFailed,
     SingularProcessorLimit,
     SingularTimeout,
     run_singular_processor_limited,
 )
-from loopmodes.limits import Deadline
+from loopmodes.limits import RUN_TIMEOUT, Deadline
 
 _DIGITS = 50  # working precision of the roots a_j
 SEEDS = (1, 2, 3, 5, 8)
@@ -121,7 +120,7 @@ def absolute_script(prime: Component, seed: int = 1) -> str:
 
 
 def absolute_components(
-    prime: Component, *, timeout: float = DEFAULT_TIMEOUT, binary=None
+    prime: Component, *, timeout: float = RUN_TIMEOUT, binary=None
 ) -> tuple[AbsoluteComponent, ...]:
     """The absolutely irreducible components of a prime, with w at its real value.
 

@@ -37,11 +37,11 @@ from loopmodes.algebra.parse import PolynomialSyntaxError
 from loopmodes.algebra.polynomials import trig_point, trig_variables
 from loopmodes.algebra.ring import Ideal, Ring
 from loopmodes.algebra.singular import (
-    DEFAULT_TIMEOUT,
     SingularFailed,
     run_singular,
     run_singular_processor_limited,
 )
+from loopmodes.limits import RUN_TIMEOUT
 
 MEMBERSHIP_TOLERANCE = 1e-7
 """Default relative residual below which a point is taken to lie on a component."""
@@ -171,7 +171,7 @@ def decomposition_script(ideal: Ideal, method: str = "minAssGTZ") -> str:
 def minimal_primes(
     ideal: Ideal,
     *,
-    timeout: float = DEFAULT_TIMEOUT,
+    timeout: float = RUN_TIMEOUT,
     binary=None,
     method: str = "minAssGTZ",
     cancel=None,

@@ -23,10 +23,9 @@ from pathlib import Path
 
 from loopmodes.errors import AnalysisError
 from loopmodes.lifetime import start_program, stop_program
+from loopmodes.limits import RUN_TIMEOUT
 
 INSTALL_HINT = "install it with pip install 'loopmodes[algebra]' or put Singular on PATH"
-DEFAULT_TIMEOUT = 60.0
-"""Default time limit of one Singular run, seconds."""
 
 _OPTIONS = ("-q", "-t", "--no-rc", "--no-warn", "--no-shell")
 
@@ -177,7 +176,7 @@ def find_singular(binary: str | os.PathLike | None = None) -> Path:
 def run_singular(
     script: str,
     *,
-    timeout: float = DEFAULT_TIMEOUT,
+    timeout: float = RUN_TIMEOUT,
     binary: str | os.PathLike | None = None,
     cancel: threading.Event | None = None,
     clock=None,

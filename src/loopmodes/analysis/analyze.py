@@ -22,7 +22,7 @@ from loopmodes.analysis.path_computation import compute_paths
 from loopmodes.analysis.paths import Paths
 from loopmodes.analysis.result import ModeAnalysis
 from loopmodes.errors import AnalysisError
-from loopmodes.limits import Deadline
+from loopmodes.limits import RUN_TIMEOUT, Deadline
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.tolerance import CLOSURE_TOLERANCE
 
@@ -91,7 +91,7 @@ def analyze(
     progress=None,
     modes: bool = True,
     engine: str = "auto",
-    timeout: float = 60.0,
+    timeout: float = RUN_TIMEOUT,
     binary=None,
     paths: bool = True,
     deadline: Deadline | None = None,

@@ -22,7 +22,7 @@ from loopmodes.analysis.family import RouteDeclined, families, family_of
 from loopmodes.analysis.general import find_modes_general
 from loopmodes.analysis.result import ModeAnalysis
 from loopmodes.errors import InputError
-from loopmodes.limits import DEFAULT_TIMEOUT, Deadline
+from loopmodes.limits import DEFAULT_TIMEOUT, RUN_TIMEOUT, Deadline
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.tolerance import CLOSURE_TOLERANCE as TOLERANCE
 
@@ -34,7 +34,7 @@ def find_modes(
     *,
     engine: str = "auto",
     deadline: Deadline | None = None,
-    timeout: float = 60.0,
+    timeout: float = RUN_TIMEOUT,
     progress: Callable[[str], object] | None = None,
     method: Any = None,
     check: Any = None,

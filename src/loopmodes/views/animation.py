@@ -42,6 +42,9 @@ from loopmodes.views.palette import mode_color
 from loopmodes.views.raster import OrthoCamera, RasterScene, render
 from loopmodes.views.still import INK, MUTED, StillStyle, annotate, font, view_elevation
 
+ENCODE_TIMEOUT = 300.0
+"""Time limit of one ffmpeg run that encodes an MP4, seconds."""
+
 FORMATS = ("gif", "mp4")
 """Formats `write_animation` can write."""
 
@@ -639,7 +642,9 @@ def _write_mp4(images, sequence, durations, style: AnimationStyle, target: Path,
     repeats = [max(1, round(d / style.frame_ms)) for d in durations]
     data = b"".join(raw[k] * r for k, r in zip(sequence, repeats, strict=True))
     try:
-        done = subprocess.run(command, input=data, capture_output=True, timeout=300, check=False)
+        done = subprocess.run(
+            command, input=data, capture_output=True, timeout=ENCODE_TIMEOUT, check=False
+        )
         if done.returncode != 0:
             reason = done.stderr.decode(errors="replace").strip() or f"exit code {done.returncode}"
             raise EncoderError(f"ffmpeg could not write {target.name}: {reason}")

@@ -52,7 +52,7 @@ from loopmodes.families.rrrrs.sampling import piece_keys, sample_pieces
 from loopmodes.families.rrrrs.structured import structured_decomposition
 from loopmodes.families.rrrrs.transitions import find_meetings
 from loopmodes.kinematics.projection import polish
-from loopmodes.limits import DEFAULT_TIMEOUT, Deadline
+from loopmodes.limits import DEFAULT_TIMEOUT, RUN_TIMEOUT, Deadline
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.tolerance import CLOSURE_TOLERANCE
 
@@ -74,7 +74,7 @@ STARTS = 32
 
 
 # ----- building it ----------------------------------------------------------------------
-def start_singular(mechanism: Mechanism, *, timeout: float = 60.0, binary=None) -> Future:
+def start_singular(mechanism: Mechanism, *, timeout: float = RUN_TIMEOUT, binary=None) -> Future:
     """Start Singular on the loop ideal in a background thread: minimal primes and the
     absolute components of each (so that real pieces compare, not only primes).
 
@@ -104,7 +104,7 @@ def find_rrrrs_modes(
     *,
     engine: str = "auto",
     branches: BranchSet | None = None,
-    timeout: float = 60.0,
+    timeout: float = RUN_TIMEOUT,
     binary=None,
     singular: Future | None = None,
     progress=None,
