@@ -46,6 +46,7 @@ from loopmodes.families.rrrrs.describe import (
     with_meetings,
 )
 from loopmodes.families.rrrrs.pieces import KINDS, Piece
+from loopmodes.families.rrrrs.plugin import ENGINES
 from loopmodes.families.rrrrs.qme import is_rrrrs, qme_degeneracy
 from loopmodes.families.rrrrs.qme import qme_applies as qme_applies  # re-exported
 from loopmodes.families.rrrrs.sampling import piece_keys, sample_pieces
@@ -59,9 +60,6 @@ from loopmodes.tolerance import CLOSURE_TOLERANCE
 if TYPE_CHECKING:  # pragma: no cover
     from loopmodes.families.rrrrs.branches import BranchSet
 
-ENGINES = ("auto", "structured", "singular")
-"""Engines for which an RRRRS takes this family's structured route (``singular``: checked
-against Singular's components)."""
 ACNODES_NUMERICAL = (
     "isolated real points of the curve modes (real configurations with no real motion "
     "through them, acnodes): every candidate (over the roots of each curve's discriminant "

@@ -17,13 +17,16 @@ from dataclasses import dataclass
 from loopmodes.analysis.family import Family, RouteDeclined
 from loopmodes.model.mechanism import Mechanism
 
+ENGINES = ("auto", "structured", "singular")
+"""The values of ``engine=`` the RRRRS's route answers (its own engine is ``structured``)."""
+
 
 @dataclass(frozen=True)
 class RRRRSFamily:
     """The hooks of `loopmodes.analysis.family.Family` for the RRRRS."""
 
     name: str = "rrrrs"
-    engines: tuple[str, ...] = ("auto", "structured", "singular")
+    engines: tuple[str, ...] = ENGINES
     route: str = "structured"
     treats: str = "RRRRS loops (4 revolute joints and a spherical closure)"
 
