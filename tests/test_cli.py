@@ -102,7 +102,7 @@ def test_analyze_writes_outputs(tmp_path, capsys):
     assert "pi/4" in html and "Motion modes" in html and "Compared with the paper" in html
     assert "http://" not in html and "https://" not in html
     assert "branches" in err  # progress on stderr
-    assert not list(tmp_path.rglob("*.tmp")) and not list(tmp_path.glob(".loopmodes-staging*"))
+    assert not list(tmp_path.rglob("*.tmp*")) and not list(tmp_path.glob(".loopmodes-staging*"))
     # every file listed, relative to the output folder, whatever the working directory
     listed = [p for paths in doc["figures"].values() for p in paths]
     assert len(listed) == len(set(listed)) > 20

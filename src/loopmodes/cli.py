@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING
 
 from loopmodes import __version__
 from loopmodes.analysis.engine_names import engine_choices
-from loopmodes.destination import check_file, check_folder
+from loopmodes.destination import check_file, check_folder, write_atomically, write_text_atomically
 from loopmodes.errors import AnalysisError, InputError
 from loopmodes.limits import (
     DEFAULT_TIMEOUT,
@@ -594,21 +594,16 @@ def _export(args) -> int:
 def _write_atomically(out: Path, write) -> None:
     """``write(tmp)`` then rename onto ``out``: no half-written file, whatever fails
     (an OSError becomes an InputError naming the file)."""
-    tmp = out.with_name(f".{out.stem}.tmp{out.suffix}")
     created = not out.parent.exists()
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
-        write(tmp)
-        tmp.replace(out)
+        write_atomically(out, write)
     except OSError as exc:
         if created:
             _remove_if_empty(out.parent)
         raise InputError(
             f"cannot write the file ({exc.strerror or exc}); nothing was written", source=str(out)
         ) from None
-    finally:
-        with contextlib.suppress(OSError):  # e.g. its folder could not be created
-            tmp.unlink(missing_ok=True)
 
 
 def _export_animation(mech: Mechanism, args, out: Path) -> int:
@@ -738,10 +733,10 @@ def _write_outputs(analysis, folder: Path, name: str, args=None) -> dict:
         figures["pictures"] = list(report.pictures)
         figures["animations"] = list(report.animations)
         figures = {k: [p.relative_to(staging) for p in v] for k, v in figures.items() if v}
-        _write_text(
+        write_text_atomically(
             staging / "analysis.json", json.dumps(analysis_json(analysis, figures), indent=1)
         )
-        _write_text(staging / "summary.txt", analysis_text(analysis, figures) + "\n")
+        write_text_atomically(staging / "summary.txt", analysis_text(analysis, figures) + "\n")
         if analysis.method is not None:
             _write_branches_csv(analysis, staging / "branches.csv")
         _install(staging, folder)
@@ -771,7 +766,7 @@ def _install(staging: Path, folder: Path) -> None:
         target = folder / rel
         target.parent.mkdir(parents=True, exist_ok=True)
         os.replace(staging / rel, target)
-    _write_text(folder / MANIFEST, json.dumps([p.as_posix() for p in new], indent=1))
+    write_text_atomically(folder / MANIFEST, json.dumps([p.as_posix() for p in new], indent=1))
 
 
 def _previous_files(folder: Path) -> list[Path]:
@@ -819,9 +814,9 @@ def _remove_if_empty(path: Path, stop: Path | None = None) -> None:
 def _write_branches_csv(analysis, path: Path) -> None:
     from loopmodes.kinematics.joint_space import wrap_angle
 
-    tmp = path.with_name(f".{path.name}.tmp")
     on = analysis.paths.branch_modes or ((),) * len(analysis.method.branches.branches)
-    try:
+
+    def write(tmp: Path) -> None:
         with tmp.open("w", newline="") as handle:
             writer = csv.writer(handle)
             writer.writerow(
@@ -834,18 +829,8 @@ def _write_branches_csv(analysis, path: Path) -> None:
                 label = " ".join(map(str, modes))
                 for row in wrapped:
                     writer.writerow([k, *(f"{v:.15g}" for v in row), label])
-        tmp.replace(path)
-    finally:
-        tmp.unlink(missing_ok=True)
 
-
-def _write_text(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    try:
-        tmp.write_text(text, encoding="utf-8")
-        tmp.replace(path)
-    finally:
-        tmp.unlink(missing_ok=True)
+    write_atomically(path, write)
 
 
 def _write_index(out: Path, summaries) -> None:
@@ -887,7 +872,7 @@ def _write_index(out: Path, summaries) -> None:
         for figure in ("coefficients", "theta2", "modes"):
             if (out / name / "figures" / f"{figure}.png").exists():
                 lines.append(f"![{figure}]({name}/figures/{figure}.png)")
-    _write_text(out / "index.md", "\n".join(lines) + "\n")
+    write_text_atomically(out / "index.md", "\n".join(lines) + "\n")
 
 
 # ----- sweep --------------------------------------------------------------------------

@@ -8,6 +8,9 @@ its missing parents) are created only when the results are written.
 Writability is tested by creating a temporary file (or folder) in the nearest folder
 that exists and removing it at once: permission bits do not tell (a superuser writes
 anywhere but in read-only file systems, ``/sys`` or ``/proc``).
+
+Every file is then written atomically (`write_atomically`): into a temporary file next
+to it, renamed onto it at the end, so that no half-written file is ever left.
 """
 
 from __future__ import annotations
@@ -15,9 +18,30 @@ from __future__ import annotations
 import contextlib
 import os
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
 from loopmodes.errors import InputError
+
+
+def write_atomically(path: Path, write: Callable[[Path], object]) -> Path:
+    """Write a file through a temporary file next to it: ``write(tmp)`` writes it (``tmp``
+    is ``.NAME.tmp.SUFFIX`` in the same folder, so a writer that reads the format from
+    the suffix still can), then it is renamed onto ``path``. The temporary file is
+    removed whatever fails. Returns ``path``."""
+    tmp = path.with_name(f".{path.name}.tmp{path.suffix}")
+    try:
+        write(tmp)
+        tmp.replace(path)
+    finally:
+        with contextlib.suppress(OSError):  # e.g. its folder could not be created
+            tmp.unlink(missing_ok=True)
+    return path
+
+
+def write_text_atomically(path: Path, text: str) -> Path:
+    """`write_atomically` of a UTF-8 text file."""
+    return write_atomically(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
 
 
 def check_folder(path: Path | str) -> None:

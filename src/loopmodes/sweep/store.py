@@ -421,22 +421,20 @@ def _unique_sorted(table: pa.Table) -> pa.Table:
 
 
 def _atomic_write_table(table: pa.Table, path: Path) -> None:
-    temporary = path.with_name(f".tmp-{uuid.uuid4().hex}-{path.name}")
-    try:
-        with open(temporary, "wb") as handle:
-            pq.write_table(table, handle)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(temporary, path)
-    finally:
-        temporary.unlink(missing_ok=True)
+    _durable_write(path, lambda handle: pq.write_table(table, handle))
 
 
 def _atomic_write_bytes(path: Path, data: bytes) -> None:
+    _durable_write(path, lambda handle: handle.write(data))
+
+
+def _durable_write(path: Path, write) -> None:
+    """``write(handle)`` into a temporary file of a unique name (several processes may
+    write the same store), synced to disk, then renamed onto ``path``."""
     temporary = path.with_name(f".tmp-{uuid.uuid4().hex}-{path.name}")
     try:
         with open(temporary, "wb") as handle:
-            handle.write(data)
+            write(handle)
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(temporary, path)

@@ -35,6 +35,7 @@ from PIL import Image, ImageDraw
 
 from loopmodes.analysis.joint_text import degrees_wrapped, joint_symbol, joint_value_text
 from loopmodes.analysis.paths import ConfigurationPath
+from loopmodes.destination import write_atomically
 from loopmodes.kinematics.forward import loop_residual
 from loopmodes.limits import fork_call
 from loopmodes.tolerance import CLOSURE_TOLERANCE, closure_limit
@@ -590,9 +591,9 @@ def _write_gif(images, sequence, durations, target: Path) -> None:
     table = table.tolist()
     frames = [im.quantize(palette=palette, dither=Image.Dither.NONE).point(table) for im in images]
     played = [frames[k] for k in sequence]
-    tmp = target.with_name(f".{target.name}.tmp")
-    try:
-        played[0].save(
+    write_atomically(
+        target,
+        lambda tmp: played[0].save(
             tmp,
             format="GIF",
             save_all=True,
@@ -601,56 +602,53 @@ def _write_gif(images, sequence, durations, target: Path) -> None:
             loop=0,
             optimize=False,
             disposal=1,
-        )
-        tmp.replace(target)
-    finally:
-        tmp.unlink(missing_ok=True)
+        ),
+    )
 
 
 def _write_mp4(images, sequence, durations, style: AnimationStyle, target: Path, exe: str) -> None:
     """The played sequence at ``style.fps``, pauses as repeated frames."""
     width, height = images[0].size
-    tmp = target.with_name(f".{target.stem}.tmp.mp4")
-    command = [
-        exe,
-        "-y",
-        "-loglevel",
-        "error",
-        "-f",
-        "rawvideo",
-        "-pix_fmt",
-        "rgb24",
-        "-s",
-        f"{width}x{height}",
-        "-r",
-        f"{style.fps:g}",
-        "-i",
-        "-",
-        "-c:v",
-        "libx264",
-        "-preset",
-        "ultrafast",
-        "-pix_fmt",
-        "yuv420p",
-        "-crf",
-        "22",
-        "-movflags",
-        "+faststart",
-        str(tmp),
-    ]
     raw = [im.tobytes() for im in images]
     repeats = [max(1, round(d / style.frame_ms)) for d in durations]
     data = b"".join(raw[k] * r for k, r in zip(sequence, repeats, strict=True))
-    try:
+
+    def encode(tmp: Path) -> None:
+        command = [
+            exe,
+            "-y",
+            "-loglevel",
+            "error",
+            "-f",
+            "rawvideo",
+            "-pix_fmt",
+            "rgb24",
+            "-s",
+            f"{width}x{height}",
+            "-r",
+            f"{style.fps:g}",
+            "-i",
+            "-",
+            "-c:v",
+            "libx264",
+            "-preset",
+            "ultrafast",
+            "-pix_fmt",
+            "yuv420p",
+            "-crf",
+            "22",
+            "-movflags",
+            "+faststart",
+            str(tmp),
+        ]
         done = subprocess.run(
             command, input=data, capture_output=True, timeout=ENCODE_TIMEOUT, check=False
         )
         if done.returncode != 0:
             reason = done.stderr.decode(errors="replace").strip() or f"exit code {done.returncode}"
             raise EncoderError(f"ffmpeg could not write {target.name}: {reason}")
-        tmp.replace(target)
-    finally:
-        tmp.unlink(missing_ok=True)
+
+    write_atomically(target, encode)
 
 
 # ----- the panel -----------------------------------------------------------------------

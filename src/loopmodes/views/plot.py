@@ -28,6 +28,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from loopmodes.analysis.joint_text import SEAM, degrees_wrapped, joint_symbol, seam_copies
+from loopmodes.destination import write_atomically
 from loopmodes.views.palette import branch_style, mode_hex
 
 COEFFICIENT_COLORS = ("#1b9e77", "#d95f02", "#7570b3", "#e7298a", "#66a61e")
@@ -789,10 +790,4 @@ def _on_seam(values: np.ndarray) -> bool:
 
 
 def _save(fig: Figure, path: Path) -> Path:
-    tmp = path.with_name(f".{path.name}.tmp")
-    try:
-        fig.savefig(tmp, format=path.suffix[1:])
-        tmp.replace(path)
-    finally:
-        tmp.unlink(missing_ok=True)
-    return path
+    return write_atomically(path, lambda tmp: fig.savefig(tmp, format=path.suffix[1:]))

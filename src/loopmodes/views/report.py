@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from loopmodes.analysis.joint_text import degrees_wrapped, joint_symbol, joint_value_text
+from loopmodes.destination import write_text_atomically
 from loopmodes.geometry.solid import SolidExtent
 from loopmodes.views.animation import (
     AnimationJob,
@@ -701,10 +702,4 @@ def _png(paths) -> Path:
 
 
 def _write(path: Path, text: str) -> Path:
-    tmp = path.with_name(f".{path.name}.tmp")
-    try:
-        tmp.write_text(text, encoding="utf-8")
-        tmp.replace(path)
-    finally:
-        tmp.unlink(missing_ok=True)
-    return path
+    return write_text_atomically(path, text)

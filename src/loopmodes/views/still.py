@@ -19,6 +19,7 @@ from matplotlib import font_manager
 from PIL import Image, ImageDraw, ImageFont
 
 from loopmodes.analysis.joint_text import joint_value_text
+from loopmodes.destination import write_atomically
 from loopmodes.geometry.solid import AXIS_COLORS, joint_anchor
 from loopmodes.kinematics.forward import frames
 from loopmodes.model.mechanism import Mechanism
@@ -208,13 +209,7 @@ def save_still(image: Image.Image, path: str | Path) -> Path:
     """Write a picture as PNG (through a temporary file next to it)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    try:
-        image.save(tmp, format="PNG", optimize=False)
-        tmp.replace(path)
-    finally:
-        tmp.unlink(missing_ok=True)
-    return path
+    return write_atomically(path, lambda tmp: image.save(tmp, format="PNG", optimize=False))
 
 
 def annotate(

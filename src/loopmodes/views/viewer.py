@@ -36,6 +36,7 @@ import numpy as np
 
 from loopmodes.analysis.joint_text import degrees_wrapped, joint_symbol, seam_copies
 from loopmodes.analysis.paths import ConfigurationPath
+from loopmodes.destination import write_text_atomically
 from loopmodes.geometry.solid import SolidExtent, SolidStyle, joint_anchor, solid_parts
 from loopmodes.tolerance import CLOSURE_TOLERANCE
 from loopmodes.views.palette import mode_hex
@@ -200,13 +201,7 @@ def write_viewer(analysis, out: str | Path, **kwargs) -> Path:
     """Write the viewer page to ``out`` (an ``.html`` file); returns the path."""
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.name}.tmp")
-    try:
-        tmp.write_text(viewer_html(analysis, **kwargs), encoding="utf-8")
-        tmp.replace(out)
-    finally:
-        tmp.unlink(missing_ok=True)
-    return out
+    return write_text_atomically(out, viewer_html(analysis, **kwargs))
 
 
 def _entry(mech, scene, entry: dict, elev: float, azim: float) -> dict:
