@@ -23,6 +23,7 @@ from loopmodes.algebra.fields import (
     number_field,
 )
 from loopmodes.algebra.polynomials import loop_ideal
+from loopmodes.families.rrrrs.complex_points import sample_piece
 from loopmodes.families.rrrrs.sampling import piece_residual
 from loopmodes.families.rrrrs.structured import structured_decomposition
 from loopmodes.limits import Deadline
@@ -174,7 +175,7 @@ def test_non_nice_twist_answers_for_the_given_mechanism(alpha3, rng):
     assert any("alpha_3" in n and "too large for exact arithmetic" in n for n in d.notes)
     center = np.array([1.0, 0.0, 0.0])
     for piece in d.pieces:
-        assert complex_closure(rows, center, d.sample(piece, rng, 4)).max() < 1e-8
+        assert complex_closure(rows, center, sample_piece(d, piece, rng, 4)).max() < 1e-8
     found = 0
     for theta1 in (-2.0, -0.6, 0.4, 1.9):
         for config in newton_multistart(rows, center, theta1, 60, rng):
@@ -205,7 +206,7 @@ def test_exact_route_past_its_share_falls_back_to_rationals(rng):
     assert any("a_1 = sqrt(2)/2" in n for n in d.notes)
     center = np.array([1.0, 0.0, 0.0])
     for piece in d.pieces:
-        assert complex_closure(rows, center, d.sample(piece, rng, 4)).max() < 1e-8
+        assert complex_closure(rows, center, sample_piece(d, piece, rng, 4)).max() < 1e-8
 
 
 def test_find_modes_says_which_route_answered():

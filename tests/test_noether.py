@@ -23,13 +23,13 @@ from loopmodes.algebra.decompose import minimal_primes
 from loopmodes.algebra.noether import noether_components
 from loopmodes.algebra.polynomials import loop_ideal
 from loopmodes.algebra.projection import Projection, project
+from loopmodes.algebra.proved import NotTreated
 from loopmodes.algebra.ring import Ring
 from loopmodes.algebra.singular import (
     SingularProcessorLimit,
     run_singular,
     run_singular_processor_limited,
 )
-from loopmodes.algebra.torus import NotTreated
 from loopmodes.analysis.general import find_modes_general
 from loopmodes.limits import Deadline
 

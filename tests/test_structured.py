@@ -24,6 +24,7 @@ import loopmodes
 from loopmodes.algebra.decompose import minimal_primes
 from loopmodes.algebra.polynomials import loop_ideal
 from loopmodes.families.rrrrs.agreement import compare_routes
+from loopmodes.families.rrrrs.complex_points import sample_piece
 from loopmodes.families.rrrrs.sampling import piece_residual
 from loopmodes.families.rrrrs.structured import structured_decomposition
 from loopmodes.model.mechfile import parse_mechanism, preset_text
@@ -92,7 +93,7 @@ def test_every_solver_configuration_lies_on_a_component(name, decompositions):
 def test_complex_samples_close_the_loop(name, decompositions, rng):
     d = decompositions[name]
     for piece in d.pieces:
-        cs = d.sample(piece, rng, 6)
+        cs = sample_piece(d, piece, rng, 6)
         assert complex_closure(TABLES[name], CENTER, cs).max() < 1e-9
 
 
@@ -138,7 +139,7 @@ def test_theta1_free_when_s_on_axis_of_joint_1(rng):
     texts = [p.theta2.text for p in d.pieces]
     assert "atan2(-4/5, 3/5)" in texts
     piece = next(p for p in d.pieces if p.theta2.text == "atan2(-4/5, 3/5)")
-    cs = d.sample(piece, rng, 6)
+    cs = sample_piece(d, piece, rng, 6)
     assert complex_closure(rows, np.array([0, 0, z]), cs).max() < 1e-9
 
 
@@ -152,7 +153,7 @@ def test_generic_rational_structured(rng):
     rows = [(float(np.arccos(c)), float(a), float(dd)) for c, a, dd in
             zip([3 / 5, 5 / 13, 8 / 17, -7 / 25], mech.dh.a, mech.dh.d, strict=True)]  # fmt: skip
     for piece in d.pieces:
-        cs = d.sample(piece, rng, 6)
+        cs = sample_piece(d, piece, rng, 6)
         assert complex_closure(rows, mech.dh.center, cs).max() < 1e-9
     solutions = loopmodes.solve(mech, np.linspace(-3, 3, 31))
     assert all(on_pieces(d, solutions.all_configurations()))
@@ -187,7 +188,7 @@ def test_degenerate_projections_are_sound_and_complete(case, rng):
     rows = [(float(a), float(x), float(y)) for a, x, y in
             zip(mech.dh.alpha, mech.dh.a, mech.dh.d, strict=True)]  # fmt: skip
     for piece in d.pieces:
-        cs = d.sample(piece, rng, 4)
+        cs = sample_piece(d, piece, rng, 4)
         assert complex_closure(rows, mech.dh.center, cs).max() < 1e-8
     solutions = loopmodes.solve(mech, np.linspace(-3.1, 3.1, 37))
     theta = solutions.all_configurations()
@@ -202,7 +203,7 @@ def test_decimal_twist_is_replaced_with_a_note(rng):
     d = structured_decomposition(mech)
     assert d.notes and "not algebraic" in d.notes[0]
     for piece in d.pieces:
-        assert complex_closure(rows, mech.dh.center, d.sample(piece, rng, 4)).max() < 1e-8
+        assert complex_closure(rows, mech.dh.center, sample_piece(d, piece, rng, 4)).max() < 1e-8
 
 
 def test_transcendental_length_is_replaced_with_a_note(rng):
@@ -213,7 +214,7 @@ def test_transcendental_length_is_replaced_with_a_note(rng):
     rows = [(float(a), float(x), float(y)) for a, x, y in
             zip(mech.dh.alpha, mech.dh.a, mech.dh.d, strict=True)]  # fmt: skip
     for piece in d.pieces:
-        assert complex_closure(rows, mech.dh.center, d.sample(piece, rng, 4)).max() < 1e-8
+        assert complex_closure(rows, mech.dh.center, sample_piece(d, piece, rng, 4)).max() < 1e-8
 
 
 @pytest.mark.parametrize("name", list(HAND))

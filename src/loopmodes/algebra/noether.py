@@ -53,12 +53,12 @@ from dataclasses import dataclass
 
 from loopmodes.algebra.decompose import Component
 from loopmodes.algebra.projection import Projection
+from loopmodes.algebra.proved import NotTreated, ProvedComponent
 from loopmodes.algebra.singular import (
     SingularFailed,
     SingularProcessorLimit,
     run_singular_processor_limited,
 )
-from loopmodes.algebra.torus import NotTreated, ProvedComponent
 
 _BEGIN, _END = "@@NOETHER", "@@END"
 MODULAR_PRIME = 536870909

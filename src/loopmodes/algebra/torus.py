@@ -34,55 +34,16 @@ Each component's prime is returned as its reduced Gröbner basis in the mechanis
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from fractions import Fraction
 
 from loopmodes.algebra.decompose import Component
+from loopmodes.algebra.noether import noether_components
 from loopmodes.algebra.projection import Projection
+from loopmodes.algebra.proved import NotTreated, ProvedComponent
 from loopmodes.algebra.singular import SingularFailed, run_singular
 from loopmodes.algebra.terms import polynomial_terms, terms_text
 
 _FACTORS, _END = "@@FACTORS", "@@END"
-
-
-class NotTreated(ValueError):
-    """The projection is neither a hypersurface nor of at most two kept joints."""
-
-
-@dataclass(frozen=True)
-class ProvedComponent:
-    """A component of the configuration set with how it was proved.
-
-    Attributes
-    ----------
-    prime : Component
-        Its prime ideal (reduced Gröbner basis in the mechanism's ring), dimension and
-        degree.
-    proof : str
-        One sentence: which factor or zero set it comes from and why it is a component.
-    factor : str or None
-        The irreducible polynomial in the kept joints' half-angle variables whose zero set
-        is dense in the component (None for a torus ``theta_i = pi`` and for points).
-    locked : tuple of int
-        Kept joints held at pi on the component (a torus ``theta_i = pi``).
-    on_torus : tuple of str
-        For a component of codimension 1 on the torus of the kept joints (a factor's
-        zero set): the equations there whose ideal is radical (the hypersurface equation
-        or the two parts of its exponential form), for its singular locus
-        (`loopmodes.algebra.singular_locus`). Empty for tori ``theta_i = pi`` (smooth)
-        and points.
-    sliced : bool
-        Whether its real points come from slices of the projection
-        (`loopmodes.algebra.torus_samples`: a factor, a torus ``theta_i = pi`` or the
-        whole torus); False for a component known by its prime only.
-    """
-
-    prime: Component
-    proof: str
-    factor: str | None = None
-    locked: tuple[int, ...] = ()
-    on_torus: tuple[str, ...] = ()
-    sliced: bool = True
 
 
 def torus_components(
@@ -116,8 +77,6 @@ def torus_components(
         return _hypersurface(projection, timeout=timeout, cancel=cancel)
     if len(projection.kept) <= 2:
         return _low_dimensional(projection, timeout=timeout, cancel=cancel)
-    from loopmodes.algebra.noether import noether_components  # it builds on this module
-
     try:
         return noether_components(projection, timeout=timeout, cancel=cancel)
     except NotTreated as exc:

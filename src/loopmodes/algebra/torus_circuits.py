@@ -17,10 +17,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from loopmodes.algebra.projection import Projection
+from loopmodes.algebra.proved import ProvedComponent
 from loopmodes.algebra.real_circuits import CurveCircuits, NotCounted, count_circuits
 from loopmodes.algebra.real_field import FieldError, RealField
 from loopmodes.algebra.realpoints import closed_configurations
-from loopmodes.algebra.torus import ProvedComponent
 from loopmodes.algebra.torus_samples import lifted_configuration
 from loopmodes.model.mechanism import Mechanism
 

@@ -21,6 +21,7 @@ import sympy as sp
 
 from loopmodes.algebra.evaluate import numeric_polynomial
 from loopmodes.algebra.projection import Projection
+from loopmodes.algebra.proved import ProvedComponent
 from loopmodes.algebra.realpoints import (
     RealSampling,
     closed_configurations,
@@ -28,7 +29,6 @@ from loopmodes.algebra.realpoints import (
     variable_name,
 )
 from loopmodes.algebra.terms import polynomial_terms, substitute
-from loopmodes.algebra.torus import ProvedComponent
 from loopmodes.model.mechanism import Mechanism
 
 _DIGITS = 50

@@ -37,8 +37,8 @@ from loopmodes.limits import Deadline
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.special.candidates import FLIPS, EverySingular, chart_text
 from loopmodes.special.family_curve import FamilyCurve, family_curve
+from loopmodes.special.member import Member, analyse_member
 from loopmodes.special.roots import RealRoot, compare, number, rational_between, real_roots
-from loopmodes.special.special_values import Member, analyse_member
 
 _BEGIN, _END = "@@BEGIN", "@@END"
 

@@ -34,6 +34,7 @@ from loopmodes.limits import Deadline
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.special.candidates import CHARTS, exceptional_set
 from loopmodes.special.family_curve import FamilyCurve, family_curve
+from loopmodes.special.member import Member, analyse_member
 from loopmodes.special.mobility_values import FamilyIdeal, family_ideal, mobility_values
 from loopmodes.special.rigid_family import RigidFamily, rigid_exceptional, rigid_family
 from loopmodes.special.roots import (
@@ -44,59 +45,6 @@ from loopmodes.special.roots import (
     rational_between,
     real_roots,
 )
-
-
-@dataclass(frozen=True)
-class Member:
-    """The exact analysis of one member of the family.
-
-    Attributes
-    ----------
-    value : str
-        The parameter's exact value (e.g. ``"5"``, ``"sqrt(2)"``, ``"2*atan(1/3)*180/pi"``).
-    decimal : float
-        The same value in decimals.
-    signature : str
-        As a sweep writes it (`loopmodes.sweep.classify.Classification.signature`).
-    dofs, circuits : tuple of int
-        DOF and real circuits of each mode (None where not counted).
-    isolated, transitions : int
-    singular : int or None
-        Singular configurations inside the modes (None: not computed).
-    certified : bool
-        True when the member's analysis is certified (every step exact).
-    route : str
-        The route that answered.
-    seconds : float
-    """
-
-    value: str
-    decimal: float
-    signature: str
-    dofs: tuple[int, ...]
-    circuits: tuple[int | None, ...]
-    isolated: int
-    transitions: int
-    singular: int | None
-    certified: bool
-    route: str
-    seconds: float
-
-    def to_json(self) -> dict:
-        """Plain data for JSON."""
-        return {
-            "value": self.value,
-            "decimal": self.decimal,
-            "signature": self.signature,
-            "dofs": list(self.dofs),
-            "circuits": list(self.circuits),
-            "isolated": self.isolated,
-            "transitions": self.transitions,
-            "singular": self.singular,
-            "certified": self.certified,
-            "route": self.route,
-            "seconds": round(self.seconds, 3),
-        }
 
 
 @dataclass(frozen=True)
@@ -404,40 +352,6 @@ def _member(mechanism: Mechanism, curve, u: sp.Expr, deadline: Deadline) -> Memb
     """The exact analysis of the member at family coordinate u."""
     value = sp.simplify(curve.parameter_value(u))
     return analyse_member(mechanism, {curve.parameter: value}, deadline)
-
-
-def analyse_member(mechanism: Mechanism, values: dict, deadline: Deadline) -> Member:
-    """The exact core's signature of the member of ``mechanism``'s family whose free
-    parameters have ``values`` (exact).
-
-    Raises
-    ------
-    loopmodes.limits.TimeLimitExceeded
-        When the deadline passes.
-    """
-    from loopmodes.sweep.classify import exact_classification, general_signature
-
-    member = replace(mechanism, parameters={**mechanism.parameters, **values})
-    text = ", ".join(f"{k} = {v}" for k, v in values.items())
-    deadline.check(f"the member {text}")
-    start = time.perf_counter()
-    signature = general_signature(member, deadline)
-    seconds = time.perf_counter() - start
-    row = exact_classification(signature, seconds)
-    first = next(iter(values.values()))
-    return Member(
-        value=str(first) if len(values) == 1 else text,
-        decimal=float(sp.N(first, 20)),
-        signature=row.signature,
-        dofs=row.dofs,
-        circuits=row.circuits,
-        isolated=row.isolated,
-        transitions=row.transitions,
-        singular=row.singular,
-        certified=signature.certified,
-        route=signature.route,
-        seconds=seconds,
-    )
 
 
 def _consistent(member: Member, argument: str, generic_dof: int | None) -> bool:

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+from loopmodes.special.member import Member
 from loopmodes.special.plane import FamilyPlane
-from loopmodes.special.special_values import FamilyValues, Member
+from loopmodes.special.special_values import FamilyValues
 
 
 def family_values_text(result: FamilyValues) -> str:

@@ -24,6 +24,7 @@ import numpy as np
 
 from loopmodes.algebra.absolute import AbsoluteComponent
 from loopmodes.algebra.decompose import Component as SingularComponent
+from loopmodes.families.rrrrs.complex_points import sample_piece
 from loopmodes.families.rrrrs.decomposition import StructuredDecomposition
 
 AGREEMENT_TOLERANCE = 1e-8
@@ -137,7 +138,7 @@ def compare_routes(
     points_of: dict[tuple[int, int], np.ndarray] = {}
     for component in structured.components:
         for k, piece in enumerate(component.pieces):
-            points_of[(component.index, k)] = structured.sample(piece, rng, samples)
+            points_of[(component.index, k)] = sample_piece(structured, piece, rng, samples)
         points = np.concatenate([points_of[(component.index, k)]
                                  for k in range(len(component.pieces))])  # fmt: skip
         for j, prime in enumerate(singular):

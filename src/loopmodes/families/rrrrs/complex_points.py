@@ -37,7 +37,7 @@ def verified(draft: StructuredDecomposition) -> tuple[tuple[Component, ...], tup
     for component in draft.components:
         pieces, folded = [], 0
         for piece in component.pieces:
-            cs = draft.sample(piece, rng, VERIFY_SAMPLES)
+            cs = sample_piece(draft, piece, rng, VERIFY_SAMPLES)
             with np.errstate(all="ignore"):
                 residual = closure_residual(draft.mechanism, cs)
                 w = subchain_point(draft.values, cs[:, 6], cs[:, 7])

@@ -5,8 +5,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import numpy as np
-
 from loopmodes.analysis.family import RouteDeclined
 from loopmodes.families.rrrrs.pieces import KINDS, Piece
 from loopmodes.families.rrrrs.qme import ChainValues
@@ -96,18 +94,6 @@ class StructuredDecomposition:
     def pieces(self) -> tuple[Piece, ...]:
         """Every piece of every component."""
         return tuple(p for c in self.components for p in c.pieces)
-
-    def sample(self, piece: Piece, rng: np.random.Generator, count: int = 8) -> np.ndarray:
-        """Random complex points of a piece in trigonometric coordinates.
-
-        Returns
-        -------
-        numpy.ndarray, shape (count, 8)
-            c1, s1, ..., c4, s4 (complex); c_i^2 + s_i^2 = 1.
-        """
-        from loopmodes.families.rrrrs.complex_points import sample_piece
-
-        return sample_piece(self, piece, rng, count)
 
     def __repr__(self) -> str:
         dims = ", ".join(f"{c.dimension}" for c in self.components)

@@ -10,6 +10,7 @@ import numpy as np
 
 from loopmodes.analysis.assembly import away_from, distances, farthest_points
 from loopmodes.analysis.description import Description, angle_text, relation_text
+from loopmodes.families.rrrrs.complex_points import sample_piece
 from loopmodes.families.rrrrs.pieces import Piece
 from loopmodes.families.rrrrs.sampling import PieceSamples
 from loopmodes.model.mechanism import Mechanism
@@ -37,7 +38,7 @@ def readable_equations(decomposition, piece: Piece, points: np.ndarray, rng) -> 
         Real samples of the piece, radians.
     """
     dof = piece.dimension
-    complex_cs = decomposition.sample(piece, rng, 12)
+    complex_cs = sample_piece(decomposition, piece, rng, 12)
     z_complex = complex_cs[:, 0::2] + 1j * complex_cs[:, 1::2]  # e^(i theta), complex theta
     z_real = np.exp(1j * points)
     locked, locked_exact, rows, equations = {}, {}, [], []

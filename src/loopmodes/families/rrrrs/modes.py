@@ -45,8 +45,8 @@ from loopmodes.families.rrrrs.describe import (
     thin,
     with_meetings,
 )
+from loopmodes.families.rrrrs.engines import ENGINES
 from loopmodes.families.rrrrs.pieces import KINDS, Piece
-from loopmodes.families.rrrrs.plugin import ENGINES
 from loopmodes.families.rrrrs.qme import is_rrrrs, qme_degeneracy
 from loopmodes.families.rrrrs.qme import qme_applies as qme_applies  # re-exported
 from loopmodes.families.rrrrs.sampling import piece_keys, sample_pieces

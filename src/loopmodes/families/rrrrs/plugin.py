@@ -15,10 +15,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from loopmodes.analysis.family import Family, RouteDeclined
+from loopmodes.families.rrrrs.engines import ENGINES
 from loopmodes.model.mechanism import Mechanism
-
-ENGINES = ("auto", "structured", "singular")
-"""The values of ``engine=`` the RRRRS's route answers (its own engine is ``structured``)."""
 
 
 @dataclass(frozen=True)
