@@ -190,7 +190,10 @@ def special_curves(mechanism: Mechanism, parameters: tuple[str, str], box, *,
         When the method does not apply.
     """
     start = time.perf_counter()
-    curve = family_curve(mechanism, parameters)
+    try:
+        curve = family_curve(mechanism, parameters)
+    except NotTreated as exc:  # the one-parameter route treats more loops: say which case
+        raise NotTreated(f"with two free parameters, {exc}") from None
     if curve.minpoly is not None:
         raise NotTreated(
             "two free parameters are computed for rational fixed values only (this family's "
