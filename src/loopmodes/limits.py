@@ -44,6 +44,10 @@ STOP_GRACE = 5.0
 
 _T = TypeVar("_T")
 
+SHORTEST_WAIT = 1e-3
+"""Seconds: the shortest time limit handed to a timer, solver or subprocess (a spent
+deadline still gets this much, so that the call ends by timing out, not on a zero limit)."""
+
 
 class TimeLimitExceeded(AnalysisError):
     """A stage did not finish within its share of the time budget.
@@ -378,7 +382,7 @@ class Watchdog:
             return self
         if threading.current_thread() is threading.main_thread() and hasattr(signal, "SIGALRM"):
             self._previous = signal.signal(signal.SIGALRM, self._interrupt)
-            signal.setitimer(signal.ITIMER_REAL, max(self.deadline.remaining(), 1e-3))
+            signal.setitimer(signal.ITIMER_REAL, max(self.deadline.remaining(), SHORTEST_WAIT))
         threading.Thread(target=self._last_resort, daemon=True).start()
         if hasattr(os, "fork"):
             self._watcher = _start_watcher(self.deadline.at + self.grace, self._message())

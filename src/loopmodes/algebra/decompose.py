@@ -42,9 +42,7 @@ from loopmodes.algebra.singular import (
     run_singular,
     run_singular_processor_limited,
 )
-
-MEMBERSHIP_TOLERANCE = 1e-7
-"""Default relative residual below which a point is taken to lie on a component."""
+from loopmodes.tolerance import MEMBERSHIP
 
 _BEGIN, _COMPONENT, _DIM, _END = "@@BEGIN", "@@COMPONENT", "@@DIM", "@@END"
 _DEGREE = "@@DEG"
@@ -114,7 +112,7 @@ class Component:
         point = trig_point(theta)
         return np.stack([p.normalized(point) for p in self.numeric], axis=-1)
 
-    def contains(self, theta, tolerance: float = MEMBERSHIP_TOLERANCE) -> np.ndarray:
+    def contains(self, theta, tolerance: float = MEMBERSHIP) -> np.ndarray:
         """Whether configurations lie on the component, to a relative tolerance.
 
         Parameters
@@ -382,9 +380,7 @@ def parse_components(output: str, ring: Ring) -> tuple[Component, ...]:
     return tuple(sorted(components, key=lambda c: (-c.dimension, c.generators)))
 
 
-def on_component(
-    component: Component, theta, tolerance: float = MEMBERSHIP_TOLERANCE
-) -> np.ndarray:
+def on_component(component: Component, theta, tolerance: float = MEMBERSHIP) -> np.ndarray:
     """Whether configurations lie on a component; see `Component.contains`.
 
     Parameters

@@ -30,6 +30,7 @@ from sympy.polys.polyerrors import IsomorphismFailed, NotAlgebraic, PolynomialEr
 
 from loopmodes.errors import AnalysisError
 from loopmodes.model.mechanism import Mechanism
+from loopmodes.tolerance import EXACTLY_REAL
 
 PARAMETER = "w"
 """Name of the primitive element of the coefficient field in Singular scripts."""
@@ -751,6 +752,6 @@ def _real_root(minpoly: sp.Poly, root: sp.Expr, source: str) -> sp.Float:
     """The real root of ``minpoly`` nearest to ``root``, to 30 digits."""
     target = complex(sp.N(root, 30))
     real = [r for r in minpoly.nroots(n=30, maxsteps=200) if r.is_real]
-    if abs(target.imag) > 1e-12 or not real:
+    if abs(target.imag) > EXACTLY_REAL or not real:
         raise AnalysisError(f"{source}: internal error: primitive element {root} is not real")
     return min(real, key=lambda r: abs(float(r) - target.real))

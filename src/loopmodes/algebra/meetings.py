@@ -22,7 +22,7 @@ from loopmodes.algebra.msolve import (
 )
 from loopmodes.algebra.realpoints import RealSampling, every_real_point, sample_real_points
 from loopmodes.algebra.ring import Ring
-from loopmodes.limits import Deadline, TimeLimitExceeded
+from loopmodes.limits import SHORTEST_WAIT, Deadline, TimeLimitExceeded
 from loopmodes.model.mechanism import Mechanism
 
 
@@ -62,7 +62,9 @@ def meeting(
 ) -> Meeting:
     """The intersection of two components given by their generators over ``ring``."""
     generators = tuple(first) + tuple(second)
-    seconds = max(deadline.remaining(), 1e-3) if np.isfinite(deadline.remaining()) else 600.0
+    seconds = (
+        max(deadline.remaining(), SHORTEST_WAIT) if np.isfinite(deadline.remaining()) else 600.0
+    )
     try:
         answer = ring_real_solutions(generators, ring, timeout=seconds)
     except MsolveTimeout:
@@ -73,7 +75,7 @@ def meeting(
         return Meeting(pair, 0, every_real_point(answer, ring, mechanism))
     try:
         independent = independent_set(
-            ring_system(generators, ring), timeout=max(deadline.remaining(), 1e-3)
+            ring_system(generators, ring), timeout=max(deadline.remaining(), SHORTEST_WAIT)
         )
     except MsolveTimeout:
         return Meeting(pair, None, None)

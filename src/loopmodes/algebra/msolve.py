@@ -54,6 +54,7 @@ from loopmodes.algebra.terms import (
 from loopmodes.errors import AnalysisError
 from loopmodes.lifetime import start_program, stop_program
 from loopmodes.limits import TimeLimitExceeded
+from loopmodes.tolerance import REAL_ROOT
 
 DIMENSION_PRIME = 65521
 """Prime of the modular leading-ideal computation (`dimension_mod_p`)."""
@@ -730,7 +731,7 @@ def _in_embedding(w_values: np.ndarray, ring: Ring) -> np.ndarray:
     degree = max(m[0] for m in terms)
     coefficients = [float(terms.get((k,), 0)) for k in range(degree, -1, -1)]
     roots = np.roots(coefficients)
-    real = np.sort(roots[np.abs(roots.imag) < 1e-9].real)
+    real = np.sort(roots[np.abs(roots.imag) < REAL_ROOT].real)
     target = float(ring.parameter_value)
     others = real[np.abs(real - target) > 1e-9 * max(1.0, abs(target))]
     gap = np.min(np.abs(others - target)) if len(others) else np.inf

@@ -37,9 +37,9 @@ from loopmodes.algebra.msolve import (
 )
 from loopmodes.algebra.ring import Ring
 from loopmodes.kinematics.projection import project_to_loop
-from loopmodes.limits import Deadline
+from loopmodes.limits import SHORTEST_WAIT, Deadline
 from loopmodes.model.mechanism import Mechanism
-from loopmodes.tolerance import CLOSURE_TOLERANCE
+from loopmodes.tolerance import CLOSURE_TOLERANCE, ON_LOOP_MOVE
 
 SLICES = 12
 """Slices tried at most per component."""
@@ -319,13 +319,13 @@ def closed_configurations(mechanism: Mechanism, theta: np.ndarray, fixed: np.nda
     if not len(theta):
         return np.zeros((0, mechanism.n_joints)), np.zeros(0)
     projected = project_to_loop(mechanism, theta, fixed=fixed)
-    keep = projected.closed & (projected.moved < 1e-6)
+    keep = projected.closed & (projected.moved < ON_LOOP_MOVE)
     return np.array(projected.theta[keep]), np.array(projected.residual[keep])
 
 
 def _seconds(deadline: Deadline) -> float:
     left = deadline.remaining()
-    return 600.0 if math.isinf(left) else max(left, 1e-3)
+    return 600.0 if math.isinf(left) else max(left, SHORTEST_WAIT)
 
 
 def closure_limit_text(mechanism: Mechanism) -> str:

@@ -27,6 +27,7 @@ from loopmodes.algebra.evaluate import numeric_polynomial
 from loopmodes.algebra.msolve import independent_set, ring_system, solve_system
 from loopmodes.algebra.ring import Ideal, Ring
 from loopmodes.algebra.terms import linear_terms, polynomial_terms
+from loopmodes.tolerance import DIVISOR_FLOOR
 
 SLICES = 2
 """Witness slices tried (the fewest factors win)."""
@@ -175,7 +176,10 @@ def _stacked(polynomials):
     values (B, m) and Jacobians (B, m, v)."""
     exponents = np.concatenate([p.exponents for p in polynomials])
     coefficients = np.concatenate(
-        [p.coefficients / max(float(np.abs(p.coefficients).sum()), 1e-300) for p in polynomials]
+        [
+            p.coefficients / max(float(np.abs(p.coefficients).sum()), DIVISOR_FLOOR)
+            for p in polynomials
+        ]
     )
     scatter = np.zeros((len(polynomials), len(coefficients)))
     owner = np.concatenate([np.full(len(p.coefficients), k) for k, p in enumerate(polynomials)])

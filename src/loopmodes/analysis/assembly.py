@@ -51,7 +51,7 @@ from loopmodes.kinematics.joint_space import wrap_configuration
 from loopmodes.kinematics.tracing import TracedBranch, splice_onto, trace_branch
 from loopmodes.limits import Deadline
 from loopmodes.model.mechanism import Mechanism
-from loopmodes.tolerance import closure_limit
+from loopmodes.tolerance import DIVISOR_FLOOR, SAME_ANGLE, SAME_CONFIGURATION, closure_limit
 
 SAMPLES = 3
 """Sample configurations per mode (checked by the local test)."""
@@ -61,7 +61,6 @@ AWAY = 0.15
 """Samples are at least this far (chordal distance) from transitions where possible."""
 _CONSTANT = 1e-7  # spread of a joint value (or sum, difference) counted as constant
 _TANGENT = 1e-6  # tangent component counted as zero
-_SAME = 1e-6  # configurations this close (chordal) are one transition
 
 
 def features(mechanism: Mechanism, theta: np.ndarray) -> np.ndarray:
@@ -160,7 +159,7 @@ def _tangent_spaces(equations: JointEquations, points: np.ndarray, dof: int) -> 
     _, s, vt = np.linalg.svd(jac)
     out = []
     for k in range(len(points)):
-        scale = max(float(s[k, 0]), 1e-300)
+        scale = max(float(s[k, 0]), DIVISOR_FLOOR)
         rank = int((s[k] > 1e-8 * scale).sum())
         if rank == n - dof:
             out.append(vt[k, n - dof :].T)
@@ -289,7 +288,7 @@ def _relation(points: np.ndarray, a: int, b: int, sign: int, rows: list,
     if np.linalg.matrix_rank(trial) <= len(rows):
         return None
     constant = float(np.angle(np.exp(1j * combined).mean()))
-    constant = math.pi if constant <= -math.pi + 1e-9 else constant
+    constant = math.pi if constant <= -math.pi + SAME_ANGLE else constant
     return vector, constant
 
 
@@ -335,7 +334,7 @@ def _cutting(component, equations: JointEquations, probe, dof, rows) -> list[str
     chosen, stack = [], [np.asarray(r) for r in rows]
     current = np.linalg.matrix_rank(np.array(stack)) if stack else 0
     for k in candidates:
-        trial = [*stack, gradient[k] / max(float(np.linalg.norm(gradient[k])), 1e-300)]
+        trial = [*stack, gradient[k] / max(float(np.linalg.norm(gradient[k])), DIVISOR_FLOOR)]
         r = np.linalg.matrix_rank(np.array(trial), tol=1e-8)
         if r > current:
             chosen.append(component.generators[k])
@@ -539,7 +538,7 @@ def merge_transitions(
             continue
         for theta in m.real.points:
             for point, modes in found:
-                if distances(mechanism, point[None], theta[None])[0, 0] < _SAME:
+                if distances(mechanism, point[None], theta[None])[0, 0] < SAME_CONFIGURATION:
                     modes |= ids
                     break
             else:
@@ -616,7 +615,7 @@ def polyline_distance(points: np.ndarray, line: np.ndarray, revolute: np.ndarray
     for p in points:
         offset = p - start
         offset[:, revolute] = np.angle(np.exp(1j * offset[:, revolute]))
-        length = np.maximum((step * step).sum(-1), 1e-300)
+        length = np.maximum((step * step).sum(-1), DIVISOR_FLOOR)
         t = np.clip((offset * step).sum(-1) / length, 0.0, 1.0)
         gap = np.linalg.norm(offset - t[:, None] * step, axis=-1)
         best = min(best, float(gap.min()) if len(gap) else np.inf)

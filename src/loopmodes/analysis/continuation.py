@@ -16,6 +16,7 @@ import numpy as np
 from loopmodes.analysis.mode_tangents import tangent_dims
 from loopmodes.kinematics.joint_space import wrap_angle
 from loopmodes.kinematics.projection import project_to_loop
+from loopmodes.tolerance import DIVISOR_FLOOR
 
 STEP = 0.08
 """Largest continuation step along a mode, joint units (weighted, see the module)."""
@@ -71,7 +72,7 @@ def continue_curves(mechanism, x0, t0, locked, weights, deadline) -> list[tuple[
         step = (y - x[idx]) * weights
         move = np.linalg.norm(step, axis=1)
         correction = np.linalg.norm((y - guess) * weights, axis=1)
-        along = np.einsum("ij,ij->i", step, t[idx]) / np.maximum(move, 1e-300)
+        along = np.einsum("ij,ij->i", step, t[idx]) / np.maximum(move, DIVISOR_FLOOR)
         ok = proj.closed & (correction <= 0.3 * h[idx]) & (along >= 0.9) & (move >= 0.5 * h[idx])
         if ok.any():
             check = np.flatnonzero(ok)

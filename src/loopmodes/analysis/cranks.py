@@ -28,6 +28,7 @@ from loopmodes.kinematics.joint_space import configuration_distance, wrap_config
 from loopmodes.kinematics.tracing import splice_onto
 from loopmodes.limits import Deadline
 from loopmodes.model.mechanism import Mechanism
+from loopmodes.tolerance import SAME_CONFIGURATION
 
 STOPPED = 1e-6
 """A unit branch tangent whose component along a joint is below this (radians per unit
@@ -151,7 +152,7 @@ def _limit_positions(mechanism: Mechanism, found: Meeting, joint: int, points,
     limits, excused = [], 0
     for theta in found.points if found.real is not None else ():
         at = [k for k, q in enumerate(points)
-              if configuration_distance(mechanism, q, theta) < 1e-6]  # fmt: skip
+              if configuration_distance(mechanism, q, theta) < SAME_CONFIGURATION]  # fmt: skip
         if at and tangents[at[0]] and all(abs(t[joint - 1]) > STOPPED
                                           for t in tangents[at[0]]):  # fmt: skip
             excused += 1  # a singular configuration or transition that every branch

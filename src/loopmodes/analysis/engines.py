@@ -70,7 +70,7 @@ from loopmodes.algebra.witness import witness_outline
 from loopmodes.analysis.components import Component
 from loopmodes.analysis.engine_names import auto_order
 from loopmodes.errors import AnalysisError
-from loopmodes.limits import Deadline, ProcessClock, TimeLimitExceeded
+from loopmodes.limits import SHORTEST_WAIT, Deadline, ProcessClock, TimeLimitExceeded
 from loopmodes.model.mechanism import Mechanism
 
 if TYPE_CHECKING:
@@ -147,7 +147,7 @@ class Engine(Protocol):
 
 def _seconds(deadline: Deadline) -> float:
     left = deadline.remaining()
-    return 3600.0 if np.isinf(left) else max(left, 1e-3)
+    return 3600.0 if np.isinf(left) else max(left, SHORTEST_WAIT)
 
 
 NOT_EXACT = "the loop equations are not exact (not algebraic)"

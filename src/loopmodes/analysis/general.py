@@ -79,14 +79,13 @@ from loopmodes.kinematics.projection import project_to_loop
 from loopmodes.limits import DEFAULT_TIMEOUT, Deadline, TimeLimitExceeded
 from loopmodes.model.coaxial import coaxial_pair, merge_coaxial
 from loopmodes.model.mechanism import Mechanism
-from loopmodes.tolerance import CLOSURE_TOLERANCE
+from loopmodes.tolerance import CLOSURE_TOLERANCE, MEMBERSHIP, SAME_CONFIGURATION
 
 _SHARES = {"msolve": 0.25, "elimination": 0.5, "singular": 0.9,
            "witness": 0.2, "modular": 0.6}  # fmt: skip
 """Share of the time left that each engine gets when run alone (no fixed caps: a step's
 time comes from the command's budget, so the route does not depend on the load)."""
 _NUMERIC_STARTS = 400
-_MEMBERSHIP = 1e-7  # relative generator residual of a configuration on a component
 
 
 def exact_loop_ideal(mechanism: Mechanism) -> tuple[LoopIdeal | None, list[str]]:
@@ -441,7 +440,7 @@ def _unmerged_real_points(mechanism: Mechanism, merge, parts, found) -> dict:
     owner = np.argmin(residual, axis=0)
     out = {}
     for j in range(len(parts)):
-        mine = points[(owner == j) & (residual[j] < _MEMBERSHIP)]
+        mine = points[(owner == j) & (residual[j] < MEMBERSHIP)]
         if not len(mine):
             continue
         theta, res = closed_configurations(mechanism, merge.unmerged(mine, turns),
@@ -705,7 +704,7 @@ def _numeric_real_points(mechanism: Mechanism, components, reals, numeric: np.nd
     point = variable_point(mechanism.kinds, numeric)
     for c in empty:
         residual = np.max([p.normalized(point) for p in c.numeric], axis=0)
-        on = numeric[residual < _MEMBERSHIP]
+        on = numeric[residual < MEMBERSHIP]
         if not len(on):
             continue
         rigid = all(m.local_dof == 0 for m in local_mobilities(mechanism, on, starts=32))
@@ -860,7 +859,9 @@ def _rigid_unlisted(mechanism: Mechanism, components, reals, numeric: np.ndarray
     ]
     listed = [points for points in listed if len(points)]
     if listed:
-        candidates &= distances(mechanism, numeric, np.concatenate(listed)).min(axis=1) > 1e-6
+        candidates &= (
+            distances(mechanism, numeric, np.concatenate(listed)).min(axis=1) > SAME_CONFIGURATION
+        )
     if not candidates.any():
         return numeric[candidates]
     checks = local_mobilities(mechanism, numeric[candidates], starts=16)
@@ -885,7 +886,7 @@ def _rigid_by_component(mechanism: Mechanism, ideal, components, rigid: np.ndarr
                 alone.append(theta)
             continue
         on = [c for c in components if c.exact and c.dimension > 0
-              and max(float(p.normalized(x)) for p in c.numeric) < _MEMBERSHIP]  # fmt: skip
+              and max(float(p.normalized(x)) for p in c.numeric) < MEMBERSHIP]  # fmt: skip
         if on:
             on_curves.setdefault(on[0].index, []).append(theta)
     return on_curves, alone

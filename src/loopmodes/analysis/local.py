@@ -37,10 +37,10 @@ from numpy.typing import ArrayLike
 
 from loopmodes.errors import InputError
 from loopmodes.kinematics.forward import closure_residual
-from loopmodes.kinematics.jacobian import RANK_TOLERANCE, first_order_dof, loop_jacobian
+from loopmodes.kinematics.jacobian import first_order_dof, loop_jacobian
 from loopmodes.kinematics.projection import project_to_loop
 from loopmodes.model.mechanism import Mechanism
-from loopmodes.tolerance import CLOSURE_TOLERANCE, PROJECTION_LIMIT
+from loopmodes.tolerance import CLOSURE_TOLERANCE, PROJECTION_LIMIT, RANK_TOLERANCE
 
 RADIUS = 3e-2
 """Default probing radius, radians (joint-angle space)."""

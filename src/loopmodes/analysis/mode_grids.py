@@ -10,6 +10,7 @@ from loopmodes.analysis.mode_tours import drive_joint, sweep_span
 from loopmodes.analysis.path_metric import joint_weights
 from loopmodes.analysis.paths import ModeGrid, readonly
 from loopmodes.kinematics.projection import project_to_loop
+from loopmodes.tolerance import WHOLE_CIRCLE_SWEEP
 
 GRID_NODES = 49
 """Nodes of a 2-DOF mode's grid along each driving joint (odd: the sample is the middle)."""
@@ -37,7 +38,7 @@ def mode_grid(mechanism, mode, start, drive: tuple[int, ...]) -> ModeGrid:
     values = []
     for k in (i, j):
         lo, hi = sweep_span(mechanism, mode, k, theta[k])
-        if bool(mechanism.dh.revolute[k]) and hi - lo >= 2 * np.pi - 1e-9:
+        if bool(mechanism.dh.revolute[k]) and hi - lo >= 2 * np.pi - WHOLE_CIRCLE_SWEEP:
             values.append(theta[k] + np.linspace(-np.pi, np.pi, GRID_NODES))
         else:
             values.append(np.linspace(lo, hi, GRID_NODES))

@@ -16,7 +16,7 @@ from loopmodes.analysis.path_metric import joint_weights
 from loopmodes.kinematics.forward import loop_residual
 from loopmodes.kinematics.jacobian import loop_jacobian
 from loopmodes.model.mechanism import Mechanism
-from loopmodes.tolerance import closure_limit
+from loopmodes.tolerance import RANK_TOLERANCE, closure_limit
 
 
 def start_sample(mechanism: Mechanism, mode):
@@ -56,7 +56,7 @@ def tangent_basis(mechanism, theta, locked, weights) -> np.ndarray:
     unlocked = np.flatnonzero(~locked)
     jac = loop_jacobian(mechanism, theta)[:, unlocked] / weights[unlocked]
     _, sv, vt = np.linalg.svd(jac)
-    tol = 1e-7 * mechanism.length_scale
+    tol = RANK_TOLERANCE * mechanism.length_scale
     rank = int((sv > tol).sum())
     basis = np.zeros((len(theta), len(unlocked) - rank))
     basis[unlocked] = vt[rank:].T
@@ -68,7 +68,7 @@ def tangent_dims(mechanism, theta, locked, weights) -> np.ndarray:
     jac = loop_jacobian(mechanism, theta) / weights
     jac = jac * ~locked[:, None, :]
     sv = np.linalg.svd(jac, compute_uv=False)
-    rank = (sv > 1e-7 * mechanism.length_scale).sum(axis=1)
+    rank = (sv > RANK_TOLERANCE * mechanism.length_scale).sum(axis=1)
     return (~locked).sum(axis=1) - rank
 
 

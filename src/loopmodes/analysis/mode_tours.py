@@ -14,6 +14,7 @@ from loopmodes.analysis.path_metric import joint_weights
 from loopmodes.analysis.paths import ConfigurationPath, Segment, readonly
 from loopmodes.kinematics.joint_space import wrap_angle
 from loopmodes.kinematics.projection import project_to_loop
+from loopmodes.tolerance import SAME_ANGLE, WHOLE_CIRCLE_SWEEP
 
 
 def tour_path(mechanism, mode, start) -> ConfigurationPath:
@@ -67,10 +68,10 @@ def sweep_span(mechanism, mode, j: int, value: float) -> tuple[float, float]:
     arcs = mode.ranges.get(name, ())
     revolute = bool(mechanism.dh.revolute[j])
     for lo, hi in arcs:
-        if revolute and hi - lo >= 2 * np.pi - 1e-9:
+        if revolute and hi - lo >= 2 * np.pi - WHOLE_CIRCLE_SWEEP:
             return value - np.pi, value + np.pi
         shift = 2 * np.pi * np.round((value - 0.5 * (lo + hi)) / (2 * np.pi)) if revolute else 0.0
-        if lo + shift - 1e-9 <= value <= hi + shift + 1e-9:
+        if lo + shift - SAME_ANGLE <= value <= hi + shift + SAME_ANGLE:
             return lo + shift, hi + shift
     if revolute:
         return value - np.pi, value + np.pi
@@ -85,7 +86,7 @@ def _tour_line(mechanism, start, locked, drive, j, span, weights) -> np.ndarray:
     fixed = locked.copy()
     fixed[list(drive)] = True
     step = STEP / weights[j]
-    if bool(mechanism.dh.revolute[j]) and hi - lo >= 2 * np.pi - 1e-9:
+    if bool(mechanism.dh.revolute[j]) and hi - lo >= 2 * np.pi - WHOLE_CIRCLE_SWEEP:
         targets = value + np.linspace(0.0, 2 * np.pi, int(np.ceil(2 * np.pi / step)) + 1)
         line = drive_joint(mechanism, start, fixed, j, targets[1:], weights)
         if len(line) == len(targets):

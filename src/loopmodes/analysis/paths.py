@@ -38,7 +38,7 @@ from loopmodes.analysis.path_metric import (
 )
 from loopmodes.kinematics.projection import project_to_loop
 from loopmodes.model.mechanism import Mechanism
-from loopmodes.tolerance import CLOSURE_TOLERANCE
+from loopmodes.tolerance import CLOSURE_TOLERANCE, DIVISOR_FLOOR
 
 HOLD = 8
 """Configurations for which a transition path rests at the transition."""
@@ -154,7 +154,7 @@ class ConfigurationPath:
             ]
         )
         free = frames - len(holds) * hold_each - 2 * len(moving)
-        share = free * lengths / max(lengths.sum(), 1e-300)
+        share = free * lengths / max(lengths.sum(), DIVISOR_FLOOR)
         counts = [
             hold_each if s.kind == "hold" else 2 + int(np.floor(x))
             for s, x in zip(segments, share, strict=True)

@@ -13,6 +13,8 @@ import math
 
 import numpy as np
 
+from loopmodes.tolerance import SAME_ANGLE, WHOLE_CIRCLE_ARCS
+
 
 def arc_union(arcs) -> tuple[tuple[float, float], ...]:
     """Union of arcs (start, signed length) on the circle, as sorted [lo, hi] arcs."""
@@ -29,7 +31,7 @@ def arc_union(arcs) -> tuple[tuple[float, float], ...]:
     intervals.sort()
     merged = [list(intervals[0])]
     for lo, hi in intervals[1:]:
-        if lo <= merged[-1][1] + 1e-9:
+        if lo <= merged[-1][1] + SAME_ANGLE:
             merged[-1][1] = max(merged[-1][1], hi)
         else:
             merged.append([lo, hi])
@@ -38,9 +40,13 @@ def arc_union(arcs) -> tuple[tuple[float, float], ...]:
         lo, hi = max(lo, -math.pi), min(hi, math.pi)
         if hi >= lo:
             clipped.append([lo, hi])
-    if sum(hi - lo for lo, hi in clipped) >= 2 * math.pi - 1e-6:
+    if sum(hi - lo for lo, hi in clipped) >= 2 * math.pi - WHOLE_CIRCLE_ARCS:
         return ((-math.pi, math.pi),)
-    if len(clipped) > 1 and clipped[0][0] <= -math.pi + 1e-9 and clipped[-1][1] >= math.pi - 1e-9:
+    if (
+        len(clipped) > 1
+        and clipped[0][0] <= -math.pi + SAME_ANGLE
+        and clipped[-1][1] >= math.pi - SAME_ANGLE
+    ):
         first = clipped.pop(0)
         clipped[-1][1] = first[1] + 2 * math.pi
     return tuple((float(lo), float(hi)) for lo, hi in clipped)
@@ -51,7 +57,7 @@ def interval_union(intervals) -> tuple[tuple[float, float], ...]:
     ordered = sorted((min(a, b), max(a, b)) for a, b in intervals)
     merged: list[list[float]] = []
     for lo, hi in ordered:
-        if merged and lo <= merged[-1][1] + 1e-9:
+        if merged and lo <= merged[-1][1] + SAME_ANGLE:
             merged[-1][1] = max(merged[-1][1], hi)
         else:
             merged.append([lo, hi])

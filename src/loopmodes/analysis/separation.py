@@ -34,8 +34,9 @@ from loopmodes.algebra.terms import scaled_to_integers
 from loopmodes.analysis.assembly import fibre_equations, polyline_distance
 from loopmodes.kinematics.projection import project_to_loop
 from loopmodes.kinematics.tracing import trace_branch
-from loopmodes.limits import Deadline, TimeLimitExceeded
+from loopmodes.limits import SHORTEST_WAIT, Deadline, TimeLimitExceeded
 from loopmodes.model.mechanism import Mechanism
+from loopmodes.tolerance import ON_LOOP_MOVE
 
 FIBRES = 2
 """Fibres solved along the curve of the last input joint."""
@@ -350,7 +351,9 @@ def _fibre(mechanism: Mechanism, ideal, fixed, joints, deadline: Deadline, seed:
 
     ring = ideal.ring
     system = ring_system(ideal.generators, ring, fixed=fixed)
-    seconds = max(1e-3, deadline.remaining()) if np.isfinite(deadline.remaining()) else 600.0
+    seconds = (
+        max(SHORTEST_WAIT, deadline.remaining()) if np.isfinite(deadline.remaining()) else 600.0
+    )
     answer = solve_system(system, timeout=seconds)
     if not answer.zero_dimensional or not answer.boxes:
         return np.zeros((0, mechanism.n_joints)), []
@@ -387,6 +390,6 @@ def _fibre(mechanism: Mechanism, ideal, fixed, joints, deadline: Deadline, seed:
     mask = np.zeros(mechanism.n_joints, dtype=bool)
     mask[[j - 1 for j in joints]] = True
     projected = project_to_loop(mechanism, theta, fixed=mask)
-    keep = projected.closed & (projected.moved < 1e-6)
+    keep = projected.closed & (projected.moved < ON_LOOP_MOVE)
     kept = [label for label, k in zip(labels, keep, strict=True) if k]
     return np.array(projected.theta[keep]), kept

@@ -28,10 +28,7 @@ from loopmodes.kinematics.forward import loop_residual
 from loopmodes.kinematics.joint_space import configuration_distance
 from loopmodes.limits import Deadline
 from loopmodes.model.mechanism import Mechanism
-
-SAME_POINT = 1e-6
-"""Distance (radians, length units) below which a singular configuration is the same as
-a transition configuration."""
+from loopmodes.tolerance import SAME_CONFIGURATION
 
 
 def singular_configurations(
@@ -119,9 +116,10 @@ def _examined_locus(mechanism: Mechanism, component, mode: int, locus: Meeting, 
 
 
 def _transitions_at(mechanism: Mechanism, theta, transitions) -> tuple[int, ...]:
-    """Ids of the transitions at the configuration (within `SAME_POINT`)."""
+    """Ids of the transitions at the configuration (within `SAME_CONFIGURATION`)."""
     return tuple(t.id for t in transitions
-                 if configuration_distance(mechanism, t.theta, theta) < SAME_POINT)  # fmt: skip
+                 if configuration_distance(mechanism, t.theta, theta)
+                 < SAME_CONFIGURATION)  # fmt: skip
 
 
 def _examined(mechanism: Mechanism, theta, mode: int, dof: int, transitions, complete: bool,

@@ -40,13 +40,12 @@ from loopmodes.analysis.general import exact_loop_ideal
 from loopmodes.errors import AnalysisError, InputError
 from loopmodes.kinematics.forward import loop_residual
 from loopmodes.kinematics.projection import project_to_loop
-from loopmodes.limits import DEFAULT_TIMEOUT, Deadline, TimeLimitExceeded
+from loopmodes.limits import DEFAULT_TIMEOUT, SHORTEST_WAIT, Deadline, TimeLimitExceeded
 from loopmodes.model.mechanism import Mechanism
-from loopmodes.tolerance import CLOSURE_TOLERANCE
+from loopmodes.tolerance import CLOSURE_TOLERANCE, DUPLICATE_SOLUTION, RATIONAL_PI
 
 DENOMINATOR = 10**9
 """Largest denominator of the rational that replaces a given input value."""
-_SAME = 1e-7  # configurations closer than this (joint units) are one
 
 
 @dataclass(frozen=True)
@@ -313,7 +312,7 @@ def exact_inputs(
 def _special_angle(angle: float, ring: Ring) -> tuple[str, str] | None:
     """Exact cosine and sine of a rational multiple of pi, as texts over the ring's field."""
     ratio = Fraction(angle / math.pi).limit_denominator(48)
-    if abs(float(ratio) * math.pi - angle) > 1e-12:
+    if abs(float(ratio) * math.pi - angle) > RATIONAL_PI:
         return None
     exact = sp.Rational(ratio.numerator, ratio.denominator) * sp.pi
     out = []
@@ -460,7 +459,9 @@ def _polish(mechanism: Mechanism, theta: np.ndarray, held: np.ndarray, target: n
     revolute = mechanism.dh.revolute
     unique: list[np.ndarray] = []
     for row in kept:
-        if not any(np.linalg.norm(_difference(row, u, revolute)) < _SAME for u in unique):
+        if not any(
+            np.linalg.norm(_difference(row, u, revolute)) < DUPLICATE_SOLUTION for u in unique
+        ):
             unique.append(row)
     return np.array(unique).reshape(len(unique), mechanism.n_joints)
 
@@ -487,4 +488,4 @@ def _answer(mechanism, given, theta, dimension, complete, notes) -> GeneralSolut
 
 def _seconds(deadline: Deadline) -> float:
     left = deadline.remaining()
-    return 600.0 if math.isinf(left) else max(left, 1e-3)
+    return 600.0 if math.isinf(left) else max(left, SHORTEST_WAIT)

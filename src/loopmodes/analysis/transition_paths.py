@@ -15,7 +15,7 @@ from loopmodes.analysis.paths import HOLD, ConfigurationPath, Segment, readonly
 from loopmodes.kinematics.forward import loop_residual
 from loopmodes.kinematics.projection import project_to_loop
 from loopmodes.limits import Deadline
-from loopmodes.tolerance import closure_limit
+from loopmodes.tolerance import DIVISOR_FLOOR, closure_limit
 
 APPROACH = 1.2
 """Joint-space length a transition path travels on each mode (at most), joint units."""
@@ -93,7 +93,7 @@ def crossing_path(mechanism, crossing, mode):
     for tangent in crossing.tangents[:2]:
         direction = np.asarray(tangent, dtype=float) * weights
         direction[locked] = 0.0
-        direction /= max(float(np.linalg.norm(direction)), 1e-300)
+        direction /= max(float(np.linalg.norm(direction)), DIVISOR_FLOOR)
         ((trace, _),) = continue_curves(
             mechanism, point[None], direction[None], locked[None], weights, Deadline.none()
         )

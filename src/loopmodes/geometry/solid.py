@@ -33,6 +33,7 @@ import numpy as np
 
 from loopmodes.kinematics.forward import frames
 from loopmodes.model.mechanism import Mechanism
+from loopmodes.tolerance import DIVISOR_FLOOR, ZERO_LENGTH
 
 RGBA = tuple[float, float, float, float]
 
@@ -379,7 +380,7 @@ class Mesh:
         """Unit outward normals, shape (F, 3)."""
         tri = self.vertices[self.faces]
         n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-        return n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+        return n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), DIVISOR_FLOOR)
 
 
 def solid_parts(
@@ -416,7 +417,7 @@ def solid_parts(
     dh = mechanism.dh
     n = dh.n
     scale = solid_scale(mechanism)
-    eps = 1e-9 * mechanism.length_scale
+    eps = ZERO_LENGTH * mechanism.length_scale
     spherical = dh.closure.type == "spherical"
     anchor = joint_anchor(mechanism)
     parts = [_ground(dh.center if spherical else None, style, scale, extent.floor, anchor,
@@ -520,7 +521,7 @@ def joint_anchor(mechanism: Mechanism) -> float:
         Length units.
     """
     dh = mechanism.dh
-    tol = 1e-9 * mechanism.length_scale
+    tol = ZERO_LENGTH * mechanism.length_scale
     concurrent = (
         all(dh.revolute)
         and np.abs(dh.a).max() <= tol
@@ -567,7 +568,7 @@ def solid_scale(mechanism: Mechanism) -> float:
     dh = mechanism.dh
     ground = [np.linalg.norm(dh.center)] if dh.closure.type == "spherical" else []
     lengths = np.abs(np.concatenate([dh.a, dh.d, ground]))
-    lengths = lengths[lengths > 1e-9 * mechanism.length_scale]
+    lengths = lengths[lengths > ZERO_LENGTH * mechanism.length_scale]
     return float(np.median(lengths)) if len(lengths) else mechanism.length_scale
 
 
@@ -607,7 +608,7 @@ def _ground(
     prismatic: its rail slides along Z_0 through the sleeve) the post stands beside the
     rail, joined to the sleeve by an arm along X_0, instead of on the rail's line."""
     origin = _vec(0, 0, 0) if center is None else np.asarray(center, dtype=float)
-    eps = 1e-9 * max(scale, float(np.linalg.norm(origin)))
+    eps = ZERO_LENGTH * max(scale, float(np.linalg.norm(origin)))
     r = style.ground_radius * scale
     lowest = min(0.0, float(origin[2]))
     if floor is not None:

@@ -13,9 +13,7 @@ import numpy as np
 
 from loopmodes.kinematics.forward import frames
 from loopmodes.model.mechanism import Mechanism
-
-RANK_TOLERANCE = 1e-7
-"""Singular values of the loop Jacobian below this (relative to the length scale) are 0."""
+from loopmodes.tolerance import RANK_TOLERANCE
 
 
 def loop_jacobian(mechanism: Mechanism, theta) -> np.ndarray:

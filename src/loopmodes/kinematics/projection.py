@@ -17,7 +17,7 @@ from loopmodes.errors import InputError
 from loopmodes.kinematics.forward import closure_residual, loop_residual
 from loopmodes.kinematics.jacobian import loop_jacobian
 from loopmodes.model.mechanism import Mechanism
-from loopmodes.tolerance import CLOSURE_TOLERANCE, PROJECTION_LIMIT
+from loopmodes.tolerance import CLOSURE_TOLERANCE, POLISH_GOAL, PROJECTION_LIMIT
 
 
 @dataclass(frozen=True)
@@ -49,7 +49,7 @@ def project_to_loop(
     *,
     fixed=None,
     iterations: int = 40,
-    goal: float = 1e-3 * CLOSURE_TOLERANCE,
+    goal: float = POLISH_GOAL * CLOSURE_TOLERANCE,
 ) -> Projection:
     """Move configurations the least onto the loop by minimum-norm Gauss-Newton steps.
 

@@ -36,7 +36,7 @@ from loopmodes.analysis.family import RouteDeclined, family_of
 from loopmodes.analysis.modes import TOLERANCE
 from loopmodes.analysis.signature import Signature
 from loopmodes.errors import AnalysisError, InputError, NotAssemblable
-from loopmodes.limits import Deadline, TimeLimitExceeded
+from loopmodes.limits import SHORTEST_WAIT, Deadline, TimeLimitExceeded
 from loopmodes.model.closures import SphericalClosure
 from loopmodes.model.mechanism import Joint, Mechanism
 from loopmodes.sweep.isolation import map_limited
@@ -275,7 +275,7 @@ def _fallback(mechanism: Mechanism, notes: list[str], timeout: float, spent: flo
         rounded = rounded_mechanism(mechanism)
     except Exception as exc:
         return _failure(exc, spent + time.perf_counter() - start, notes)
-    left = max(timeout - spent - (time.perf_counter() - start), 1e-3)
+    left = max(timeout - spent - (time.perf_counter() - start), SHORTEST_WAIT)
     [(ok, value, _)] = list(map_limited(lean_signature, [rounded], seconds=left, stage="fallback"))
     total = spent + time.perf_counter() - start
     if ok:

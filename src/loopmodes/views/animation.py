@@ -37,7 +37,7 @@ from loopmodes.analysis.joint_text import degrees_wrapped, joint_symbol, joint_v
 from loopmodes.analysis.paths import ConfigurationPath
 from loopmodes.kinematics.forward import loop_residual
 from loopmodes.limits import fork_call
-from loopmodes.tolerance import CLOSURE_TOLERANCE, closure_limit
+from loopmodes.tolerance import AXIS_SPAN_FLOOR, CLOSURE_TOLERANCE, DIVISOR_FLOOR, closure_limit
 from loopmodes.views.palette import mode_color
 from loopmodes.views.raster import OrthoCamera, RasterScene, render
 from loopmodes.views.still import INK, MUTED, StillStyle, annotate, font, view_elevation
@@ -194,7 +194,7 @@ class ModePlot:
         for k, q in enumerate((q1, q2)):
             v = degrees_wrapped(q) if self.revolute[k] else float(q)
             lo, hi = self.limits[k]
-            out.append((v - lo) / max(hi - lo, 1e-300))
+            out.append((v - lo) / max(hi - lo, DIVISOR_FLOOR))
         w = self.size[0] - self.left - self.right
         h = self.size[1] - self.top - self.bottom
         return self.left + out[0] * w, self.top + (1.0 - out[1]) * h
@@ -222,13 +222,13 @@ class ModePlot:
             return (-1.0, 1.0)
         lo = float(min(v.min() for v in values))
         hi = float(max(v.max() for v in values))
-        pad = 0.05 * max(hi - lo, 1e-9)
+        pad = 0.05 * max(hi - lo, AXIS_SPAN_FLOOR)
         return lo - pad, hi + pad
 
     def _axis_pixel(self, k: int, value: float) -> float:
         """Pixel coordinate of an axis value (degrees or length units), not wrapped."""
         lo, hi = self.limits[k]
-        f = (value - lo) / max(hi - lo, 1e-300)
+        f = (value - lo) / max(hi - lo, DIVISOR_FLOOR)
         if k == 0:
             return self.left + f * (self.size[0] - self.left - self.right)
         return self.top + (1.0 - f) * (self.size[1] - self.top - self.bottom)

@@ -30,6 +30,7 @@ from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
 from loopmodes.geometry.solid import Box, Part, Primitive, SolidStyle, body_poses, placed_parts
 from loopmodes.model.mechanism import Mechanism
+from loopmodes.tolerance import DIVISOR_FLOOR, EXTENT_FLOOR, FACING
 from loopmodes.views.still import joint_label_points
 
 FORMATS = ("png", "svg")
@@ -372,7 +373,7 @@ def _fit(fig: Figure, ax: Axes3D, points: np.ndarray, view: View) -> None:
     b0, b1 = frac.min(axis=0), frac.max(axis=0)
     a0 = np.array([0.02, _LEGEND_HEIGHT if view.legend else 0.02])
     a1 = np.array([0.98, 1.0 - (_TITLE_HEIGHT if view.title else 0.02)])
-    k = view.fill * float(np.min((a1 - a0) / np.maximum(b1 - b0, 1e-12)))
+    k = view.fill * float(np.min((a1 - a0) / np.maximum(b1 - b0, EXTENT_FLOOR)))
     pos = ax.get_position()
     origin = 0.5 * (a0 + a1) - k * (0.5 * (b0 + b1) - np.array([pos.x0, pos.y0]))
     ax.set_position((origin[0], origin[1], k * pos.width, k * pos.height))
@@ -410,11 +411,11 @@ def _visible_triangles(
         owner.append(np.full(len(tri), g))
     tri, owner = np.concatenate(tris), np.concatenate(owner)
     normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)
+    normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), DIVISOR_FLOOR)
     to_eye = eye[:3] - eye[3] * tri.mean(axis=1)
     to_eye /= np.linalg.norm(to_eye, axis=1, keepdims=True)
     facing = np.einsum("ij,ij->i", normal, to_eye)
-    keep = facing > 1e-9
+    keep = facing > FACING
     flat = np.array([isinstance(prim, Box) for _, prim, _, _ in pieces])[owner[keep]]
     limit = np.where(flat, _MAX_EDGE_FLAT, _MAX_EDGE) * size
     tri, parent = _bisect(tri[keep], limit)
@@ -444,7 +445,7 @@ def _convex(verts: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, ...]:
     lo, hi = verts.min(axis=0), verts.max(axis=0)
     face = verts[faces]
     normal = np.cross(face[:, 1] - face[:, 0], face[:, 2] - face[:, 0])
-    normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)
+    normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), DIVISOR_FLOOR)
     offset = np.einsum("ij,ij->i", normal, face[:, 0])
     scale = float(np.max(hi - lo))
     _, first = np.unique(

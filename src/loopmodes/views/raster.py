@@ -23,6 +23,7 @@ import numpy as np
 from loopmodes.geometry.solid import SolidExtent, SolidStyle, solid_parts, solid_scale
 from loopmodes.kinematics.forward import frames as dh_frames
 from loopmodes.model.mechanism import Mechanism
+from loopmodes.tolerance import DIVISOR_FLOOR, EXTENT_FLOOR, FACING
 
 _DEPTH_BITS = 40
 _INDEX_BITS = 23
@@ -110,7 +111,7 @@ class OrthoCamera:
         center_uv = np.array([u.min() + u.max(), v.min() + v.max()]) / 2
         span = np.array([np.ptp(u), np.ptp(v)])
         free = (1 - 2 * margin) * np.array([width, height], dtype=float)
-        scale = float(np.min(free / np.maximum(span, 1e-12)))
+        scale = float(np.min(free / np.maximum(span, EXTENT_FLOOR)))
         target = center_uv[0] * right + center_uv[1] * up
         return cls(elev, azim, target, scale, int(width), int(height))
 
@@ -185,7 +186,7 @@ class RasterScene:
         tri, parent = _split_long(tri, max_edge * solid_scale(mechanism))
         index = index[parent]
         normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-        normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)
+        normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), DIVISOR_FLOOR)
         body = np.concatenate(body)[index]
         order = np.argsort(body, kind="stable")  # each body's triangles together
         return cls(
@@ -265,7 +266,7 @@ def render(
     tri, normals = scene.world(theta)
     right, _, toward = camera.basis()
     facing = normals @ toward
-    keep = np.flatnonzero(facing > 1e-9)
+    keep = np.flatnonzero(facing > FACING)
     pix, depth = camera.project(tri[keep])
     pix = pix * k
     if not len(keep):
@@ -321,7 +322,7 @@ def visible_parts(scene: RasterScene, theta: np.ndarray, camera: OrthoCamera) ->
     """
     tri, normals = scene.world(theta)
     _, _, toward = camera.basis()
-    keep = np.flatnonzero(normals @ toward > 1e-9)
+    keep = np.flatnonzero(normals @ toward > FACING)
     if not len(keep):
         return set()
     pix, depth = camera.project(tri[keep])
@@ -374,7 +375,7 @@ def _fill(keys, pix, depth, width: int, height: int, depth_range, offset: int) -
     ok = np.abs(det) > 1e-12
     safe = np.where(ok, det, 1.0)
     zmin, zmax = depth_range
-    unit = (2**_DEPTH_BITS - 1) / max(zmax - zmin, 1e-300)
+    unit = (2**_DEPTH_BITS - 1) / max(zmax - zmin, DIVISOR_FLOOR)
     a = (e1z * e2y - e2z * e1y) / safe * unit
     b = (e2z * e1x - e1z * e2x) / safe * unit
     c = (depth[:, 0] - zmin) * unit + 0.5 * (a + b) - a * x[:, 0] - b * y[:, 0]

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from loopmodes.tolerance import REAL_ROOT
 from loopmodes.views.palette import distinct_colors
 
 
@@ -170,7 +171,7 @@ def _real_roots_at(polys, u: float) -> list[float]:
             continue
         coefficients = [float(sp.N(cf.subs(u_symbol, u))) for cf in poly.all_coeffs()]
         for r in np.roots(coefficients):
-            if abs(r.imag) < 1e-9:
+            if abs(r.imag) < REAL_ROOT:
                 roots.append(r.real)
     return roots
 

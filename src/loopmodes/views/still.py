@@ -22,6 +22,7 @@ from loopmodes.analysis.joint_text import joint_value_text
 from loopmodes.geometry.solid import AXIS_COLORS, joint_anchor
 from loopmodes.kinematics.forward import frames
 from loopmodes.model.mechanism import Mechanism
+from loopmodes.tolerance import EXTENT_FLOOR, ZERO_LENGTH
 from loopmodes.views.raster import OrthoCamera, RasterScene, render, visible_parts
 
 INK = (34, 34, 34)
@@ -174,14 +175,14 @@ def view_azimuth(mechanism: Mechanism, theta: np.ndarray, elev: float, preferred
     def clearance(azim: float) -> float:
         camera = OrthoCamera(elev, azim, np.zeros(3), 1.0, 0, 0)
         pixels, _ = camera.project(points)
-        extent = max(float(np.ptp(pixels, axis=0).max()), 1e-12)
+        extent = max(float(np.ptp(pixels, axis=0).max()), EXTENT_FLOOR)
         gaps = [np.linalg.norm(pixels[i] - pixels[j]) for i in range(len(pixels))
                 for j in range(i + 1, len(pixels))]  # fmt: skip
         for base in posts:  # joint 1's post, and S's with a spherical closure
             top, foot = camera.project(np.array([base, [base[0], base[1], low]]))[0]
             axis = foot - top
             for k, p in enumerate(pixels):
-                if np.linalg.norm(points[k, :2] - base[:2]) < 1e-9 * mechanism.length_scale:
+                if np.linalg.norm(points[k, :2] - base[:2]) < ZERO_LENGTH * mechanism.length_scale:
                     continue  # the post's own joint, and joints on its line itself
                 s = float(np.clip((p - top) @ axis / max(float(axis @ axis), 1e-24), 0.0, 1.0))
                 gaps.append(float(np.linalg.norm(p - (top + s * axis))))

@@ -13,6 +13,7 @@ from loopmodes.analysis.result import ModeAnalysis, equations_text
 from loopmodes.families.rrrrs.solver import Solutions
 from loopmodes.kinematics.joint_space import wrap_configuration
 from loopmodes.model.mechanism import Mechanism
+from loopmodes.tolerance import SAME_ANGLE, WHOLE_CIRCLE_ARCS
 from loopmodes.views.certificate import certificate_text
 
 CASES = {
@@ -215,15 +216,15 @@ def _arcs(arcs, revolute: bool = True) -> str:
         return " u ".join(
             f"{lo:.4g}" if abs(hi - lo) < 1e-12 else f"[{lo:.4g}, {hi:.4g}]" for lo, hi in arcs
         )
-    if len(arcs) == 1 and arcs[0][1] - arcs[0][0] >= 2 * np.pi - 1e-6:
+    if len(arcs) == 1 and arcs[0][1] - arcs[0][0] >= 2 * np.pi - WHOLE_CIRCLE_ARCS:
         return "full circle"
     parts = []
     for lo, hi in arcs:
         if abs(hi - lo) < 1e-6:  # one value (to the precision shown)
             parts.append(f"{np.round(np.degrees(lo), 6) + 0.0:.4g}")
-        elif hi > np.pi + 1e-9 and lo >= np.pi - 1e-9:  # starts at 180 deg
+        elif hi > np.pi + SAME_ANGLE and lo >= np.pi - SAME_ANGLE:  # starts at 180 deg
             parts.append(f"[-180, {np.degrees(hi) - 360:.4g}]")
-        elif hi > np.pi + 1e-9:  # wraps through 180 deg
+        elif hi > np.pi + SAME_ANGLE:  # wraps through 180 deg
             parts.append(f"[{np.degrees(lo):.4g}, 180] u [-180, {np.degrees(hi) - 360:.4g}]")
         else:
             parts.append(f"[{np.degrees(lo):.4g}, {np.degrees(hi):.4g}]")

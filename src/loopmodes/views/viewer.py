@@ -37,7 +37,7 @@ import numpy as np
 from loopmodes.analysis.joint_text import degrees_wrapped, joint_symbol, seam_copies
 from loopmodes.analysis.paths import ConfigurationPath
 from loopmodes.geometry.solid import SolidExtent, SolidStyle, joint_anchor, solid_parts
-from loopmodes.tolerance import CLOSURE_TOLERANCE
+from loopmodes.tolerance import AXIS_SPAN_FLOOR, CLOSURE_TOLERANCE
 from loopmodes.views.palette import mode_hex
 from loopmodes.views.raster import OrthoCamera, RasterScene
 from loopmodes.views.still import link_colors, view_elevation
@@ -291,7 +291,7 @@ def _plot(analysis) -> dict:
             limits.append([-180.0, 180.0])
         else:
             values = np.concatenate([p.theta[:, k] for p in analysis.paths.all()])
-            pad = 0.05 * max(float(np.ptp(values)), 1e-9)
+            pad = 0.05 * max(float(np.ptp(values)), AXIS_SPAN_FLOOR)
             limits.append([float(values.min() - pad), float(values.max() + pad)])
     vanishing = []
     if analysis.method is not None:

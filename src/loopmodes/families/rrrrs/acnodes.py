@@ -28,7 +28,7 @@ from loopmodes.families.rrrrs.sampling import folded_pieces
 from loopmodes.kinematics.forward import loop_residual
 from loopmodes.kinematics.jacobian import first_order_dof
 from loopmodes.kinematics.joint_space import wrap_angle
-from loopmodes.tolerance import CLOSURE_TOLERANCE
+from loopmodes.tolerance import CLOSURE_TOLERANCE, DUPLICATE_SOLUTION
 
 REAL = mpmath.mpf(10) ** (-DPS // 2)
 """Imaginary parts below this count as real roots of a square-free polynomial (exact
@@ -39,8 +39,6 @@ root (a candidate that is not real fails the closure test after its lift)."""
 SINGULAR = 1e-12
 """Both derivatives below this, relative to f's terms, make a point singular (its roots are
 known to about `DPS` / 2 digits)."""
-SAME = 1e-7
-"""Configurations closer than this (radians, every joint) are one."""
 NOTE = (
     "an isolated real point of a 1-DOF component (no real motion through it): a singular "
     "point of its curve, found over the roots of the curve's discriminant"
@@ -80,7 +78,9 @@ def acnodes(decomposition, curves: list[Piece], start: int) -> tuple[IsolatedCon
                     theta = wrap_angle(np.array([float(x) for x in config], dtype=float))
                     if not loop_residual(mechanism, theta) <= limit:
                         continue
-                    if any(np.max(np.abs(wrap_angle(theta - t))) < SAME for t in tested):
+                    if any(
+                        np.max(np.abs(wrap_angle(theta - t))) < DUPLICATE_SOLUTION for t in tested
+                    ):
                         continue
                     tested.append(theta)
                     if first_order_dof(mechanism, theta) <= piece.dimension:  # smooth: moves

@@ -35,6 +35,7 @@ from loopmodes.families.rrrrs.vanishing import (
 )
 from loopmodes.kinematics.forward import loop_residual
 from loopmodes.model.mechanism import Mechanism
+from loopmodes.tolerance import CLOSURE_TOLERANCE, DIVISOR_FLOOR, NEGLIGIBLE_COEFFICIENT, SAME_ANGLE
 
 GRID = 1440
 _LINK = 0.6  # rad: largest jump of a predicted configuration accepted as continuation
@@ -147,7 +148,7 @@ def trace_branches(
     BranchSet
     """
     vanishing = vanishing if vanishing is not None else find_vanishing(mechanism)
-    setup = _setup(mechanism, 1e-9, vanishing)
+    setup = _setup(mechanism, CLOSURE_TOLERANCE, vanishing)
     # The grid is offset by an irrational fraction of a step so that its nodes miss the
     # special angles of symmetric architectures (where branches cross, roots coincide and
     # are listed once); the vanishing angles are added as nodes of their own.
@@ -216,7 +217,7 @@ def _insert_event_nodes(setup, nodes: np.ndarray, sol: Solutions):
     for _ in range(6):
         nxt = np.roll(np.arange(len(nodes)), -1)
         width = np.mod(nodes[nxt] - nodes, 2 * np.pi)
-        changes = np.flatnonzero((count != count[nxt]) & ~free & ~free[nxt] & (width > 1e-9))
+        changes = np.flatnonzero((count != count[nxt]) & ~free & ~free[nxt] & (width > SAME_ANGLE))
         if not len(changes):
             break
         lo = nodes[changes].copy()
@@ -439,7 +440,9 @@ def real_theta2_roots(coeffs: np.ndarray) -> np.ndarray:
     scale = np.abs(coeffs).max()
     if scale == 0:
         return np.zeros(0)
-    trimmed = np.trim_zeros(np.where(np.abs(coeffs) > 1e-12 * scale, coeffs, 0.0), "b")
+    trimmed = np.trim_zeros(
+        np.where(np.abs(coeffs) > NEGLIGIBLE_COEFFICIENT * scale, coeffs, 0.0), "b"
+    )
     roots = np.roots(trimmed[::-1]) if len(trimmed) > 1 else np.zeros(0)
     real = np.sort(roots[np.abs(roots.imag) <= 1e-6 * (1 + np.abs(roots))].real)
     # a multiple root comes out as a cluster spread by rounding: use the cluster's mean
@@ -459,7 +462,7 @@ def _direction(theta: np.ndarray, at_stop: bool) -> np.ndarray:
     other = ordered[np.argmax(far)] if far.any() else ordered[-1]
     step = _angle_diff(other, end) * (-1 if at_stop else 1)
     step[0] = abs(other[0] - end[0])
-    return step / max(np.linalg.norm(step), 1e-300)
+    return step / max(np.linalg.norm(step), DIVISOR_FLOOR)
 
 
 def _join_crossings(pieces: list[_Piece]) -> list[_Piece]:

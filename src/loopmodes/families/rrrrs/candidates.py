@@ -24,6 +24,7 @@ import numpy as np
 
 from loopmodes.families.rrrrs.qme import ChainValues, ReducedForms
 from loopmodes.families.rrrrs.quartic import quartic_roots_monic
+from loopmodes.tolerance import DIVISOR_FLOOR, ZERO_LENGTH
 
 _MERGE_MAX = 1e-2  # largest spread (in T) ever merged into one multiple root
 _NEAR_REAL = 1e-3  # rad: imaginary part up to which a root is tried as real
@@ -253,7 +254,7 @@ def theta4_from_forms(v: ChainValues, forms: ReducedForms, c2, s2):
     a3, a4, q3 = v.a[2], v.a[3], v.q[2]
     s4 = (forms.k1_0 + forms.k1_c * c2 + forms.k1_s * s2) * (1 / (q3 * a4))
     c4 = (forms.k2_0 + forms.k2_c * c2 + forms.k2_s * s2) * (1 / (a3 * a4))
-    inv = 1 / np.sqrt(s4 * s4 + c4 * c4 + 1e-300)
+    inv = 1 / np.sqrt(s4 * s4 + c4 * c4 + DIVISOR_FLOOR)
     return c4 * inv, s4 * inv
 
 
@@ -340,7 +341,7 @@ def theta3_rotation(v: ChainValues, xt, yt, zt, c2, s2, c4, s4, length_scale: fl
     cross = w1 * l2 - w2 * l1
     dot = w1 * l1 + w2 * l2
     norm = np.sqrt(cross * cross + dot * dot)
-    folded = norm <= (1e-9 * length_scale) ** 2
+    folded = norm <= (ZERO_LENGTH * length_scale) ** 2
     # folded: cross and dot are ~0, so this gives cos = 1, sin = 0 (theta_3 arbitrary)
     inv = 1.0 / (norm + folded)
     return dot * inv + folded, cross * inv, folded

@@ -14,6 +14,7 @@ import math
 from dataclasses import dataclass
 
 from loopmodes.analysis.result import Mode, ModeAnalysis, equations_text
+from loopmodes.tolerance import SAME_ANGLE, WHOLE_CIRCLE_ARCS
 
 PERPENDICULAR = "rrrrs-perpendicular"
 PARALLEL = "rrrrs-parallel"
@@ -70,7 +71,7 @@ def _deg(theta) -> str:
 
 
 def _near(value: float, target: float) -> bool:
-    return abs(math.remainder(value - target, 2 * math.pi)) < 1e-9
+    return abs(math.remainder(value - target, 2 * math.pi)) < SAME_ANGLE
 
 
 def _locked(mode: Mode, joint: str, value: float) -> bool:
@@ -188,7 +189,7 @@ def _folded(a: ModeAnalysis) -> Claim:
         )
     m = folded[0]
     arcs = m.ranges["theta1"]
-    full = len(arcs) == 1 and arcs[0][1] - arcs[0][0] >= 2 * math.pi - 1e-6
+    full = len(arcs) == 1 and arcs[0][1] - arcs[0][0] >= 2 * math.pi - WHOLE_CIRCLE_ARCS
     span = "every theta1 (the whole circle)" if full else ", ".join(
         f"[{math.degrees(lo):.4g}, {math.degrees(hi):.4g}] deg" for lo, hi in arcs
     )  # fmt: skip

@@ -13,6 +13,7 @@ from loopmodes.families.rrrrs.decomposition import Component, reindex
 from loopmodes.families.rrrrs.pieces import LIFTED_KINDS, NUMPY, Piece, configuration_cs
 from loopmodes.families.rrrrs.subchain import subchain_point
 from loopmodes.model.mechanism import Mechanism
+from loopmodes.tolerance import DIVISOR_FLOOR
 
 if TYPE_CHECKING:  # pragma: no cover
     from loopmodes.families.rrrrs.decomposition import StructuredDecomposition
@@ -101,7 +102,7 @@ def _sample_piece(decomposition, piece: Piece, rng, count: int) -> np.ndarray:
 def _some_root(coeffs, rng) -> complex:
     """theta_2 of a random root of the form sum b_k T1^k T0^(d-k) (T = oo: pi)."""
     coeffs = np.asarray(coeffs, dtype=complex)
-    nonzero = np.flatnonzero(np.abs(coeffs) > 1e-300)
+    nonzero = np.flatnonzero(np.abs(coeffs) > DIVISOR_FLOOR)
     top = int(nonzero.max()) if len(nonzero) else 0
     if top == 0:
         return complex(np.pi)

@@ -13,6 +13,7 @@ from loopmodes.analysis.description import Description, angle_text, relation_tex
 from loopmodes.families.rrrrs.pieces import Piece
 from loopmodes.families.rrrrs.sampling import PieceSamples
 from loopmodes.model.mechanism import Mechanism
+from loopmodes.tolerance import SAME_ANGLE
 
 JOINTS = ("theta1", "theta2", "theta3", "theta4")
 SAMPLES = 3
@@ -48,7 +49,7 @@ def readable_equations(decomposition, piece: Piece, points: np.ndarray, rng) -> 
         if not (_constant(z_real[:, j], _RELATION_REAL) and _constant(z_complex[:, j])):
             continue
         value = float(np.angle(np.mean(z_complex[:, j])))
-        value = math.pi if value <= -math.pi + 1e-9 else value
+        value = math.pi if value <= -math.pi + SAME_ANGLE else value
         text = fixed[j].text if j in fixed else angle_text(value)
         locked[name], locked_exact[name] = value, text
         rows.append(np.eye(4)[j])
@@ -65,7 +66,7 @@ def readable_equations(decomposition, piece: Piece, points: np.ndarray, rng) -> 
             if np.linalg.matrix_rank(np.array([*rows, row])) == len(rows):
                 continue
             constant = float(np.angle(np.mean(zc)))  # exact lift: accurate to ~1e-14
-            constant = math.pi if constant <= -math.pi + 1e-9 else constant
+            constant = math.pi if constant <= -math.pi + SAME_ANGLE else constant
             rows.append(row)
             equations.append(relation_text(i, j, sign, constant))
     notes: list[str] = []

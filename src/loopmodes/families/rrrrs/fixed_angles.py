@@ -12,6 +12,7 @@ import sympy as sp
 from loopmodes.algebra.angles import exact_angle_text
 from loopmodes.families.rrrrs.pieces import Angle
 from loopmodes.families.rrrrs.setting import PRECISION
+from loopmodes.tolerance import EXACTLY_REAL, SAME_ANGLE
 
 U_INFINITY = "oo"
 """The root u = oo of a degree drop (theta = pi)."""
@@ -72,7 +73,7 @@ def numeric_angle(cm, sm, exact=None) -> Angle:
     """The angle with cosine ``cm`` and sine ``sm`` (mpmath numbers, complex allowed),
     with its exact cosine and sine ``exact`` (SymPy numbers) if given."""
     value = complex(-1j * mpmath.log(cm + 1j * sm))
-    if abs(value.imag) < 1e-12:
+    if abs(value.imag) < EXACTLY_REAL:
         real = value.real
         if real <= -np.pi + 1e-15:
             real = float(np.pi)
@@ -93,4 +94,4 @@ def tidy(value: sp.Expr) -> sp.Expr:
 
 def same_angle(a: Angle, b: Angle) -> bool:
     """True if two angles agree modulo 2 pi (to 1e-9)."""
-    return abs(np.exp(1j * complex(a.value)) - np.exp(1j * complex(b.value))) < 1e-9
+    return abs(np.exp(1j * complex(a.value)) - np.exp(1j * complex(b.value))) < SAME_ANGLE

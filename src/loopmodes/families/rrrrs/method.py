@@ -18,6 +18,7 @@ from loopmodes.families.rrrrs.claims import Claim, paper_claims
 from loopmodes.families.rrrrs.qme import chain_values, coefficients_at
 from loopmodes.families.rrrrs.vanishing import VanishingSet, find_vanishing
 from loopmodes.model.mechanism import Mechanism
+from loopmodes.tolerance import DIVISOR_FLOOR, NEGLIGIBLE_COEFFICIENT
 
 COEFFICIENT_SAMPLES = 1441
 """Samples of theta_1 (over the closed circle) for the coefficient curves."""
@@ -133,7 +134,7 @@ def coefficient_curves(mechanism: Mechanism, samples: int = COEFFICIENT_SAMPLES)
     theta1 = np.linspace(-np.pi, np.pi, samples)
     phi = coefficients_at(chain_values(mechanism), np.cos(theta1), np.sin(theta1))
     max_abs = np.abs(phi).max(axis=0)
-    zero = max_abs <= 1e-12 * max(max_abs.max(), 1e-300)
+    zero = max_abs <= NEGLIGIBLE_COEFFICIENT * max(max_abs.max(), DIVISOR_FLOOR)
     for array in (theta1, phi, max_abs, zero):
         array.setflags(write=False)
     return CoefficientCurves(theta1=theta1, phi=phi, max_abs=max_abs, identically_zero=zero)

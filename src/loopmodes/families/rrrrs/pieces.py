@@ -45,6 +45,7 @@ from loopmodes.families.rrrrs.subchain import (
     subchain_point,
     theta3_from,
 )
+from loopmodes.tolerance import EXACTLY_REAL
 
 KINDS = ("torus", "surface", "sweep", "fibre", "point", "curve")
 """Piece kinds, in the order modes of equal DOF are listed."""
@@ -82,7 +83,7 @@ class Angle:
     @property
     def is_real(self) -> bool:
         """True if the angle is real."""
-        return abs(complex(self.value).imag) < 1e-12
+        return abs(complex(self.value).imag) < EXACTLY_REAL
 
     @property
     def real(self) -> float:

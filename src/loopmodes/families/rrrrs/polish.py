@@ -21,6 +21,7 @@ import numpy as np
 
 from loopmodes.families.rrrrs.qme import ChainValues, s_in_frame1
 from loopmodes.families.rrrrs.subchain import frame2_point, subchain_point
+from loopmodes.tolerance import DIVISOR_FLOOR
 
 ITERATIONS = 30
 _DAMPING = 1e-13  # relative to the largest diagonal entry of J^T J
@@ -121,18 +122,18 @@ def newton_polish(
         jac_a = jac[active] * mask
         jac_t = jac_a.transpose(0, 2, 1)
         normal = jac_t @ jac_a
-        scale = normal.diagonal(axis1=1, axis2=2).max(axis=1) + 1e-300
+        scale = normal.diagonal(axis1=1, axis2=2).max(axis=1) + DIVISOR_FLOOR
         normal += (damping[active] * scale)[:, None, None] * np.eye(4)
         rhs = -(jac_t @ f[active][..., None])
         step = np.linalg.solve(normal, rhs)[..., 0] * mask * stretch[active, None]
         length = np.sqrt((step * step).sum(axis=1))
-        step *= np.minimum(1.0, _MAX_STEP / np.maximum(length, 1e-300))[:, None]
+        step *= np.minimum(1.0, _MAX_STEP / np.maximum(length, DIVISOR_FLOOR))[:, None]
         trial = theta[:, active] + step.T
         f_trial, jac_trial = loop_equations(v, trial)
         r_trial = np.sqrt((f_trial * f_trial).sum(axis=1))
         # Levenberg-Marquardt: accept steps that reduce the residual, else damp harder.
         better = r_trial < residual[active]
-        ratio = r_trial / np.maximum(residual[active], 1e-300)
+        ratio = r_trial / np.maximum(residual[active], DIVISOR_FLOOR)
         slow = better & (ratio > 0.5) & (r_trial <= good_enough)
         # Near a double root Newton's error halves and the residual drops by about 4 per
         # step: there the doubled step lands on the root (then back to plain steps).

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from loopmodes.tolerance import DIVISOR_FLOOR
+
 
 def largest_cubic_root(a2: np.ndarray, a1: np.ndarray, a0: np.ndarray) -> np.ndarray:
     """Largest real root of ``m^3 + a2 m^2 + a1 m + a0 = 0``.
@@ -36,7 +38,7 @@ def largest_cubic_root(a2: np.ndarray, a1: np.ndarray, a0: np.ndarray) -> np.nda
     # Three real roots (disc <= 0, so p <= 0): trigonometric form, largest branch.
     pt, qt = p[three], q[three]
     rad = np.sqrt(np.maximum(-pt / 3, 0.0))
-    cos_arg = np.minimum(np.maximum(-qt / (2 * rad * rad * rad + 1e-300), -1.0), 1.0)
+    cos_arg = np.minimum(np.maximum(-qt / (2 * rad * rad * rad + DIVISOR_FLOOR), -1.0), 1.0)
     m[three] = 2 * rad * np.cos(np.arccos(cos_arg) / 3)
     # One real root: Cardano in the form that avoids cancellation.
     po, qo = p[one], q[one]
@@ -48,7 +50,7 @@ def largest_cubic_root(a2: np.ndarray, a1: np.ndarray, a0: np.ndarray) -> np.nda
     # One Newton step; the largest root is simple or a double root where f' = 0.
     f = ((m + a2) * m + a1) * m + a0
     df = (3 * m + 2 * a2) * m + a1
-    usable = np.abs(df) > 1e-300
+    usable = np.abs(df) > DIVISOR_FLOOR
     step = f * usable / np.where(usable, df, 1.0)
     return m - step * (np.abs(step) <= 1e-3 * (1 + np.abs(m)))
 

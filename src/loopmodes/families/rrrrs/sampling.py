@@ -30,14 +30,10 @@ from loopmodes.families.rrrrs.pieces import (
 from loopmodes.families.rrrrs.subchain import frame2_point, subchain_point, theta3_from
 from loopmodes.kinematics.forward import loop_residual
 from loopmodes.kinematics.joint_space import wrap_angle
+from loopmodes.tolerance import CLOSURE_TOLERANCE, MEMBERSHIP, REAL_ROOT, SAME_ANGLE
 
 if TYPE_CHECKING:  # pragma: no cover
     from loopmodes.families.rrrrs.branches import BranchSet
-
-MEMBERSHIP = 1e-7
-"""Largest residual (see `piece_residual`) of a real point counted as on a piece."""
-
-_REAL = 1e-9  # largest imaginary part of a coordinate counted as real
 
 
 @dataclass(frozen=True)
@@ -169,11 +165,11 @@ def _snap(decomposition, piece: Piece, theta: np.ndarray):
         if other.kind not in ("point", "surface") or not other.theta1.is_real:
             continue  # (a sweep's folded base points are not isolated: no snap)
         a1 = mp_angle(other.theta1)
-        if abs(complex(mpmath.exp(1j * a1) - mpmath.exp(1j * t1))) > 1e-9:
+        if abs(complex(mpmath.exp(1j * a1) - mpmath.exp(1j * t1))) > SAME_ANGLE:
             continue
         if other.kind == "point":
             a2 = mp_angle(other.theta2)
-            if abs(complex(mpmath.exp(1j * a2) - mpmath.exp(1j * t2))) < 1e-9:
+            if abs(complex(mpmath.exp(1j * a2) - mpmath.exp(1j * t2))) < SAME_ANGLE:
                 return a1, a2
         elif piece.kind in ("fibre", "torus"):
             return a1, t2
@@ -316,13 +312,16 @@ def _other_root(decomposition, piece: Piece, cs: list) -> list:
 
 def _real_runs(cs) -> list[np.ndarray]:
     cs = np.stack([np.asarray(x, dtype=complex) for x in np.broadcast_arrays(*cs)], axis=-1)
-    real = np.all(np.abs(cs.imag) <= _REAL, axis=-1) & np.all(np.isfinite(cs), axis=-1)
+    real = np.all(np.abs(cs.imag) <= REAL_ROOT, axis=-1) & np.all(np.isfinite(cs), axis=-1)
     theta = np.arctan2(cs.real[..., 1::2], cs.real[..., 0::2])
     return _runs(wrap_angle(theta), real)
 
 
 def sample_pieces(
-    decomposition: StructuredDecomposition, branches: BranchSet, *, tolerance: float = 1e-9
+    decomposition: StructuredDecomposition,
+    branches: BranchSet,
+    *,
+    tolerance: float = CLOSURE_TOLERANCE,
 ) -> dict[tuple[int, int], PieceSamples]:
     """Real samples of every piece, each closing the loop to ``tolerance`` x length scale.
 

@@ -25,7 +25,6 @@ import numpy as np
 from loopmodes.analysis.signature import Signature
 from loopmodes.families.rrrrs.decomposition import StructuredDecomposition
 from loopmodes.families.rrrrs.sampling import (
-    MEMBERSHIP,
     folded_pieces,
     grid_samples,
     piece_keys,
@@ -38,7 +37,7 @@ from loopmodes.families.rrrrs.transitions import find_meetings
 from loopmodes.families.rrrrs.vanishing import VanishingPoint, VanishingSet
 from loopmodes.kinematics.forward import loop_residual
 from loopmodes.model.mechanism import Mechanism
-from loopmodes.tolerance import CLOSURE_TOLERANCE
+from loopmodes.tolerance import CLOSURE_TOLERANCE, MEMBERSHIP
 
 GRID = 2048
 """Input angles at which curve pieces are searched for real configurations."""

@@ -17,7 +17,7 @@ conditioned where the QME is not. Then every candidate is checked by forward kin
 scale``; coinciding candidates (double roots, or one configuration found by two
 generators) are listed once.
 
-Where every QME coefficient vanishes (to `VANISHING_LEVEL` of their largest value, which
+Where every QME coefficient vanishes (to `NEGLIGIBLE_COEFFICIENT` of their largest value, which
 rounding of an exactly vanishing angle such as radians(45) stays far below, or at an angle
 of a given `VanishingSet`), theta_2 is tried on a grid:
 where the loop closes for a range of theta_2, theta_2 is free and the result carries
@@ -75,7 +75,12 @@ from loopmodes.kinematics.forward import end_position_joints
 from loopmodes.lifetime import die_with_parent
 from loopmodes.limits import Deadline, TimeLimitExceeded
 from loopmodes.model.mechanism import DHTable, Mechanism
-from loopmodes.tolerance import CLOSURE_TOLERANCE
+from loopmodes.tolerance import (
+    CLOSURE_TOLERANCE,
+    DUPLICATE_SOLUTION,
+    NEGLIGIBLE_COEFFICIENT,
+    POLISH_GOAL,
+)
 
 TOLERANCE = CLOSURE_TOLERANCE
 """Default closure tolerance, relative to the mechanism's length scale."""
@@ -87,9 +92,6 @@ FIBRE_SLOTS = 2 * FIBRE_SAMPLES
 """Configurations stored per free fibre: two elbows per theta_2 in the degenerate cases."""
 NEAR_DEGENERATE = 0.05
 """Below this |sin alpha_3| (or |a_3| / length scale) the degenerate case adds seeds."""
-VANISHING_LEVEL = 1e-12
-"""|phi_i| up to this times their largest value over theta_1 count as zero (then the
-theta_2 grid decides whether theta_2 is free)."""
 REACH_SECONDS = 10.0
 """Default budget of `reach`, seconds."""
 CHUNK = 32768
@@ -99,7 +101,6 @@ PROCESS_MIN = 1 << 18
 """From this many input angles on, `solve` uses forked processes instead of threads for
 a mechanism near a degenerate case."""
 _POLISH_ABOVE = 1e-11  # relative residual above which a candidate is polished
-_DUPLICATE = 1e-7  # rad: candidates this close in every joint are one configuration
 _FIBRE_GRID = 64  # theta_2 values tried where the QME vanishes
 _ROW_LAYOUT = {
     "theta": ((MAX_SOLUTIONS, 4), np.float64),
@@ -708,7 +709,9 @@ def _solve_chunk(
         _drop_duplicates(valid, rows, cand, 4 * len(blocks), setup.length_scale)
     free = np.zeros(n, dtype=bool)
     if theta2 is None:
-        vanish = _vanishes(setup, theta1, c1, s1) | (scale <= VANISHING_LEVEL * setup.phi_scale)
+        vanish = _vanishes(setup, theta1, c1, s1) | (
+            scale <= NEGLIGIBLE_COEFFICIENT * setup.phi_scale
+        )
         if vanish.any():
             rows = np.flatnonzero(vanish)
             closing = _fibre_grid(setup, theta1[rows])[1].count.reshape(len(rows), -1)
@@ -810,7 +813,7 @@ def _polish(setup, theta1, theta2_moves, where, cand: _Candidates) -> None:
         theta,
         free=(False, theta2_moves, True, True),
         target=_POLISH_ABOVE * setup.length_scale,
-        good_enough=1e-3 * setup.tolerance * setup.length_scale,
+        good_enough=POLISH_GOAL * setup.tolerance * setup.length_scale,
     )
     cos, sin = np.cos(theta), np.sin(theta)
     # theta_3 again by rotation: the best theta_3 for the polished theta_2 and theta_4.
@@ -823,7 +826,7 @@ def _polish(setup, theta1, theta2_moves, where, cand: _Candidates) -> None:
 def _drop_duplicates(valid, rows, cand: _Candidates, count: int, length_scale: float):
     """Keep one of the valid candidates that are one configuration (``valid`` in place).
 
-    Two candidates are one when every joint agrees to `_DUPLICATE` rad, or to ten times
+    Two candidates are one when every joint agrees to `DUPLICATE_SOLUTION` rad, or to ten times
     their spread: at a double root a residual r leaves the angles uncertain by about
     sqrt(r / length scale). Of coinciding candidates the one with the lowest candidate
     number k is kept.
@@ -861,7 +864,7 @@ def _drop_duplicates(valid, rows, cand: _Candidates, count: int, length_scale: f
             if not both.any():
                 continue
             same = both
-            limit = np.maximum(_DUPLICATE, 10 * np.maximum(spread[a], spread[b])) ** 2
+            limit = np.maximum(DUPLICATE_SOLUTION, 10 * np.maximum(spread[a], spread[b])) ** 2
             for joint, (c, s) in enumerate(cs):
                 chord = (c[a] - c[b]) ** 2 + (s[a] - s[b]) ** 2 <= limit
                 if joint == 1:  # theta_3: arbitrary where folded

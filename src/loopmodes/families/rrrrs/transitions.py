@@ -34,9 +34,10 @@ from loopmodes.families.rrrrs.pieces import (
     MPMATH,
     Piece,
 )
-from loopmodes.families.rrrrs.sampling import MEMBERSHIP, piece_keys, piece_residual
+from loopmodes.families.rrrrs.sampling import piece_keys, piece_residual
 from loopmodes.kinematics.forward import loop_residual
 from loopmodes.kinematics.joint_space import wrap_angle
+from loopmodes.tolerance import MEMBERSHIP, SAME_ANGLE
 
 _SAME = 1e-8  # |e^(i a) - e^(i b)| below which two angles are the same
 
@@ -154,7 +155,7 @@ def _unique_bases(points) -> list[tuple]:
 
 
 def _same(a, b) -> bool:
-    return abs(complex(mpmath.exp(1j * a) - mpmath.exp(1j * b))) < 1e-9
+    return abs(complex(mpmath.exp(1j * a) - mpmath.exp(1j * b))) < SAME_ANGLE
 
 
 def _form_roots(coeffs) -> list:

@@ -27,6 +27,7 @@ from loopmodes.families.rrrrs.qme import U, chain_values, coefficients_at, coeff
 from loopmodes.kinematics.joint_space import wrap_angle
 from loopmodes.limits import Deadline, TimeLimitExceeded, run_limited
 from loopmodes.model.mechanism import Mechanism
+from loopmodes.tolerance import RATIONAL_PI, SAME_ANGLE
 
 NUMERIC_TOLERANCE = 1e-9
 """Numeric route: all |phi_i| at most this times their largest value over theta_1."""
@@ -96,7 +97,7 @@ class VanishingSet:
         """Vanishing input angles, radians, shape (k,)."""
         return np.array([p.theta1 for p in self.points], dtype=float)
 
-    def contains(self, theta1: np.ndarray, tolerance: float = 1e-9) -> np.ndarray:
+    def contains(self, theta1: np.ndarray, tolerance: float = SAME_ANGLE) -> np.ndarray:
         """Boolean mask of the input angles within ``tolerance`` rad of a vanishing angle."""
         theta1 = np.asarray(theta1, dtype=float)
         if self.everywhere:
@@ -257,7 +258,7 @@ def _point_from_u(u_root: sp.Expr, multiplicity: int, factor: sp.Poly) -> Vanish
 def _as_pi_multiple(u_root: sp.Expr, value: float) -> str | None:
     """Return ``"p*pi/q"`` if theta_1 = 2 atan(u) is a rational multiple of pi, exactly."""
     ratio = Fraction(value / np.pi).limit_denominator(360)
-    if abs(float(ratio) * np.pi - value) > 1e-12:
+    if abs(float(ratio) * np.pi - value) > RATIONAL_PI:
         return None
     candidate = sp.Rational(ratio.numerator, ratio.denominator) * sp.pi
     difference = sp.tan(candidate / 2) - u_root
