@@ -17,8 +17,8 @@ imports nothing from loopmodes, so every layer may use it. The groups:
   point of the loop when projection moves it by at most ``ON_LOOP_MOVE``.
 - Algebra (dimensionless, relative): membership of a configuration on a component
   (``MEMBERSHIP``), realness of a computed root (``REAL_ROOT``, ``EXACTLY_REAL``),
-  negligible polynomial coefficients (``NEGLIGIBLE_COEFFICIENT``), rational multiples of
-  pi (``RATIONAL_PI``).
+  negligible polynomial coefficients (``NEGLIGIBLE_COEFFICIENT``), a coordinate at a
+  slice's parameter value (``AT_PARAMETER``), rational multiples of pi (``RATIONAL_PI``).
 - Rank of the loop Jacobian (``RANK_TOLERANCE``, singular values relative to the length
   scale).
 - Angles and configurations (radians; joint units): one angle (``SAME_ANGLE``), a whole
@@ -63,6 +63,10 @@ counted as real."""
 
 NEGLIGIBLE_COEFFICIENT = 1e-12
 """Polynomial coefficients at most this times the largest one vanish (relative)."""
+
+AT_PARAMETER = 1e-6
+"""A coordinate this close (relative to max(1, |value|)) to the parameter value of a
+slice (a ring's parameter) lies at that value."""
 
 RATIONAL_PI = 1e-12
 """Radians: an angle this close to a rational multiple of pi is that multiple, exactly."""

@@ -8,8 +8,15 @@ import mpmath
 import numpy as np
 import sympy as sp
 
+PI_MULTIPLE_TOLERANCE = 1e-11
+"""Radians: default distance within which `pi_multiple` names a value as p*pi/q."""
+_EXACT_AGREEMENT = 1e-40
+"""Cosine and sine of a candidate multiple of pi this close (at high precision) are exact."""
 
-def pi_multiple(value: float, *, max_denominator: int = 48, tolerance: float = 1e-11) -> str | None:
+
+def pi_multiple(
+    value: float, *, max_denominator: int = 48, tolerance: float = PI_MULTIPLE_TOLERANCE
+) -> str | None:
     """Text ``"p*pi/q"`` if ``value`` (radians) is within ``tolerance`` of a rational
     multiple of pi with denominator at most ``max_denominator``, else None."""
     ratio = Fraction(value / np.pi).limit_denominator(max_denominator)
@@ -44,7 +51,10 @@ def exact_angle_text(cos_value, sin_value, value: float, exact=None) -> str:
             candidate = mpmath.mpf(sp.N(sp.sympify(text) / sp.pi, 70)) * mpmath.pi
             c = mpmath.mpmathify(_number(cos_value))
             s = mpmath.mpmathify(_number(sin_value))
-            if abs(mpmath.cos(candidate) - c) < 1e-40 and abs(mpmath.sin(candidate) - s) < 1e-40:
+            if (
+                abs(mpmath.cos(candidate) - c) < _EXACT_AGREEMENT
+                and abs(mpmath.sin(candidate) - s) < _EXACT_AGREEMENT
+            ):
                 return text
     if exact is not None:
         return f"atan2({sp.nsimplify(exact[1])}, {sp.nsimplify(exact[0])})"

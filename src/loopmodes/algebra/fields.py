@@ -43,6 +43,9 @@ LOOP_IDEAL_MAX_DEGREE = 24
 
 _CONSISTENCY = 1e-9  # relative agreement of w-representations with the float values
 
+_SAME_COSINE = 1e-12
+"""Cosines this close are one value (a cosine of a rational multiple of pi)."""
+
 
 class NotAlgebraicError(AnalysisError):
     """A mechanism value is not an algebraic number, so the exact route cannot be used."""
@@ -680,7 +683,7 @@ def _cyclotomic_directly(values, w) -> NumberField | None:
         else:  # a cosine SymPy wrote with roots: place it, then check it exactly
             target = float(sp.N(value, 30))
             j = min(range(order), key=lambda k: abs(cosines[k] - target))
-            if abs(cosines[j] - target) > 1e-12:
+            if abs(cosines[j] - target) > _SAME_COSINE:
                 return None
             own = sp.Poly(sp.minimal_polynomial(value, w), w, domain=sp.QQ)
             if not own.compose(lucas[j].mul_ground(sp.Rational(1, 2))).rem(minpoly).is_zero:

@@ -54,12 +54,15 @@ from loopmodes.algebra.terms import (
 from loopmodes.errors import AnalysisError
 from loopmodes.lifetime import start_program, stop_program
 from loopmodes.limits import TimeLimitExceeded
-from loopmodes.tolerance import REAL_ROOT
+from loopmodes.tolerance import AT_PARAMETER, REAL_ROOT
 
 DIMENSION_PRIME = 65521
 """Prime of the modular leading-ideal computation (`dimension_mod_p`)."""
 
 STATUSES = ("real points", "no real points", "positive-dimensional", "inconsistent")
+
+_OTHER_ROOT = 1e-9
+"""Relative distance (to max(1, |value|)) beyond which a real root is not the parameter value."""
 
 
 class MsolveError(AnalysisError):
@@ -733,6 +736,6 @@ def _in_embedding(w_values: np.ndarray, ring: Ring) -> np.ndarray:
     roots = np.roots(coefficients)
     real = np.sort(roots[np.abs(roots.imag) < REAL_ROOT].real)
     target = float(ring.parameter_value)
-    others = real[np.abs(real - target) > 1e-9 * max(1.0, abs(target))]
+    others = real[np.abs(real - target) > _OTHER_ROOT * max(1.0, abs(target))]
     gap = np.min(np.abs(others - target)) if len(others) else np.inf
-    return np.abs(w_values - target) < min(0.5 * gap, 1e-6 * max(1.0, abs(target)))
+    return np.abs(w_values - target) < min(0.5 * gap, AT_PARAMETER * max(1.0, abs(target)))

@@ -32,6 +32,9 @@ from loopmodes.tolerance import DIVISOR_FLOOR
 SLICES = 2
 """Witness slices tried (the fewest factors win)."""
 
+_PSEUDO_INVERSE_CUTOFF = 1e-12
+"""Singular values below this times the largest are dropped from a probe's Newton step."""
+
 
 @dataclass(frozen=True)
 class WitnessOutline:
@@ -162,7 +165,9 @@ def on_positive_dimensional(
         values, jacobian = evaluate(x)
         if np.abs(values).max() < _CONVERGED:
             break
-        x = x - np.einsum("bvm,bm->bv", np.linalg.pinv(jacobian, rcond=1e-12), values)
+        x = x - np.einsum(
+            "bvm,bm->bv", np.linalg.pinv(jacobian, rcond=_PSEUDO_INVERSE_CUTOFF), values
+        )
     values, _ = evaluate(x)
     converged = (np.abs(values).max(axis=-1) < _CONVERGED).reshape(count, probes)
     ratio = (np.linalg.norm(x - centre, axis=-1) / radius).reshape(count, probes)

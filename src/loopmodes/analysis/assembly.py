@@ -62,6 +62,11 @@ AWAY = 0.15
 _CONSTANT = 1e-7  # spread of a joint value (or sum, difference) counted as constant
 _TANGENT = 1e-6  # tangent component counted as zero
 
+_RELATIVE_RANK = 1e-8
+"""Singular values below this times the largest (or the largest entry) count as 0."""
+_AT_MINUS_PI = 1e-12
+"""Radians: a mean angle this close above -pi is written as pi."""
+
 
 def features(mechanism: Mechanism, theta: np.ndarray) -> np.ndarray:
     """Chordal coordinates: cos and sin of angles, offsets over the length scale; the
@@ -160,7 +165,7 @@ def _tangent_spaces(equations: JointEquations, points: np.ndarray, dof: int) -> 
     out = []
     for k in range(len(points)):
         scale = max(float(s[k, 0]), DIVISOR_FLOOR)
-        rank = int((s[k] > 1e-8 * scale).sum())
+        rank = int((s[k] > _RELATIVE_RANK * scale).sum())
         if rank == n - dof:
             out.append(vt[k, n - dof :].T)
     return out
@@ -239,7 +244,7 @@ def _locked_joints(
             continue
         if revolute[j]:
             value = float(np.angle(np.exp(1j * values).mean()))
-            value = math.pi if value <= -math.pi + 1e-12 else value
+            value = math.pi if value <= -math.pi + _AT_MINUS_PI else value
             text = angle_text(value)
         else:
             value = float(values.mean())
@@ -326,7 +331,7 @@ def _cutting(component, equations: JointEquations, probe, dof, rows) -> list[str
     )
     n = probe.shape[1]
     _, jac = equations(probe)
-    ranks = np.linalg.matrix_rank(jac, tol=1e-8 * max(1.0, float(np.abs(jac).max())))
+    ranks = np.linalg.matrix_rank(jac, tol=_RELATIVE_RANK * max(1.0, float(np.abs(jac).max())))
     smooth = [k for k in range(len(probe)) if ranks[k] == n - dof]
     if not smooth:
         return [component.generators[k] for k in candidates]
@@ -335,7 +340,7 @@ def _cutting(component, equations: JointEquations, probe, dof, rows) -> list[str
     current = np.linalg.matrix_rank(np.array(stack)) if stack else 0
     for k in candidates:
         trial = [*stack, gradient[k] / max(float(np.linalg.norm(gradient[k])), DIVISOR_FLOOR)]
-        r = np.linalg.matrix_rank(np.array(trial), tol=1e-8)
+        r = np.linalg.matrix_rank(np.array(trial), tol=_RELATIVE_RANK)
         if r > current:
             chosen.append(component.generators[k])
             stack, current = trial, r

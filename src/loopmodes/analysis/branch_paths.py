@@ -21,6 +21,9 @@ from loopmodes.model.mechanism import Mechanism
 BRANCH_SAMPLES = 240
 """Configurations of each QME branch path."""
 
+_ON_LOCKED = 1e-6
+"""Radians: a pick this close to each locked value of a mode lies on the mode."""
+
 
 def branch_path(
     mechanism: Mechanism,
@@ -81,7 +84,7 @@ def modes_of_branch(mechanism, theta, modes, mode_paths) -> tuple[int, ...]:
         locked = [(names.index(k), v) for k, v in m.locked.items() if k in names]
         on = True
         for point in picks:
-            if any(abs(wrap_angle(point[i] - v)) > 1e-6 for i, v in locked):
+            if any(abs(wrap_angle(point[i] - v)) > _ON_LOCKED for i, v in locked):
                 on = False
                 break
             if m.dof == 1:

@@ -87,6 +87,11 @@ _SHARES = {"msolve": 0.25, "elimination": 0.5, "singular": 0.9,
 time comes from the command's budget, so the route does not depend on the load)."""
 _NUMERIC_STARTS = 400
 
+_SAME_START = 1e-5
+"""Chordal distance at most which two projected random starts found the same configuration."""
+_SNAP = 1e-3
+"""Radians: an angle this close to a multiple of the step is snapped onto it."""
+
 
 def exact_loop_ideal(mechanism: Mechanism) -> tuple[LoopIdeal | None, list[str]]:
     """The loop ideal, over the mechanism's number field when it is small enough, else
@@ -669,7 +674,7 @@ def _closure_search(mechanism: Mechanism, starts: int, seed: int):
         if distinct:
             gap = distances(mechanism, np.array(distinct), row[None])[:, 0]
             k = int(np.argmin(gap))
-            if gap[k] <= 1e-5:
+            if gap[k] <= _SAME_START:
                 hits[k] += 1
                 continue
         distinct.append(row)
@@ -685,7 +690,7 @@ def snap_angles(mechanism: Mechanism, theta: np.ndarray, step: float = np.pi / 1
     revolute = mechanism.dh.revolute
     candidate = theta.copy()
     nearest = np.round(theta / step) * step
-    close = revolute & (np.abs(theta - nearest) < 1e-3)
+    close = revolute & (np.abs(theta - nearest) < _SNAP)
     candidate[close] = nearest[close]
     if loop_residual(mechanism, candidate) <= loop_residual(mechanism, theta):
         return wrap(candidate) * revolute + candidate * ~revolute

@@ -52,6 +52,19 @@ _LINK = 0.35  # single-linkage distance (in radii) of points of one trace
 _TIGHT = 0.25  # a trace narrower than this (in radii) is a point
 _PLANE = 0.1  # relative singular value above which a direction counts in a trace's span
 
+_ON_SPHERE = 0.01
+"""Relative distance from the probe sphere within which a solution lies on it."""
+_INITIAL_DAMPING = 1e-3
+"""Initial Levenberg-Marquardt damping."""
+_POLISHED = _SOLVED * 1e-4
+"""Cost (relative residual) at which a probe's polishing stops."""
+_NEAR_SOLVED = 1e-5
+"""Cost below which Levenberg-Marquardt hands a probe to the Gauss-Newton phase."""
+_MIN_DAMPING = 1e-16
+"""Smallest Levenberg-Marquardt damping."""
+_PSEUDO_INVERSE_CUTOFF = 1e-13
+"""Singular values below this times the largest are dropped from the Gauss-Newton step."""
+
 
 @dataclass(frozen=True)
 class LocalBranch:
@@ -378,7 +391,7 @@ def _link_points(
 
 
 def _on_sphere(x, centers, radius) -> np.ndarray:
-    return np.abs(np.linalg.norm(x - centers, axis=-1) - radius) < 0.01 * radius
+    return np.abs(np.linalg.norm(x - centers, axis=-1) - radius) < _ON_SPHERE * radius
 
 
 def _minor_size(mechanism: Mechanism) -> int:
@@ -440,8 +453,8 @@ def _solve(mechanism: Mechanism, x0: np.ndarray, extra, iterations: int = _ITERA
     cost = np.linalg.norm(r, axis=-1)
     n = x.shape[-1]
     # Phase 1: Levenberg-Marquardt, robust far from the solution set.
-    mu = np.full(len(x), 1e-3)
-    active = cost > _SOLVED * 1e-4
+    mu = np.full(len(x), _INITIAL_DAMPING)
+    active = cost > _POLISHED
     for _ in range(iterations // 2):
         idx = np.flatnonzero(active)
         if not len(idx):
@@ -455,18 +468,18 @@ def _solve(mechanism: Mechanism, x0: np.ndarray, extra, iterations: int = _ITERA
         ok = cost_new < cost[idx]
         take = idx[ok]
         x[take], r[take], je[take], cost[take] = trial[ok], r_new[ok], je_new[ok], cost_new[ok]
-        mu[idx] = np.where(ok, np.maximum(mu[idx] / 5, 1e-16), mu[idx] * 4)
-        active[idx] = (cost[idx] > _SOLVED * 1e-4) & (mu[idx] < 1e4)
+        mu[idx] = np.where(ok, np.maximum(mu[idx] / 5, _MIN_DAMPING), mu[idx] * 4)
+        active[idx] = (cost[idx] > _POLISHED) & (mu[idx] < 1e4)
     # Phase 2: minimum-norm Gauss-Newton with backtracking, which keeps converging onto
     # non-reduced components (rank-deficient Jacobian on the solution set).
-    active = (cost > _SOLVED * 1e-4) & (cost < 1e-5)
+    active = (cost > _POLISHED) & (cost < _NEAR_SOLVED)
     for _ in range(iterations // 2):
         idx = np.flatnonzero(active)
         if not len(idx):
             break
         xa = x[idx]
         jac = np.concatenate([loop_jacobian(mechanism, xa) / scale, je[idx]], axis=-2)
-        step = -(np.linalg.pinv(jac, rcond=1e-13) @ r[idx, :, None])[..., 0]
+        step = -(np.linalg.pinv(jac, rcond=_PSEUDO_INVERSE_CUTOFF) @ r[idx, :, None])[..., 0]
         improved = np.zeros(len(idx), dtype=bool)
         t = np.ones(len(idx))
         for _ in range(12):
@@ -482,7 +495,7 @@ def _solve(mechanism: Mechanism, x0: np.ndarray, extra, iterations: int = _ITERA
             x[take], r[take], je[take], cost[take] = trial[ok], r_new[ok], je_new[ok], cost_new[ok]
             improved[todo[ok]] = True
             t[todo[~ok]] *= 0.5
-        active[idx] = improved & (cost[idx] > _SOLVED * 1e-4)
+        active[idx] = improved & (cost[idx] > _POLISHED)
     return x, cost
 
 

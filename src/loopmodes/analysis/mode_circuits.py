@@ -15,6 +15,9 @@ from loopmodes.analysis.mode_tangents import tangent_basis
 from loopmodes.analysis.path_metric import joint_weights, nearest_configuration
 from loopmodes.analysis.paths import ConfigurationPath, Segment, readonly
 
+_MONOTONE_SLACK = 1e-12
+"""Joint units: steps backwards up to this still count as monotone."""
+
 
 def trace_modes(mechanism, curves, starts, deadline) -> dict[int, list[ConfigurationPath]]:
     """Trace every 1-DOF mode both ways from its start sample (all modes at once)."""
@@ -89,7 +92,7 @@ def _mode_path(mechanism, mode, theta, closed, locked, weights) -> Configuration
     moving = [i for i in range(theta.shape[1]) if i not in fixed]
     drive = max(moving, key=lambda i: np.ptp(theta[:, i]) * weights[i]) if moving else 0
     steps = np.diff(theta[:, drive])
-    monotone = bool(np.all(steps >= -1e-12) or np.all(steps <= 1e-12))
+    monotone = bool(np.all(steps >= -_MONOTONE_SLACK) or np.all(steps <= _MONOTONE_SLACK))
     symbol = joint_symbol(names[drive])
     how = f"{symbol} driving" if monotone else f"{symbol} driving (back and forth)"
     label = f"mode {mode.id} (1-DOF): {how}"

@@ -18,6 +18,9 @@ from loopmodes.kinematics.jacobian import loop_jacobian
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.tolerance import RANK_TOLERANCE, closure_limit
 
+_BETTER = 1e-12
+"""A determinant larger by more than this is a better choice of driving joints."""
+
 
 def start_sample(mechanism: Mechanism, mode):
     """(configuration, tangent basis of the unlocked joints, locked mask) at the best
@@ -80,6 +83,6 @@ def driving_joints(basis: np.ndarray, dof: int, locked: np.ndarray) -> tuple[int
     best, picked = -1.0, tuple(unlocked[:dof])
     for combo in combinations(unlocked, dof):
         value = abs(float(np.linalg.det(basis[list(combo), :dof])))
-        if value > best + 1e-12:
+        if value > best + _BETTER:
             best, picked = value, combo
     return tuple(picked)

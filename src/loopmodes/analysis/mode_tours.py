@@ -16,6 +16,9 @@ from loopmodes.kinematics.joint_space import wrap_angle
 from loopmodes.kinematics.projection import project_to_loop
 from loopmodes.tolerance import SAME_ANGLE, WHOLE_CIRCLE_SWEEP
 
+_BACK_AT_START = 1e-6
+"""Weighted joint units: a tour ending this close to its start is closed."""
+
 
 def tour_path(mechanism, mode, start) -> ConfigurationPath:
     """The tour path of a mode of 2+ DOF: each driving joint turned in turn.
@@ -49,7 +52,7 @@ def tour_path(mechanism, mode, start) -> ConfigurationPath:
     path_theta = np.vstack(pieces)
     back = path_theta[0] - path_theta[-1]
     back[mechanism.dh.revolute] = wrap_angle(back[mechanism.dh.revolute])
-    closed = bool(np.linalg.norm(back * weights) < 1e-6)
+    closed = bool(np.linalg.norm(back * weights) < _BACK_AT_START)
     free = ", ".join(joint_symbol(names[i]) for i in drive)
     return ConfigurationPath(
         name=f"mode-{mode.id}",

@@ -36,7 +36,7 @@ from loopmodes.kinematics.projection import project_to_loop
 from loopmodes.kinematics.tracing import trace_branch
 from loopmodes.limits import SHORTEST_WAIT, Deadline, TimeLimitExceeded
 from loopmodes.model.mechanism import Mechanism
-from loopmodes.tolerance import ON_LOOP_MOVE
+from loopmodes.tolerance import AT_PARAMETER, ON_LOOP_MOVE
 
 FIBRES = 2
 """Fibres solved along the curve of the last input joint."""
@@ -379,7 +379,9 @@ def _fibre(mechanism: Mechanism, ideal, fixed, joints, deadline: Deadline, seed:
     x = answer.midpoints()
     if not ring.is_rational:
         w = x[:, v]
-        keep = np.abs(w - float(ring.parameter_value)) < 1e-6 * max(1.0, abs(ring.parameter_value))
+        keep = np.abs(w - float(ring.parameter_value)) < AT_PARAMETER * max(
+            1.0, abs(ring.parameter_value)
+        )
         x = x[keep]
     values = x[:, :v] @ np.array(weights, dtype=float)
     labels = [

@@ -54,6 +54,13 @@ AXIS_COLORS: tuple[RGBA, RGBA, RGBA] = (
 )
 """Colours of the X, Y, Z arrows of a frame triad."""
 
+_SAME_DIRECTION = 1e-6
+"""Radians: directions this close (or this close to opposite) count as equal (opposite)."""
+_MEETING_HINGES = 1e-6
+"""|sin alpha| above which two hinges meet at an angle (a corner plate)."""
+_PARALLEL_HINGES = 1e-9
+"""|sin alpha| at most which two hinges are parallel."""
+
 
 @dataclass(frozen=True)
 class SolidStyle:
@@ -535,10 +542,10 @@ def _arc(start: np.ndarray, end: np.ndarray, radius: float, style: SolidStyle) -
     """Rods along the great-circle arc from ``start`` to ``end`` (same length, about the
     origin), with rounded joins; a ball if the two points coincide."""
     angle = float(np.arccos(np.clip(start @ end / (start @ start), -1.0, 1.0)))
-    if angle < 1e-6:
+    if angle < _SAME_DIRECTION:
         return [Sphere(start, 1.5 * radius)]
     steps = max(2, int(np.ceil(angle / (np.pi / 12))))
-    if np.pi - angle < 1e-6:  # antipodal: any great circle; take the one through +x
+    if np.pi - angle < _SAME_DIRECTION:  # antipodal: any great circle; take the one through +x
         middle = np.linalg.norm(start) * _basis(start)[0]
         return _arc(start, middle, radius, style) + _arc(middle, end, radius, style)
     t = np.linspace(0.0, 1.0, steps + 1)[:, None]
@@ -719,9 +726,11 @@ def _is_plate(dh, i: int, eps: float) -> bool:
     n = dh.n
     before, after = (i - 2) % n, i % n
     return bool(
-        abs(dh.a[i - 1]) <= eps and abs(dh.d[i - 1]) > eps and abs(dh.sin_alpha[i - 1]) > 1e-6
+        abs(dh.a[i - 1]) <= eps and abs(dh.d[i - 1]) > eps
+        and abs(dh.sin_alpha[i - 1]) > _MEETING_HINGES
         and dh.revolute[i - 1] and dh.revolute[after]
-        and abs(dh.sin_alpha[before]) <= 1e-9 and abs(dh.sin_alpha[after]) <= 1e-9
+        and abs(dh.sin_alpha[before]) <= _PARALLEL_HINGES
+        and abs(dh.sin_alpha[after]) <= _PARALLEL_HINGES
     )  # fmt: skip
 
 

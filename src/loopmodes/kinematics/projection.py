@@ -19,6 +19,9 @@ from loopmodes.kinematics.jacobian import loop_jacobian
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.tolerance import CLOSURE_TOLERANCE, POLISH_GOAL, PROJECTION_LIMIT
 
+_PSEUDO_INVERSE_CUTOFF = 1e-10
+"""Singular values below this times the largest are dropped from the Newton step."""
+
 
 @dataclass(frozen=True)
 class Projection:
@@ -89,7 +92,9 @@ def project_to_loop(
         if not len(idx):
             break
         jac = loop_jacobian(mechanism, x[idx]) * free[idx][:, None, :]
-        step = (np.linalg.pinv(jac, rcond=1e-10) @ error[idx][:, :, None])[..., 0] * free[idx]
+        step = (np.linalg.pinv(jac, rcond=_PSEUDO_INVERSE_CUTOFF) @ error[idx][:, :, None])[
+            ..., 0
+        ] * free[idx]
         improved = np.zeros(len(idx), dtype=bool)
         for t in (1.0, 0.5, 0.25, 0.125):  # backtracking: never move away from the loop
             todo = np.flatnonzero(~improved)

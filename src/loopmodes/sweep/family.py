@@ -70,6 +70,9 @@ _ZERO = sp.Integer(0)
 CACHED = 4096
 """Axes of at most this many values keep their texts and floats once made."""
 
+_COUNT_SLACK = 1e-12
+"""Relative slack by which a span that is a whole number of steps still counts its last step."""
+
 
 @dataclass(frozen=True)
 class Axis:
@@ -533,7 +536,7 @@ def _stepped_range(name: str, start, stop, raw_step, where: str, fail) -> Axis:
     if not float(step) > 0:
         raise fail(f"{where}.step", f"expected a step > 0, got {raw_step!r}")
     span = float(sp.N(stop - start, 30))
-    count = math.floor(abs(span) / float(sp.N(step, 30)) * (1 + 1e-12)) + 1
+    count = math.floor(abs(span) / float(sp.N(step, 30)) * (1 + _COUNT_SLACK)) + 1
     if count > MAX_MEMBERS:
         raise fail(f"{where}.step", f"the step gives {count:,} values; at most {MAX_MEMBERS:,}")
     sign = 1 if span >= 0 else -1

@@ -26,6 +26,9 @@ TASKS_PER_WORKER = 4
 """Tasks per worker at least, for the members still to send (the last tasks to finish
 leave workers idle; small tasks lose less time there)."""
 
+_MEAN_FLOOR = 1e-3
+"""Seconds: the smallest mean member time a batch size is computed from."""
+
 
 class TaskSizer:
     """The size of the next task, from the member times measured so far.
@@ -62,7 +65,7 @@ class TaskSizer:
             size = self.fixed
         else:
             mean = self.member_seconds
-            ideal = 1 if mean is None else max(1, round(self.target / max(mean, 1e-3)))
+            ideal = 1 if mean is None else max(1, round(self.target / max(mean, _MEAN_FLOOR)))
             balance = math.ceil(self.unsent / (TASKS_PER_WORKER * self.workers))
             size = max(1, min(ideal, 2 * self.last or 1, MAX_CHUNK, balance))
         size = max(1, min(size, self.unsent)) if self.unsent > 0 else size

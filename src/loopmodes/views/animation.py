@@ -50,6 +50,9 @@ PAUSE = 6
 
 _ACCENT = {"mode": (30, 90, 170), "hold": (190, 30, 45), "branch": (30, 90, 170)}
 
+_AT_AXIS_END = 1e-9
+"""A tick this close (value units) to an end of the axis is anchored at that end."""
+
 
 class EncoderError(RuntimeError):
     """ffmpeg could not write the MP4 (e.g. a full disk or a file-size limit)."""
@@ -244,7 +247,11 @@ class ModePlot:
                 at = self._axis_pixel(k, float(v))
                 if k == 0:
                     draw.line([(at, self.top), (at, h - self.bottom)], fill=(232, 232, 232))
-                    anchor = "lt" if v <= lo + 1e-9 else ("rt" if v >= hi - 1e-9 else "mt")
+                    anchor = (
+                        "lt"
+                        if v <= lo + _AT_AXIS_END
+                        else ("rt" if v >= hi - _AT_AXIS_END else "mt")
+                    )
                     draw.text(
                         (at, h - self.bottom + 3), text, font=small, fill=MUTED, anchor=anchor
                     )

@@ -44,6 +44,9 @@ _MIN_EDGE = 0.01  # facets crossing another solid are split down to this size
 _TITLE_HEIGHT = 0.11  # figure fractions reserved for the title and the legend
 _LEGEND_HEIGHT = 0.07
 
+_INSIDE_MARGIN = 1e-7
+"""Depth (relative to the scene size) a triangle must be inside another solid to be hidden."""
+
 
 @dataclass(frozen=True)
 class View:
@@ -423,7 +426,7 @@ def _visible_triangles(
     solids = [_convex(verts, faces) for _, _, verts, faces in pieces]
     done_t, done_i = [], []
     while len(tri):
-        hidden, crossing = _inside(tri, owner[index], solids, 1e-7 * size)
+        hidden, crossing = _inside(tri, owner[index], solids, _INSIDE_MARGIN * size)
         longest = np.max(np.linalg.norm(tri - np.roll(tri, 1, axis=1), axis=2), axis=1)
         refine = crossing & (longest > _MIN_EDGE * size)
         final = ~hidden & ~refine

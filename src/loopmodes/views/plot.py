@@ -58,6 +58,13 @@ COINCIDE_RUN = 16
 """Cells in a row (40 points, more than two lines crossing at 11 deg or more share)
 along which two curves coincide, whatever their lengths."""
 
+_SAME_CURVE = 1e-9
+"""Largest difference of two normalized coefficient curves drawn as one."""
+_MODE_LINE_EXTENT = 1e-6
+"""Smallest extent (joint units) of a mode's piece drawn as a line (shorter: a point)."""
+_PATH_LINE_EXTENT = 1e-9
+"""Smallest extent (joint units) of a path's piece kept as a line (shorter: dropped)."""
+
 
 def figure_names(analysis) -> tuple[str, ...]:
     """The figures `write_figures` writes for this analysis."""
@@ -76,7 +83,9 @@ def coefficient_figure(analysis) -> Figure:
     for i in range(5):
         if curves.identically_zero[i]:
             continue
-        same = [j for j in drawn if np.allclose(normalized[:, i], normalized[:, j], atol=1e-9)]
+        same = [
+            j for j in drawn if np.allclose(normalized[:, i], normalized[:, j], atol=_SAME_CURVE)
+        ]
         if same:  # coinciding curves (e.g. phi_0 = phi_4): dashed on top, one label
             ax.plot(
                 x,
@@ -268,7 +277,7 @@ def _modes_panel_shapes(ax, analysis, order, grids, row: int, seen) -> tuple[dic
                 seen[m].add("area")
         else:
             pieces = _mode_pieces(analysis.paths.modes, m, row, revolute)
-        lines[m] = [p for p in pieces if _extent(p) > 1e-6]
+        lines[m] = [p for p in pieces if _extent(p) > _MODE_LINE_EXTENT]
         points[m] = [] if lines[m] else sorted({(x[0], y[0]) for x, y in pieces})
     return lines, points
 
@@ -618,7 +627,7 @@ def _segments(q1, q2, revolute1: bool = True, revolute2: bool = True) -> list:
             _unwrapped(q1[run], revolute1), _unwrapped(q2[run], revolute2), revolute1, revolute2
         )
     ]
-    long = [p for p in pieces if _extent(p) > 1e-9]
+    long = [p for p in pieces if _extent(p) > _PATH_LINE_EXTENT]
     return long if long else pieces[:1]
 
 

@@ -28,6 +28,9 @@ from loopmodes.tolerance import DIVISOR_FLOOR, EXTENT_FLOOR, FACING
 _DEPTH_BITS = 40
 _INDEX_BITS = 23
 
+_DEGENERATE_TRIANGLE = 1e-12
+"""|det| (pixels^2) of a triangle's edges at most this: the triangle is a line, not filled."""
+
 
 @dataclass(frozen=True)
 class OrthoCamera:
@@ -372,7 +375,7 @@ def _fill(keys, pix, depth, width: int, height: int, depth_range, offset: int) -
     e1x, e1y, e1z = x[:, 1] - x[:, 0], y[:, 1] - y[:, 0], depth[:, 1] - depth[:, 0]
     e2x, e2y, e2z = x[:, 2] - x[:, 0], y[:, 2] - y[:, 0], depth[:, 2] - depth[:, 0]
     det = e1x * e2y - e2x * e1y
-    ok = np.abs(det) > 1e-12
+    ok = np.abs(det) > _DEGENERATE_TRIANGLE
     safe = np.where(ok, det, 1.0)
     zmin, zmax = depth_range
     unit = (2**_DEPTH_BITS - 1) / max(zmax - zmin, DIVISOR_FLOOR)

@@ -63,9 +63,12 @@ CASES = {
     "a3zero": "square of a quadratic (a3 = 0; two elbows)",
 }
 
+_LOCKED_COSINE = 1e-9
+"""1 - cos of the difference of a mode's locked value and a given angle below which they are one."""
+
 
 def _locked(mode, name: str, value: float) -> bool:
-    return name in mode.locked and abs(np.cos(mode.locked[name] - value) - 1) < 1e-9
+    return name in mode.locked and abs(np.cos(mode.locked[name] - value) - 1) < _LOCKED_COSINE
 
 
 PAPER_FIGURES = {

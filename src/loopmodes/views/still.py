@@ -28,6 +28,13 @@ from loopmodes.views.raster import OrthoCamera, RasterScene, render, visible_par
 INK = (34, 34, 34)
 MUTED = (110, 110, 110)
 
+_SQUARED_AXIS_FLOOR = 1e-24
+"""Smallest squared length (pixels^2) of a post's drawn axis that divides."""
+_SAME_LABEL_POINT = 1e-6
+"""Points closer than this (relative to the length scale) share one label."""
+_ARROW_FLOOR = 1e-9
+"""Smallest length (pixels) of an arrow's direction that divides."""
+
 
 @dataclass(frozen=True)
 class StillStyle:
@@ -184,7 +191,11 @@ def view_azimuth(mechanism: Mechanism, theta: np.ndarray, elev: float, preferred
             for k, p in enumerate(pixels):
                 if np.linalg.norm(points[k, :2] - base[:2]) < ZERO_LENGTH * mechanism.length_scale:
                     continue  # the post's own joint, and joints on its line itself
-                s = float(np.clip((p - top) @ axis / max(float(axis @ axis), 1e-24), 0.0, 1.0))
+                s = float(
+                    np.clip(
+                        (p - top) @ axis / max(float(axis @ axis), _SQUARED_AXIS_FLOOR), 0.0, 1.0
+                    )
+                )
                 gaps.append(float(np.linalg.norm(p - (top + s * axis))))
         return min(gaps) / extent
 
@@ -270,7 +281,7 @@ def joint_label_points(mechanism: Mechanism, theta: np.ndarray) -> list[tuple[st
         points.append(mechanism.dh.center)
         names.append("S")
     groups: list[tuple[str, np.ndarray]] = []
-    tol = 1e-6 * mechanism.length_scale
+    tol = _SAME_LABEL_POINT * mechanism.length_scale
     for name, p in zip(names, points, strict=True):
         for k, (label, q) in enumerate(groups):
             if np.linalg.norm(p - q) < tol:
@@ -340,7 +351,7 @@ def _triad(draw, camera: OrthoCamera, at: tuple[float, float], length: float = 2
         color = tuple(round(255 * c) for c in AXIS_COLORS[k][:3])
         tip = (at[0] + dx, at[1] + dy)
         draw.line([at, tip], fill=color, width=3)
-        norm = max(np.hypot(dx, dy), 1e-9)
+        norm = max(np.hypot(dx, dy), _ARROW_FLOOR)
         draw.text(
             (tip[0] + 8 * dx / norm, tip[1] + 8 * dy / norm),
             label,

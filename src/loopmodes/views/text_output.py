@@ -22,6 +22,11 @@ CASES = {
     "a3zero": "square of a quadratic (a3 = 0; two elbows)",
 }
 
+_ONE_LENGTH = 1e-12
+"""Length units: an interval of a prismatic joint shorter than this is one value."""
+_ONE_ANGLE = 1e-6
+"""Radians: an arc shorter than this is one value (to the precision shown)."""
+
 
 def deg(values) -> str:
     """Angles (radians) as a bracketed list in degrees."""
@@ -214,13 +219,14 @@ def _arcs(arcs, revolute: bool = True) -> str:
     parts), or intervals in length units for a prismatic joint."""
     if not revolute:
         return " u ".join(
-            f"{lo:.4g}" if abs(hi - lo) < 1e-12 else f"[{lo:.4g}, {hi:.4g}]" for lo, hi in arcs
+            f"{lo:.4g}" if abs(hi - lo) < _ONE_LENGTH else f"[{lo:.4g}, {hi:.4g}]"
+            for lo, hi in arcs
         )
     if len(arcs) == 1 and arcs[0][1] - arcs[0][0] >= 2 * np.pi - WHOLE_CIRCLE_ARCS:
         return "full circle"
     parts = []
     for lo, hi in arcs:
-        if abs(hi - lo) < 1e-6:  # one value (to the precision shown)
+        if abs(hi - lo) < _ONE_ANGLE:  # one value (to the precision shown)
             parts.append(f"{np.round(np.degrees(lo), 6) + 0.0:.4g}")
         elif hi > np.pi + SAME_ANGLE and lo >= np.pi - SAME_ANGLE:  # starts at 180 deg
             parts.append(f"[-180, {np.degrees(hi) - 360:.4g}]")
