@@ -29,6 +29,9 @@ from loopmodes.families.rrrrs.decomposition import StructuredDecomposition
 AGREEMENT_TOLERANCE = 1e-8
 """Largest relative residual of a generator at a sample point counted as zero."""
 
+_ON_PART = 1e-6
+"""Largest residual of a part's equations at the real samples of a piece it is real on."""
+
 
 @dataclass(frozen=True)
 class Agreement:
@@ -188,7 +191,7 @@ def _pieces(structured, pairs, absolute, points_of, real_samples) -> dict:
             if theta is not None and len(theta):
                 part = absolute[j][hits[0]]
                 trig = np.stack([np.cos(theta), np.sin(theta)], axis=-1).reshape(len(theta), 8)
-                if not part.real or float(part.residual(trig).max()) > 1e-6:
+                if not part.real or float(part.residual(trig).max()) > _ON_PART:
                     unreal.append(key)
     unmatched_absolute = [
         (j, m) for _, j in pairs for m in range(len(absolute[j])) if (j, m) not in used

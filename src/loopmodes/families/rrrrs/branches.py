@@ -43,6 +43,25 @@ _SAME = 1e-3  # rad: configurations this close are the same point of the curve
 _OFFSET = (3 - np.sqrt(5)) / 2  # golden-section fraction of a grid step
 _NEAR = 2e-2  # rad: an end this close to another branch, and approaching it, lies on it
 
+_BISECTED = 1e-13
+"""Radians: a count change is bisected down to an interval this wide."""
+_NEARLY_REAL = 1e-6
+"""Imaginary part (relative to 1 + |root|) up to which a root in T counts as real."""
+_CLUSTER = 1e-5
+"""Relative gap below which real roots in T form one cluster (a multiple root)."""
+_FAR = 0.008
+"""Radians of theta_1 from the end from which a point shows a branch's direction."""
+_JOIN = 1e-6
+"""Radians of theta_1 within which one branch starts where another stops."""
+_OVERLAP = 1e-12
+"""Radians of theta_1 by which a branch may start behind where another stops."""
+_MAX_NEWTON_STEP = 1e-4
+"""Radians: a Newton step larger than this does not converge."""
+_THROUGH = 1e-7
+"""Radians: how far past the point the other branch must go on both sides."""
+_AT_NODE = 1e-12
+"""Radians of theta_1 within which a node of another branch is at the end."""
+
 
 @dataclass(frozen=True)
 class BranchEnd:
@@ -224,7 +243,7 @@ def _insert_event_nodes(setup, nodes: np.ndarray, sol: Solutions):
         hi = lo + width[changes]
         left_count = count[changes]
         for _ in range(60):
-            if np.all(hi - lo <= 1e-13):
+            if np.all(hi - lo <= _BISECTED):
                 break
             mid = 0.5 * (lo + hi)
             same = _solve_chunk(setup, wrap_angle(mid)).count == left_count
@@ -444,9 +463,9 @@ def real_theta2_roots(coeffs: np.ndarray) -> np.ndarray:
         np.where(np.abs(coeffs) > NEGLIGIBLE_COEFFICIENT * scale, coeffs, 0.0), "b"
     )
     roots = np.roots(trimmed[::-1]) if len(trimmed) > 1 else np.zeros(0)
-    real = np.sort(roots[np.abs(roots.imag) <= 1e-6 * (1 + np.abs(roots))].real)
+    real = np.sort(roots[np.abs(roots.imag) <= _NEARLY_REAL * (1 + np.abs(roots))].real)
     # a multiple root comes out as a cluster spread by rounding: use the cluster's mean
-    clusters = np.split(real, np.flatnonzero(np.diff(real) > 1e-5 * (1 + np.abs(real[1:]))) + 1)
+    clusters = np.split(real, np.flatnonzero(np.diff(real) > _CLUSTER * (1 + np.abs(real[1:]))) + 1)
     out = [2 * np.arctan(c.mean()) for c in clusters if len(c)]
     if len(trimmed) < 5:
         out.append(np.pi)
@@ -458,7 +477,7 @@ def _direction(theta: np.ndarray, at_stop: bool) -> np.ndarray:
     """Unit tangent (d theta / d theta_1 normalised) at an end, from a sample ~0.5 deg in."""
     ordered = theta[::-1] if at_stop else theta
     end = ordered[0]
-    far = np.abs(ordered[:, 0] - end[0]) >= 0.008
+    far = np.abs(ordered[:, 0] - end[0]) >= _FAR
     other = ordered[np.argmax(far)] if far.any() else ordered[-1]
     step = _angle_diff(other, end) * (-1 if at_stop else 1)
     step[0] = abs(other[0] - end[0])
@@ -495,7 +514,7 @@ def _continuation(a: _Piece, pieces: list[_Piece]) -> _Piece | None:
             continue
         gap = b.theta[0, 0] - a.theta[-1, 0]
         gap = (gap + np.pi) % (2 * np.pi) - np.pi
-        if not -1e-12 <= gap <= 1e-6 or not _same_point(a.theta[-1], b.theta[0]):
+        if not -_OVERLAP <= gap <= _JOIN or not _same_point(a.theta[-1], b.theta[0]):
             continue
         da, db = _direction(a.theta, True), _direction(b.theta, False)
         angle = float(np.arccos(np.clip(da @ db, -1, 1)))
@@ -518,7 +537,7 @@ def _joined(a: _Piece, b: _Piece) -> _Piece:
 
 def _wraps_onto_itself(piece: _Piece) -> bool:
     first, last = piece.theta[0], piece.theta[-1]
-    return bool(abs(last[0] - first[0] - 2 * np.pi) < 1e-6 and _same_point(first, last))
+    return bool(abs(last[0] - first[0] - 2 * np.pi) < _JOIN and _same_point(first, last))
 
 
 def _finalize(pieces: list[_Piece], mechanism: Mechanism) -> list[Branch]:
@@ -582,7 +601,7 @@ def _polish_fold(mechanism: Mechanism, point: np.ndarray) -> np.ndarray:
             step = np.linalg.solve(jac, [g, g2])
         except np.linalg.LinAlgError:
             return point
-        if not np.all(np.isfinite(step)) or np.abs(step).max() > 1e-4:
+        if not np.all(np.isfinite(step)) or np.abs(step).max() > _MAX_NEWTON_STEP:
             return point
         t1, t2 = t1 - step[0], t2 - step[1]
     done = complete(mechanism, [t1], [t2])
@@ -621,9 +640,9 @@ def _onto_other_branch(theta, stop: bool, piece: _Piece, pieces: list[_Piece]):
             # the other branch must go on through the point, on both sides
             before = float(_angle_diff(end[0], other.theta[0, 0]))
             after = float(_angle_diff(other.theta[-1, 0], end[0]))
-            if before < 1e-7 or after < 1e-7:
+            if before < _THROUGH or after < _THROUGH:
                 continue
-        at = np.flatnonzero(np.abs(_angle_diff(other.theta[:, 0], end[0])) < 1e-12)
+        at = np.flatnonzero(np.abs(_angle_diff(other.theta[:, 0], end[0])) < _AT_NODE)
         for k in at:
             candidate = other.theta[k]
             gap = np.abs(_angle_diff(candidate[1:], end[1:])).max()

@@ -30,6 +30,19 @@ _MERGE_MAX = 1e-2  # largest spread (in T) ever merged into one multiple root
 _NEAR_REAL = 1e-3  # rad: imaginary part up to which a root is tried as real
 _SEED_SLACK = 0.2  # seeds: how far beyond +-1 a cosine may be before it is dropped
 
+_SOLVABLE_LEAD = 1e-14
+"""Leading coefficient (relative to the scale) above which the quartic is solved as one."""
+_MERGE_MIN = 1e-10
+"""Roots closer than this (relative, in T) are always merged into one multiple root."""
+_REACH_SLACK = 1e-12
+"""Slack by which |cos| of a theta_2 candidate may exceed 1 and still be reached."""
+_FIT_SLACK = 1e-9
+"""Slack by which |cos| of a theta_4 candidate may exceed 1 and still fit."""
+_TANGENT_SPREAD = 1e-7
+"""Radians: two theta_2 candidates this close coincide (a tangency)."""
+_STRAIGHT_ELBOW = 1e-7
+"""|sin| of the elbow at most this: its two candidates coincide (keep one)."""
+
 
 def theta2_from_quartic(trig, phi, phi_scale: float, scale=None):
     """Candidate theta_2 from the QME: its distinct real and nearly real roots.
@@ -74,7 +87,7 @@ def theta2_from_quartic(trig, phi, phi_scale: float, scale=None):
         rotated = quartic_from_harmonics(*_rotate(h, *(table[k] for table in _ROTATIONS)))
         lead = np.array(lead)
         lead[idx] = rotated[4]
-    solvable = np.abs(lead) > 1e-14 * scale
+    solvable = np.abs(lead) > _SOLVABLE_LEAD * scale
     inv = 1.0 / np.where(solvable, lead, 1.0)
     # e, d, c, b of the monic quartic x^4 + b x^3 + c x^2 + d x + e
     monic = [phi[k] * inv for k in range(4)]
@@ -193,7 +206,7 @@ def _within_rounding(gap, x, noise, b, c):
     g = 0.1 * gap
     g2 = g * g
     rounding = (g2 * second <= 2 * error) & (g2 * g * third <= 6 * error) & (g2 * g2 <= error)
-    return (gap <= 1e-10 * (1 + ax)) | (rounding & (gap <= _MERGE_MAX * (1 + ax * ax)))
+    return (gap <= _MERGE_MIN * (1 + ax)) | (rounding & (gap <= _MERGE_MAX * (1 + ax * ax)))
 
 
 def _harmonics(zeta, b0, b1, b2, b3, b4):
@@ -281,7 +294,7 @@ def theta2_theta4_planar(v: ChainValues, forms: ReducedForms, case: str, *, seed
         k0, kc, ks = forms.k2_0, forms.k2_c, forms.k2_s
     radius = np.hypot(kc, ks)
     ratio = np.divide(-k0, radius, out=np.full_like(radius, np.inf), where=radius > 0)
-    reachable = np.abs(ratio) <= 1 + (_SEED_SLACK if seeds else 1e-12)
+    reachable = np.abs(ratio) <= 1 + (_SEED_SLACK if seeds else _REACH_SLACK)
     spread = np.arccos(np.clip(ratio, -1.0, 1.0))
     base = np.arctan2(ks, kc)
     t2 = np.stack([base + spread, base + spread, base - spread, base - spread])
@@ -289,7 +302,7 @@ def theta2_theta4_planar(v: ChainValues, forms: ReducedForms, case: str, *, seed
     c4, s4, keep = theta4_planar(v, forms, case, c2, s2, seeds=seeds)
     if not seeds:
         # Keep one of coinciding candidates: equal theta_2 at a tangency.
-        tangent = spread <= 1e-7
+        tangent = spread <= _TANGENT_SPREAD
         keep[2:] &= ~tangent
     keep &= reachable
     return c2, s2, c4, s4, keep
@@ -311,13 +324,13 @@ def theta4_planar(v: ChainValues, forms: ReducedForms, case: str, c2, s2, *, see
     else:
         o0, oc, os_, divisor = forms.k1_0, forms.k1_c, forms.k1_s, q3 * a4
     known = (o0 + oc * c2 + os_ * s2) / divisor
-    fits = np.abs(known) <= 1 + (_SEED_SLACK if seeds else 1e-9)
+    fits = np.abs(known) <= 1 + (_SEED_SLACK if seeds else _FIT_SLACK)
     known = np.clip(known, -1.0, 1.0)
     elbow = np.sqrt(1 - known * known) * np.array([1.0, -1.0, 1.0, -1.0])[:, None]
     keep = fits.copy()
     if not seeds:
-        keep[1] &= np.abs(elbow[0]) > 1e-7
-        keep[3] &= np.abs(elbow[2]) > 1e-7
+        keep[1] &= np.abs(elbow[0]) > _STRAIGHT_ELBOW
+        keep[3] &= np.abs(elbow[2]) > _STRAIGHT_ELBOW
     if case == "parallel34":
         return known, elbow, keep
     return elbow, known, keep

@@ -18,6 +18,11 @@ from loopmodes.tolerance import DIVISOR_FLOOR
 if TYPE_CHECKING:  # pragma: no cover
     from loopmodes.families.rrrrs.decomposition import StructuredDecomposition
 
+_CLOSES = 1e-6
+"""Largest closure residual (relative to the length scale) of a complex sample of a piece."""
+_FOLDED_ARM_SQUARED = 1e-9
+"""|w_xy|^2 at most this times the length scale squared: the sample is folded."""
+
 VERIFY_SAMPLES = 4
 """Random complex points per piece at which each piece is checked to close the loop."""
 
@@ -33,7 +38,7 @@ def verified(draft: StructuredDecomposition) -> tuple[tuple[Component, ...], tup
     """
     rng = np.random.default_rng(20181)
     scale = draft.mechanism.length_scale
-    limit = 1e-6 * scale
+    limit = _CLOSES * scale
     kept, notes = [], []
     for component in draft.components:
         pieces, folded = [], 0
@@ -43,7 +48,7 @@ def verified(draft: StructuredDecomposition) -> tuple[tuple[Component, ...], tup
                 residual = closure_residual(draft.mechanism, cs)
                 w = subchain_point(draft.values, cs[:, 6], cs[:, 7])
                 arm = np.abs(w[0] * w[0] + w[1] * w[1])
-            if piece.kind in LIFTED_KINDS and np.all(arm <= 1e-9 * scale * scale):
+            if piece.kind in LIFTED_KINDS and np.all(arm <= _FOLDED_ARM_SQUARED * scale * scale):
                 folded += 1
             elif np.all(np.isfinite(residual)) and residual.max() <= limit:
                 pieces.append(piece)

@@ -17,6 +17,9 @@ from loopmodes.tolerance import EXACTLY_REAL, SAME_ANGLE
 U_INFINITY = "oo"
 """The root u = oo of a degree drop (theta = pi)."""
 
+_AT_MINUS_PI = 1e-15
+"""Radians: an angle this close above -pi is written as pi."""
+
 
 def factor_roots(field, factor) -> list:
     """Roots of an irreducible univariate factor: field elements if linear, SymPy
@@ -75,7 +78,7 @@ def numeric_angle(cm, sm, exact=None) -> Angle:
     value = complex(-1j * mpmath.log(cm + 1j * sm))
     if abs(value.imag) < EXACTLY_REAL:
         real = value.real
-        if real <= -np.pi + 1e-15:
+        if real <= -np.pi + _AT_MINUS_PI:
             real = float(np.pi)
         value = complex(real)
         text = exact_angle_text(cm.real, sm.real, real, exact)

@@ -38,6 +38,9 @@ from loopmodes.families.rrrrs.subchain import (
     theta3_from,
 )
 
+_SAME_LIMIT = 1e-6
+"""Limits (unit complex numbers) this close are one."""
+
 
 def folded_components(
     setting: ExactSetting,
@@ -345,8 +348,8 @@ def in_torus_closure(setting: ExactSetting, point: Component, torus: Component) 
                                                   mpmath.sin(a), mpmath.cos(b),
                                                   mpmath.sin(b))  # fmt: skip
                             c3, s3 = theta3_from(target, w)
-                        if abs(c4 + 1j * s4 - z4) < 1e-6:
+                        if abs(c4 + 1j * s4 - z4) < _SAME_LIMIT:
                             limits.append(complex(c3 + 1j * s3))
-                if len(limits) >= 2 and max(abs(x - limits[0]) for x in limits) > 1e-6:
+                if len(limits) >= 2 and max(abs(x - limits[0]) for x in limits) > _SAME_LIMIT:
                     return True
     return False

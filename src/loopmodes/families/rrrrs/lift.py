@@ -28,6 +28,13 @@ _EPS = "1e-20"  # distance from b at which limits are evaluated (well above roun
 _ON_CIRCLE = 1e-8  # largest |cos^2 + sin^2 - 1| of a theta_3 limit
 _NEAR = 1e-6  # largest distance (in T or theta) of a root near b counted as through b
 
+_REAL_LIMIT = "1e-6"
+"""Imaginary part, relative to `_EPS`, below which a limit is real."""
+_SAME_LIMIT = 1e-8
+"""Limits this close in every coordinate are one."""
+_IMAGINARY = 1e-7
+"""Largest imaginary part of a cosine or sine of a real limit configuration."""
+
 
 def mp_angle(angle) -> mpmath.mpf:
     """A real fixed angle at high precision, from its high-precision cosine and sine."""
@@ -125,7 +132,7 @@ def _limits(vm, case, piece: Piece, theta1, theta2, sign) -> list:
     lift, not rounding noise at the singular base point).
     """
     eps = mpmath.mpf(_EPS)
-    real = eps * mpmath.mpf("1e-6")
+    real = eps * mpmath.mpf(_REAL_LIMIT)
     out = []
     for t1, t2 in _nearby(piece, theta1, theta2, eps):
         if abs(mpmath.im(t1)) > real or abs(mpmath.im(t2)) > real:
@@ -133,7 +140,9 @@ def _limits(vm, case, piece: Piece, theta1, theta2, sign) -> list:
         value = _lift_on_circle(vm, case, piece, mpmath.re(t1), mpmath.re(t2), sign)
         if value is None:
             continue
-        if not any(max(abs(x - y) for x, y in zip(value, o, strict=True)) < 1e-8 for o in out):
+        if not any(
+            max(abs(x - y) for x, y in zip(value, o, strict=True)) < _SAME_LIMIT for o in out
+        ):
             out.append(value)
     return out
 
@@ -217,7 +226,7 @@ def _polymul(a: list, b: list) -> list:
 
 def _config(theta1, theta2, c3, s3, c4, s4):
     values = [c3, s3, c4, s4]
-    if any(abs(mpmath.im(mpmath.mpc(v))) > 1e-7 for v in values):
+    if any(abs(mpmath.im(mpmath.mpc(v))) > _IMAGINARY for v in values):
         return None
     c3, s3, c4, s4 = (float(mpmath.re(mpmath.mpc(v))) for v in values)
     return (

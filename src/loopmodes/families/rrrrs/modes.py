@@ -59,6 +59,9 @@ from loopmodes.tolerance import CLOSURE_TOLERANCE
 if TYPE_CHECKING:  # pragma: no cover
     from loopmodes.families.rrrrs.branches import BranchSet
 
+_AT_PI = 1e-12
+"""A locked angle whose cosine is below -1 + this is pi."""
+
 ENGINES = ("auto", "structured", "singular")
 """Engines for which an RRRRS takes this family's structured route (``singular``: checked
 against Singular's components)."""
@@ -334,7 +337,7 @@ CERTIFICATES = {
 def _certificate(decomposition, kind: str, locked) -> str:
     """What proves a mode of this kind (`CERTIFICATES`), over the decomposition's field."""
     at_pi = {"fibre": "theta1", "curve": "theta2"}.get(kind)
-    if at_pi in locked and math.cos(locked[at_pi]) < -1 + 1e-12:
+    if at_pi in locked and math.cos(locked[at_pi]) < -1 + _AT_PI:
         kind += " at pi"
     if kind not in CERTIFICATES:
         return ""

@@ -13,6 +13,13 @@ import numpy as np
 
 from loopmodes.tolerance import DIVISOR_FLOOR
 
+_MAX_NEWTON_STEP = 1e-3
+"""Largest relative Newton step taken on the resolvent's root."""
+_NOISE = 1e-7
+"""s at most this times the scale is rounding noise, snapped to 0."""
+_DIVIDE_ABOVE = 1e-3
+"""From this s (relative to the scale) on, t is computed by division."""
+
 
 def largest_cubic_root(a2: np.ndarray, a1: np.ndarray, a0: np.ndarray) -> np.ndarray:
     """Largest real root of ``m^3 + a2 m^2 + a1 m + a0 = 0``.
@@ -52,7 +59,7 @@ def largest_cubic_root(a2: np.ndarray, a1: np.ndarray, a0: np.ndarray) -> np.nda
     df = (3 * m + 2 * a2) * m + a1
     usable = np.abs(df) > DIVISOR_FLOOR
     step = f * usable / np.where(usable, df, 1.0)
-    return m - step * (np.abs(step) <= 1e-3 * (1 + np.abs(m)))
+    return m - step * (np.abs(step) <= _MAX_NEWTON_STEP * (1 + np.abs(m)))
 
 
 def quadratic_roots(b: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -98,10 +105,10 @@ def quartic_roots_monic(b, c, d, e) -> tuple[np.ndarray, np.ndarray]:
     s = np.sqrt(np.maximum(2 * m - big_p, 0.0))
     # 2m - P is known to about eps * scale^2, so s only to sqrt(eps) * scale: snap the
     # noise to zero (exact for biquadratics whose roots are all complex).
-    s = s * (s > 1e-7 * scale)
-    t_div = big_q / (2 * s + (s == 0))  # used only where s > 1e-3 scale
+    s = s * (s > _NOISE * scale)
+    t_div = big_q / (2 * s + (s == 0))  # used only where s > _DIVIDE_ABOVE scale
     t_sqrt = np.copysign(np.sqrt(np.maximum(m * m - big_r, 0.0)), big_q)
-    t = t_sqrt + (t_div - t_sqrt) * (s > 1e-3 * scale)
+    t = t_sqrt + (t_div - t_sqrt) * (s > _DIVIDE_ABOVE * scale)
     # y^2 + m = +-(s y - t): y^2 - s y + (m + t) = 0 and y^2 + s y + (m - t) = 0.
     r1, r2, im12 = quadratic_roots(-s, m + t)
     r3, r4, im34 = quadratic_roots(s, m - t)

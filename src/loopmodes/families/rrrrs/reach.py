@@ -33,6 +33,9 @@ MAX_BOXES = 1 << 22
 _BATCH = 1 << 18
 _POLISHED = 16  # best box centres polished per level
 
+_MARGIN = 1e-12
+"""Relative to the length scale: slack added to the reach bounds."""
+
 
 @dataclass(frozen=True)
 class Reach:
@@ -86,7 +89,7 @@ def search_closure(
     x, y, z = values.center
     a1, d1, a4 = values.a[0], values.d[0], values.a[3]
     speeds = np.array([np.hypot(x, y), np.sqrt(x * x + y * y + z * z) + np.hypot(a1, d1), abs(a4)])
-    margin = 1e-12 * length_scale
+    margin = _MARGIN * length_scale
     shape = (64, 64, 32)
     half = np.pi / np.array(shape, dtype=float)
     axes = [-np.pi + (2 * np.arange(m) + 1) * h for m, h in zip(shape, half, strict=True)]

@@ -35,6 +35,13 @@ from loopmodes.tolerance import CLOSURE_TOLERANCE, MEMBERSHIP, REAL_ROOT, SAME_A
 if TYPE_CHECKING:  # pragma: no cover
     from loopmodes.families.rrrrs.branches import BranchSet
 
+FOLDED = 1e-6
+"""|w_xy| below this times the length scale: the sub-chain is folded (theta_3 free)."""
+_FOLDED_LIFT = 1e-7
+"""|w_xy| (complex) below this times the length scale: folded at a lifted point."""
+_FOLDED_SQUARED = 1e-14
+"""|w_xy|^2 below which a point known in double precision is folded (see `lift.closure`)."""
+
 
 @dataclass(frozen=True)
 class PieceSamples:
@@ -136,7 +143,7 @@ def _lift_residual(decomposition, piece: Piece, theta: np.ndarray, on_base: np.n
             w = subchain_point(values, c4, s4)
             scale = decomposition.mechanism.length_scale
             arm = np.sqrt(np.abs(w[0]) ** 2 + np.abs(w[1]) ** 2)
-            folded = arm < 1e-7 * scale
+            folded = arm < _FOLDED_LIFT * scale
             r4 = np.abs(z4 - (c4 + 1j * s4))
             # theta_3 error weighted by the arm it turns (its effect on O_4): theta_3 is
             # ill-conditioned next to a fold, and free at it
@@ -190,7 +197,7 @@ def _closure_distance(decomposition, piece: Piece, theta: np.ndarray) -> float:
 
     with mpmath.workdps(DPS):
         theta1, theta2 = _snap(decomposition, piece, theta)
-        points = closure(decomposition, piece, theta1, theta2, folded=1e-14)
+        points = closure(decomposition, piece, theta1, theta2, folded=_FOLDED_SQUARED)
     if not points:
         return float("inf")
     z = np.exp(1j * theta)
@@ -236,7 +243,7 @@ def _folded(decomposition: StructuredDecomposition, theta: np.ndarray) -> np.nda
     """True where S lies (nearly) on the axis of joint 3 and the sub-chain folds onto it."""
     v = decomposition.values
     w = subchain_point(v, np.cos(theta[..., 3]), np.sin(theta[..., 3]))
-    size = 1e-6 * decomposition.mechanism.length_scale
+    size = FOLDED * decomposition.mechanism.length_scale
     return np.hypot(w[0], w[1]) < size
 
 

@@ -25,6 +25,7 @@ import numpy as np
 from loopmodes.analysis.signature import Signature
 from loopmodes.families.rrrrs.decomposition import StructuredDecomposition
 from loopmodes.families.rrrrs.sampling import (
+    FOLDED,
     folded_pieces,
     grid_samples,
     piece_keys,
@@ -41,7 +42,6 @@ from loopmodes.tolerance import CLOSURE_TOLERANCE, MEMBERSHIP
 
 GRID = 2048
 """Input angles at which curve pieces are searched for real configurations."""
-_FOLDED = 1e-6  # |w_xy| below this x length scale: the sub-chain is folded (theta_3 free)
 
 
 def rrrrs_signature(mechanism: Mechanism) -> Signature:
@@ -129,5 +129,5 @@ def _curve_configurations(decomposition: StructuredDecomposition, keys) -> np.nd
     w = subchain_point(
         decomposition.values, np.cos(configurations[:, 3]), np.sin(configurations[:, 3])
     )
-    unfolded = np.hypot(w[0], w[1]) >= _FOLDED * mechanism.length_scale
+    unfolded = np.hypot(w[0], w[1]) >= FOLDED * mechanism.length_scale
     return configurations[unfolded]

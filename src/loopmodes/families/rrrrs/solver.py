@@ -114,6 +114,9 @@ _ROW_LAYOUT = {
 _ROW_FIELDS = tuple(_ROW_LAYOUT)
 _DEFER_AT_MOST = 16  # polishing is deferred for at most one input angle in this many
 
+_NEAR_VANISHING = 1e-8
+"""|sin(theta_1 - value)| at most this: theta_1 is at a vanishing angle."""
+
 
 @dataclass(frozen=True)
 class Solutions:
@@ -896,7 +899,7 @@ def _vanishes(setup: SolverSetup, theta1, c1, s1) -> np.ndarray:
         return vanishing.contains(theta1)
     near = np.zeros(len(theta1), dtype=bool)
     for value in vanishing.theta1:
-        near |= np.abs(s1 * np.cos(value) - c1 * np.sin(value)) <= 1e-8
+        near |= np.abs(s1 * np.cos(value) - c1 * np.sin(value)) <= _NEAR_VANISHING
     where = np.flatnonzero(near)
     mask = np.zeros(len(theta1), dtype=bool)
     mask[where] = vanishing.contains(theta1[where])

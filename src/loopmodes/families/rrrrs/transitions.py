@@ -39,7 +39,10 @@ from loopmodes.kinematics.forward import loop_residual
 from loopmodes.kinematics.joint_space import wrap_angle
 from loopmodes.tolerance import MEMBERSHIP, SAME_ANGLE
 
-_SAME = 1e-8  # |e^(i a) - e^(i b)| below which two angles are the same
+_SAME_ANGLE_DOUBLE = 1e-8  # |e^(i a) - e^(i b)| below which two angles (double precision) are one
+
+_ON_CURVE = "1e-15"
+"""Value of the curve, relative to the sum of its coefficients, at most which a point is on it."""
 
 
 @dataclass(frozen=True)
@@ -294,7 +297,7 @@ def _through(decomposition, piece: Piece, theta1, theta2) -> bool:
     if piece.theta2 is not None and not _same(mp_angle(piece.theta2), theta2):
         return False
     size = sum(abs(x) for row in piece.curve.mp for x in row)
-    return abs(piece.curve.value(theta1, theta2, MPMATH)) <= mpmath.mpf("1e-15") * size
+    return abs(piece.curve.value(theta1, theta2, MPMATH)) <= mpmath.mpf(_ON_CURVE) * size
 
 
 def _shared(closures: dict) -> list[tuple[np.ndarray, set]]:
@@ -314,7 +317,7 @@ def _shared(closures: dict) -> list[tuple[np.ndarray, set]]:
             if other_key != key and _same_config(config, other):
                 members.add(other_key)
         for theta4, free_key in free:
-            if abs(np.exp(1j * config[3]) - np.exp(1j * float(theta4))) < _SAME:
+            if abs(np.exp(1j * config[3]) - np.exp(1j * float(theta4))) < _SAME_ANGLE_DOUBLE:
                 members.add(free_key)
         if len(members) >= 2:
             out.append((config, members))
@@ -322,7 +325,7 @@ def _shared(closures: dict) -> list[tuple[np.ndarray, set]]:
 
 
 def _same_config(a: np.ndarray, b: np.ndarray) -> bool:
-    return bool(np.all(np.abs(np.exp(1j * a) - np.exp(1j * b)) < _SAME))
+    return bool(np.all(np.abs(np.exp(1j * a) - np.exp(1j * b)) < _SAME_ANGLE_DOUBLE))
 
 
 def _add(found: list, config: np.ndarray, members: set) -> None:

@@ -35,6 +35,15 @@ EXACT_SHARE = 0.5
 """Share of the caller's time left that the exact route may take (a share of the command's
 budget, not a fixed cap, so that a busy machine does not turn the answer numeric)."""
 
+_EXACT_ROOT = 1e-30
+"""Relative size at 50 digits below which a factor vanishes at a root (a root of it)."""
+_ON_UNIT_CIRCLE = 1e-6
+"""Roots this close to the unit circle give a real angle."""
+_DISTINCT = 1e-6
+"""Radians: vanishing angles closer than this are one."""
+_BESIDE = 1e-5
+"""Radians: how far beside a vanishing angle its coefficients are sampled."""
+
 
 @dataclass(frozen=True)
 class VanishingPoint:
@@ -241,7 +250,7 @@ def _real_roots(factor: sp.Poly) -> list[sp.Expr]:
     roots = []
     for root in sp.real_roots(factor.norm()):
         value = factor.as_expr().subs(U, root)
-        if abs(complex(sp.N(value, 50))) <= 1e-30 * (1 + abs(complex(sp.N(root, 30)))):
+        if abs(complex(sp.N(value, 50))) <= _EXACT_ROOT * (1 + abs(complex(sp.N(root, 30)))):
             roots.append(root)
     return roots
 
@@ -291,13 +300,13 @@ def numeric_vanishing(mechanism: Mechanism) -> VanishingSet:
         if np.abs(coeffs).max() <= NUMERIC_TOLERANCE * scale:
             continue
         roots = np.roots(coeffs[::-1])  # z^4 phi(z), highest power first
-        candidates.extend(np.angle(roots[np.abs(np.abs(roots) - 1) < 1e-6]))
+        candidates.extend(np.angle(roots[np.abs(np.abs(roots) - 1) < _ON_UNIT_CIRCLE]))
     points: list[VanishingPoint] = []
     for theta in candidates:
         theta = float(wrap_angle(theta))
         phi = coefficients_at(values, np.cos(theta), np.sin(theta))
         if np.abs(phi).max() <= NUMERIC_TOLERANCE * scale and all(
-            abs(wrap_angle(theta - p.theta1)) > 1e-6 for p in points
+            abs(wrap_angle(theta - p.theta1)) > _DISTINCT for p in points
         ):
             points.append(VanishingPoint(theta, None, None, 0))
     points.sort(key=lambda p: p.theta1)
@@ -331,7 +340,7 @@ def limit_quartics(mechanism: Mechanism, vanishing: VanishingSet) -> np.ndarray:
     else:
         values = chain_values(mechanism)
         for k, point in enumerate(vanishing.points):
-            for side in (1e-5, -1e-5):
+            for side in (_BESIDE, -_BESIDE):
                 t = point.theta1 + side
                 phi = coefficients_at(values, np.cos(t), np.sin(t))
                 phi = phi / np.abs(phi).max()
