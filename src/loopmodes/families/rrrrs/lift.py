@@ -29,7 +29,7 @@ _ON_CIRCLE = 1e-8  # largest |cos^2 + sin^2 - 1| of a theta_3 limit
 _NEAR = 1e-6  # largest distance (in T or theta) of a root near b counted as through b
 
 _REAL_LIMIT = "1e-6"
-"""Imaginary part, relative to `_EPS`, below which a limit is real."""
+"""Imaginary part of a nearby base point, relative to `_EPS`, up to which its branch is real."""
 _SAME_LIMIT = 1e-8
 """Limits this close in every coordinate are one."""
 _IMAGINARY = 1e-7

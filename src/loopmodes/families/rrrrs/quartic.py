@@ -106,7 +106,7 @@ def quartic_roots_monic(b, c, d, e) -> tuple[np.ndarray, np.ndarray]:
     # 2m - P is known to about eps * scale^2, so s only to sqrt(eps) * scale: snap the
     # noise to zero (exact for biquadratics whose roots are all complex).
     s = s * (s > _NOISE * scale)
-    t_div = big_q / (2 * s + (s == 0))  # used only where s > _DIVIDE_ABOVE scale
+    t_div = big_q / (2 * s + (s == 0))  # used only where s > _DIVIDE_ABOVE x scale
     t_sqrt = np.copysign(np.sqrt(np.maximum(m * m - big_r, 0.0)), big_q)
     t = t_sqrt + (t_div - t_sqrt) * (s > _DIVIDE_ABOVE * scale)
     # y^2 + m = +-(s y - t): y^2 - s y + (m + t) = 0 and y^2 + s y + (m - t) = 0.
