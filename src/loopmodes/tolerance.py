@@ -14,7 +14,8 @@ imports nothing from loopmodes, so every layer may use it. The groups:
   (`loopmodes.kinematics.projection`); it is accepted when the projection moves it by at
   most ``PROJECTION_LIMIT`` (joint units: radians, or length units at prismatic joints,
   relative to the length scale) and refused beyond that; a sampled point counts as a real
-  point of the loop when projection moves it by at most ``ON_LOOP_MOVE``.
+  point of the loop when projection moves it by at most ``ON_LOOP_MOVE``; one that another
+  tool gives is accepted as nearly closing up to ``NEAR_CLOSURE``.
 - Algebra (dimensionless, relative): membership of a configuration on a component
   (``MEMBERSHIP``), realness of a computed root (``REAL_ROOT``, ``EXACTLY_REAL``),
   negligible polynomial coefficients (``NEGLIGIBLE_COEFFICIENT``), a coordinate at a
@@ -28,6 +29,8 @@ imports nothing from loopmodes, so every layer may use it. The groups:
   scale), a facet facing the camera (``FACING``), the smallest extent a drawing is scaled
   by (``EXTENT_FLOOR``) or an axis is padded from (``AXIS_SPAN_FLOOR``).
 - ``DIVISOR_FLOOR``: the floor of a norm or scale that divides (against division by 0).
+
+Times are not tolerances: the shortest wait is `loopmodes.limits.SHORTEST_WAIT`.
 """
 
 CLOSURE_TOLERANCE = 1e-9
