@@ -30,6 +30,7 @@ from sympy.polys.polyerrors import IsomorphismFailed, NotAlgebraic, PolynomialEr
 
 from loopmodes.errors import AnalysisError
 from loopmodes.model.mechanism import Mechanism
+from loopmodes.tolerance import EXACTLY_REAL
 
 PARAMETER = "w"
 """Name of the primitive element of the coefficient field in Singular scripts."""
@@ -41,6 +42,9 @@ LOOP_IDEAL_MAX_DEGREE = 24
 """Largest a-priori degree bound of a field written for Singular (`number_field`)."""
 
 _CONSISTENCY = 1e-9  # relative agreement of w-representations with the float values
+
+_SAME_COSINE = 1e-12
+"""Cosines this close are one value (a cosine of a rational multiple of pi)."""
 
 
 class NotAlgebraicError(AnalysisError):
@@ -679,7 +683,7 @@ def _cyclotomic_directly(values, w) -> NumberField | None:
         else:  # a cosine SymPy wrote with roots: place it, then check it exactly
             target = float(sp.N(value, 30))
             j = min(range(order), key=lambda k: abs(cosines[k] - target))
-            if abs(cosines[j] - target) > 1e-12:
+            if abs(cosines[j] - target) > _SAME_COSINE:
                 return None
             own = sp.Poly(sp.minimal_polynomial(value, w), w, domain=sp.QQ)
             if not own.compose(lucas[j].mul_ground(sp.Rational(1, 2))).rem(minpoly).is_zero:
@@ -751,6 +755,6 @@ def _real_root(minpoly: sp.Poly, root: sp.Expr, source: str) -> sp.Float:
     """The real root of ``minpoly`` nearest to ``root``, to 30 digits."""
     target = complex(sp.N(root, 30))
     real = [r for r in minpoly.nroots(n=30, maxsteps=200) if r.is_real]
-    if abs(target.imag) > 1e-12 or not real:
+    if abs(target.imag) > EXACTLY_REAL or not real:
         raise AnalysisError(f"{source}: internal error: primitive element {root} is not real")
     return min(real, key=lambda r: abs(float(r) - target.real))

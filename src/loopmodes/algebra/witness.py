@@ -27,9 +27,13 @@ from loopmodes.algebra.evaluate import numeric_polynomial
 from loopmodes.algebra.msolve import independent_set, ring_system, solve_system
 from loopmodes.algebra.ring import Ideal, Ring
 from loopmodes.algebra.terms import linear_terms, polynomial_terms
+from loopmodes.tolerance import DIVISOR_FLOOR
 
 SLICES = 2
 """Witness slices tried (the fewest factors win)."""
+
+_PSEUDO_INVERSE_CUTOFF = 1e-12
+"""Singular values below this times the largest are dropped from a probe's Newton step."""
 
 
 @dataclass(frozen=True)
@@ -161,7 +165,9 @@ def on_positive_dimensional(
         values, jacobian = evaluate(x)
         if np.abs(values).max() < _CONVERGED:
             break
-        x = x - np.einsum("bvm,bm->bv", np.linalg.pinv(jacobian, rcond=1e-12), values)
+        x = x - np.einsum(
+            "bvm,bm->bv", np.linalg.pinv(jacobian, rcond=_PSEUDO_INVERSE_CUTOFF), values
+        )
     values, _ = evaluate(x)
     converged = (np.abs(values).max(axis=-1) < _CONVERGED).reshape(count, probes)
     ratio = (np.linalg.norm(x - centre, axis=-1) / radius).reshape(count, probes)
@@ -175,7 +181,10 @@ def _stacked(polynomials):
     values (B, m) and Jacobians (B, m, v)."""
     exponents = np.concatenate([p.exponents for p in polynomials])
     coefficients = np.concatenate(
-        [p.coefficients / max(float(np.abs(p.coefficients).sum()), 1e-300) for p in polynomials]
+        [
+            p.coefficients / max(float(np.abs(p.coefficients).sum()), DIVISOR_FLOOR)
+            for p in polynomials
+        ]
     )
     scatter = np.zeros((len(polynomials), len(coefficients)))
     owner = np.concatenate([np.full(len(p.coefficients), k) for k, p in enumerate(polynomials)])

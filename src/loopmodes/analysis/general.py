@@ -79,14 +79,18 @@ from loopmodes.kinematics.projection import project_to_loop
 from loopmodes.limits import DEFAULT_TIMEOUT, Deadline, TimeLimitExceeded
 from loopmodes.model.coaxial import coaxial_pair, merge_coaxial
 from loopmodes.model.mechanism import Mechanism
-from loopmodes.tolerance import CLOSURE_TOLERANCE
+from loopmodes.tolerance import CLOSURE_TOLERANCE, MEMBERSHIP, SAME_CONFIGURATION
 
 _SHARES = {"msolve": 0.25, "elimination": 0.5, "singular": 0.9,
            "witness": 0.2, "modular": 0.6}  # fmt: skip
 """Share of the time left that each engine gets when run alone (no fixed caps: a step's
 time comes from the command's budget, so the route does not depend on the load)."""
 _NUMERIC_STARTS = 400
-_MEMBERSHIP = 1e-7  # relative generator residual of a configuration on a component
+
+_SAME_START = 1e-5
+"""Chordal distance at most which two projected random starts found the same configuration."""
+_SNAP = 1e-3
+"""Radians: an angle this close to a multiple of the step is snapped onto it."""
 
 
 def exact_loop_ideal(mechanism: Mechanism) -> tuple[LoopIdeal | None, list[str]]:
@@ -441,7 +445,7 @@ def _unmerged_real_points(mechanism: Mechanism, merge, parts, found) -> dict:
     owner = np.argmin(residual, axis=0)
     out = {}
     for j in range(len(parts)):
-        mine = points[(owner == j) & (residual[j] < _MEMBERSHIP)]
+        mine = points[(owner == j) & (residual[j] < MEMBERSHIP)]
         if not len(mine):
             continue
         theta, res = closed_configurations(mechanism, merge.unmerged(mine, turns),
@@ -670,7 +674,7 @@ def _closure_search(mechanism: Mechanism, starts: int, seed: int):
         if distinct:
             gap = distances(mechanism, np.array(distinct), row[None])[:, 0]
             k = int(np.argmin(gap))
-            if gap[k] <= 1e-5:
+            if gap[k] <= _SAME_START:
                 hits[k] += 1
                 continue
         distinct.append(row)
@@ -686,7 +690,7 @@ def snap_angles(mechanism: Mechanism, theta: np.ndarray, step: float = np.pi / 1
     revolute = mechanism.dh.revolute
     candidate = theta.copy()
     nearest = np.round(theta / step) * step
-    close = revolute & (np.abs(theta - nearest) < 1e-3)
+    close = revolute & (np.abs(theta - nearest) < _SNAP)
     candidate[close] = nearest[close]
     if loop_residual(mechanism, candidate) <= loop_residual(mechanism, theta):
         return wrap(candidate) * revolute + candidate * ~revolute
@@ -705,7 +709,7 @@ def _numeric_real_points(mechanism: Mechanism, components, reals, numeric: np.nd
     point = variable_point(mechanism.kinds, numeric)
     for c in empty:
         residual = np.max([p.normalized(point) for p in c.numeric], axis=0)
-        on = numeric[residual < _MEMBERSHIP]
+        on = numeric[residual < MEMBERSHIP]
         if not len(on):
             continue
         rigid = all(m.local_dof == 0 for m in local_mobilities(mechanism, on, starts=32))
@@ -860,7 +864,9 @@ def _rigid_unlisted(mechanism: Mechanism, components, reals, numeric: np.ndarray
     ]
     listed = [points for points in listed if len(points)]
     if listed:
-        candidates &= distances(mechanism, numeric, np.concatenate(listed)).min(axis=1) > 1e-6
+        candidates &= (
+            distances(mechanism, numeric, np.concatenate(listed)).min(axis=1) > SAME_CONFIGURATION
+        )
     if not candidates.any():
         return numeric[candidates]
     checks = local_mobilities(mechanism, numeric[candidates], starts=16)
@@ -885,7 +891,7 @@ def _rigid_by_component(mechanism: Mechanism, ideal, components, rigid: np.ndarr
                 alone.append(theta)
             continue
         on = [c for c in components if c.exact and c.dimension > 0
-              and max(float(p.normalized(x)) for p in c.numeric) < _MEMBERSHIP]  # fmt: skip
+              and max(float(p.normalized(x)) for p in c.numeric) < MEMBERSHIP]  # fmt: skip
         if on:
             on_curves.setdefault(on[0].index, []).append(theta)
     return on_curves, alone

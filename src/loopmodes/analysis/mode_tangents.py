@@ -16,7 +16,10 @@ from loopmodes.analysis.path_metric import joint_weights
 from loopmodes.kinematics.forward import loop_residual
 from loopmodes.kinematics.jacobian import loop_jacobian
 from loopmodes.model.mechanism import Mechanism
-from loopmodes.tolerance import closure_limit
+from loopmodes.tolerance import RANK_TOLERANCE, closure_limit
+
+_BETTER = 1e-12
+"""A determinant larger by more than this is a better choice of driving joints."""
 
 
 def start_sample(mechanism: Mechanism, mode):
@@ -56,7 +59,7 @@ def tangent_basis(mechanism, theta, locked, weights) -> np.ndarray:
     unlocked = np.flatnonzero(~locked)
     jac = loop_jacobian(mechanism, theta)[:, unlocked] / weights[unlocked]
     _, sv, vt = np.linalg.svd(jac)
-    tol = 1e-7 * mechanism.length_scale
+    tol = RANK_TOLERANCE * mechanism.length_scale
     rank = int((sv > tol).sum())
     basis = np.zeros((len(theta), len(unlocked) - rank))
     basis[unlocked] = vt[rank:].T
@@ -68,7 +71,7 @@ def tangent_dims(mechanism, theta, locked, weights) -> np.ndarray:
     jac = loop_jacobian(mechanism, theta) / weights
     jac = jac * ~locked[:, None, :]
     sv = np.linalg.svd(jac, compute_uv=False)
-    rank = (sv > 1e-7 * mechanism.length_scale).sum(axis=1)
+    rank = (sv > RANK_TOLERANCE * mechanism.length_scale).sum(axis=1)
     return (~locked).sum(axis=1) - rank
 
 
@@ -80,6 +83,6 @@ def driving_joints(basis: np.ndarray, dof: int, locked: np.ndarray) -> tuple[int
     best, picked = -1.0, tuple(unlocked[:dof])
     for combo in combinations(unlocked, dof):
         value = abs(float(np.linalg.det(basis[list(combo), :dof])))
-        if value > best + 1e-12:
+        if value > best + _BETTER:
             best, picked = value, combo
     return tuple(picked)

@@ -33,6 +33,7 @@ import numpy as np
 
 from loopmodes.kinematics.forward import frames
 from loopmodes.model.mechanism import Mechanism
+from loopmodes.tolerance import DIVISOR_FLOOR, ZERO_LENGTH
 
 RGBA = tuple[float, float, float, float]
 
@@ -52,6 +53,13 @@ AXIS_COLORS: tuple[RGBA, RGBA, RGBA] = (
     (0.10, 0.20, 0.90, 1.0),
 )
 """Colours of the X, Y, Z arrows of a frame triad."""
+
+_SAME_DIRECTION = 1e-6
+"""Radians: directions this close (or this close to opposite) count as equal (opposite)."""
+_MEETING_HINGES = 1e-6
+"""|sin alpha| above which two hinges meet at an angle (a corner plate)."""
+_PARALLEL_HINGES = 1e-9
+"""|sin alpha| at most which two hinges are parallel."""
 
 
 @dataclass(frozen=True)
@@ -379,7 +387,7 @@ class Mesh:
         """Unit outward normals, shape (F, 3)."""
         tri = self.vertices[self.faces]
         n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-        return n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+        return n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), DIVISOR_FLOOR)
 
 
 def solid_parts(
@@ -416,7 +424,7 @@ def solid_parts(
     dh = mechanism.dh
     n = dh.n
     scale = solid_scale(mechanism)
-    eps = 1e-9 * mechanism.length_scale
+    eps = ZERO_LENGTH * mechanism.length_scale
     spherical = dh.closure.type == "spherical"
     anchor = joint_anchor(mechanism)
     parts = [_ground(dh.center if spherical else None, style, scale, extent.floor, anchor,
@@ -520,7 +528,7 @@ def joint_anchor(mechanism: Mechanism) -> float:
         Length units.
     """
     dh = mechanism.dh
-    tol = 1e-9 * mechanism.length_scale
+    tol = ZERO_LENGTH * mechanism.length_scale
     concurrent = (
         all(dh.revolute)
         and np.abs(dh.a).max() <= tol
@@ -534,10 +542,10 @@ def _arc(start: np.ndarray, end: np.ndarray, radius: float, style: SolidStyle) -
     """Rods along the great-circle arc from ``start`` to ``end`` (same length, about the
     origin), with rounded joins; a ball if the two points coincide."""
     angle = float(np.arccos(np.clip(start @ end / (start @ start), -1.0, 1.0)))
-    if angle < 1e-6:
+    if angle < _SAME_DIRECTION:
         return [Sphere(start, 1.5 * radius)]
     steps = max(2, int(np.ceil(angle / (np.pi / 12))))
-    if np.pi - angle < 1e-6:  # antipodal: any great circle; take the one through +x
+    if np.pi - angle < _SAME_DIRECTION:  # antipodal: any great circle; take the one through +x
         middle = np.linalg.norm(start) * _basis(start)[0]
         return _arc(start, middle, radius, style) + _arc(middle, end, radius, style)
     t = np.linspace(0.0, 1.0, steps + 1)[:, None]
@@ -567,7 +575,7 @@ def solid_scale(mechanism: Mechanism) -> float:
     dh = mechanism.dh
     ground = [np.linalg.norm(dh.center)] if dh.closure.type == "spherical" else []
     lengths = np.abs(np.concatenate([dh.a, dh.d, ground]))
-    lengths = lengths[lengths > 1e-9 * mechanism.length_scale]
+    lengths = lengths[lengths > ZERO_LENGTH * mechanism.length_scale]
     return float(np.median(lengths)) if len(lengths) else mechanism.length_scale
 
 
@@ -607,7 +615,7 @@ def _ground(
     prismatic: its rail slides along Z_0 through the sleeve) the post stands beside the
     rail, joined to the sleeve by an arm along X_0, instead of on the rail's line."""
     origin = _vec(0, 0, 0) if center is None else np.asarray(center, dtype=float)
-    eps = 1e-9 * max(scale, float(np.linalg.norm(origin)))
+    eps = ZERO_LENGTH * max(scale, float(np.linalg.norm(origin)))
     r = style.ground_radius * scale
     lowest = min(0.0, float(origin[2]))
     if floor is not None:
@@ -718,9 +726,11 @@ def _is_plate(dh, i: int, eps: float) -> bool:
     n = dh.n
     before, after = (i - 2) % n, i % n
     return bool(
-        abs(dh.a[i - 1]) <= eps and abs(dh.d[i - 1]) > eps and abs(dh.sin_alpha[i - 1]) > 1e-6
+        abs(dh.a[i - 1]) <= eps and abs(dh.d[i - 1]) > eps
+        and abs(dh.sin_alpha[i - 1]) > _MEETING_HINGES
         and dh.revolute[i - 1] and dh.revolute[after]
-        and abs(dh.sin_alpha[before]) <= 1e-9 and abs(dh.sin_alpha[after]) <= 1e-9
+        and abs(dh.sin_alpha[before]) <= _PARALLEL_HINGES
+        and abs(dh.sin_alpha[after]) <= _PARALLEL_HINGES
     )  # fmt: skip
 
 

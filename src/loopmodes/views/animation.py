@@ -38,7 +38,7 @@ from loopmodes.analysis.paths import ConfigurationPath
 from loopmodes.destination import write_atomically
 from loopmodes.kinematics.forward import loop_residual
 from loopmodes.limits import fork_call
-from loopmodes.tolerance import CLOSURE_TOLERANCE, closure_limit
+from loopmodes.tolerance import AXIS_SPAN_FLOOR, CLOSURE_TOLERANCE, DIVISOR_FLOOR, closure_limit
 from loopmodes.views.palette import mode_color
 from loopmodes.views.raster import OrthoCamera, RasterScene, render
 from loopmodes.views.still import INK, MUTED, StillStyle, annotate, font, view_elevation
@@ -53,6 +53,9 @@ PAUSE = 6
 """Frame durations an open path rests at either end (ping-pong)."""
 
 _ACCENT = {"mode": (30, 90, 170), "hold": (190, 30, 45), "branch": (30, 90, 170)}
+
+_AT_AXIS_END = 1e-9
+"""A tick this close (value units) to an end of the axis is anchored at that end."""
 
 
 class EncoderError(RuntimeError):
@@ -198,7 +201,7 @@ class ModePlot:
         for k, q in enumerate((q1, q2)):
             v = degrees_wrapped(q) if self.revolute[k] else float(q)
             lo, hi = self.limits[k]
-            out.append((v - lo) / max(hi - lo, 1e-300))
+            out.append((v - lo) / max(hi - lo, DIVISOR_FLOOR))
         w = self.size[0] - self.left - self.right
         h = self.size[1] - self.top - self.bottom
         return self.left + out[0] * w, self.top + (1.0 - out[1]) * h
@@ -226,13 +229,13 @@ class ModePlot:
             return (-1.0, 1.0)
         lo = float(min(v.min() for v in values))
         hi = float(max(v.max() for v in values))
-        pad = 0.05 * max(hi - lo, 1e-9)
+        pad = 0.05 * max(hi - lo, AXIS_SPAN_FLOOR)
         return lo - pad, hi + pad
 
     def _axis_pixel(self, k: int, value: float) -> float:
         """Pixel coordinate of an axis value (degrees or length units), not wrapped."""
         lo, hi = self.limits[k]
-        f = (value - lo) / max(hi - lo, 1e-300)
+        f = (value - lo) / max(hi - lo, DIVISOR_FLOOR)
         if k == 0:
             return self.left + f * (self.size[0] - self.left - self.right)
         return self.top + (1.0 - f) * (self.size[1] - self.top - self.bottom)
@@ -248,7 +251,11 @@ class ModePlot:
                 at = self._axis_pixel(k, float(v))
                 if k == 0:
                     draw.line([(at, self.top), (at, h - self.bottom)], fill=(232, 232, 232))
-                    anchor = "lt" if v <= lo + 1e-9 else ("rt" if v >= hi - 1e-9 else "mt")
+                    anchor = (
+                        "lt"
+                        if v <= lo + _AT_AXIS_END
+                        else ("rt" if v >= hi - _AT_AXIS_END else "mt")
+                    )
                     draw.text(
                         (at, h - self.bottom + 3), text, font=small, fill=MUTED, anchor=anchor
                     )

@@ -30,6 +30,7 @@ from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
 from loopmodes.geometry.solid import Box, Part, Primitive, SolidStyle, body_poses, placed_parts
 from loopmodes.model.mechanism import Mechanism
+from loopmodes.tolerance import DIVISOR_FLOOR, EXTENT_FLOOR, FACING
 from loopmodes.views.still import joint_label_points
 
 FORMATS = ("png", "svg")
@@ -42,6 +43,9 @@ _SUPERSAMPLE = 2  # PNG: facets drawn aliased at this many times the resolution,
 _MIN_EDGE = 0.01  # facets crossing another solid are split down to this size
 _TITLE_HEIGHT = 0.11  # figure fractions reserved for the title and the legend
 _LEGEND_HEIGHT = 0.07
+
+_INSIDE_MARGIN = 1e-7
+"""Depth (relative to the scene size) a triangle must be inside another solid to be hidden."""
 
 
 @dataclass(frozen=True)
@@ -372,7 +376,7 @@ def _fit(fig: Figure, ax: Axes3D, points: np.ndarray, view: View) -> None:
     b0, b1 = frac.min(axis=0), frac.max(axis=0)
     a0 = np.array([0.02, _LEGEND_HEIGHT if view.legend else 0.02])
     a1 = np.array([0.98, 1.0 - (_TITLE_HEIGHT if view.title else 0.02)])
-    k = view.fill * float(np.min((a1 - a0) / np.maximum(b1 - b0, 1e-12)))
+    k = view.fill * float(np.min((a1 - a0) / np.maximum(b1 - b0, EXTENT_FLOOR)))
     pos = ax.get_position()
     origin = 0.5 * (a0 + a1) - k * (0.5 * (b0 + b1) - np.array([pos.x0, pos.y0]))
     ax.set_position((origin[0], origin[1], k * pos.width, k * pos.height))
@@ -410,11 +414,11 @@ def _visible_triangles(
         owner.append(np.full(len(tri), g))
     tri, owner = np.concatenate(tris), np.concatenate(owner)
     normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)
+    normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), DIVISOR_FLOOR)
     to_eye = eye[:3] - eye[3] * tri.mean(axis=1)
     to_eye /= np.linalg.norm(to_eye, axis=1, keepdims=True)
     facing = np.einsum("ij,ij->i", normal, to_eye)
-    keep = facing > 1e-9
+    keep = facing > FACING
     flat = np.array([isinstance(prim, Box) for _, prim, _, _ in pieces])[owner[keep]]
     limit = np.where(flat, _MAX_EDGE_FLAT, _MAX_EDGE) * size
     tri, parent = _bisect(tri[keep], limit)
@@ -422,7 +426,7 @@ def _visible_triangles(
     solids = [_convex(verts, faces) for _, _, verts, faces in pieces]
     done_t, done_i = [], []
     while len(tri):
-        hidden, crossing = _inside(tri, owner[index], solids, 1e-7 * size)
+        hidden, crossing = _inside(tri, owner[index], solids, _INSIDE_MARGIN * size)
         longest = np.max(np.linalg.norm(tri - np.roll(tri, 1, axis=1), axis=2), axis=1)
         refine = crossing & (longest > _MIN_EDGE * size)
         final = ~hidden & ~refine
@@ -444,7 +448,7 @@ def _convex(verts: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, ...]:
     lo, hi = verts.min(axis=0), verts.max(axis=0)
     face = verts[faces]
     normal = np.cross(face[:, 1] - face[:, 0], face[:, 2] - face[:, 0])
-    normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)
+    normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), DIVISOR_FLOOR)
     offset = np.einsum("ij,ij->i", normal, face[:, 0])
     scale = float(np.max(hi - lo))
     _, first = np.unique(

@@ -30,14 +30,17 @@ from loopmodes.families.rrrrs.pieces import (
 from loopmodes.families.rrrrs.subchain import frame2_point, subchain_point, theta3_from
 from loopmodes.kinematics.forward import loop_residual
 from loopmodes.kinematics.joint_space import wrap_angle
+from loopmodes.tolerance import CLOSURE_TOLERANCE, MEMBERSHIP, REAL_ROOT, SAME_ANGLE
 
 if TYPE_CHECKING:  # pragma: no cover
     from loopmodes.families.rrrrs.branches import BranchSet
 
-MEMBERSHIP = 1e-7
-"""Largest residual (see `piece_residual`) of a real point counted as on a piece."""
-
-_REAL = 1e-9  # largest imaginary part of a coordinate counted as real
+FOLDED = 1e-6
+"""|w_xy| below this times the length scale: the sub-chain is folded (theta_3 free)."""
+_FOLDED_LIFT = 1e-7
+"""|w_xy| (complex) below this times the length scale: folded at a lifted point."""
+_FOLDED_SQUARED = 1e-14
+"""|w_xy|^2 below which a point known in double precision is folded (see `lift.closure`)."""
 
 
 @dataclass(frozen=True)
@@ -140,7 +143,7 @@ def _lift_residual(decomposition, piece: Piece, theta: np.ndarray, on_base: np.n
             w = subchain_point(values, c4, s4)
             scale = decomposition.mechanism.length_scale
             arm = np.sqrt(np.abs(w[0]) ** 2 + np.abs(w[1]) ** 2)
-            folded = arm < 1e-7 * scale
+            folded = arm < _FOLDED_LIFT * scale
             r4 = np.abs(z4 - (c4 + 1j * s4))
             # theta_3 error weighted by the arm it turns (its effect on O_4): theta_3 is
             # ill-conditioned next to a fold, and free at it
@@ -169,11 +172,11 @@ def _snap(decomposition, piece: Piece, theta: np.ndarray):
         if other.kind not in ("point", "surface") or not other.theta1.is_real:
             continue  # (a sweep's folded base points are not isolated: no snap)
         a1 = mp_angle(other.theta1)
-        if abs(complex(mpmath.exp(1j * a1) - mpmath.exp(1j * t1))) > 1e-9:
+        if abs(complex(mpmath.exp(1j * a1) - mpmath.exp(1j * t1))) > SAME_ANGLE:
             continue
         if other.kind == "point":
             a2 = mp_angle(other.theta2)
-            if abs(complex(mpmath.exp(1j * a2) - mpmath.exp(1j * t2))) < 1e-9:
+            if abs(complex(mpmath.exp(1j * a2) - mpmath.exp(1j * t2))) < SAME_ANGLE:
                 return a1, a2
         elif piece.kind in ("fibre", "torus"):
             return a1, t2
@@ -194,7 +197,7 @@ def _closure_distance(decomposition, piece: Piece, theta: np.ndarray) -> float:
 
     with mpmath.workdps(DPS):
         theta1, theta2 = _snap(decomposition, piece, theta)
-        points = closure(decomposition, piece, theta1, theta2, folded=1e-14)
+        points = closure(decomposition, piece, theta1, theta2, folded=_FOLDED_SQUARED)
     if not points:
         return float("inf")
     z = np.exp(1j * theta)
@@ -240,7 +243,7 @@ def _folded(decomposition: StructuredDecomposition, theta: np.ndarray) -> np.nda
     """True where S lies (nearly) on the axis of joint 3 and the sub-chain folds onto it."""
     v = decomposition.values
     w = subchain_point(v, np.cos(theta[..., 3]), np.sin(theta[..., 3]))
-    size = 1e-6 * decomposition.mechanism.length_scale
+    size = FOLDED * decomposition.mechanism.length_scale
     return np.hypot(w[0], w[1]) < size
 
 
@@ -316,13 +319,16 @@ def _other_root(decomposition, piece: Piece, cs: list) -> list:
 
 def _real_runs(cs) -> list[np.ndarray]:
     cs = np.stack([np.asarray(x, dtype=complex) for x in np.broadcast_arrays(*cs)], axis=-1)
-    real = np.all(np.abs(cs.imag) <= _REAL, axis=-1) & np.all(np.isfinite(cs), axis=-1)
+    real = np.all(np.abs(cs.imag) <= REAL_ROOT, axis=-1) & np.all(np.isfinite(cs), axis=-1)
     theta = np.arctan2(cs.real[..., 1::2], cs.real[..., 0::2])
     return _runs(wrap_angle(theta), real)
 
 
 def sample_pieces(
-    decomposition: StructuredDecomposition, branches: BranchSet, *, tolerance: float = 1e-9
+    decomposition: StructuredDecomposition,
+    branches: BranchSet,
+    *,
+    tolerance: float = CLOSURE_TOLERANCE,
 ) -> dict[tuple[int, int], PieceSamples]:
     """Real samples of every piece, each closing the loop to ``tolerance`` x length scale.
 

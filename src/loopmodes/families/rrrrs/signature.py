@@ -25,7 +25,7 @@ import numpy as np
 from loopmodes.analysis.signature import Signature
 from loopmodes.families.rrrrs.decomposition import StructuredDecomposition
 from loopmodes.families.rrrrs.sampling import (
-    MEMBERSHIP,
+    FOLDED,
     folded_pieces,
     grid_samples,
     piece_keys,
@@ -38,11 +38,10 @@ from loopmodes.families.rrrrs.transitions import find_meetings
 from loopmodes.families.rrrrs.vanishing import VanishingPoint, VanishingSet
 from loopmodes.kinematics.forward import loop_residual
 from loopmodes.model.mechanism import Mechanism
-from loopmodes.tolerance import CLOSURE_TOLERANCE
+from loopmodes.tolerance import CLOSURE_TOLERANCE, MEMBERSHIP
 
 GRID = 2048
 """Input angles at which curve pieces are searched for real configurations."""
-_FOLDED = 1e-6  # |w_xy| below this x length scale: the sub-chain is folded (theta_3 free)
 
 
 def rrrrs_signature(mechanism: Mechanism) -> Signature:
@@ -130,5 +129,5 @@ def _curve_configurations(decomposition: StructuredDecomposition, keys) -> np.nd
     w = subchain_point(
         decomposition.values, np.cos(configurations[:, 3]), np.sin(configurations[:, 3])
     )
-    unfolded = np.hypot(w[0], w[1]) >= _FOLDED * mechanism.length_scale
+    unfolded = np.hypot(w[0], w[1]) >= FOLDED * mechanism.length_scale
     return configurations[unfolded]
