@@ -23,7 +23,7 @@ from loopmodes.model.mechanism import Mechanism
 
 if TYPE_CHECKING:
     from loopmodes.analysis.solve import GeneralBatch
-    from loopmodes.families.rrrrs.solver import Solutions
+    from loopmodes.families.rrrrs.solutions import Solutions
     from loopmodes.families.rrrrs.vanishing import VanishingSet
     from loopmodes.limits import Deadline
 
@@ -69,7 +69,7 @@ def solve(
     Returns
     -------
     Solutions or GeneralBatch
-        `loopmodes.families.rrrrs.solver.Solutions` for an RRRRS at theta_1 values (joint
+        `loopmodes.families.rrrrs.solutions.Solutions` for an RRRRS at theta_1 values (joint
         angles of shape (N, 4, 4), NaN-padded, the QME coefficients, free fibres), else
         `loopmodes.analysis.solve.GeneralBatch` (one
         `loopmodes.analysis.solve.GeneralSolutions` per input point). Both have ``len``,

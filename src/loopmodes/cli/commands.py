@@ -74,7 +74,7 @@ def run_solve(args) -> int:
     import numpy as np
 
     from loopmodes.analysis.solve import solve_inputs
-    from loopmodes.families.rrrrs.solver import Solutions
+    from loopmodes.families.rrrrs.solutions import Solutions
     from loopmodes.solving import solve
     from loopmodes.views.json_output import solutions_json
     from loopmodes.views.text_output import general_solutions_text, solutions_text

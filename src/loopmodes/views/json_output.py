@@ -12,7 +12,7 @@ import numpy as np
 from loopmodes.analysis.analyze import Analysis
 from loopmodes.analysis.local import LocalMobility
 from loopmodes.families.rrrrs.branches import BranchEnd
-from loopmodes.families.rrrrs.solver import Solutions
+from loopmodes.families.rrrrs.solutions import Solutions
 from loopmodes.model.mechanism import Mechanism
 
 

@@ -10,7 +10,7 @@ import numpy as np
 from loopmodes.analysis.analyze import Analysis
 from loopmodes.analysis.local import LocalMobility
 from loopmodes.analysis.result import ModeAnalysis, equations_text
-from loopmodes.families.rrrrs.solver import Solutions
+from loopmodes.families.rrrrs.solutions import Solutions
 from loopmodes.kinematics.joint_space import wrap_configuration
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.tolerance import SAME_ANGLE, WHOLE_CIRCLE_ARCS

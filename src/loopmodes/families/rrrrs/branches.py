@@ -25,8 +25,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from loopmodes.families.rrrrs.chunk_solve import solve_chunk
 from loopmodes.families.rrrrs.qme import chain_values, reduced_forms, trig_coefficients
-from loopmodes.families.rrrrs.solver import Solutions, _setup, _solve_chunk, complete
+from loopmodes.families.rrrrs.solutions import Solutions
+from loopmodes.families.rrrrs.solver import complete, prepare
 from loopmodes.families.rrrrs.vanishing import (
     VanishingSet,
     find_vanishing,
@@ -167,14 +169,14 @@ def trace_branches(
     BranchSet
     """
     vanishing = vanishing if vanishing is not None else find_vanishing(mechanism)
-    setup = _setup(mechanism, CLOSURE_TOLERANCE, vanishing)
+    setup = prepare(mechanism, CLOSURE_TOLERANCE, vanishing)
     # The grid is offset by an irrational fraction of a step so that its nodes miss the
     # special angles of symmetric architectures (where branches cross, roots coincide and
     # are listed once); the vanishing angles are added as nodes of their own.
     step = 2 * np.pi / grid
     regular = -np.pi + step * (np.arange(grid) + _OFFSET)
     nodes = _refine_steep(setup, np.union1d(regular, vanishing.theta1))
-    sol = _solve_chunk(setup, nodes)
+    sol = solve_chunk(setup, nodes)
     nodes, configs, folded, free, inserted = _insert_event_nodes(setup, nodes, sol)
     limits = _vanishing_limits(mechanism, vanishing)
     chains = _attach_to_events(_link(nodes, configs, free, folded), nodes, configs, inserted)
@@ -196,7 +198,7 @@ def _refine_steep(setup, nodes: np.ndarray, rounds: int = 4, parts: int = 8) -> 
     """Subdivide grid steps across which a configuration moves more than half the link
     limit (steep branches), so that consecutive nodes can be linked reliably."""
     for _ in range(rounds):
-        sol = _solve_chunk(setup, nodes)
+        sol = solve_chunk(setup, nodes)
         nxt = np.roll(np.arange(len(nodes)), -1)
         steep = []
         for k in range(len(nodes)):
@@ -246,11 +248,11 @@ def _insert_event_nodes(setup, nodes: np.ndarray, sol: Solutions):
             if np.all(hi - lo <= _BISECTED):
                 break
             mid = 0.5 * (lo + hi)
-            same = _solve_chunk(setup, wrap_angle(mid)).count == left_count
+            same = solve_chunk(setup, wrap_angle(mid)).count == left_count
             lo = np.where(same, mid, lo)
             hi = np.where(same, hi, mid)
         extra = wrap_angle(np.concatenate([lo, hi]))
-        extra_sol = _solve_chunk(setup, extra)
+        extra_sol = solve_chunk(setup, extra)
         configs += [extra_sol.configurations(k) for k in range(len(extra))]
         folded += [extra_sol.theta3_free[k, : extra_sol.count[k]] for k in range(len(extra))]
         free = np.concatenate([free, extra_sol.theta2_free])
