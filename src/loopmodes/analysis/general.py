@@ -43,18 +43,14 @@ from loopmodes.algebra.realpoints import (
 )
 from loopmodes.algebra.singular import SingularError
 from loopmodes.algebra.unmerge import unmerged_generators
-from loopmodes.algebra.witness import on_positive_dimensional
 from loopmodes.analysis.assembly import (
-    RigidPoints,
     build_modes,
-    distances,
     isolated_configurations,
     meeting_notes,
     merge_transitions,
     unproved_claims,
     without_real_points,
 )
-from loopmodes.analysis.components import Component
 from loopmodes.analysis.cranks import joint_limits, reach_every_circuit, with_limit_positions
 from loopmodes.analysis.engine_names import auto_order, engine_choices
 from loopmodes.analysis.engines import (
@@ -66,31 +62,29 @@ from loopmodes.analysis.engines import (
     default_engines,
     numerical_failure,
 )
-from loopmodes.analysis.local import RADIUS, local_mobilities
+from loopmodes.analysis.local import RADIUS
+from loopmodes.analysis.numerical_route import (
+    NUMERIC_STARTS,
+    closure_search,
+    numeric_real_points,
+    numerical_closure_search,
+    numerical_route,
+)
 from loopmodes.analysis.race import race_exact
 from loopmodes.analysis.result import ModeAnalysis
-from loopmodes.analysis.separation import group_by_orbits
+from loopmodes.analysis.rigid_points import rigid_points
 from loopmodes.analysis.singularities import singular_configurations
 from loopmodes.errors import AnalysisError, InputError, NotAssemblable
-from loopmodes.kinematics.forward import loop_residual
 from loopmodes.kinematics.jacobian import first_order_dof
-from loopmodes.kinematics.joint_space import wrap_angle as wrap
-from loopmodes.kinematics.projection import project_to_loop
 from loopmodes.limits import DEFAULT_TIMEOUT, Deadline, TimeLimitExceeded
 from loopmodes.model.coaxial import coaxial_pair, merge_coaxial
 from loopmodes.model.mechanism import Mechanism
-from loopmodes.tolerance import CLOSURE_TOLERANCE, MEMBERSHIP, SAME_CONFIGURATION
+from loopmodes.tolerance import CLOSURE_TOLERANCE, MEMBERSHIP
 
 _SHARES = {"msolve": 0.25, "elimination": 0.5, "singular": 0.9,
            "witness": 0.2, "modular": 0.6}  # fmt: skip
 """Share of the time left that each engine gets when run alone (no fixed caps: a step's
 time comes from the command's budget, so the route does not depend on the load)."""
-_NUMERIC_STARTS = 400
-
-_SAME_START = 1e-5
-"""Chordal distance at most which two projected random starts found the same configuration."""
-_SNAP = 1e-3
-"""Radians: an angle this close to a multiple of the step is snapped onto it."""
 
 
 def exact_loop_ideal(mechanism: Mechanism) -> tuple[LoopIdeal | None, list[str]]:
@@ -252,9 +246,9 @@ def _assemble(mechanism: Mechanism, ideal, found: Components, notes: list, timin
                 mechanism, ideal.values if ideal is not None else None, c, reals[c.index], share
             )
             limits_solved.update(solved)
-    numeric, hits, smallest = _closure_search(mechanism, _NUMERIC_STARTS, seed)
-    notes += _numeric_real_points(mechanism, components, reals, numeric)
-    components, rigid = _rigid_points(mechanism, ideal, found, components, reals, numeric,
+    numeric, hits, smallest = closure_search(mechanism, NUMERIC_STARTS, seed)
+    notes += numeric_real_points(mechanism, components, reals, numeric)
+    components, rigid = rigid_points(mechanism, ideal, found, components, reals, numeric,
                                       hits, notes)  # fmt: skip
     moving = [c for c in components if c.dimension >= 1 and reals.get(c.index) is not None
               and reals[c.index].count and not reals[c.index].isolated]  # fmt: skip
@@ -269,7 +263,7 @@ def _assemble(mechanism: Mechanism, ideal, found: Components, notes: list, timin
             )
             found, components, reals = fallback, fallback.components, dict(fallback.real)
             notes += list(found.notes)
-            components, rigid = _rigid_points(mechanism, ideal, found, components, reals,
+            components, rigid = rigid_points(mechanism, ideal, found, components, reals,
                                               numeric, hits, notes)  # fmt: skip
     timings["real_points"] = time.perf_counter() - t
     if not any(r.count for r in reals.values()):
@@ -546,195 +540,6 @@ def _run_engine(name: str, engine, mechanism: Mechanism, ideal, share: Deadline,
     return None
 
 
-def numerical_route(
-    mechanism: Mechanism, ideal, deadline: Deadline, seed: int = 0
-) -> Components | None:
-    """The last route, when no engine answered: modes from configurations found
-    numerically, grouped by component.
-
-    Taken only when the dimension d >= 1 of the configuration set is known (msolve,
-    modulo a prime) and some configuration found by projecting random starts onto the
-    loop has first-order DOF d: there the loop moves with d DOF (a point of a
-    d-dimensional component where the Jacobian has its smallest rank). The real points of
-    a few fibres are grouped by the component they lie on (Galois orbits, linked by
-    tracing: `loopmodes.analysis.separation`), one mode per group; modes are then traced
-    like any other's and verified by forward kinematics. If no fibre can be solved, every
-    configuration found is one set.
-
-    Parameters
-    ----------
-    mechanism : Mechanism
-    ideal : LoopIdeal or None
-    deadline : Deadline
-    seed : int
-
-    Returns
-    -------
-    Components or None
-        One component per group (route ``"numerical"``, not certified) with its real
-        points.
-    """
-    if ideal is None or deadline.expired():
-        return None
-    try:
-        independent = independent_set(
-            ring_system(ideal.generators, ideal.ring),
-            timeout=max(1.0, deadline.share(0.25).remaining()),
-        )
-    except (MsolveError, TimeLimitExceeded):
-        return None
-    if not independent:
-        return None
-    dimension = len(independent)
-    closed, _ = numerical_closure_search(mechanism, seed=seed)
-    if not len(closed):
-        return None
-    found = len(closed)
-    dofs = first_order_dof(mechanism, closed)
-    smooth = int((dofs == dimension).sum())
-    if not smooth:
-        return None
-    # a point of a d-dimensional component has first-order DOF >= d: the others lie on
-    # components of lower dimension only (e.g. isolated assemblies) and are left out
-    closed = closed[dofs >= dimension]
-    seen = (
-        f"numerical route (not certified): the configuration set has dimension {dimension} "
-        f"(msolve modulo a prime); {found} configuration(s) found by projecting "
-        f"{_NUMERIC_STARTS} random starts onto the loop, {smooth} of them with first-order "
-        f"DOF {dimension} (the loop moves there); those of lower first-order DOF left out"
-    )
-    moving = closed[dofs[dofs >= dimension] == dimension]
-    grouping = group_by_orbits(mechanism, ideal, independent, deadline=deadline.share(0.6),
-                               seed=seed, extra=moving)  # fmt: skip
-    if grouping is not None and grouping.groups:
-        groups = list(grouping.groups)
-        how = grouping.describe()
-        certificate = (
-            "not certified: the real configurations of one group of Galois orbits on fibres "
-            "(one component by Hilbert's irreducibility theorem, probabilistic), traced; its "
-            "own equations are not known (the loop equations are shown)"
-        )
-        search = f"real points of fibres ({how})"
-    else:
-        groups = [closed]
-        how = "every configuration found numerically, as one set (no fibre was solved)"
-        certificate = (
-            "not certified: configurations found numerically where the loop moves with "
-            f"{dimension} DOF, traced; how many components they lie on and their equations "
-            "are not known"
-        )
-        search = (f"{len(closed)} configuration(s) of a numerical search "
-                  f"({_NUMERIC_STARTS} random starts projected onto the loop)")  # fmt: skip
-    components, reals = [], {}
-    for k, points in enumerate(groups, start=1):
-        components.append(Component(
-            index=k, dimension=dimension, generators=ideal.generators, ring=ideal.ring,
-            degree=None, route="numerical", certified=False,
-            notes=(seen, how, "the mode is written by the loop equations"),
-            certificate=certificate))  # fmt: skip
-        reals[k] = RealSampling(points=points, residuals=loop_residual(mechanism, points),
-                                inputs=(), slices=grouping.fibres if grouping else 0,
-                                complete=False, search=search)  # fmt: skip
-    return Components("numerical", tuple(components), (seen, how), False,
-                      ideal.ring.field_text(), reals)  # fmt: skip
-
-
-def numerical_closure_search(
-    mechanism: Mechanism, *, starts: int = _NUMERIC_STARTS, seed: int = 0
-) -> tuple[np.ndarray, float]:
-    """Project random configurations onto the loop (minimum-norm Gauss-Newton).
-
-    Returns
-    -------
-    closed : numpy.ndarray, shape (K, n)
-        The distinct configurations reached that close the loop.
-    smallest : float
-        The smallest loop residual reached, length units.
-    """
-    closed, _, smallest = _closure_search(mechanism, starts, seed)
-    return closed, smallest
-
-
-def _closure_search(mechanism: Mechanism, starts: int, seed: int):
-    """`numerical_closure_search` with the number of starts that reached each point (an
-    isolated configuration attracts several; points of a curve are reached once each)."""
-    rng = np.random.default_rng(seed)
-    n = mechanism.n_joints
-    theta = rng.uniform(-np.pi, np.pi, size=(starts, n))
-    prismatic = ~mechanism.dh.revolute
-    scale = 2 * mechanism.length_scale
-    theta[:, prismatic] = rng.normal(scale=scale, size=(starts, int(prismatic.sum())))
-    projected = project_to_loop(mechanism, theta, iterations=80)
-    closed = np.array(projected.theta[projected.closed])
-    closed[:, ~prismatic] = wrap(closed[:, ~prismatic])
-    closed = np.array([snap_angles(mechanism, row) for row in closed]).reshape(-1, n)
-    distinct: list[np.ndarray] = []
-    hits: list[int] = []
-    for row in closed:
-        if distinct:
-            gap = distances(mechanism, np.array(distinct), row[None])[:, 0]
-            k = int(np.argmin(gap))
-            if gap[k] <= _SAME_START:
-                hits[k] += 1
-                continue
-        distinct.append(row)
-        hits.append(1)
-    out = np.array(distinct).reshape(len(distinct), n)
-    return out, np.array(hits, dtype=int), float(projected.residual.min())
-
-
-def snap_angles(mechanism: Mechanism, theta: np.ndarray, step: float = np.pi / 12) -> np.ndarray:
-    """The configuration with every angle within 1e-3 rad of a multiple of ``step``
-    moved onto it, if that closes the loop at least as well (a numerical point at a
-    singular configuration is only accurate to about the square root of the residual)."""
-    revolute = mechanism.dh.revolute
-    candidate = theta.copy()
-    nearest = np.round(theta / step) * step
-    close = revolute & (np.abs(theta - nearest) < _SNAP)
-    candidate[close] = nearest[close]
-    if loop_residual(mechanism, candidate) <= loop_residual(mechanism, theta):
-        return wrap(candidate) * revolute + candidate * ~revolute
-    return theta
-
-
-def _numeric_real_points(mechanism: Mechanism, components, reals, numeric: np.ndarray) -> list[str]:
-    """Give components on which the exact slices found no real point the configurations
-    of the numerical search that lie on them: real points off the generic slices (e.g. a
-    real isolated point of a complex curve). Returns notes."""
-    notes: list[str] = []
-    empty = [c for c in components if c.exact and reals.get(c.index) is not None
-             and not reals[c.index].count and c.dimension > 0]  # fmt: skip
-    if not empty or not len(numeric):
-        return notes
-    point = variable_point(mechanism.kinds, numeric)
-    for c in empty:
-        residual = np.max([p.normalized(point) for p in c.numeric], axis=0)
-        on = numeric[residual < MEMBERSHIP]
-        if not len(on):
-            continue
-        rigid = all(m.local_dof == 0 for m in local_mobilities(mechanism, on, starts=32))
-        before = reals[c.index]
-        reals[c.index] = RealSampling(
-            points=on,
-            residuals=loop_residual(mechanism, on),
-            inputs=before.inputs,
-            slices=before.slices,
-            complete=False,
-            search=(
-                f"{before.search}; {len(on)} real configuration(s) on it found by a numerical "
-                f"search ({_NUMERIC_STARTS} random starts projected onto the loop), off every "
-                "generic slice: its real points form a set of lower dimension"
-                + (" (isolated: the local test finds each rigid)" if rigid else "")
-            ),
-            isolated=rigid,
-        )
-        notes.append(
-            f"component {c.index} (dimension {c.dimension}) has real points only off the "
-            "generic slices (numerical search)"
-        )
-    return notes
-
-
 def route_outline(found: Components, components) -> list[str]:
     """What is known and what is not, for a route that is not certified.
 
@@ -796,143 +601,6 @@ def route_outline(found: Components, components) -> list[str]:
     return [f"{found.engine} route (not certified): exact routes did not finish"]
 
 
-def _rigid_points(mechanism: Mechanism, ideal, found, components, reals, numeric, hits,
-                  notes) -> tuple[tuple, list[RigidPoints]]:  # fmt: skip
-    """Rigid configurations of the numerical search not listed yet: those with first-order
-    DOF 0, above the top dimension, or reached by several starts, that the local test
-    finds rigid (local DOF 0).
-
-    Each is placed on its component: with exact components, the one whose generators
-    vanish there (an isolated real point of a mode's complex component: an acnode); on the
-    witness route, where only the top-dimensional component is known, by
-    `loopmodes.algebra.witness.on_positive_dimensional`: on a complex component of positive
-    dimension, or isolated over C too (a lower-dimensional component, listed as one extra
-    point set, not complete).
-
-    Returns
-    -------
-    components : tuple of Component
-        With the extra point set (witness route) if any.
-    rigid : list of RigidPoints
-        Isolated real points of components of positive dimension.
-    """
-    if not len(numeric):
-        return tuple(components), []
-    rigid = _rigid_unlisted(mechanism, components, reals, numeric, hits)
-    if not len(rigid):
-        return tuple(components), []
-    # the witness and numerical routes know only the whole set (the loop equations): a
-    # rigid point is placed by complex probes, not by the generators vanishing there
-    witness = found.engine in ("witness", "numerical")
-    on_curves, alone = _rigid_by_component(mechanism, ideal, components, rigid, witness)
-    search = f"numerical search ({_NUMERIC_STARTS} random starts projected onto the loop)"
-    top = max(c.dimension for c in components)
-    out = []
-    for index, thetas in on_curves.items():
-        c = next(c for c in components if c.index == index)
-        dimension = c.dimension if not witness or top == 1 else None
-        how = (
-            f"found by a {search}; rigid by the local test; "
-            + ("on a complex curve through it (complex probes)" if witness else
-               "its component's generators vanish there")
-        )  # fmt: skip
-        out.append(RigidPoints(index, dimension, np.array(thetas), how))
-        notes.append(
-            f"{len(thetas)} rigid real configuration(s) on component {index} (complex "
-            f"dimension {c.dimension}): isolated real points, no real motion through them"
-        )
-    if not alone:
-        return tuple(components), out
-    extra = _off_top_point_set(mechanism, components, alone, search, reals)
-    notes.append(extra.notes[0])
-    return (*components, extra), out
-
-
-def _rigid_unlisted(mechanism: Mechanism, components, reals, numeric: np.ndarray,
-                    hits: np.ndarray) -> np.ndarray:  # fmt: skip
-    """The configurations of the numerical search (N, n) that may be rigid (first-order
-    DOF 0, above the top dimension, or reached by ``hits`` >= 2 starts), not among the
-    isolated real points already listed, and rigid by the local test (local DOF 0);
-    shape (M, n)."""
-    top = max(c.dimension for c in components)
-    first = first_order_dof(mechanism, numeric)
-    candidates = (first == 0) | (hits >= 2) | (first > top)
-    listed = [
-        reals[c.index].points
-        for c in components
-        if c.index in reals and (c.dimension == 0 or reals[c.index].isolated)
-    ]
-    listed = [points for points in listed if len(points)]
-    if listed:
-        candidates &= (
-            distances(mechanism, numeric, np.concatenate(listed)).min(axis=1) > SAME_CONFIGURATION
-        )
-    if not candidates.any():
-        return numeric[candidates]
-    checks = local_mobilities(mechanism, numeric[candidates], starts=16)
-    return numeric[candidates][[c.local_dof == 0 for c in checks]]
-
-
-def _rigid_by_component(mechanism: Mechanism, ideal, components, rigid: np.ndarray,
-            witness: bool) -> tuple[dict[int, list[np.ndarray]], list[np.ndarray]]:  # fmt: skip
-    """The rigid configurations (M, n) by the component of positive dimension they lie on
-    (component index -> configurations) and those on none: with ``witness``, by complex
-    probes (on the top-dimensional component, else alone); else on the first exact
-    component whose generators vanish there (else dropped)."""
-    point = variable_point(mechanism.kinds, rigid)
-    on_curves: dict[int, list[np.ndarray]] = {}
-    alone: list[np.ndarray] = []
-    on_curve = on_positive_dimensional(ideal.generators, ideal.ring, point) if witness else None
-    for k, (theta, x) in enumerate(zip(rigid, point, strict=True)):
-        if witness:
-            if on_curve[k]:
-                on_curves.setdefault(components[0].index, []).append(theta)
-            else:
-                alone.append(theta)
-            continue
-        on = [c for c in components if c.exact and c.dimension > 0
-              and max(float(p.normalized(x)) for p in c.numeric) < MEMBERSHIP]  # fmt: skip
-        if on:
-            on_curves.setdefault(on[0].index, []).append(theta)
-    return on_curves, alone
-
-
-def _off_top_point_set(mechanism: Mechanism, components, alone: list[np.ndarray], search: str,
-                       reals: dict) -> Component:  # fmt: skip
-    """The extra point set (a 0-dimensional component, not certified) of the rigid
-    configurations off the top-dimensional component; its real points are added to
-    ``reals``."""
-    index = max(c.index for c in components) + 1
-    base = components[0]
-    extra = Component(
-        index=index,
-        dimension=0,
-        generators=base.generators,
-        ring=base.ring,
-        degree=None,
-        route=base.route,
-        certified=False,
-        certificate=(
-            "not certified: rigid configurations found by a numerical search, off the "
-            "top-dimensional component; other lower-dimensional components may exist"
-        ),
-        notes=(
-            f"{len(alone)} rigid configuration(s) (local DOF 0) found by the {search}, off "
-            "the top-dimensional component (isolated over C too, by complex probes): "
-            "lower-dimensional components, not necessarily all their real points",
-        ),
-    )
-    reals[index] = RealSampling(
-        points=np.array(alone),
-        residuals=loop_residual(mechanism, np.array(alone)),
-        inputs=(),
-        slices=0,
-        complete=False,
-        search=search,
-    )
-    return extra
-
-
 def _refuse(mechanism: Mechanism, components, reals, smallest: float) -> None:
     """Raise `InputError`: no component has a real point (exactly so for zero-dimensional
     components) and the numerical search reached none either."""
@@ -943,7 +611,7 @@ def _refuse(mechanism: Mechanism, components, reals, smallest: float) -> None:
         "certified by msolve: no real solution"
         if certified
         else f"no real point on any of the {len(components)} complex component(s) (exact "
-        f"slices), and {_NUMERIC_STARTS} random starts projected onto the loop reach a "
+        f"slices), and {NUMERIC_STARTS} random starts projected onto the loop reach a "
         f"residual of {smallest:.3g} at best"
     )
     raise NotAssemblable(
@@ -986,12 +654,12 @@ def _unanswered(mechanism, ideal, notes, deadline, timings, start, seed) -> Mode
         dofs = sorted({int(d) for d in first_order_dof(mechanism, closed)})
         outline.append(
             f"numerically: {len(closed)} distinct configuration(s) close the loop "
-            f"({_NUMERIC_STARTS} random starts projected onto it), first-order DOF {dofs} "
+            f"({NUMERIC_STARTS} random starts projected onto it), first-order DOF {dofs} "
             "there (an upper bound of the local DOF)"
         )
     else:
         outline.append(
-            f"numerically: no configuration closes the loop ({_NUMERIC_STARTS} random starts; "
+            f"numerically: no configuration closes the loop ({NUMERIC_STARTS} random starts; "
             f"smallest residual {smallest:.3g})"
         )
     timings["total"] = time.perf_counter() - start
