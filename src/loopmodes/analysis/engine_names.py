@@ -4,11 +4,13 @@ line's choices).
 
 A family adds an engine by an entry point in the group `GROUP` (in ``pyproject.toml``):
 its name is the engine's name, its value the family (`loopmodes.analysis.family.Family`).
-The names are read from the package metadata without importing any family, so that
-``--help`` stays fast.
+The names are read from the package metadata, once per process, without importing any
+family, so that ``--help`` stays fast.
 """
 
 from __future__ import annotations
+
+import functools
 
 GROUP = "loopmodes.engines"
 """The entry-point group of the families' engines."""
@@ -20,8 +22,10 @@ CORE_LAST = ("singular", "witness", "modular")
 """The general core's engines that ``engine="auto"`` tries after the families' engines."""
 
 
+@functools.cache
 def family_engine_names() -> tuple[str, ...]:
-    """The engines the registered families add, in the order of their names."""
+    """The engines the registered families add, in the order of their names (read once
+    per process: the installed metadata does not change while it runs)."""
     from importlib.metadata import entry_points
 
     return tuple(sorted(point.name for point in entry_points(group=GROUP)))

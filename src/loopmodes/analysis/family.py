@@ -15,11 +15,13 @@ What a family may add, for the loops it treats (`Family.applies`):
 - a fast solver at input values (`Family.solve`) and a lean sweep signature
   (`Family.signature`).
 
-Entry points are read when a hook is needed, never at import time.
+Entry points are read when a hook is first needed (then kept for the process), never at
+import time.
 """
 
 from __future__ import annotations
 
+import functools
 from typing import TYPE_CHECKING, Any, Protocol
 
 from loopmodes.errors import AnalysisError
@@ -106,8 +108,10 @@ class Family(Protocol):
         """A lean sweep signature (`loopmodes.sweep` reads it), or None."""
 
 
+@functools.cache
 def families() -> tuple[Family, ...]:
-    """Every registered family, in the order of their names.
+    """Every registered family, in the order of their names (loaded once per process; a
+    family that fails to load is tried again at the next call).
 
     Raises
     ------

@@ -14,6 +14,7 @@ import mpmath
 import numpy as np
 import sympy as sp
 
+from loopmodes.families.rrrrs.base_text import poly_text, raw_text
 from loopmodes.families.rrrrs.exact import ExactChain, values_in
 from loopmodes.families.rrrrs.pieces import BinaryForm, CurveBase
 from loopmodes.families.rrrrs.qme import ChainValues
@@ -71,8 +72,6 @@ class ExactSetting:
     @property
     def poly_text(self) -> Callable[[object], str]:
         """How a polynomial is printed: factored for reading, or as it is."""
-        from loopmodes.families.rrrrs.base_text import poly_text, raw_text
-
         return poly_text if self.describe else raw_text
 
     def known_theta4(self):
