@@ -250,8 +250,8 @@ def write_report(
     doc = Document(folder)
     _contents(doc, analysis, figures, pictures, movies, viewer, animation_frames)
     _isolated_gallery(doc, analysis, isolated_pictures)
-    md_path = _write(folder / "report.md", doc.markdown())
-    html_path = _write(
+    md_path = write_text_atomically(folder / "report.md", doc.markdown())
+    html_path = write_text_atomically(
         folder / "report.html", doc.html(f"{mech.title or mech.name}: loopmodes report")
     )
     lap("report")
@@ -702,7 +702,3 @@ def _movie(doc, path, result) -> None:
 
 def _png(paths) -> Path:
     return next(p for p in paths if p.suffix == ".png")
-
-
-def _write(path: Path, text: str) -> Path:
-    return write_text_atomically(path, text)
