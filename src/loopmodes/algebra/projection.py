@@ -47,7 +47,8 @@ from loopmodes.algebra.singular import SingularFailed, run_singular
 
 LIFTS = ("twist", "length")
 
-_BEGIN, _END = "@@BEGIN", "@@END"
+BEGIN, END = "@@BEGIN", "@@END"
+"""Lines between these tags of a projection script's output are read (`read_tagged`)."""
 # the opening of the procedures `conditions` and `halfconditions`: the third and fourth
 # columns (axis z, origin) of M and of E by entry, and the results' declarations
 _AXES = (
@@ -79,7 +80,8 @@ class Projection:
     eliminated : tuple of int
         The pair (k, k + 1) lifted.
     lift : str
-        ``"twist"`` or ``"length"`` (see the module docstring).
+        ``"twist"`` or ``"length"`` (see the module docstring), or ``"spherical"``
+        (`loopmodes.algebra.spherical_projection`).
     conditions : tuple of str
         Torus form: polynomials in the kept ``c_i, s_i`` (reduced modulo the circle
         equations, nonzero), whose zero set on the torus is the projection of V.
@@ -101,7 +103,15 @@ class Projection:
         ``main`` in half-angle form, with every factor ``1 + t_i^2`` divided out.
     lifts : tuple of (str, str)
         ``(variable, polynomial)`` for ``c_k, s_k, c_{k+1}, s_{k+1}``: each lifted
-        variable equals the polynomial in the kept joints' variables on V.
+        variable equals the polynomial in the kept joints' variables on V (the last two
+        divided by ``denominator`` when it is set).
+    denominator : str
+        Empty when every lift is polynomial; for a spherical closure
+        (`loopmodes.algebra.spherical_projection`) the polynomial N that divides the
+        last two lifts (positive at every real point of V).
+    loop_equations : tuple of str
+        For a spherical closure, the loop ideal's generators (their zero set is V); empty
+        otherwise.
     """
 
     ring: Ring
@@ -116,11 +126,19 @@ class Projection:
     half_angle_conditions: tuple[str, ...]
     half_angle_main: str
     lifts: tuple[tuple[str, str], ...]
+    denominator: str = ""
+    loop_equations: tuple[str, ...] = ()
 
     @property
     def lift_equations(self) -> tuple[str, ...]:
-        """``variable - polynomial`` for each lifted variable (Singular text)."""
-        return tuple(f"{v}-({p})" for v, p in self.lifts)
+        """``variable - polynomial`` for each lifted variable (Singular text), times the
+        denominator for the lifts it divides."""
+        if not self.denominator:
+            return tuple(f"{v}-({p})" for v, p in self.lifts)
+        polynomial = self.lifts[:2]
+        rational = self.lifts[2:]
+        return (*(f"{v}-({p})" for v, p in polynomial),
+                *(f"({self.denominator})*{v}-({p})" for v, p in rational))  # fmt: skip
 
     @property
     def kept_variables(self) -> tuple[str, ...]:
@@ -135,6 +153,15 @@ class Projection:
     def describe(self) -> str:
         """Which joints were eliminated and how, for notes."""
         k, k1 = self.eliminated
+        if self.lift == "spherical":
+            return (
+                f"joints {k} and {k1} eliminated (theta{k1} from the height and distance of "
+                f"the centre seen from frame {k - 1}, a polynomial lift; theta{k} from its "
+                f"direction about axis {k}, a rational lift whose denominator, the squared "
+                f"distance of the centre from axis {k}, is positive at every real "
+                "configuration), the loop written as one condition on joints "
+                f"{', '.join(str(i) for i in self.kept)}"
+            )
         how = (
             f"axes {k} and {k1} are not parallel, so (c{k}, s{k}) follow from the direction "
             f"of axis {k1}"
@@ -205,7 +232,7 @@ def projection_script(ideal: LoopIdeal, k: int, lift: str) -> str:
     M = constant_transforms(ideal)
     ring = ideal.ring
     lines = [ring.declaration("R"), "option(redSB);", "short=0;"]
-    lines += _procedures()
+    lines += procedures()
     lines += _chain_lines(M, kept, k1, "rzt(c{i},s{i})")
     lines.append(
         "ideal circles=" + ",".join(f"c{i}^2+s{i}^2-1" for i in kept) + "; circles=std(circles);"
@@ -230,7 +257,7 @@ def projection_script(ideal: LoopIdeal, k: int, lift: str) -> str:
     lines.append("FT=stripunits(FT,TV);")
     lines.append("setring R;")
     lines.append("int j;")
-    lines.append(f'print("{_BEGIN}");')
+    lines.append(f'print("{BEGIN}");')
     for i in kept:
         lines.append(
             f'print("@@PI {i} "+string(onpi(F,c{i},s{i},circles))+" "'
@@ -243,7 +270,7 @@ def projection_script(ideal: LoopIdeal, k: int, lift: str) -> str:
     lines.append('for (j=1; j<=ncols(CT); j++) { print("@@CT "+string(CT[j])); }')
     lines.append('print("@@FT "+string(FT));')
     lines.append('print("@@DIVIDES "+string(divides));')
-    lines.append(f'print("{_END}");')
+    lines.append(f'print("{END}");')
     return "\n".join(lines)
 
 
@@ -278,7 +305,7 @@ def _chain_lines(M: list, kept: list[int], k1: int, rotation: str) -> list[str]:
     return lines
 
 
-def _procedures() -> list[str]:
+def procedures() -> list[str]:
     """Singular procedures of the projection script (see the module docstring)."""
     return [
         # Rz(theta)^T from c, s; the same scaled by 1 + t^2 in half-angle form
@@ -367,16 +394,28 @@ def project(ideal: LoopIdeal, *, timeout: float, pair: tuple[int, str] | None = 
     return _parse(run.output, ideal, k, lift)
 
 
-def _parse(output: str, ideal: LoopIdeal, k: int, lift: str) -> Projection:
+def read_tagged(output: str, what: str) -> dict[str, list[str]]:
+    """The lines between `BEGIN` and `END` of a Singular output, by their first word.
+
+    Raises
+    ------
+    SingularFailed
+        If the tags are missing (``what`` names the script in the message).
+    """
     lines = [line.strip() for line in output.splitlines()]
     try:
-        begin, end = lines.index(_BEGIN), lines.index(_END)
+        begin, end = lines.index(BEGIN), lines.index(END)
     except ValueError:
-        raise SingularFailed("projection: incomplete Singular output", output=output) from None
+        raise SingularFailed(f"{what}: incomplete Singular output", output=output) from None
     tagged: dict[str, list[str]] = {}
     for line in lines[begin + 1 : end]:
         tag, _, text = line.partition(" ")
         tagged.setdefault(tag, []).append(text.strip())
+    return tagged
+
+
+def _parse(output: str, ideal: LoopIdeal, k: int, lift: str) -> Projection:
+    tagged = read_tagged(output, "projection")
     n = ideal.n_joints
     k1 = k % n + 1
     kept = tuple((k1 + j) % n + 1 for j in range(n - 2))

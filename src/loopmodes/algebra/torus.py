@@ -6,7 +6,10 @@ joints are polynomial in them). Components of V are then components of that zero
 and their prime ideals in all the joint variables are the torus primes plus the lift
 equations. Three cases are proved here without a Gröbner basis of the whole loop ideal:
 
-Hypersurface (`Projection.hypersurface`: planar and spherical loops of any length)
+Hypersurface (`Projection.hypersurface`: planar and spherical loops of any length, and
+chains closed by a spherical joint, `loopmodes.algebra.spherical_projection`, where the
+projection is injective and an isomorphism off the lift's denominator: there only the
+case of one component is treated, whose equations are the loop equations)
     V is isomorphic to ``F = 0`` in T, a smooth irreducible variety, so V has pure
     dimension m - 1 (n - 3 DOF) and no isolated points. In half-angle coordinates
     ``t_i = tan(theta_i / 2)`` the part of T with no ``theta_i = pi`` is the affine space
@@ -348,6 +351,8 @@ def _hypersurface(projection: Projection, *, timeout, cancel):
         on_torus = tuple(generators) if factor is not None else ()
         found.append(ProvedComponent(prime, proof, factor, locked, on_torus))
 
+    if main.strip() == "0" and projection.denominator:
+        raise NotTreated("the condition of the spherical projection vanishes identically")
     if main.strip() == "0":
         add([], "the loop equations leave the kept joints free: the whole torus of joints "
             + ", ".join(map(str, kept)), len(kept))  # fmt: skip
@@ -358,6 +363,8 @@ def _hypersurface(projection: Projection, *, timeout, cancel):
             factors = [(int(k), f) for k, _, f in
                        (line.partition(" ") for line in _read_factors(run.output))]  # fmt: skip
         alone = len(factors) == 1 and factors[0][0] == 1 and not projection.main_on_pi
+        if projection.denominator:
+            return _spherical(projection, factors, alone)
         for _, f in factors:
             proof = (f"the irreducible factor {_short(f)} of the hypersurface equation in "
                      f"half-angle coordinates (factorised over {field} by Singular)")  # fmt: skip
@@ -383,6 +390,41 @@ def _hypersurface(projection: Projection, *, timeout, cancel):
         "may still have isolated real points, where its real part does not move)",
     )
     return _sorted(found), notes
+
+
+def _spherical(projection: Projection, factors: list[tuple[int, str]], alone: bool):
+    """The hypersurface case of a spherical closure (`loopmodes.algebra.spherical_projection`):
+    one component when the equation has one simple factor and vanishes on no torus
+    ``theta_i = pi``; the loop equations are then its equations."""
+    if not factors:
+        return (), ("elimination route: the spherical projection's condition has no zero "
+                    "on the torus",)  # fmt: skip
+    if not alone:
+        raise NotTreated(
+            "the spherical projection's condition has "
+            + (f"{len(factors)} factors" if len(factors) > 1 else "a repeated factor")
+            + (" and vanishes on a torus theta = pi" if projection.main_on_pi else "")
+            + ": each component's prime would need a saturation by the lift's denominator "
+            "(not built)"
+        )
+    (_, f), = factors
+    dimension = len(projection.kept) - 1
+    prime = Component(dimension=dimension, generators=projection.loop_equations,
+                      ring=projection.ring, degree=None)  # fmt: skip
+    proof = (
+        f"the irreducible factor {_short(f)} of the hypersurface equation in half-angle "
+        f"coordinates (factorised over {projection.ring.field_text()} by Singular), its only "
+        "factor, vanishing on no torus theta = pi: the only component, so the loop "
+        "equations are its equations"
+    )
+    notes = (
+        f"elimination route: {projection.describe()}; checked exactly: the loop's projection "
+        f"onto those {len(projection.kept)} joints is injective into the hypersurface of "
+        "that condition and an isomorphism off the lift's denominator, which vanishes on no "
+        f"factor, so every component has dimension {dimension} (no isolated complex "
+        "configuration; a component may still have isolated real points)",
+    )
+    return (ProvedComponent(prime, proof, f, (), (projection.main,)),), notes
 
 
 def _low_dimensional(projection: Projection, *, timeout, cancel):

@@ -60,6 +60,7 @@ from loopmodes.algebra.modular import lift_components, modular_primes
 from loopmodes.algebra.msolve import MsolveError, ring_real_solutions
 from loopmodes.algebra.polynomials import LoopIdeal
 from loopmodes.algebra.projection import NoProjection, project
+from loopmodes.algebra.spherical_projection import project_spherical
 from loopmodes.algebra.proved import NotTreated
 from loopmodes.algebra.realpoints import SLICING, RealSampling, every_real_point
 from loopmodes.algebra.singular import SingularError, SingularTimeout
@@ -395,8 +396,8 @@ class EliminationRoute:
             return NOT_EXACT
         if not mechanism.dh.all_revolute:
             return "it treats loops of revolute joints only"
-        if mechanism.closure.type != "rigid":
-            return "it treats rigid closures only"
+        if mechanism.closure.type not in ("rigid", "spherical"):
+            return "it treats rigid and spherical closures only"
         return SingularPrimes().supports(mechanism, ideal)
 
     def run(
@@ -404,7 +405,10 @@ class EliminationRoute:
     ) -> Components:
         """See `Engine.run`; ``cancel`` (a `threading.Event`) stops Singular when set."""
         try:
-            projection = project(ideal, timeout=_seconds(deadline), cancel=cancel)
+            if mechanism.closure.type == "spherical":
+                projection = project_spherical(ideal, timeout=_seconds(deadline), cancel=cancel)
+            else:
+                projection = project(ideal, timeout=_seconds(deadline), cancel=cancel)
             proved, notes = torus_components(projection, timeout=_seconds(deadline), cancel=cancel)
         except SingularTimeout:
             raise TimeLimitExceeded("the elimination route", _seconds(deadline)) from None
