@@ -117,7 +117,7 @@ def test_generic_rrrrs_on_the_core_is_the_witness_answer(singular):
     1-DOF mode with the witness slice's degree."""
     mechanism = loopmodes.load("rrrrs-generic-rational")
     ideal = loop_ideal(mechanism)
-    proved, notes = torus_components(project_spherical(ideal, timeout=60), timeout=60)
+    proved, _ = torus_components(project_spherical(ideal, timeout=60), timeout=60)
     assert [p.prime.dimension for p in proved] == [1]
     found = find_modes_general(mechanism, deadline=Deadline.after(120), engine="elimination")
     assert found.certified and [m.dof for m in found.modes] == [1]

@@ -407,7 +407,7 @@ def _spherical(projection: Projection, factors: list[tuple[int, str]], alone: bo
             + ": each component's prime would need a saturation by the lift's denominator "
             "(not built)"
         )
-    (_, f), = factors
+    ((_, f),) = factors
     dimension = len(projection.kept) - 1
     prime = Component(dimension=dimension, generators=projection.loop_equations,
                       ring=projection.ring, degree=None)  # fmt: skip

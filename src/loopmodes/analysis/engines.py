@@ -60,11 +60,11 @@ from loopmodes.algebra.modular import lift_components, modular_primes
 from loopmodes.algebra.msolve import MsolveError, ring_real_solutions
 from loopmodes.algebra.polynomials import LoopIdeal
 from loopmodes.algebra.projection import NoProjection, project
-from loopmodes.algebra.spherical_projection import project_spherical
 from loopmodes.algebra.proved import NotTreated
 from loopmodes.algebra.realpoints import SLICING, RealSampling, every_real_point
 from loopmodes.algebra.singular import SingularError, SingularTimeout
 from loopmodes.algebra.singular_locus import singular_equations
+from loopmodes.algebra.spherical_projection import project_spherical
 from loopmodes.algebra.torus import torus_components
 from loopmodes.algebra.torus_circuits import exact_circuits
 from loopmodes.algebra.torus_samples import sample_component
