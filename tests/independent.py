@@ -327,3 +327,29 @@ def qme_curve_components(rows, center, binary) -> int:
     if (poly.degree(0), poly.degree(1)) != (m, n):
         raise ValueError(f"bidegree {(poly.degree(0), poly.degree(1))} below {(m, n)}")
     return absolute_factor_count(f, binary)
+
+
+def least_squares_configurations(residual, n: int, count: int, seed: int = 0):
+    """Zeros of ``residual`` (a function of n joint angles) by least squares from random
+    starts, with the rank of its Jacobian there (central differences).
+
+    Returns
+    -------
+    list of (numpy.ndarray of shape (n,), int)
+        At most ``count`` zeros (residual below 1e-10) and their Jacobian ranks.
+    """
+    from scipy.optimize import least_squares
+
+    rng = np.random.default_rng(seed)
+    tight = {"xtol": 1e-15, "ftol": 1e-15, "gtol": 1e-15}
+    found = []
+    for _ in range(20 * count):
+        fit = least_squares(residual, rng.uniform(-np.pi, np.pi, n), **tight)
+        if np.abs(residual(fit.x)).max() < 1e-10:
+            step = 1e-6
+            jac = np.array([(residual(fit.x + step * e) - residual(fit.x - step * e)) / (2 * step)
+                            for e in np.eye(n)]).T  # fmt: skip
+            found.append((fit.x, int(np.linalg.matrix_rank(jac, tol=1e-6))))
+        if len(found) >= count:
+            break
+    return found

@@ -20,7 +20,6 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
-from scipy.optimize import least_squares
 
 import loopmodes
 from loopmodes.algebra.decompose import minimal_primes
@@ -33,7 +32,7 @@ from loopmodes.analysis.general import find_modes_general
 from loopmodes.limits import Deadline
 from loopmodes.model.mechfile import parse_mechanism
 
-from independent import chain_frames
+from independent import chain_frames, least_squares_configurations
 
 PI = np.pi
 
@@ -62,25 +61,12 @@ def pose_error(rows, theta) -> float:
 def independent_configurations(rows, count, seed=0):
     """Closing configurations by least squares on hand-written 4x4 products, with the
     rank of the closure's Jacobian there (central differences)."""
-    n = len(rows)
 
     def residual(theta):
         end = chain_frames(rows, theta)[-1]
         return np.concatenate([(end[:3, :3] - np.eye(3)).ravel(), end[:3, 3]])
 
-    rng = np.random.default_rng(seed)
-    tight = {"xtol": 1e-15, "ftol": 1e-15, "gtol": 1e-15}
-    found = []
-    for _ in range(20 * count):
-        fit = least_squares(residual, rng.uniform(-PI, PI, n), **tight)
-        if np.abs(residual(fit.x)).max() < 1e-10:
-            step = 1e-6
-            jac = np.array([(residual(fit.x + step * e) - residual(fit.x - step * e)) / (2 * step)
-                            for e in np.eye(n)]).T  # fmt: skip
-            found.append((fit.x, int(np.linalg.matrix_rank(jac, tol=1e-6))))
-        if len(found) >= count:
-            break
-    return found
+    return least_squares_configurations(residual, len(rows), count, seed)
 
 
 def same_ideal(ring, first, second) -> bool:

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy.optimize import least_squares
 
 import loopmodes
 from loopmodes.algebra.evaluate import numeric_polynomial
@@ -30,7 +29,7 @@ from loopmodes.algebra.witness import witness_outline
 from loopmodes.analysis.general import find_modes_general
 from loopmodes.limits import Deadline
 
-from independent import chain_frames
+from independent import chain_frames, least_squares_configurations
 
 PI = np.pi
 RRRRRS = "benchmarks/loops/rrrrrs-generic.toml"
@@ -44,24 +43,11 @@ def closing_configurations(mechanism, count, seed=0):
     """Configurations whose end O_n is the centre, by least squares on hand-written D-H
     products, with the rank of the closure's Jacobian there (central differences)."""
     rows, center = rows_of(mechanism), mechanism.dh.center
-    n = len(rows)
 
     def residual(theta):
         return chain_frames(rows, theta)[-1][:3, 3] - center
 
-    rng = np.random.default_rng(seed)
-    tight = {"xtol": 1e-15, "ftol": 1e-15, "gtol": 1e-15}
-    found = []
-    for _ in range(20 * count):
-        fit = least_squares(residual, rng.uniform(-PI, PI, n), **tight)
-        if np.abs(residual(fit.x)).max() < 1e-11:
-            step = 1e-6
-            jac = np.array([(residual(fit.x + step * e) - residual(fit.x - step * e)) / (2 * step)
-                            for e in np.eye(n)]).T  # fmt: skip
-            found.append((fit.x, int(np.linalg.matrix_rank(jac, tol=1e-6))))
-        if len(found) >= count:
-            break
-    return found
+    return least_squares_configurations(residual, len(rows), count, seed)
 
 
 def trig(theta, ring) -> np.ndarray:

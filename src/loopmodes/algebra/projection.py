@@ -394,6 +394,17 @@ def project(ideal: LoopIdeal, *, timeout: float, pair: tuple[int, str] | None = 
     return _parse(run.output, ideal, k, lift)
 
 
+def half_angle_ring(ring: Ring, kept) -> Ring:
+    """The ring of the half-angle variables ``t_i`` of the kept joints, over ``ring``'s field."""
+    return Ring(
+        variables=tuple(f"t{i}" for i in kept),
+        minpoly=ring.minpoly,
+        parameter=ring.parameter,
+        parameter_value=ring.parameter_value,
+        parameter_expr=ring.parameter_expr,
+    )
+
+
 def read_tagged(output: str, what: str) -> dict[str, list[str]]:
     """The lines between `BEGIN` and `END` of a Singular output, by their first word.
 
@@ -420,13 +431,7 @@ def _parse(output: str, ideal: LoopIdeal, k: int, lift: str) -> Projection:
     k1 = k % n + 1
     kept = tuple((k1 + j) % n + 1 for j in range(n - 2))
     ring = ideal.ring
-    half = Ring(
-        variables=tuple(f"t{i}" for i in kept),
-        minpoly=ring.minpoly,
-        parameter=ring.parameter,
-        parameter_value=ring.parameter_value,
-        parameter_expr=ring.parameter_expr,
-    )
+    half = half_angle_ring(ring, kept)
     try:
         on_pi = {int(i): tuple(flags.split()) for i, _, flags in
                  (text.partition(" ") for text in tagged.get("@@PI", []))}  # fmt: skip

@@ -52,10 +52,10 @@ from loopmodes.algebra.projection import (
     END,
     NoProjection,
     Projection,
+    half_angle_ring,
     procedures,
     read_tagged,
 )
-from loopmodes.algebra.ring import Ring
 from loopmodes.algebra.singular import SingularFailed, run_singular
 
 MIN_JOINTS = 4
@@ -219,13 +219,7 @@ def project_spherical(ideal: LoopIdeal, *, timeout: float, cancel=None) -> Proje
         )
     kept = tuple(range(1, n - 1))
     ring = ideal.ring
-    half = Ring(
-        variables=tuple(f"t{i}" for i in kept),
-        minpoly=ring.minpoly,
-        parameter=ring.parameter,
-        parameter_value=ring.parameter_value,
-        parameter_expr=ring.parameter_expr,
-    )
+    half = half_angle_ring(ring, kept)
     return Projection(
         ring=ring,
         half_angle=half,

@@ -81,10 +81,16 @@ from loopmodes.model.coaxial import coaxial_pair, merge_coaxial
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.tolerance import CLOSURE_TOLERANCE, MEMBERSHIP
 
-_SHARES = {"msolve": 0.25, "elimination": 0.5, "singular": 0.9,
+_SHARES = {"msolve": 0.25, "elimination": 0.75, "singular": 0.9,
            "witness": 0.2, "modular": 0.6}  # fmt: skip
 """Share of the time left that each engine gets when run alone (no fixed caps: a step's
-time comes from the command's budget, so the route does not depend on the load)."""
+time comes from the command's budget, so the route does not depend on the load). The
+elimination route's steps that can take long are limited by Singular's processor time
+(`loopmodes.algebra.noether.EXACT_PROCESSOR_SECONDS`, 30 s), so that whether it answers
+does not depend on the load; its wall-clock share must then be well above that allowance
+at the default ``--timeout 60`` (45 s), else a busy machine, not the allowance, decides
+(at 0.5 the line-symmetric Bricard's 28 s fell back to the witness slice under a load of
+about 1 on 2 cores)."""
 
 
 def exact_loop_ideal(mechanism: Mechanism) -> tuple[LoopIdeal | None, list[str]]:

@@ -108,6 +108,11 @@ def numerical_route(
             "not certified: the real configurations of one group of Galois orbits on fibres "
             "(one component by Hilbert's irreducibility theorem, probabilistic), traced; its "
             "own equations are not known (the loop equations are shown)"
+            + (
+                "; it was not compared with every other group, so some groups may be one mode"
+                if grouping.uncompared
+                else ""
+            )
         )
         search = f"real points of fibres ({how})"
     else:

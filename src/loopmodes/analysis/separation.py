@@ -62,6 +62,9 @@ class Grouping:
         0-based input joints (the last one varied between fibres).
     unplaced : int
         Configurations on no traced curve when the time ran out (in no group).
+    uncompared : int
+        Pairs of groups (of curves) neither joined nor kept apart by a fibre of their own,
+        because the time or the `PAIR_FIBRES` ran out: each such pair may be one mode.
     """
 
     groups: tuple[np.ndarray, ...]
@@ -69,6 +72,7 @@ class Grouping:
     orbits: int
     inputs: tuple[int, ...]
     unplaced: int = 0
+    uncompared: int = 0
 
     def describe(self) -> str:
         """How the groups were made, for notes."""
@@ -82,6 +86,11 @@ class Grouping:
             text += (
                 f"; {self.unplaced} configuration(s) on no traced curve when the time ran "
                 "out are in no group (a mode through them only would be missing)"
+            )
+        if self.uncompared:
+            text += (
+                f"; {self.uncompared} pair(s) of groups not compared by a fibre of their own "
+                "(the time or the fibres ran out): the groups of such a pair may be one mode"
             )
         return text
 
@@ -137,8 +146,7 @@ def group_by_orbits(
     curve = fibre_equations(equations, indices, values) if held else equations
     links = _CircuitLinks(found, curve, mechanism, varied, deadline)
     links.trace_all()
-    if curves:
-        _link_by_pair_fibres(links, found, deadline)
+    uncompared = _link_by_pair_fibres(links, found, deadline) if curves else 0
     groups, left = links.groups()
     return Grouping(
         groups=groups,
@@ -146,6 +154,7 @@ def group_by_orbits(
         orbits=len({label for label in found.labels if label[0] != "search"}),
         inputs=tuple(j - 1 for j in joints),
         unplaced=left,
+        uncompared=min(uncompared, len(groups) * (len(groups) - 1) // 2),
     )
 
 
@@ -287,17 +296,26 @@ class _CircuitLinks:
         return tuple(np.array(g) for g in groups.values()), left
 
 
-def _link_by_pair_fibres(links: _CircuitLinks, found: _FibrePoints, deadline: Deadline) -> None:
+def _link_by_pair_fibres(links: _CircuitLinks, found: _FibrePoints, deadline: Deadline) -> int:
     """Give two classes still apart a fibre of their own (`PAIR_FIBRES` at most): at a
     joint and an angle both reach (`_common_angle`); the curves traced from its points
-    join the classes through a common orbit, else they stay apart."""
+    join the classes through a common orbit, else they stay apart. Returns the number of
+    pairs of classes (with traced curves) left uncompared."""
     apart: set = set()
+
+    def open_pairs(traced_only: bool) -> list:
+        classes = {links.root(label) for label in found.labels}
+        if traced_only:
+            classes &= {links.root(owner) for owner in links.owner}
+        ordered = sorted(classes, key=str)
+        return [(a, b) for i, a in enumerate(ordered) for b in ordered[i + 1 :]
+                if (a, b) not in apart]  # fmt: skip
+
     for _ in range(PAIR_FIBRES):
-        classes = sorted({links.root(label) for label in found.labels}, key=str)
-        pair = next(((a, b) for i, a in enumerate(classes) for b in classes[i + 1 :]
-                     if (a, b) not in apart), None)  # fmt: skip
-        if pair is None or deadline.expired():
+        pairs = open_pairs(False)
+        if not pairs or deadline.expired():
             break
+        pair = pairs[0]
         common = _common_angle(links.branches_of(pair[0]), links.branches_of(pair[1]),
                                links.revolute)  # fmt: skip
         if common is None:
@@ -312,6 +330,7 @@ def _link_by_pair_fibres(links: _CircuitLinks, found: _FibrePoints, deadline: De
         links.trace_all()
         if links.root(pair[0]) != links.root(pair[1]):
             apart.add(pair)
+    return len(open_pairs(True))
 
 
 def _common_angle(first, second, revolute, near: float = 0.05, apart: float = 0.3):
