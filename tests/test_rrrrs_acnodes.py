@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from scipy.optimize import minimize
 
 import loopmodes
@@ -88,3 +89,22 @@ def test_the_structured_route_lists_it_as_an_isolated_configuration(tmp_path):
     assert np.max(np.abs(np.array(point.theta) - ACNODE)) < 1e-7
     assert point.local_dof == 0 and point.dimension == 1 and not point.certified
     assert any("acnodes" in text for text in found.unproved)
+
+
+def test_flint_discriminant_roots_are_sympys():
+    """Over Q the discriminant and its real roots come from python-flint: the same roots
+    as SymPy's discriminant and real roots (an independent implementation)."""
+    import mpmath
+    import sympy as sp
+
+    from loopmodes.families.rrrrs.acnodes import _discriminant_roots
+
+    u, t = sp.symbols("u T")
+    expr = (u**2 - 3) * t**2 + sp.Rational(5, 2) * u * t + 2 * u**3 - u - 1
+    ring = sp.ring("u,T", sp.QQ)[0]
+    f = ring.from_dict(sp.Poly(expr, u, t).as_dict())
+    with mpmath.workdps(50):
+        roots = _discriminant_roots(f, expr, t, sp.QQ)
+    expected = sorted(float(r) for r in sp.real_roots(sp.discriminant(expr, t), u))
+    assert [float(r) for r in sorted(roots)] == pytest.approx(expected, abs=1e-12)
+    assert len(expected) >= 2

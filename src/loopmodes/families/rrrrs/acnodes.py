@@ -12,6 +12,10 @@ that the local test (`loopmodes.analysis.local`) finds rigid (where the loop Jac
 full rank the configuration set is a smooth curve there, and the test is skipped). The
 candidates are complete; the roots and the rigidity test are numerical, so the result is
 not called certified.
+
+Over Q the discriminant and the real roots come from python-flint (exact discriminant,
+certified root isolation) instead of SymPy and mpmath (0.9 s to 0.1 s on the generic
+RRRRS of the presets).
 """
 
 from __future__ import annotations
@@ -114,13 +118,11 @@ def _candidates(f, folded: list) -> list[tuple[mpmath.mpf, mpmath.mpf]]:
     u, t = (sp.Symbol(str(s)) for s in f.ring.symbols)
     expr = f.as_expr()
     in_t = [sp.Poly(c, u, domain=field) for c in sp.Poly(expr, t).all_coeffs()]  # T^d first
-    by_t = sp.Poly(expr, t, domain=field[u])
-    discriminant = sp.Poly(field[u].to_sympy(by_t.discriminant()), u, domain=field)
     mp_in_t = [[_mp(c) for c in p.all_coeffs()] for p in in_t]
     out = []
     # over the discriminant's roots only the singular points of f (both derivatives zero):
     # a regular point of the plane curve lifts to a regular point of the mode
-    for r in _real_roots(discriminant):
+    for r in _discriminant_roots(f, expr, t, field):
         at = [mpmath.polyval(c, r) for c in mp_in_t]
         out += [(2 * mpmath.atan(r), 2 * mpmath.atan(t0))
                 for t0 in _real_roots_mp(at, NEARLY_REAL) if _singular(mp_in_t, r, t0)]  # fmt: skip
@@ -136,6 +138,45 @@ def _candidates(f, folded: list) -> list[tuple[mpmath.mpf, mpmath.mpf]]:
     out += [(mpmath.pi, 2 * mpmath.atan(r)) for r in _real_roots(lead_u)]
     out.append((mpmath.pi, mpmath.pi))
     return out
+
+
+def _discriminant_roots(f, expr, t, field) -> list:
+    """Real roots u of the discriminant of f in T, at `DPS` digits (over Q by python-flint:
+    exact discriminant, certified isolation; else SymPy and mpmath)."""
+    u = sp.Symbol(str(f.ring.symbols[0]))
+    if field == sp.QQ:
+        import flint
+
+        context = flint.fmpq_mpoly_ctx.get(("u", "T"), "lex")
+        poly = context.from_dict({tuple(int(e) for e in monomial): flint.fmpq(int(c.numerator),
+                                  int(c.denominator)) for monomial, c in f.terms()})  # fmt: skip
+        discriminant = poly.discriminant("T")
+        coefficients: dict[int, object] = {}
+        for monomial, c in discriminant.to_dict().items():
+            coefficients[int(monomial[0])] = c
+        degree = max(coefficients, default=0)
+        return _real_roots_flint(flint.fmpq_poly([coefficients.get(k, 0) for k in
+                                                  range(degree + 1)]))  # fmt: skip
+    by_t = sp.Poly(expr, t, domain=field[u])
+    return _real_roots(sp.Poly(field[u].to_sympy(by_t.discriminant()), u, domain=field))
+
+
+def _real_roots_flint(p) -> list:
+    """Real roots of a nonzero univariate polynomial over Q (python-flint ``fmpq_poly``),
+    isolated by arb (real roots come with an exactly zero imaginary part), at `DPS`
+    digits."""
+    import flint
+
+    if p.degree() < 1:
+        return []
+    saved = flint.ctx.dps
+    flint.ctx.dps = DPS + 10
+    try:
+        roots = p.complex_roots()
+        return [mpmath.mpf(r.real.mid().str(DPS + 5, radius=False))
+                for r, _ in roots if r.imag == 0]  # fmt: skip
+    finally:
+        flint.ctx.dps = saved
 
 
 def _singular(coefficients: list, u0, t0) -> bool:
@@ -159,9 +200,15 @@ def _mp(value) -> mpmath.mpc:
 
 def _real_roots(p: sp.Poly) -> list:
     """Real roots of a univariate polynomial with algebraic coefficients, at `DPS` digits
-    (of its square-free factors, whose roots are simple)."""
+    (of its square-free factors, whose roots are simple; over Q by python-flint)."""
     if p.is_zero or p.degree() < 1:
         return []
+    if p.domain == sp.QQ:
+        import flint
+
+        coefficients = [flint.fmpq(int(c.numerator), int(c.denominator))
+                        for c in reversed(p.rep.to_list())]  # fmt: skip
+        return _real_roots_flint(flint.fmpq_poly(coefficients))
     return [r for factor, _ in p.sqf_list()[1]
             for r in _real_roots_mp([_mp(c) for c in factor.all_coeffs()], REAL)]  # fmt: skip
 
