@@ -136,8 +136,7 @@ def family_curve(mechanism: Mechanism, parameter) -> FamilyCurve:
         raise NotTreated(
             "the exact special values are computed for four-joint loops with a rigid "
             f"closure (planar, spherical, spatial); this is a {mechanism.n_joints}-joint "
-            f"loop with a {mechanism.closure.type} closure (use 'loopmodes sweep' for a grid "
-            "of members)"
+            f"loop with a {mechanism.closure.type} closure"
         )
     symbols = tuple(c.symbol for c in data.coordinates)
     domain = _domain(parts, symbols)
