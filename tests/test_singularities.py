@@ -127,3 +127,69 @@ def test_a_path_through_the_crossing_switches_branch():
     arriving = direction(before[::-1])
     leaving = direction(after)
     assert abs(float(arriving @ leaving)) < 0.95  # two different branches, not one passed
+
+
+TWISTED = """name = "perpendicular-twisted"
+angle_unit = "rad"
+[[joints]]
+alpha = "-pi/2"
+a = "1/sqrt(2)"
+d = 0
+[[joints]]
+alpha = "pi/2"
+a = 0
+d = "-1/sqrt(2)"
+[[joints]]
+alpha = "2*atan(19/20)"
+a = "1/sqrt(2)"
+d = "1/sqrt(2)"
+[[joints]]
+alpha = "pi/2"
+a = -1
+d = 0
+[closure]
+type = "spherical"
+center = [1, 0, 0]
+"""
+
+
+def test_two_nearly_tangent_branches_of_an_rrrrs_are_a_crossing(rng):
+    """The perpendicular RRRRS with alpha_3 = 2 atan(19/20): by the test's own Newton
+    solves (hand-written D-H products) two configurations pass near (90, -90, 90, 0) deg
+    at every theta1 = 90 -+ delta, so two branches cross there, about 12 degrees apart
+    (closer than the local test separates); and (-90, -90, 90, 180) closes with nothing
+    closing around it (an acnode, `test_rrrrs_acnodes`)."""
+    import math
+
+    from independent import newton_multistart
+
+    rows = [(-math.pi / 2, 1 / math.sqrt(2), 0.0), (math.pi / 2, 0.0, -1 / math.sqrt(2)),
+            (2 * math.atan(19 / 20), 1 / math.sqrt(2), 1 / math.sqrt(2)),
+            (math.pi / 2, -1.0, 0.0)]  # fmt: skip
+    crossing = np.radians([90.0, -90.0, 90.0, 0.0])
+    directions = []
+    for delta in (-0.01, 0.01):
+        found = newton_multistart(rows, np.array([1.0, 0.0, 0.0]), crossing[0] + delta, 300, rng)
+        near = [x for x in found if np.abs(np.angle(np.exp(1j * (x - crossing)))).max() < 0.05]
+        assert len(near) == 2
+        directions += [np.angle(np.exp(1j * (x - crossing))) / delta for x in near]
+    mechanism = parse_mechanism(TWISTED, source="twisted.toml")
+    found = find_modes_general(mechanism, engine="elimination")
+    kinds = {c.kind: c for c in found.singular}
+    assert sorted(kinds) == ["acnode", "crossing"]
+    cross = kinds["crossing"]
+    assert cross.branches == 2 and cross.certified
+    assert np.abs(np.angle(np.exp(1j * (np.array(cross.theta) - crossing)))).max() < 1e-9
+    for tangent in cross.tangents:  # each is the direction of one branch found above
+        t = np.array(tangent)
+        assert min(1 - abs(t @ d) / np.linalg.norm(d) for d in directions) < 1e-3
+    acnode = kinds["acnode"]
+    assert acnode.branches == 0
+    assert (
+        np.abs(
+            np.angle(
+                np.exp(1j * (np.array(acnode.theta) - np.radians([-90.0, -90.0, 90.0, 180.0])))
+            )
+        ).max()
+        < 1e-9
+    )

@@ -79,6 +79,11 @@ class Component:
         The real circuits of a 1-DOF component counted exactly
         (`loopmodes.algebra.torus_circuits`); None where they are not (then they are
         counted by tracing).
+    curve : (str, tuple of int) or None
+        For a 1-DOF component isomorphic near its real points to a curve on the torus of
+        two joints (the elimination route's four-joint loops and spherically closed
+        chains): that curve's one equation (over ``ring``) and the two joints (1-based);
+        None otherwise.
     """
 
     index: int
@@ -93,6 +98,7 @@ class Component:
     singular_equations: tuple[str, ...] | None = None
     singular_criterion: str = ""
     circuits: ExactCircuits | None = None
+    curve: tuple[str, tuple[int, ...]] | None = None
 
     def __post_init__(self) -> None:
         if self.route not in ROUTES and not self.route.isidentifier():

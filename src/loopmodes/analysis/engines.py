@@ -453,6 +453,9 @@ class EliminationRoute:
                 singular_equations=loci[k - 1][0],
                 singular_criterion=loci[k - 1][1],
                 circuits=counted,
+                curve=(c.on_torus[0], projection.kept)
+                if c.prime.dimension == 1 and len(projection.kept) == 2 and len(c.on_torus) == 1
+                else None,
             )
             for k, (c, (counted, why)) in enumerate(zip(proved, circuits, strict=True), start=1)
         )

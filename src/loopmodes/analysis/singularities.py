@@ -15,20 +15,102 @@ real branches of the configuration set through it:
 - one smooth branch: *singular* (the component is singular there, e.g. two complex
   conjugate branches meeting on a real one, or two tangent branches the test does not
   separate).
+
+On a curve given by one equation g on the torus of two kept joints i, j
+(`loopmodes.analysis.components.Component.curve`: the elimination route's four-joint loops
+and spherically closed chains, whose modes are isomorphic to that curve near every real
+point), g's Hessian in (theta_i, theta_j) is taken by central differences. Where it is
+clearly non-degenerate (`DOUBLE_POINT`) the Morse lemma decides before the local
+test, which can merge two branches a few degrees apart: a negative determinant is a
+*crossing* of exactly two smooth real branches (their tangents from the kernel of the
+loop Jacobian), a positive one an *acnode*.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from loopmodes.algebra.evaluate import numeric_polynomial
 from loopmodes.algebra.meetings import Meeting, meeting
 from loopmodes.analysis.local import local_mobility
 from loopmodes.analysis.result import SingularConfiguration, Transition
 from loopmodes.kinematics.forward import loop_residual
+from loopmodes.kinematics.jacobian import loop_jacobian
 from loopmodes.kinematics.joint_space import configuration_distance
 from loopmodes.limits import Deadline
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.tolerance import SAME_CONFIGURATION
+
+DOUBLE_POINT = 1e-6
+"""The Hessian's determinant at a singular point, relative to the square of its largest
+entry, beyond which the point is a non-degenerate double point (crossing or acnode)."""
+STEP = 1e-4
+"""Central-difference step (rad) of the Hessian of a torus equation (second differences:
+error about STEP^2 relative, rounding about 1e-16 / STEP^2)."""
+RANK = 1e-8
+"""Singular values of the loop Jacobian below this (relative) span its kernel."""
+
+
+def double_point(mechanism: Mechanism, component, theta) -> tuple[int, np.ndarray] | None:
+    """A non-degenerate double point of a curve mode given by one torus equation of two
+    joints (module docstring).
+
+    Returns
+    -------
+    (int, numpy.ndarray) or None
+        (2, the two unit tangents, shape (2, n)) at a crossing, (0, shape (0, n)) at an
+        acnode; None where the mode is not such a curve or the Hessian is degenerate.
+    """
+    if component.curve is None or component.dimension != 1 or component.singular_criterion:
+        return None
+    equation, joints = component.curve
+    i, j = joints[0] - 1, joints[1] - 1
+    g = numeric_polynomial(equation, component.ring)
+    theta = np.asarray(theta, dtype=float)
+
+    def value(di: float, dj: float) -> float:
+        t = theta.copy()
+        t[i] += di
+        t[j] += dj
+        return float(g(np.ravel(np.column_stack([np.cos(t), np.sin(t)]))))
+
+    h = STEP
+    centre = value(0, 0)
+    h11 = (value(h, 0) - 2 * centre + value(-h, 0)) / h**2
+    h22 = (value(0, h) - 2 * centre + value(0, -h)) / h**2
+    h12 = (value(h, h) - value(h, -h) - value(-h, h) + value(-h, -h)) / (4 * h**2)
+    hessian = np.array([[h11, h12], [h12, h22]])
+    determinant = float(np.linalg.det(hessian))
+    if abs(determinant) <= DOUBLE_POINT * float(np.abs(hessian).max()) ** 2:
+        return None
+    if determinant > 0:
+        return 0, np.zeros((0, len(theta)))
+    tangents = _crossing_tangents(mechanism, hessian, theta, i, j)
+    return (2, tangents) if tangents is not None else None
+
+
+def _crossing_tangents(mechanism: Mechanism, hessian, theta, i: int, j: int):
+    """The two unit tangents at a crossing, shape (2, n): the null directions (a, b) of
+    the Hessian in (theta_i, theta_j), each continued to every joint inside the kernel of
+    the loop Jacobian; None if that kernel does not map onto the (theta_i, theta_j) plane."""
+    h11, h12, h22 = hessian[0, 0], hessian[0, 1], hessian[1, 1]
+    root = np.sqrt(h12**2 - h11 * h22)
+    if abs(h22) > abs(h11):
+        directions = [(h22, -h12 + r) for r in (root, -root)]
+    else:
+        directions = [(-h12 + r, h11) for r in (root, -root)]
+    _, sigma, vt = np.linalg.svd(loop_jacobian(mechanism, theta))
+    rank = int((sigma > RANK * max(1.0, float(sigma[0]))).sum())
+    kernel = vt[rank:].T  # (n, n - rank)
+    plane = kernel[[i, j], :]
+    if kernel.shape[1] < 2 or np.linalg.matrix_rank(plane, tol=RANK) < 2:
+        return None
+    out = []
+    for a, b in directions:
+        c, *_ = np.linalg.lstsq(plane, np.array([a, b]), rcond=None)
+        v = kernel @ c
+        out.append(v / np.linalg.norm(v))
+    return np.array(out)
 
 
 def singular_configurations(
@@ -108,7 +190,7 @@ def _examined_locus(mechanism: Mechanism, component, mode: int, locus: Meeting, 
             continue
         found.append(_examined(mechanism, theta, mode, component.dimension, transitions,
                                complete, numbered + len(found) + 1, locus.dimension,
-                               component.singular_criterion))  # fmt: skip
+                               component.singular_criterion, component))  # fmt: skip
     if skipped:
         notes.append(f"mode {mode}: {skipped} point(s) where the twist Jacobian drops rank "
                      "are transitions (listed there)")  # fmt: skip
@@ -123,8 +205,8 @@ def _transitions_at(mechanism: Mechanism, theta, transitions) -> tuple[int, ...]
 
 
 def _examined(mechanism: Mechanism, theta, mode: int, dof: int, transitions, complete: bool,
-              number: int, dimension: int,
-              criterion: str = "") -> SingularConfiguration:  # fmt: skip
+              number: int, dimension: int, criterion: str = "",
+              component=None) -> SingularConfiguration:  # fmt: skip
     try:
         local = local_mobility(mechanism, theta)
     except np.linalg.LinAlgError:  # the local test's least squares broke down here
@@ -132,6 +214,18 @@ def _examined(mechanism: Mechanism, theta, mode: int, dof: int, transitions, com
     # the local test counts the branches of curves; through a singular point of a surface
     # (a cone point of a planar 5R) its traces are not branches
     branches = None if local is None or dof > 1 else len(local.branches)
+    tangents = (
+        ()
+        if branches is None
+        else tuple(
+            tuple(float(x) for x in np.asarray(b.tangent, dtype=float)[0]) for b in local.branches
+        )
+    )
+    double = double_point(mechanism, component, theta) if component is not None else None
+    by = "the local test"
+    if double is not None:  # a non-degenerate double point: the Hessian decides
+        branches, by = double[0], "the Hessian of its torus equation (a double point)"
+        tangents = tuple(tuple(float(x) for x in t) for t in double[1])
     if branches is None:
         kind = "singular"
     elif branches >= 2:
@@ -152,14 +246,15 @@ def _examined(mechanism: Mechanism, theta, mode: int, dof: int, transitions, com
     )
     if complete:
         certificate = (
-            f"{locus}, zero-dimensional, listed completely by msolve; {_branches_text(branches)}"
+            f"{locus}, zero-dimensional, listed completely by msolve; "
+            f"{_branches_text(branches, by)}"
         )
     else:
         certificate = (
             f"a sample of the mode's singular locus (dimension {dimension})"
             if dimension > 0
             else "a real point of the singular locus of a component that is not certified"
-        ) + f"; {_branches_text(branches)}"
+        ) + f"; {_branches_text(branches, by)}"
     return SingularConfiguration(
         id=number,
         mode=mode,
@@ -169,17 +264,13 @@ def _examined(mechanism: Mechanism, theta, mode: int, dof: int, transitions, com
         branches=branches,
         first_order_dof=-1 if local is None else int(local.first_order_dof),
         transitions=at,
-        tangents=()
-        if branches is None
-        else tuple(
-            tuple(float(x) for x in np.asarray(b.tangent, dtype=float)[0]) for b in local.branches
-        ),
+        tangents=tangents,
         certified=complete,
         certificate=certificate,
     )
 
 
-def _branches_text(branches: int | None) -> str:
+def _branches_text(branches: int | None, by: str = "the local test") -> str:
     if branches is None:
         return "real branches through it not counted (the local test counts those of curves)"
-    return f"{branches} real branch(es) through it by the local test"
+    return f"{branches} real branch(es) through it by {by}"
