@@ -16,6 +16,7 @@ import json
 
 import numpy as np
 import pytest
+from test_rrrrs_acnodes import TEXT
 
 from loopmodes.analysis.general import find_modes_general
 from loopmodes.analysis.result import ModeAnalysis
@@ -129,28 +130,8 @@ def test_a_path_through_the_crossing_switches_branch():
     assert abs(float(arriving @ leaving)) < 0.95  # two different branches, not one passed
 
 
-TWISTED = """name = "perpendicular-twisted"
-angle_unit = "rad"
-[[joints]]
-alpha = "-pi/2"
-a = "1/sqrt(2)"
-d = 0
-[[joints]]
-alpha = "pi/2"
-a = 0
-d = "-1/sqrt(2)"
-[[joints]]
-alpha = "2*atan(19/20)"
-a = "1/sqrt(2)"
-d = "1/sqrt(2)"
-[[joints]]
-alpha = "pi/2"
-a = -1
-d = 0
-[closure]
-type = "spherical"
-center = [1, 0, 0]
-"""
+TWISTED = TEXT.replace("2*atan(2/3)", "2*atan(19/20)")
+"""The twisted perpendicular RRRRS of `test_rrrrs_acnodes` with alpha_3 = 2 atan(19/20)."""
 
 
 def test_two_nearly_tangent_branches_of_an_rrrrs_are_a_crossing(rng):

@@ -240,11 +240,7 @@ def projection_script(ideal: LoopIdeal, k: int, lift: str) -> str:
     lines.append(f'list P=conditions(E,M{k},"{lift}",circles);')
     lines.append("ideal C=P[1]; poly F=P[2]; ideal L=P[3];")
     # half-angle form, in its own ring
-    t_names = ",".join(f"t{i}" for i in kept)
-    if ring.is_rational:
-        lines.append(f"ring T=0,({t_names}),dp;")
-    else:
-        lines.append(f"ring T=(0,{ring.parameter}),({t_names}),dp; minpoly={ring.minpoly};")
+    lines.append(half_angle_ring(ring, kept).declaration("T"))
     lines.append("short=0;")
     lines += _chain_lines(M, kept, k1, "rzth(t{i})")
     lines.append("poly D=1;")

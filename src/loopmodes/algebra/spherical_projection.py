@@ -138,11 +138,7 @@ def spherical_script(ideal: LoopIdeal) -> str:
         f" else {{ number s0=({sa})*({d2})/(({ca})*({a2})); never=(c0^2+s0^2!=1); }}"
     )
     # half-angle form, in its own ring
-    t_names = ",".join(f"t{i}" for i in kept)
-    if ring.is_rational:
-        lines.append(f"ring T=0,({t_names}),dp;")
-    else:
-        lines.append(f"ring T=(0,{ring.parameter}),({t_names}),dp; minpoly={ring.minpoly};")
+    lines.append(half_angle_ring(ring, kept).declaration("T"))
     lines.append("short=0;")
     lines += chain("rzth(t{i})")
     lines.append("poly FT=cn^2+sn^2*H^2-H^4; poly NT=Rx^2+Ry^2;")

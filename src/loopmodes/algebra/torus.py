@@ -190,11 +190,7 @@ def modulo_circles(terms: dict, names: list[str], joints) -> dict:
 
 # ----- Singular scripts ----------------------------------------------------------------
 def _half_ring(projection: Projection) -> str:
-    half = projection.half_angle
-    names = ",".join(half.variables)
-    if half.is_rational:
-        return f"ring T=0,({names}),dp;"
-    return f"ring T=(0,{half.parameter}),({names}),dp; minpoly={half.minpoly};"
+    return projection.half_angle.declaration("T")
 
 
 def _factor_script(polynomial: str, projection: Projection) -> str:
