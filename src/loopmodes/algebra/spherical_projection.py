@@ -59,7 +59,8 @@ from loopmodes.algebra.projection import (
 from loopmodes.algebra.singular import SingularFailed, run_singular
 
 MIN_JOINTS = 4
-"""Fewer revolute joints leave a kept torus of one joint (rigid loops); not treated."""
+"""Fewest joints treated: an RRRS would keep one joint, its answer points (rigid), which
+msolve's rigidity check proves; not treated here."""
 
 
 def spherical_constants(ideal: LoopIdeal) -> dict[str, str]:
