@@ -529,8 +529,8 @@ def singular_text(m: ModeAnalysis, mech) -> list[str]:
         return [
             "Singular configurations inside the modes: not computed for all the modes (the "
             "elimination route gives their equations for planar, spherical and four-joint "
-            "loops, the twist Jacobian for the 1-DOF modes of other exact routes; the notes "
-            "say which modes)",
+            "loops and chains closed by a spherical joint, the twist Jacobian for the 1-DOF "
+            "modes of other exact routes; the notes say which modes)",
             "",
         ]
     lines = [
