@@ -301,7 +301,8 @@ class SingularConfiguration:
         ``"singular"`` (one branch passes, e.g. two tangent branches the local test does
         not separate); ``"singular"`` for every singular point of a mode of 2 or more DOF.
     branches : int or None
-        Real branches through it found by the higher-order local test (None for a mode
+        Real branches through it found by the higher-order local test, or at a
+        non-degenerate double point of a curve on two joints by its Hessian (None for a mode
         of 2 or more DOF, or where the test could not examine it).
     first_order_dof : int
         -1 when the local test could not examine it.

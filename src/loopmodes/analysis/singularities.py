@@ -224,7 +224,10 @@ def _examined(mechanism: Mechanism, theta, mode: int, dof: int, transitions, com
     double = double_point(mechanism, component, theta) if component is not None else None
     by = "the local test"
     if double is not None:  # a non-degenerate double point: the Hessian decides
-        branches, by = double[0], "the Hessian of its torus equation (a double point)"
+        branches, by = (
+            double[0],
+            ("the Hessian of its torus equation (a double point; second differences, numerical)"),
+        )
         tangents = tuple(tuple(float(x) for x in t) for t in double[1])
     if branches is None:
         kind = "singular"
