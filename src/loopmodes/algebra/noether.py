@@ -66,9 +66,11 @@ MODULAR_PRIME = 536870909
 proved by the free module over exactly that many forms."""
 MAX_KEPT = 4
 """The most kept joints the check is tried on (six-joint loops)."""
-EXACT_PROCESSOR_SECONDS = 30.0
+EXACT_PROCESSOR_SECONDS = 45.0
 """Singular's processor time for the exact check (processor time, so that whether the
-route answers does not depend on how busy the machine is); beyond it the route declines."""
+route answers does not depend on how busy the machine is); beyond it the route declines.
+The line-symmetric Bricard's exact basis takes 25-31 s of it on 2 shared cores (at 30 s
+the check declined on one run in three)."""
 FILTER_PROCESSOR_SECONDS = 10.0
 """Singular's processor time for the dimension and for each modular filter run."""
 FORM_STYLES = (0, 1, 2)

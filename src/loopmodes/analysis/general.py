@@ -86,8 +86,8 @@ _SHARES = {"msolve": 0.25, "elimination": 0.75, "singular": 0.9,
 """Share of the time left that each engine gets when run alone (no fixed caps: a step's
 time comes from the command's budget, so the route does not depend on the load). The
 elimination route's steps that can take long are limited by Singular's processor time
-(`loopmodes.algebra.noether.EXACT_PROCESSOR_SECONDS`, 30 s), so that whether it answers
-does not depend on the load; its wall-clock share must then be well above that allowance
+(`loopmodes.algebra.noether.EXACT_PROCESSOR_SECONDS`, 45 s), so that whether it answers
+does not depend on the load; its wall-clock share must then not be below that allowance
 at the default ``--timeout 60`` (45 s), else a busy machine, not the allowance, decides
 (at 0.5 the line-symmetric Bricard's 28 s fell back to the witness slice under a load of
 about 1 on 2 cores)."""
