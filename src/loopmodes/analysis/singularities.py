@@ -20,10 +20,10 @@ On a curve given by one equation g on the torus of two kept joints i, j
 (`loopmodes.analysis.components.Component.curve`: the elimination route's four-joint loops
 and spherically closed chains, whose modes are isomorphic to that curve near every real
 point), g's Hessian in (theta_i, theta_j) is taken by central differences. Where it is
-clearly non-degenerate (`DOUBLE_POINT`) the Morse lemma decides before the local
-test, which can merge two branches a few degrees apart: a negative determinant is a
-*crossing* of exactly two smooth real branches (their tangents from the kernel of the
-loop Jacobian), a positive one an *acnode*.
+clearly non-degenerate (`DOUBLE_POINT`) the Morse lemma decides instead of the local
+test (which can merge two branches a few degrees apart, and costs far more): a negative
+determinant is a *crossing* of exactly two smooth real branches (their tangents from the
+kernel of the loop Jacobian), a positive one an *acnode*.
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ from loopmodes.algebra.meetings import Meeting, meeting
 from loopmodes.analysis.local import local_mobility
 from loopmodes.analysis.result import SingularConfiguration, Transition
 from loopmodes.kinematics.forward import loop_residual
-from loopmodes.kinematics.jacobian import loop_jacobian
+from loopmodes.kinematics.jacobian import first_order_dof, loop_jacobian
 from loopmodes.kinematics.joint_space import configuration_distance
 from loopmodes.limits import Deadline
 from loopmodes.model.mechanism import Mechanism
@@ -207,33 +207,12 @@ def _transitions_at(mechanism: Mechanism, theta, transitions) -> tuple[int, ...]
 def _examined(mechanism: Mechanism, theta, mode: int, dof: int, transitions, complete: bool,
               number: int, dimension: int, criterion: str = "",
               component=None) -> SingularConfiguration:  # fmt: skip
-    try:
-        local = local_mobility(mechanism, theta)
-    except np.linalg.LinAlgError:  # the local test's least squares broke down here
-        local = None
-    # the local test counts the branches of curves; through a singular point of a surface
-    # (a cone point of a planar 5R) its traces are not branches
-    branches = None if local is None or dof > 1 else len(local.branches)
-    tangents = (
-        ()
-        if branches is None
-        else tuple(
-            tuple(float(x) for x in np.asarray(b.tangent, dtype=float)[0]) for b in local.branches
-        )
-    )
-    double = double_point(mechanism, component, theta) if component is not None else None
-    by = "the local test"
-    if double is not None:  # a non-degenerate double point: the Hessian decides
-        branches, by = (
-            double[0],
-            ("the Hessian of its torus equation (a double point; second differences, numerical)"),
-        )
-        tangents = tuple(tuple(float(x) for x in t) for t in double[1])
+    branches, tangents, cusp, first_order, by = _branches(mechanism, theta, dof, component)
     if branches is None:
         kind = "singular"
     elif branches >= 2:
         kind = "crossing"
-    elif branches == 1 and local.branches[0].half_branches == 1:
+    elif branches == 1 and cusp:
         kind = "cusp"
     elif branches == 0:
         kind = "acnode"
@@ -265,12 +244,36 @@ def _examined(mechanism: Mechanism, theta, mode: int, dof: int, transitions, com
         residual=float(loop_residual(mechanism, theta)),
         kind=kind,
         branches=branches,
-        first_order_dof=-1 if local is None else int(local.first_order_dof),
+        first_order_dof=first_order,
         transitions=at,
         tangents=tangents,
         certified=complete,
         certificate=certificate,
     )
+
+
+def _branches(mechanism: Mechanism, theta, dof: int, component):
+    """The real branches through a singular point: (count or None, their unit tangents,
+    whether the one branch is a cusp, the first-order DOF or -1, what counted them). A
+    non-degenerate double point is decided by its curve's Hessian (`double_point`), and
+    the local test is then not run; else the local test counts the branches of curves
+    (through a singular point of a surface, a cone point of a planar 5R, its traces are
+    not branches)."""
+    double = double_point(mechanism, component, theta) if component is not None else None
+    if double is not None:
+        tangents = tuple(tuple(float(x) for x in t) for t in double[1])
+        by = "the Hessian of its torus equation (a double point; second differences, numerical)"
+        return double[0], tangents, False, int(first_order_dof(mechanism, theta)), by
+    try:
+        local = local_mobility(mechanism, theta)
+    except np.linalg.LinAlgError:  # the local test's least squares broke down here
+        return None, (), False, -1, "the local test"
+    if dof > 1:
+        return None, (), False, int(local.first_order_dof), "the local test"
+    tangents = tuple(tuple(float(x) for x in np.asarray(b.tangent, dtype=float)[0])
+                     for b in local.branches)  # fmt: skip
+    cusp = len(local.branches) == 1 and local.branches[0].half_branches == 1
+    return len(local.branches), tangents, cusp, int(local.first_order_dof), "the local test"
 
 
 def _branches_text(branches: int | None, by: str = "the local test") -> str:
