@@ -220,7 +220,8 @@ def test_find_modes_says_which_route_answered():
     assert found.route == "rational approximation"
     assert found.to_json()["route"] == "rational approximation"
     assert any("181*pi/360" in n for n in found.engine_notes)
-    assert "rational approximations" in found.report_markdown()
+    assert "nearby exact values" in found.report_markdown()
+    assert not found.certified  # proved for the nearby values, not for 90.5 deg
     center = np.array([1.0, 0.0, 0.0])
     limit = found.tolerance * found.length_scale * (1 + 1e-6)  # two FKs round differently
     for m in found.modes:

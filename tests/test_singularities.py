@@ -18,7 +18,9 @@ import numpy as np
 import pytest
 from test_rrrrs_acnodes import TEXT
 
+import loopmodes
 from loopmodes.analysis.general import find_modes_general
+from loopmodes.analysis.modes import find_modes
 from loopmodes.analysis.result import ModeAnalysis
 from loopmodes.kinematics.forward import loop_residual
 from loopmodes.kinematics.jacobian import first_order_dof
@@ -174,3 +176,20 @@ def test_two_nearly_tangent_branches_of_an_rrrrs_are_a_crossing(rng):
         ).max()
         < 1e-9
     )
+    # the RRRRS family's own route (the QME) reports the same two points
+    structured = find_modes(mechanism)
+    assert structured.engine == "structured" and structured.singular_known
+    by_kind = {c.kind: c for c in structured.singular}
+    assert sorted(by_kind) == ["acnode", "crossing"] and by_kind["crossing"].branches == 2
+    for kind, expected in (("crossing", crossing), ("acnode", acnode.theta)):
+        gap = np.angle(np.exp(1j * (np.array(by_kind[kind].theta) - expected)))
+        assert np.abs(gap).max() < 1e-9
+
+
+def test_rrrrs_route_says_where_it_cannot_give_singular_configurations():
+    """The perpendicular RRRRS of the paper: the centre can sit on axis 3 (its 2-DOF mode),
+    so the projection onto joints 1, 2 is not injective and the loci are not computed."""
+    found = find_modes(loopmodes.load("rrrrs-perpendicular"))
+    assert found.engine == "structured" and not found.singular_known
+    assert any("singular configurations not computed" in n and "injective" in n
+               for n in found.engine_notes)  # fmt: skip

@@ -168,6 +168,7 @@ def find_modes_general(
     start = time.perf_counter()
     timings: dict[str, float] = {}
     ideal, notes = exact_loop_ideal(mechanism)
+    approximated = bool(notes)  # each note is a value replaced by a nearby exact one
     failed: set[str] = set()  # routes tried whose answer failed (and engines that declined)
     while True:
         route, found = _next_route(mechanism, ideal, engine, registry, deadline, say, notes,
@@ -175,13 +176,23 @@ def find_modes_general(
         if found is None:
             return _unanswered(mechanism, ideal, notes, deadline, timings, start, seed)
         if isinstance(found, ModeAnalysis):  # an engine that assembles its own modes
-            return replace(found, engine_notes=(*notes, *found.engine_notes))
+            answer = replace(found, engine_notes=(*notes, *found.engine_notes))
+            return on_approximations(answer) if approximated else answer
         try:
-            return _assemble(mechanism, ideal, found, list(notes), timings, deadline, say,
-                             seed, start)  # fmt: skip
+            answer = _assemble(mechanism, ideal, found, list(notes), timings, deadline, say,
+                               seed, start)  # fmt: skip
         except NUMERICAL_FAILURES as exc:  # decompose has put the engine in ``failed``
             notes.append(numerical_failure(f"the {route} route", exc))
             failed.add(route)
+            continue
+        return on_approximations(answer) if approximated else answer
+
+
+def on_approximations(answer: ModeAnalysis) -> ModeAnalysis:
+    """An answer whose exact work ran on nearby exact values of some of the given ones:
+    proved for those, so not certified for the mechanism given (a change point, a folded
+    or kinematotropic member can be lost by a change of 1e-16)."""
+    return replace(answer, route="rational approximation", certified=False)
 
 
 def _next_route(mechanism: Mechanism, ideal, engine: str, registry, deadline: Deadline, say,

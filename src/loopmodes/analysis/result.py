@@ -559,7 +559,7 @@ class ModeAnalysis:
         lines = [
             f"{len(self.modes)} motion modes (components with real points; {self.engine} "
             f"route, {exactness} over {self.field}"
-            + ("" if self.route == "exact" else ", on rational approximations of some values")
+            + ("" if self.route == "exact" else ", on nearby exact values of some values given")
             + ").",
             "",
             "| mode | DOF | singular | equations | free joints |",

@@ -55,6 +55,13 @@ def _joined(what: str, items: list, together: bool = True) -> list[tuple[str, bo
 
 def certificate_verdict(m: ModeAnalysis, entries: list[tuple[str, bool]]) -> str:
     """The verdict on the whole answer, and what it does not cover."""
+    if m.route != "exact":
+        return (
+            "NOT CERTIFIED for the values given: the exact work ran on nearby exact values of "
+            "some of them (the notes say which and by how much), and what the lines above "
+            "prove holds for those; special geometry that depends on the values given (a "
+            "change point, a folded or kinematotropic member) can be lost"
+        )
     if not m.certified:
         return "NOT CERTIFIED: see the lines above for what is not proved"
     text = (

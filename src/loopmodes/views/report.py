@@ -386,6 +386,7 @@ def _modes_section(doc, analysis) -> None:
     if modes.modes:
         _modes_table(doc, analysis)
         _transitions_table(doc, analysis)
+        _singular_section(doc, analysis)
     if modes.complex_components:
         doc.paragraph(f"{len(modes.complex_components)} component(s) without real points.")
     _isolated_section(doc, analysis)
@@ -445,7 +446,10 @@ def _route(modes) -> str:
             "or numerical outline; the certificate below says what is not proved"
         )
     if modes.route != "exact":
-        text += ", on rational approximations of some values"
+        text = (
+            f"{modes.engine} route over {modes.field}, **NOT CERTIFIED for the values given**: "
+            "the exact work used nearby exact values of some of them (the notes say which)"
+        )
     return text
 
 
@@ -467,6 +471,46 @@ def _modes_table(doc, analysis) -> None:
                 locked,
                 ", ".join(map(joint_symbol, m.free)) or "-",
                 drive,
+            ]
+        )
+    doc.table(rows)
+
+
+def _singular_section(doc, analysis) -> None:
+    """The singular configurations inside the modes (crossings, cusps, acnodes), or that
+    there are none, or that they were not computed for every mode."""
+    modes = analysis.modes
+    if not modes.singular:
+        doc.paragraph(
+            "No singular configuration inside the modes: every mode is smooth at every real "
+            "point."
+            if modes.singular_known
+            else "Singular configurations inside the modes: not computed for every mode (the "
+            "notes above say which and why)."
+        )
+        return
+    doc.heading(3, f"Singular configurations inside the modes ({len(modes.singular)})")
+    doc.paragraph(
+        "Where a mode is itself singular (a transition joins two modes, these lie inside "
+        "one): a crossing, where the linkage can switch branch; a cusp; an acnode, an "
+        "isolated real point of the mode's complex curve that the real motion never reaches. "
+        "Branches: the real branches of the mode through the point. Certified: a point of "
+        "the mode's singular locus computed exactly and listed completely (the branch count "
+        "is numerical; the certificate below says how each was found)."
+        + ("" if modes.singular_known else " Not computed for every mode: the notes say which.")
+    )
+    rows = [["#", "mode", "kind", "branches", "configuration", "residual", "certified"]]
+    for c in modes.singular:
+        also = f" (also transition {', '.join(map(str, c.transitions))})" if c.transitions else ""
+        rows.append(
+            [
+                str(c.id),
+                str(c.mode),
+                c.kind + also,
+                "-" if c.branches is None else str(c.branches),
+                _configuration_cell(analysis.mechanism, c.theta),
+                f"{c.residual:.1e}",
+                "yes" if c.certified else "**no**",
             ]
         )
     doc.table(rows)

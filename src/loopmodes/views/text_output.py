@@ -266,7 +266,10 @@ def _modes_heading(m: ModeAnalysis) -> list[str]:
     notes and what is known and not known."""
     exactness = "exact" if m.certified else "NOT CERTIFIED (modular, witness or numerical outline)"
     if m.route != "exact":
-        exactness += ", on rational approximations of some values"
+        exactness = (
+            "NOT CERTIFIED for the values given: the exact work used nearby exact values of "
+            "some of them (the notes say which)"
+        )
     if m.engine == "none":
         lines = [
             "Motion modes: NOT KNOWN (no engine answered within the time limit: each "
@@ -276,6 +279,8 @@ def _modes_heading(m: ModeAnalysis) -> list[str]:
     else:
         what = f"{len(m.modes)} (components with real points; " if m.modes else "none ("
         lines = [f"Motion modes: {what}{m.engine} route, {exactness} over {m.field})"]
+        if m.route != "exact":
+            lines = [f"Motion modes: {what}{m.engine} route over {m.field}; {exactness})"]
     for note in m.engine_notes:
         lines += textwrap.wrap(note, 92, initial_indent="  ", subsequent_indent="    ")
     for note in m.outline:

@@ -37,6 +37,7 @@ from loopmodes.analysis.result import (
 )
 from loopmodes.errors import AnalysisError
 from loopmodes.families.rrrrs.acnodes import acnodes
+from loopmodes.families.rrrrs.core_singular import core_singular_configurations
 from loopmodes.families.rrrrs.decomposition import StructuredDecomposition, StructuredUnsupported
 from loopmodes.families.rrrrs.describe import (
     JOINTS,
@@ -193,12 +194,6 @@ def find_rrrrs_modes(
         deadline.check("the isolated real points of the curve modes")
         isolated, unproved = acnodes(decomposition, curves, 1), (ACNODES_NUMERICAL,)
         timings["acnodes"] = time.perf_counter() - t
-    if engine == "singular":
-        say("waiting for Singular")
-        t = time.perf_counter()
-        used, note = _singular_check(mechanism, decomposition, singular, samples)
-        timings["singular_wait"] = time.perf_counter() - t
-        notes.append(note)
     transitions = tuple(
         Transition(
             id=k,
@@ -208,6 +203,19 @@ def find_rrrrs_modes(
         )
         for k, m in enumerate(meetings, start=1)
     )
+    say("singular configurations inside the modes")
+    t = time.perf_counter()
+    inside, inside_known, more = core_singular_configurations(
+        mechanism, modes, transitions, deadline.share(0.5)
+    )
+    notes += more
+    timings["singular"] = time.perf_counter() - t
+    if engine == "singular":
+        say("waiting for Singular")
+        t = time.perf_counter()
+        used, note = _singular_check(mechanism, decomposition, singular, samples)
+        timings["singular_wait"] = time.perf_counter() - t
+        notes.append(note)
     timings["total"] = time.perf_counter() - start
     return ModeAnalysis(
         mechanism=mechanism.name,
@@ -222,9 +230,12 @@ def find_rrrrs_modes(
         local_radius=RADIUS,
         timings=timings,
         route=decomposition.route,
+        certified=decomposition.route == "exact",  # else proved for nearby values only
         details=(("base_polynomial", decomposition.base), ("case", decomposition.case)),
         isolated=isolated,
         unproved=unproved,
+        singular=inside,
+        singular_known=inside_known,
     )
 
 
