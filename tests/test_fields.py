@@ -263,3 +263,25 @@ def test_every_value_is_exactly_its_polynomial_in_w(values):
     for _, value in values:
         written = field.representation[sp.sympify(value)]
         assert abs(sp.N(written.subs(w, field.root) - value, 50)) < 1e-40
+
+
+def test_an_answer_on_replaced_values_is_not_certified_for_the_given_loop():
+    """A spherical 4R with twists 80, 75, 70, 85 deg is a change point (70 + 85 = 80 + 75):
+    with every joint angle 0 or pi its four arcs lie on one great circle, 80 + 75 - 70 - 85
+    = 0 (found here by the test's own D-H products), where two branches cross. Its field
+    is too large, so the exact route runs on nearby rational twists, 1e-16 away, which
+    need not keep that crossing: the answer must not be called certified."""
+    import itertools
+
+    from loopmodes.analysis.modes import find_modes
+
+    twists = np.radians([80.0, 75.0, 70.0, 85.0])
+    rows = [(float(t), 0.0, 0.0) for t in twists]
+    folded = [q for q in itertools.product((0.0, np.pi), repeat=4)
+              if np.abs(chain_frames(rows, q)[-1][:3, :3] - np.eye(3)).max() < 1e-12]  # fmt: skip
+    assert folded  # the exact loop does fold flat
+    joints = "".join(f"\n[[joints]]\nalpha = {t}\na = 0\nd = 0\n" for t in (80, 75, 70, 85))
+    text = f'name = "change-point"\nangle_unit = "deg"\n{joints}\n[closure]\ntype = "rigid"\n'
+    found = find_modes(parse_mechanism(text), timeout=60)
+    assert found.route == "rational approximation" and not found.certified
+    assert any("alpha_1 = 4*pi/9" in n for n in found.engine_notes)

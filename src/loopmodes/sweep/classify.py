@@ -82,7 +82,10 @@ def general_signature(mechanism: Mechanism, deadline: Deadline | None = None) ->
     residuals += [t.residual for t in found.transitions]
     residuals += [c.residual for c in found.isolated]
     notes = list(found.engine_notes)
-    if not found.certified:
+    if found.route != "exact":
+        notes.insert(0, f"{found.engine} route on nearby exact values of some values given "
+                        "(not certified for the values given)")  # fmt: skip
+    elif not found.certified:
         notes.insert(0, f"{found.engine} outline (not certified)")
     return Signature(
         dofs=tuple(m.dof for m in modes),

@@ -482,8 +482,7 @@ def _singular_section(doc, analysis) -> None:
     modes = analysis.modes
     if not modes.singular:
         doc.paragraph(
-            "No singular configuration inside the modes: every mode is smooth at every real "
-            "point."
+            "No singular configuration inside the modes: every mode is smooth at every real point."
             if modes.singular_known
             else "Singular configurations inside the modes: not computed for every mode (the "
             "notes above say which and why)."
