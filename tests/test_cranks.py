@@ -81,3 +81,43 @@ def test_joint_limits_survive_json():
     analysis, _ = four_bar((2, 5, 4, 6))
     again = ModeAnalysis.from_json(json.loads(json.dumps(analysis.to_json())))
     assert again.joint_limits == analysis.joint_limits
+
+
+def test_rrrrs_limit_positions_are_the_folds_of_its_branches():
+    """A loop closed by a spherical joint (the twisted perpendicular RRRRS of
+    `test_rrrrs_acnodes`): theta1 stops exactly at the folds of the branches of
+    theta2(theta1) that the QME tracer finds (an independent computation), and at every
+    limit position the test's own centre Jacobian (central differences of hand-written
+    D-H products, 3 x 4) has a null vector without a component along the joint that
+    stops. The acnode (-90, -90, 90, 180) is no limit position: nothing moves there."""
+    from test_rrrrs_acnodes import ACNODE, ROWS, TEXT
+
+    from loopmodes.analysis.modes import find_modes
+    from loopmodes.families.rrrrs.branches import trace_branches
+
+    from independent import chain_frames
+
+    mechanism = parse_mechanism(TEXT)
+    found = find_modes(mechanism)
+    assert found.engine == "structured"
+    limits = {j.joint: j for j in found.joint_limits}
+    assert sorted(limits) == ["theta1", "theta2", "theta3", "theta4"]
+    folds = sorted(e.theta1 for e in trace_branches(mechanism).ends() if e.kind == "fold")
+    stops = sorted(float(np.angle(np.exp(1j * q[0]))) for q in limits["theta1"].positions)
+    assert len(stops) == len(folds) == 8
+    assert np.allclose(stops, folds, atol=1e-6)
+
+    def centre(theta):
+        return chain_frames(ROWS, theta)[-1][:3, 3]
+
+    h = 1e-6
+    for j in found.joint_limits:
+        k = int(j.joint.removeprefix("theta")) - 1
+        for q in map(np.asarray, j.positions):
+            assert np.abs(centre(q) - [1.0, 0.0, 0.0]).max() < 1e-9
+            assert np.abs(np.angle(np.exp(1j * (q - ACNODE)))).max() > 1e-3
+            jac = np.column_stack([(centre(q + h * e) - centre(q - h * e)) / (2 * h)
+                                   for e in np.eye(4)])  # fmt: skip
+            _, sigma, vt = np.linalg.svd(jac)
+            assert sigma[-1] > 1e-6 * sigma[0]  # rank 3: one direction of motion
+            assert abs(vt[-1][k]) < 1e-6

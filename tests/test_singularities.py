@@ -191,5 +191,5 @@ def test_rrrrs_route_says_where_it_cannot_give_singular_configurations():
     so the projection onto joints 1, 2 is not injective and the loci are not computed."""
     found = find_modes(loopmodes.load("rrrrs-perpendicular"))
     assert found.engine == "structured" and not found.singular_known
-    assert any("singular configurations not computed" in n and "injective" in n
+    assert any("singular configurations" in n and "not computed" in n and "injective" in n
                for n in found.engine_notes)  # fmt: skip

@@ -1,5 +1,4 @@
-"""Where a joint stops along a 1-DOF mode of a loop with a rigid closure: its limit
-positions.
+"""Where a joint stops along a 1-DOF mode of a loop: its limit positions.
 
 Along a 1-DOF component the joint rates are the null vector of the loop's twist Jacobian
 J (6 x n, column i the twist of joint i in the base frame: ``(z, p x z)`` for a revolute
@@ -17,6 +16,9 @@ Every column is written in the frame that keeps its entries of lowest degree
 (`loopmodes.algebra.twist_jacobian.twists`: for four joints the columns depend on joints 1
 and 2 only, and a planar four-bar's joint stops where the other three joints are
 collinear). For seven joints there is one minor per joint (6 x 6), for six joints six.
+A loop closed by a spherical joint has the 3 x n Jacobian of its centre's velocity
+instead (`loopmodes.algebra.twist_jacobian.loop_columns`): one 3 x 3 minor per joint for
+four joints.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from __future__ import annotations
 import itertools
 
 from loopmodes.algebra.polynomials import exact_chain, generator_text
-from loopmodes.algebra.twist_jacobian import TWIST_ROWS, minors, twists
+from loopmodes.algebra.twist_jacobian import loop_columns, loop_rows, minors
 from loopmodes.model.mechanism import Mechanism
 
 
@@ -36,7 +38,7 @@ def limit_equations(mechanism: Mechanism, *, values=None, joints=None,
     Parameters
     ----------
     mechanism : Mechanism
-        Rigid closure, 3 to 7 joints.
+        Rigid or spherical closure, 3 to 7 joints.
     values : tuple of (str, sympy.Expr), optional
         The exact values the components were computed with (``LoopIdeal.values``).
     joints : sequence of int, optional
@@ -49,22 +51,15 @@ def limit_equations(mechanism: Mechanism, *, values=None, joints=None,
     dict of int to tuple of str, or None
         Joint (1-based) -> the non-zero minors, over the loop ideal's ring (integer
         coefficients); None when time ran out.
-
-    Raises
-    ------
-    ValueError
-        If the closure is not rigid.
     """
-    if mechanism.closure.type != "rigid":
-        raise ValueError("limit equations are written for loops with a rigid closure")
     n = mechanism.n_joints
     chain = exact_chain(mechanism, values=values)
-    minor = minors(twists(mechanism, chain), chain.context)
+    minor = minors(loop_columns(mechanism, chain), chain.context)
     out = {}
     for joint in range(1, n + 1) if joints is None else joints:
         others = tuple(i for i in range(n) if i != joint - 1)
         found = []
-        for rows in itertools.combinations(range(TWIST_ROWS), n - 1):
+        for rows in itertools.combinations(range(loop_rows(mechanism)), n - 1):
             if expired is not None and expired():
                 return None
             text = generator_text(minor(rows, others), chain.names, chain.field.minpoly)

@@ -15,6 +15,13 @@ first-order analysis sees more mobility than the mode has: where the mode is its
 singular (branches crossing, cusps), where it meets another mode, and where the loop is
 first-order singular on a smooth branch. With the component's prime they are a set of
 dimension below d (`loopmodes.analysis.singularities` solves and examines it).
+
+A loop closed by a spherical joint constrains only the position of its centre S (fixed in
+the base frame): its loop Jacobian (3 x n) has as column i the velocity of the point at S
+moved by joint i alone, ``z x (S - p)`` for a revolute joint (``z``, ``p`` in the base
+frame, with the forward products only: the loop identity that the shorter product uses
+holds for a rigid closure alone), ``z`` for a prismatic one (`loop_columns`). Everything
+above holds for it with 3 rows instead of 6.
 """
 
 from __future__ import annotations
@@ -26,6 +33,44 @@ from loopmodes.kinematics.chain import product
 from loopmodes.model.mechanism import Mechanism
 
 TWIST_ROWS = 6
+"""Rows of the twist Jacobian of a rigid closure."""
+CENTRE_ROWS = 3
+"""Rows of the loop Jacobian of a spherical closure (the centre's velocity)."""
+
+
+def loop_rows(mechanism: Mechanism) -> int:
+    """Rows of the loop Jacobian: 6 for a rigid closure, 3 for a spherical one."""
+    return CENTRE_ROWS if mechanism.closure.type == "spherical" else TWIST_ROWS
+
+
+def loop_columns(mechanism: Mechanism, chain) -> list[list]:
+    """The loop Jacobian's columns, exactly: the joints' twists for a rigid closure
+    (`twists`, 6 entries each), the velocity of the spherical joint's centre for a
+    spherical one (`centre_velocities`, 3 entries each)."""
+    if mechanism.closure.type == "spherical":
+        return centre_velocities(mechanism, chain)
+    return twists(mechanism, chain)
+
+
+def centre_velocities(mechanism: Mechanism, chain) -> list[list]:
+    """Per joint, the velocity (base frame, per unit joint rate) of the point at the
+    spherical joint's centre S moved by that joint alone: ``z x (S - p)`` (revolute),
+    ``z`` (prismatic); three python-flint polynomials of ``chain.context`` each."""
+    context = chain.context
+    one, zero = context.constant(1), context.constant(0)
+    centre = [chain.number(f"S_{axis}") for axis in "xyz"]
+    out = []
+    for i, kind in enumerate(mechanism.kinds):  # joint i + 1 turns about F_i's z-axis
+        frame = product(chain.forward[:i]) if i else None
+        z = [frame[r][2] for r in range(3)] if frame else [zero, zero, one]
+        p = [frame[r][3] for r in range(3)] if frame else [zero, zero, zero]
+        if kind == "revolute":
+            r = [centre[k] - p[k] for k in range(3)]
+            out.append([z[1] * r[2] - z[2] * r[1], z[2] * r[0] - z[0] * r[2],
+                        z[0] * r[1] - z[1] * r[0]])  # fmt: skip
+        else:
+            out.append(list(z))
+    return out
 
 
 def twists(mechanism: Mechanism, chain) -> list[list]:
@@ -56,13 +101,13 @@ def twists(mechanism: Mechanism, chain) -> list[list]:
 
 def rank_drop_equations(mechanism: Mechanism, dof: int, *, values=None,
                         expired=None) -> tuple[str, ...] | None:  # fmt: skip
-    """Every nonzero ``(n - dof)``-minor of the twist Jacobian, as Singular text over the
-    loop ideal's ring.
+    """Every nonzero ``(n - dof)``-minor of the loop Jacobian (`loop_columns`), as
+    Singular text over the loop ideal's ring.
 
     Parameters
     ----------
     mechanism : Mechanism
-        Rigid closure.
+        Rigid or spherical closure.
     dof : int
         The component's dimension.
     values : tuple, optional
@@ -78,18 +123,18 @@ def rank_drop_equations(mechanism: Mechanism, dof: int, *, values=None,
     Raises
     ------
     ValueError
-        If the closure is not rigid or ``n - dof`` is not between 1 and 6.
+        If ``n - dof`` is not between 1 and the Jacobian's rows (6, or 3 for a
+        spherical closure).
     """
     n = mechanism.n_joints
     size = n - dof
-    if mechanism.closure.type != "rigid":
-        raise ValueError("the twist Jacobian is written for rigid closures")
-    if not 1 <= size <= TWIST_ROWS:
-        raise ValueError(f"no minors of size {size} in a 6 x {n} matrix")
+    height = loop_rows(mechanism)
+    if not 1 <= size <= height:
+        raise ValueError(f"no minors of size {size} in a {height} x {n} matrix")
     chain = exact_chain(mechanism, values=values)
-    minor = minors(twists(mechanism, chain), chain.context)
+    minor = minors(loop_columns(mechanism, chain), chain.context)
     out = []
-    for rows in itertools.combinations(range(TWIST_ROWS), size):
+    for rows in itertools.combinations(range(height), size):
         for cols in itertools.combinations(range(n), size):
             if expired is not None and expired():
                 return None

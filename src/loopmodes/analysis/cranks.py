@@ -53,8 +53,7 @@ def joint_limits(
     deadline: Deadline,
     known: dict[tuple[int, int], Meeting] | None = None,
 ) -> tuple[tuple[JointLimits, ...], list[str]]:
-    """Cranks and limit positions of every joint of every exact 1-DOF mode of a loop with
-    a rigid closure (others: none, and a note).
+    """Cranks and limit positions of every joint of every exact 1-DOF mode.
 
     Parameters
     ----------
@@ -89,10 +88,6 @@ def joint_limits(
               and c.exact and c.route != "numerical"]  # fmt: skip
     if not curves:
         return (), notes
-    if mechanism.closure.type != "rigid":
-        notes.append("cranks and limit positions not computed (written for loops with a "
-                     "rigid closure)")  # fmt: skip
-        return (), notes
     equations_of = limit_equations(mechanism, values=values, expired=deadline.expired)
     if equations_of is None:
         notes.append("cranks and limit positions not computed (time)")
@@ -100,6 +95,7 @@ def joint_limits(
     for c in curves:
         mode = mode_of[c.index]
         points = [(s.theta, s.tangents) for s in singular if s.mode == mode]
+        unreached = [s.theta for s in singular if s.mode == mode and s.kind == "acnode"]
         points += [(t.theta, None) for t in transitions if mode in t.modes]
         tangents = [_mode_tangents(mechanism, c, theta, local) for theta, local in points]
         points = [theta for theta, _ in points]
@@ -111,7 +107,8 @@ def joint_limits(
             if undecided is not None:
                 notes.append(undecided)
                 continue
-            limits, excused = _limit_positions(mechanism, found, joint, points, tangents)
+            limits, excused = _limit_positions(mechanism, found, joint, points, tangents,
+                                               unreached)  # fmt: skip
             out.append(_joint_limits(mode, names[joint - 1], joint, limits, c.certified, excused))
     return tuple(out), notes
 
@@ -143,14 +140,18 @@ def _undecided(mode: int, name: str, found: Meeting) -> str | None:
     return None
 
 
-def _limit_positions(mechanism: Mechanism, found: Meeting, joint: int, points,
-                     tangents) -> tuple[list[tuple[float, ...]], int]:  # fmt: skip
+def _limit_positions(mechanism: Mechanism, found: Meeting, joint: int, points, tangents,
+                     unreached=()) -> tuple[list[tuple[float, ...]], int]:  # fmt: skip
     """The real limit positions of a joint (1-based), wrapped and sorted by its value,
     and how many were excused: at a singular configuration or transition of the mode
     (``points``, with the mode's branch tangents there, ``tangents``) where every branch
-    of the mode passes moving the joint."""
+    of the mode passes moving the joint. The mode's acnodes (``unreached``: no motion
+    reaches them) are no limit positions."""
     limits, excused = [], 0
     for theta in found.points if found.real is not None else ():
+        if any(configuration_distance(mechanism, q, theta) < SAME_CONFIGURATION
+               for q in unreached):  # fmt: skip
+            continue
         at = [k for k, q in enumerate(points)
               if configuration_distance(mechanism, q, theta) < SAME_CONFIGURATION]  # fmt: skip
         if at and tangents[at[0]] and all(abs(t[joint - 1]) > STOPPED
@@ -278,7 +279,7 @@ def _joint_limits(mode: int, name: str, joint: int, limits, certified: bool,
                   excused: int) -> JointLimits:  # fmt: skip
     passed = (
         f"; at {excused} transition(s) or singular configuration(s) of the mode, where the "
-        "twist Jacobian drops rank, every branch of the mode moves it (its tangents there "
+        "loop Jacobian drops rank, every branch of the mode moves it (its tangents there "
         "computed numerically)"
         if excused
         else ""

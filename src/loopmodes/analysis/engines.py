@@ -474,14 +474,15 @@ without their own singular locus (the minors of larger sizes are too many)."""
 
 
 def rank_drop(mechanism: Mechanism, ideal: LoopIdeal, dimensions, deadline: Deadline) -> dict:
-    """Dimension -> the twist Jacobian's rank-drop equations
-    (`loopmodes.algebra.twist_jacobian`) for the 1-DOF components of a rigid loop; no
-    entry where they are not written (other dimensions, spherical closures, time)."""
-    from loopmodes.algebra.twist_jacobian import rank_drop_equations
+    """Dimension -> the loop Jacobian's rank-drop equations
+    (`loopmodes.algebra.twist_jacobian`: twists for a rigid closure, the centre's velocity
+    for a spherical one) for the 1-DOF components; no entry where they are not written
+    (other dimensions, more joints than rows plus one, time)."""
+    from loopmodes.algebra.twist_jacobian import loop_rows, rank_drop_equations
 
-    if RANK_DROP_DOF not in dimensions or mechanism.closure.type != "rigid":
+    if RANK_DROP_DOF not in dimensions:
         return {}
-    if not 1 <= mechanism.n_joints - RANK_DROP_DOF <= 6:
+    if not 1 <= mechanism.n_joints - RANK_DROP_DOF <= loop_rows(mechanism):
         return {}
     share = deadline.share(0.1)
     equations = rank_drop_equations(mechanism, RANK_DROP_DOF, values=ideal.values,

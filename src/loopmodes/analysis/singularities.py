@@ -163,6 +163,12 @@ def singular_configurations(
             continue
         if locus.dimension < 0 or locus.real is None:
             continue
+        if c.singular_criterion == "twist" and locus.dimension >= c.dimension:
+            known = False  # the criterion sees every point: it cannot tell the singular ones
+            notes.append(f"mode {mode}: the loop Jacobian drops rank all along it (its "
+                         "first-order DOF exceeds its DOF everywhere), so this criterion does "
+                         "not tell its singular configurations apart; none listed")  # fmt: skip
+            continue
         examined, said = _examined_locus(mechanism, c, mode, locus, transitions, len(found))
         found += examined
         notes += said
@@ -192,7 +198,7 @@ def _examined_locus(mechanism: Mechanism, component, mode: int, locus: Meeting, 
                                complete, numbered + len(found) + 1, locus.dimension,
                                component.singular_criterion, component))  # fmt: skip
     if skipped:
-        notes.append(f"mode {mode}: {skipped} point(s) where the twist Jacobian drops rank "
+        notes.append(f"mode {mode}: {skipped} point(s) where the loop Jacobian drops rank "
                      "are transitions (listed there)")  # fmt: skip
     return found, notes
 
@@ -220,8 +226,9 @@ def _examined(mechanism: Mechanism, theta, mode: int, dof: int, transitions, com
         kind = "singular"
     at = _transitions_at(mechanism, theta, transitions)
     locus = (
-        "a real point of the mode where the loop's twist Jacobian drops below rank n - DOF "
-        "(its prime plus every minor of that size: the first-order DOF rises there)"
+        "a real point of the mode where the loop Jacobian (twists, or the velocity of a "
+        "spherical joint's centre) drops below rank n - DOF (its prime plus every minor of "
+        "that size: the first-order DOF rises there)"
         if criterion == "twist"
         else "a real point of the mode's singular locus (its prime plus the tangential "
         "derivatives of its torus equations: Jacobian criterion)"

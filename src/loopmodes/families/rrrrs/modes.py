@@ -37,7 +37,7 @@ from loopmodes.analysis.result import (
 )
 from loopmodes.errors import AnalysisError
 from loopmodes.families.rrrrs.acnodes import acnodes
-from loopmodes.families.rrrrs.core_singular import core_singular_configurations
+from loopmodes.families.rrrrs.core_inside import core_inside
 from loopmodes.families.rrrrs.decomposition import StructuredDecomposition, StructuredUnsupported
 from loopmodes.families.rrrrs.describe import (
     JOINTS,
@@ -203,12 +203,10 @@ def find_rrrrs_modes(
         )
         for k, m in enumerate(meetings, start=1)
     )
-    say("singular configurations inside the modes")
+    say("singular configurations, cranks and limit positions inside the modes")
     t = time.perf_counter()
-    inside, inside_known, more = core_singular_configurations(
-        mechanism, modes, transitions, deadline.share(0.5)
-    )
-    notes += more
+    inside = core_inside(mechanism, modes, transitions, deadline.share(0.5))
+    notes += list(inside.notes)
     timings["singular"] = time.perf_counter() - t
     if engine == "singular":
         say("waiting for Singular")
@@ -234,8 +232,9 @@ def find_rrrrs_modes(
         details=(("base_polynomial", decomposition.base), ("case", decomposition.case)),
         isolated=isolated,
         unproved=unproved,
-        singular=inside,
-        singular_known=inside_known,
+        singular=inside.singular,
+        singular_known=inside.known,
+        joint_limits=inside.limits,
     )
 
 
