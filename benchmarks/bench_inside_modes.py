@@ -2,8 +2,9 @@
 
 Run: ``PYTHONPATH=src .venv/bin/python benchmarks/bench_inside_modes.py [NAME ...]``
 
-For each loop (presets and files; default: the four-bars, spherical and Bennett presets
-and the benchmark loops that have them), `find_modes_general` end to end, the time of
+For each loop (presets and files; default: the four-bars, spherical and Bennett presets,
+the RRRRS presets and the benchmark loops that have them), `find_modes` end to end (an
+RRRRS by its family's structured route, the rest by the general core), the time of
 its stage "singular configurations and limits" (`timings["singular"]`), its share of the
 total and the ratio total / (total - stage): the goal is at most 2 (the extra analysis
 does not more than double the time of the analysis). The exact circuit count runs inside
@@ -16,7 +17,7 @@ import argparse
 from pathlib import Path
 
 import loopmodes
-from loopmodes.analysis.general import find_modes_general
+from loopmodes.analysis.modes import find_modes
 
 LOOPS = (
     "planar-4r-generic",
@@ -28,6 +29,8 @@ LOOPS = (
     "sarrus",
     "bricard-orthogonal",
     "rccc",
+    "rrrrs-generic-rational",
+    "rrrrs-perpendicular",
     "benchmarks/loops/four-bar-change-point.toml",
     "benchmarks/loops/planar-5r-collinear.toml",
     "benchmarks/loops/planar-5r.toml",
@@ -46,7 +49,7 @@ def main() -> None:
     worst = 0.0
     for name in names:
         mechanism = loopmodes.load(name)
-        found = find_modes_general(mechanism)
+        found = find_modes(mechanism)
         total, stage = found.timings["total"], found.timings.get("singular", 0.0)
         circuits = found.timings.get("circuits", 0.0)
         stage += circuits
