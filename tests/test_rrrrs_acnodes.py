@@ -108,3 +108,18 @@ def test_flint_discriminant_roots_are_sympys():
     expected = sorted(float(r) for r in sp.real_roots(sp.discriminant(expr, t), u))
     assert [float(r) for r in sorted(roots)] == pytest.approx(expected, abs=1e-12)
     assert len(expected) >= 2
+
+
+@pytest.mark.parametrize("source", ["twisted", "rrrrs-generic-rational"])
+def test_structured_circuits_agree_with_the_cores_tracing(source):
+    """The RRRRS route counts a curve mode's real circuits from its branches of
+    theta2(theta1); the general core's elimination route traces the same mode by
+    continuation in all joints (another tracer): the counts agree (2 for both loops)."""
+    from loopmodes.analysis.general import find_modes_general
+    from loopmodes.model.mechfile import parse_mechanism
+
+    mechanism = parse_mechanism(TEXT) if source == "twisted" else loopmodes.load(source)
+    structured = find_modes(mechanism)
+    core = find_modes_general(mechanism, engine="elimination")
+    assert structured.engine == "structured" and core.engine == "elimination"
+    assert [m.circuits for m in structured.modes] == [m.circuits for m in core.modes] == [2]

@@ -145,8 +145,10 @@ class Mode:
     circuits : int or None
         Number of real circuits (connected pieces of the real mode) of a 1-DOF mode: its
         traced branches, those that touch counted as one. A mode irreducible over C can
-        have two (a Grashof four-bar's two assembly modes). None if not traced (DOF >= 2,
-        or the RRRRS route).
+        have two (a Grashof four-bar's two assembly modes). On the RRRRS route: its
+        branches of theta2(theta1), joined where they end on one another or cross. None if
+        not traced (DOF >= 2, an RRRRS mode that is not a curve piece, or branches that do
+        not join up).
     certificate : str
         How the component was proved (route and check), or what is not proved.
     circuits_proof : str

@@ -18,6 +18,7 @@ plugs it into the general core's engine registry (`loopmodes.analysis.engines`),
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from concurrent.futures import Future, ThreadPoolExecutor
@@ -37,6 +38,7 @@ from loopmodes.analysis.result import (
 )
 from loopmodes.errors import AnalysisError
 from loopmodes.families.rrrrs.acnodes import acnodes
+from loopmodes.families.rrrrs.circuits import branch_lines, traced_circuits
 from loopmodes.families.rrrrs.core_inside import core_inside
 from loopmodes.families.rrrrs.decomposition import StructuredDecomposition, StructuredUnsupported
 from loopmodes.families.rrrrs.describe import (
@@ -207,6 +209,7 @@ def find_rrrrs_modes(
     t = time.perf_counter()
     inside = core_inside(mechanism, modes, transitions, deadline.share(0.5))
     notes += list(inside.notes)
+    modes = _with_circuits(decomposition, modes, branches, key_to_id, inside.singular)
     timings["singular"] = time.perf_counter() - t
     if engine == "singular":
         say("waiting for Singular")
@@ -308,6 +311,26 @@ def _build_modes(decomposition, samples, real, meetings):
                   picked, local, rng)
         )  # fmt: skip
     return tuple(modes), key_to_id
+
+
+def _with_circuits(decomposition, modes, branches, key_to_id, singular) -> tuple[Mode, ...]:
+    """The curve modes with their real circuits counted from the traced branches and the
+    crossings inside them (`loopmodes.families.rrrrs.circuits`: by tracing, not proved)."""
+    pieces = dict(piece_keys(decomposition))
+    lines = branch_lines(decomposition, branches)
+    id_to_key = {mode_id: key for key, mode_id in key_to_id.items()}
+    revolute = decomposition.mechanism.dh.revolute
+    out = []
+    for mode in modes:
+        key = id_to_key[mode.id]
+        if pieces[key].kind != "curve" or mode.dof != 1:
+            out.append(mode)
+            continue
+        crossings = [c.theta for c in singular
+                     if c.mode == mode.id and (c.branches or 0) >= 2]  # fmt: skip
+        count = traced_circuits(lines[key], crossings, revolute)
+        out.append(dataclasses.replace(mode, circuits=count) if count else mode)  # None: unknown
+    return tuple(out)
 
 
 def _mode_order(decomposition, piece: Piece, key):
