@@ -521,12 +521,15 @@ def _mark_points(ax, points, i: int, j: int, revolute, marker: str, label: str,
             label=label if k == 0 else None,
         )
         # inside the axes: below a point near the top edge, above one near the bottom,
-        # left of one near the right
+        # left of one near the right; a singular configuration's number above it and an
+        # isolated one's below (at the top or bottom edge: left and right of it), so that an
+        # acnode (both) shows both
         (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
         top = y > y1 - 0.08 * (y1 - y0)
         bottom = y < y0 + 0.08 * (y1 - y0)
         right = x > x1 - 0.06 * (x1 - x0)
-        dy = -13 if top else (5 if marker == "o" or bottom else -11)
+        dy = -13 if top else (5 if marker in ("o", "D") or bottom else -11)
+        right = right or (marker == "D" and (top or bottom))  # at an edge: left of it
         ax.annotate(
             ",".join(f"{prefix}{n}" for n in ids),
             (x, y),
