@@ -8,7 +8,10 @@ loop by forward kinematics and each tested by the local mobility analysis
 (`loopmodes.analysis.local`, independent of the decomposition): its local DOF must equal the
 mode's DOF. A mode along which the first-order DOF exceeds the DOF is *singular*.
 Components without real points are listed apart. *Transitions* are the configurations
-where two or more modes meet.
+where two or more modes meet. Inside the modes, the singular configurations and the
+joints' cranks and limit positions come from the general core's components
+(`loopmodes.families.rrrrs.core_inside`), the real circuits of the curve modes from the
+traced branches (`loopmodes.families.rrrrs.circuits`).
 
 `find_rrrrs_modes` computes it (structured route, optionally checked against Singular)
 as the general result type (`loopmodes.analysis.result.ModeAnalysis`); `StructuredEngine`
