@@ -152,3 +152,19 @@ def test_route_is_labelled_as_analyze_labels_it(twist, route):
     result = classify(mechanism, timeout=120)
     assert (result.status, result.route) == ("ok", route)
     assert result.row()["route"] == route
+
+
+def test_a_general_loop_on_replaced_values_is_a_rational_approximation():
+    """A spherical 4R with twists of 1, 6/5, 9/10 and 11/10 rad: their cosines are not
+    algebraic, so the general core works on nearby twists with rational tan(alpha/2); the
+    sweep labels the member by that route (its answer is not certified for the given
+    twists, but it is no modular outline)."""
+    joints = "".join(f'\n[[joints]]\nalpha = "{t}"\na = 0\nd = 0\n'
+                     for t in ("1", "6/5", "9/10", "11/10"))  # fmt: skip
+    text = f'name = "radians"\nangle_unit = "rad"\n{joints}\n[closure]\ntype = "rigid"\n'
+    mechanism = loopmodes.model.mechfile.parse_mechanism(text)
+    found = find_modes(mechanism)
+    assert found.route == "rational approximation" and not found.certified
+    result = classify(mechanism, timeout=60)
+    assert (result.status, result.route) == ("ok", "rational approximation")
+    assert result.dofs == tuple(m.dof for m in found.modes)

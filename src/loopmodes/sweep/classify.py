@@ -260,10 +260,11 @@ def exact_classification(signature: Signature, seconds: float) -> Classification
 
 
 def _exact_route(signature: Signature) -> str:
-    """The route of an answer of the exact stage: `ROUTES` minus the fallback."""
-    if not signature.certified:
-        return "modular"
-    return "exact" if signature.route == "exact" else "rational approximation"
+    """The route of an answer of the exact stage: `ROUTES` minus the fallback (an answer on
+    nearby values is not certified for the given ones, and says so by its route)."""
+    if signature.route != "exact":
+        return "rational approximation"
+    return "exact" if signature.certified else "modular"
 
 
 def _fallback(mechanism: Mechanism, notes: list[str], timeout: float, spent: float):
