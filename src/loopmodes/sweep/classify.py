@@ -8,9 +8,10 @@ analysis runs in a forked child that is killed at each architecture's deadline
 task. Routes, in order:
 
 - ``exact``: the analysis on the mechanism's exact values (given half of the budget);
-- ``rational approximation``: the same analysis, certified, on nearby rational values of
-  some of them (e.g. a twist pi/2 - 1/20, whose cosine is not algebraic), as
-  ``loopmodes analyze`` labels it; the message says which values were replaced;
+- ``rational approximation``: the same analysis on nearby rational values of some of
+  them (e.g. a twist pi/2 - 1/20, whose cosine is not algebraic), as ``loopmodes
+  analyze`` labels it (proved for those values, not certified for the given ones); the
+  message says which values were replaced;
 - ``modular``: reserved for the general core (decomposition modulo a prime);
 - ``fallback``: when the exact route cannot finish, the same analysis on values rounded
   to double precision (rational values, and twists with rational cosine and sine, stay
