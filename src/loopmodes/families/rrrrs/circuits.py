@@ -18,6 +18,8 @@ import numpy as np
 
 from loopmodes.analysis.assembly import polyline_distance
 from loopmodes.families.rrrrs.sampling import piece_keys, piece_residual
+from loopmodes.kinematics.joint_space import configuration_distance
+from loopmodes.model.mechanism import Mechanism
 from loopmodes.tolerance import MEMBERSHIP
 
 TOUCH = 1e-3
@@ -51,7 +53,7 @@ def branch_lines(decomposition, branches) -> dict[tuple[int, int], list[np.ndarr
     return out
 
 
-def traced_circuits(runs, crossings, revolute: np.ndarray) -> int | None:
+def traced_circuits(runs, crossings, mechanism: Mechanism) -> int | None:
     """Number of real circuits of a curve mode from its lines of configurations.
 
     Parameters
@@ -60,7 +62,7 @@ def traced_circuits(runs, crossings, revolute: np.ndarray) -> int | None:
         Configurations in order along the mode (radians; `branch_lines`).
     crossings : sequence of array_like, each shape (n,)
         The mode's crossings (singular configurations with two or more branches).
-    revolute : numpy.ndarray of bool, shape (n,)
+    mechanism : Mechanism
 
     Returns
     -------
@@ -69,6 +71,7 @@ def traced_circuits(runs, crossings, revolute: np.ndarray) -> int | None:
         closed): the tracer missed a piece there (e.g. a part of the mode along which
         theta1 hardly moves), so the count is not known.
     """
+    revolute = mechanism.dh.revolute
     lines = [_unwrapped(np.asarray(r, dtype=float), revolute) for r in runs if len(r) >= 2]
     group = list(range(len(lines)))
 
@@ -78,10 +81,11 @@ def traced_circuits(runs, crossings, revolute: np.ndarray) -> int | None:
         return k
 
     for a, first in enumerate(lines):
+        closed = configuration_distance(mechanism, first[0], first[-1]) < TOUCH
         for end in (first[0], first[-1]):
             touched = [b for b, second in enumerate(lines) if b != a
                        and polyline_distance(end[None, :], second, revolute) < TOUCH]  # fmt: skip
-            if not touched and not _same(first[0], first[-1], revolute):
+            if not touched and not closed:
                 return None  # an end on no other branch: the tracer missed a piece
             for b in touched:
                 group[root(a)] = root(b)
@@ -92,13 +96,6 @@ def traced_circuits(runs, crossings, revolute: np.ndarray) -> int | None:
         for k in through[1:]:
             group[root(k)] = root(through[0])
     return len({root(k) for k in range(len(lines))})
-
-
-def _same(p: np.ndarray, q: np.ndarray, revolute: np.ndarray) -> bool:
-    """Whether two configurations coincide within `TOUCH` (angles modulo 2 pi)."""
-    gap = p - q
-    gap[revolute] = np.angle(np.exp(1j * gap[revolute]))
-    return float(np.linalg.norm(gap)) < TOUCH
 
 
 def _unwrapped(run: np.ndarray, revolute: np.ndarray) -> np.ndarray:

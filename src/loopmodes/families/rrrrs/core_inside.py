@@ -25,10 +25,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from loopmodes.algebra.fields import MAX_FIELD_DEGREE, field_values
-from loopmodes.algebra.polynomials import NotAlgebraicError, loop_ideal, trig_point
+from loopmodes.algebra.polynomials import trig_point
 from loopmodes.analysis.cranks import joint_limits
 from loopmodes.analysis.engines import EliminationRoute, EngineDeclined
+from loopmodes.analysis.general import exact_loop_ideal
 from loopmodes.analysis.result import JointLimits, Mode, SingularConfiguration, Transition
 from loopmodes.analysis.singularities import singular_configurations
 from loopmodes.limits import Deadline, TimeLimitExceeded
@@ -78,14 +78,10 @@ def core_inside(
     -------
     Inside
     """
-    try:
-        values = field_values(mechanism, max_degree=MAX_FIELD_DEGREE)
-    except NotAlgebraicError as exc:
-        return Inside(notes=(f"{_NOT}: no exact loop ideal ({exc})",))
-    if values.notes:  # the loci of nearby values are not this loop's
-        return Inside(notes=(f"{_NOT}: the exact values span too large a field ("
-                             + "; ".join(values.notes) + ")",))  # fmt: skip
-    ideal = loop_ideal(mechanism, values=values.values)
+    ideal, replaced = exact_loop_ideal(mechanism)
+    if ideal is None or replaced:  # the loci of nearby values are not this loop's
+        return Inside(notes=(f"{_NOT}: no exact loop ideal of the values given ("
+                             + "; ".join(replaced) + ")",))  # fmt: skip
     try:
         found = EliminationRoute().run(mechanism, ideal, deadline.share(0.5))
     except (EngineDeclined, TimeLimitExceeded) as exc:

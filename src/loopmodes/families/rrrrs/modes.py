@@ -322,7 +322,6 @@ def _with_circuits(decomposition, modes, branches, key_to_id, singular) -> tuple
     pieces = dict(piece_keys(decomposition))
     lines = branch_lines(decomposition, branches)
     id_to_key = {mode_id: key for key, mode_id in key_to_id.items()}
-    revolute = decomposition.mechanism.dh.revolute
     out = []
     for mode in modes:
         key = id_to_key[mode.id]
@@ -331,7 +330,7 @@ def _with_circuits(decomposition, modes, branches, key_to_id, singular) -> tuple
             continue
         crossings = [c.theta for c in singular
                      if c.mode == mode.id and (c.branches or 0) >= 2]  # fmt: skip
-        count = traced_circuits(lines[key], crossings, revolute)
+        count = traced_circuits(lines[key], crossings, decomposition.mechanism)
         out.append(dataclasses.replace(mode, circuits=count) if count else mode)  # None: unknown
     return tuple(out)
 
