@@ -155,3 +155,38 @@ def test_a_number_field_is_declined_at_once(singular):
     assert not ideal.ring.is_rational
     with pytest.raises(NotTreated, match="runs over Q"):
         noether_components(project(ideal, timeout=60), timeout=60)
+
+
+def test_degree_and_block_orders_prove_the_same_curve_and_points(singular):
+    """The line-symmetric Bricard's torsion split off in the degree order (its h from the
+    curves' equation on joints 1, 2) and in the block order (h from leading coefficients):
+    two different computations that must give the same prime of the curve (each
+    generator of one reduces to 0 modulo the other's standard basis) and isolated
+    configurations of total degree 4."""
+    from loopmodes.algebra import noether
+    from loopmodes.algebra.torsion_hint import curve_hint
+
+    ideal = loop_ideal(loopmodes.load("bricard-line-symmetric"))
+    projection = project(ideal, timeout=60)
+    hint = curve_hint(projection, timeout=60)
+    assert hint is not None
+    by_order = {
+        name: noether._one_order(projection, 1, 0, h, 0, 120, None)
+        for name, h in (("degree", hint), ("block", None))
+    }
+    assert by_order["degree"].substituted == "s4" and by_order["block"].substituted == ""
+    assert by_order["degree"].torsion > 0 and by_order["degree"].rank == by_order["block"].rank
+    ring = f"ring K=0,({','.join(projection.kept_variables)}),dp;"
+    reductions = []
+    for one, other in (("degree", "block"), ("block", "degree")):
+        basis = ",".join(by_order[other].curve)
+        for g in by_order[one].curve:
+            reductions.append(f'print("@@R "+string(reduce({g},std(ideal({basis})))));')
+    checks = list(reductions)
+    for name, certificate in by_order.items():
+        for point in certificate.points:
+            checks.append(f'print("@@V {name} "+string(vdim(std(ideal({",".join(point)})))));')
+    out = run_singular("\n".join([ring, *checks]), timeout=60).output.splitlines()
+    assert [line for line in out if line.startswith("@@R ")] == ["@@R 0"] * len(reductions)
+    for name in by_order:
+        assert sum(int(line.split()[2]) for line in out if line.startswith(f"@@V {name}")) == 4

@@ -49,6 +49,8 @@ which check failed.
 
 from __future__ import annotations
 
+import threading
+from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 from dataclasses import dataclass
 
 from loopmodes.algebra.decompose import Component
@@ -59,6 +61,7 @@ from loopmodes.algebra.singular import (
     SingularProcessorLimit,
     run_singular_processor_limited,
 )
+from loopmodes.algebra.torsion_hint import curve_hint
 
 _BEGIN, _END = "@@NOETHER", "@@END"
 MODULAR_PRIME = 536870909
@@ -71,6 +74,10 @@ EXACT_PROCESSOR_SECONDS = 45.0
 route answers does not depend on how busy the machine is); beyond it the route declines.
 The line-symmetric Bricard's exact basis takes 25-31 s of it on 2 shared cores (at 30 s
 the check declined on one run in three)."""
+HINT_SECONDS = 20.0
+"""Wall seconds for the elimination that gives the degree order its hint
+(`loopmodes.algebra.torsion_hint`; 0.07 s on the line-symmetric Bricard). Without the
+hint only the block order runs: the route is the same exact one, perhaps slower."""
 FILTER_PROCESSOR_SECONDS = 10.0
 """Singular's processor time for the dimension and for each modular filter run."""
 FORM_STYLES = (0, 1, 2)
@@ -107,6 +114,9 @@ class NoetherCertificate:
         checks above are of it); empty when there was no torsion (it is I').
     points : tuple of tuple of str
         The minimal primes of the isolated configurations (kept joints' variables).
+    substituted : str
+        The variable that ``X1 - form`` eliminated in the degree order (`noether_script`
+        with a hint); empty for the block order.
     """
 
     dimension: int
@@ -118,6 +128,7 @@ class NoetherCertificate:
     torsion: int = 0
     curve: tuple[str, ...] = ()
     points: tuple[tuple[str, ...], ...] = ()
+    substituted: str = ""
 
 
 def linear_forms(variables, count: int, style: int = 0) -> tuple[str, ...]:
@@ -154,6 +165,21 @@ def _ring(projection: Projection, name: str, extra: list[str], characteristic: i
     return f"ring {name}={characteristic},({variables}),{order};"
 
 
+def substituted_variable(form: str) -> str:
+    """The variable of a linear form's last term (``1*c1+1*s2+1*c3+1*s4``: ``s4``), which
+    the degree order ranks first so that ``X - form`` eliminates it (`noether_script`)."""
+    return form.split("+")[-1].split("*")[-1]
+
+
+def _degree_ring(projection: Projection, first: str, characteristic: int = 0) -> list[str]:
+    """The variables of the degree order's ring: ``first``, the other kept joints'
+    variables, X1 (one degree reverse lexicographic block). Its reduced basis is
+    ``first - (X1 - ...)`` and the basis of the ideal with ``first`` substituted, in the
+    degree order of the others with X1 last."""
+    others = [v for v in projection.kept_variables if v != first]
+    return [first, *others, "X1"]
+
+
 def dimension_script(projection: Projection) -> str:
     """The dimension of V' modulo `MODULAR_PRIME` (a guess that the checks then prove)."""
     return "\n".join([
@@ -165,19 +191,40 @@ def dimension_script(projection: Projection) -> str:
     ])  # fmt: skip
 
 
-def _torsion_lines(y: list[str], form: str, ring: str) -> list[str]:
+def _torsion_lines(
+    variables: list[str], form: str, ring: str, hint: str | None = None
+) -> list[str]:
     """Singular lines that split off the torsion of M over one form X1 (see
-    `noether_components`): h, the product of the leading coefficients (in K[X1]) of the
-    basis elements whose leading monomial involves X1; E = I' : h^infinity (the curves,
-    printed ``@@C`` with X1 written as its form); the points of the fibres over the roots
-    of h that are not on E (``@@P``/``@@G``/``@@E`` blocks, minimal primes); G becomes E.
-    ``ring`` declares the ring K of the kept joints' variables."""
-    names = ",".join(y)
+    `noether_components`): h in K[X1]; E = I' : h^infinity (the curves, printed ``@@C``
+    with X1 written as its form); the points of the fibres over the roots of h that are
+    not on E (``@@P``/``@@G``/``@@E`` blocks, minimal primes); G becomes E.
+
+    In the block order (no ``hint``) h is the product of the leading coefficients of the
+    basis elements whose leading monomial involves X1. In the degree order h is the
+    eliminant of X1 of ``I' : f^infinity``, f the ``hint`` (`loopmodes.algebra.
+    torsion_hint`); ``@@HINT 0`` if that is not a finite set. ``variables`` are the
+    ring's variables before X1, ``ring`` declares the ring K of the kept joints'
+    variables."""
+    names = ",".join(variables)
+    product = "*".join(variables)
+    if hint is None:
+        split = [
+            "  C=coef(G[j]," + product + "); h=h*C[2,1]; } }",
+            'print("@@TORSION "+string(torsion));',
+        ]
+    else:
+        split = [
+            "} }",
+            'print("@@TORSION "+string(torsion));',
+            f"if (torsion>0) {{ poly f=reduce({hint},G); def Hs=sat(G,f); ideal Hz;",
+            '  if (typeof(Hs)=="list") { Hz=Hs[1]; } else { Hz=Hs; } Hz=std(Hz);',
+            f"  if (dim(Hz)==0) {{ h=eliminate(Hz,{product})[1]; }} else {{ h=0; }}",
+            '  if (h==0) { torsion=0; print("@@HINT 0"); } }',
+        ]
     return [
         "int torsion=0; poly h=1; matrix C;",
         "for (j=1; j<=ncols(G); j++) { m=leadmonom(G[j]); if (m/X1!=0) { torsion++;",
-        "  C=coef(G[j]," + "*".join(y) + "); h=h*C[2,1]; } }",
-        'print("@@TORSION "+string(torsion));',
+        *split,
         "ideal E=G; list LZ; ideal Z;",
         'if (torsion>0) { def Es=sat(G,h); if (typeof(Es)=="list") { E=Es[1]; } else { E=Es; }',
         "  E=std(E); ideal J=std(G+ideal(h)); def Zs=sat(J,E);",
@@ -196,18 +243,36 @@ def _torsion_lines(y: list[str], form: str, ring: str) -> list[str]:
     ]
 
 
-def noether_script(projection: Projection, d: int, characteristic: int = 0, style: int = 0) -> str:
+def noether_script(
+    projection: Projection,
+    d: int,
+    characteristic: int = 0,
+    style: int = 0,
+    hint: str | None = None,
+) -> str:
     """The Singular script of the three checks over d forms (tagged lines, `_read`), over
-    the mechanism's field or, as a quick filter, modulo a prime (``characteristic``)."""
+    the mechanism's field or, as a quick filter, modulo a prime (``characteristic``).
+
+    Without ``hint`` the basis is in the block order (joint variables above the X); with
+    one (d = 1 only: f of `loopmodes.algebra.torsion_hint`) in the degree order of
+    `_degree_ring`, whose torsion is split off with f."""
     y = list(projection.kept_variables)
     xs = [f"X{k}" for k in range(1, d + 1)]
     forms = linear_forms(y, d, style)
+    if hint is None:
+        declaration, before = _ring(projection, "R", xs, characteristic), y
+    else:
+        if d != 1:
+            raise ValueError(f"the degree order is for one linear form, got {d}")
+        variables = _degree_ring(projection, substituted_variable(forms[0]))
+        declaration = f"ring R={characteristic},({','.join(variables)}),dp;"
+        before = variables[:-1]
     lines = [
         "short=0;",
         "option(redSB);",
         'LIB "elim.lib";',
         'LIB "primdec.lib";',
-        _ring(projection, "R", xs, characteristic),
+        declaration,
         "ideal I="
         + ",".join([*projection.conditions, *projection.kept_circles])
         + ","
@@ -217,7 +282,7 @@ def noether_script(projection: Projection, d: int, characteristic: int = 0, styl
         f'print("{_BEGIN}");',
         "int j; int k; int v; int bad=0; int pure; poly m;",
         *(
-            _torsion_lines(y, forms[0], _ring(projection, "K", [], characteristic))
+            _torsion_lines(before, forms[0], _ring(projection, "K", [], characteristic), hint)
             if d == 1
             else ['print("@@TORSION 0");']
         ),
@@ -228,7 +293,7 @@ def noether_script(projection: Projection, d: int, characteristic: int = 0, styl
         f"for (v=1; v<={len(y)}; v++) {{ pure=0;",
         "  for (j=1; j<=ncols(G); j++) { m=leadmonom(G[j]);",
         "    if (deg(m)>0 && subst(m,var(v),1)==1) { pure=1; } }",
-        '  print("@@PURE "+string(v)+" "+string(pure)); }',
+        '  print("@@PURE "+string(var(v))+" "+string(pure)); }',
         "ideal F;",
         _ring(projection, "S", ["T"], characteristic),
         "ideal F; poly mT; list Fa;",
@@ -280,10 +345,10 @@ def noether_components(
     d = _tagged_int(run.output, "@@DIM")
     if d < 1:
         raise NotTreated(f"the configuration set has dimension {d} (rigid or empty)")
-    style = _general_forms(projection, d, timeout=timeout, cancel=cancel)
-    run = _limited(noether_script(projection, d, style=style), EXACT_PROCESSOR_SECONDS,
-                   timeout, cancel)  # fmt: skip
-    certificate = _read(run.output, projection, d, style=style)
+    hint = curve_hint(projection, timeout=min(timeout, HINT_SECONDS)) if d == 1 else None
+    style = _general_forms(projection, d, hint, timeout=timeout, cancel=cancel)
+    certificate = _first_certificate(projection, d, style, hint, timeout=timeout,
+                                     cancel=cancel)  # fmt: skip
     if len(certificate.orbits) > 1:
         raise NotTreated(
             f"at X = ({', '.join(certificate.fibre)}) the fibre has "
@@ -292,19 +357,32 @@ def noether_components(
         )
     kept = ", ".join(map(str, projection.kept))
     field = projection.ring.field_text()
+    if certificate.substituted:
+        order = (
+            f"in the degree reverse lexicographic order with {certificate.substituted} "
+            "ranked first (so that X1 - form eliminates it) and X last"
+        )
+        source = (
+            "h, the eliminant of X of the configurations off the curves' equation on two "
+            "joints (an equation from an elimination by msolve, a hint: the checks that "
+            "follow do not rely on it), was saturated away"
+        )
+    else:
+        order = "in a block order ranking the joint variables above X"
+        source = "have leading coefficients in Q[X] whose product h was saturated away"
     split = (
-        f"; the {certificate.torsion} basis element(s) whose leading monomial involves X "
-        "have leading coefficients in Q[X] whose product h was saturated away (Singular "
-        "sat: the part of every component that dominates X); what remains"
+        f"; {certificate.torsion} basis element(s) have a leading monomial that involves X: "
+        f"{source} (Singular sat: the part of every component that dominates X, every "
+        "configuration off it lying over a root of h); what remains"
         if certificate.torsion
         else ", and it"
     )
     proof = (
         f"the projection onto joints {kept} has one irreducible component of dimension {d}, "
         f"proved without a decomposition: Singular's Gröbner basis over {field} with "
-        f"{', '.join(f'X{k + 1} = {f}' for k, f in enumerate(certificate.forms))} added, in "
-        "a block order ranking the joint variables above X, has a pure power of every joint "
-        f"variable{split} has no X in a leading term, so its coordinate ring is a free "
+        f"{', '.join(f'X{k + 1} = {f}' for k, f in enumerate(certificate.forms))} added, "
+        f"{order}, has a pure power of every joint variable{split} has no X in a leading "
+        "term, so its coordinate ring is a free "
         f"module of rank {certificate.rank} over the X (finite and torsion-free: every "
         f"component has dimension {d}, none is embedded); at X = "
         f"({', '.join(certificate.fibre)}) the fibre is {certificate.rank} distinct reduced "
@@ -342,6 +420,71 @@ def noether_components(
     return tuple(found), notes
 
 
+def _first_certificate(
+    projection: Projection,
+    d: int,
+    style: int,
+    hint: str | None,
+    *,
+    timeout: float,
+    cancel,
+    characteristic: int = 0,
+) -> NoetherCertificate:
+    """The checks in the block order and, with a ``hint``, in the degree order, run at the
+    same time: the first that passes. Over the mechanism's field each run has
+    `EXACT_PROCESSOR_SECONDS` of Singular's processor time; modulo a prime (the filter,
+    ``characteristic``) `FILTER_PROCESSOR_SECONDS`. Both orders prove the same statement;
+    which basis is fast depends on the loop (the line-symmetric Bricard's: 3.5 s in the
+    degree order, 15-22 s in the block order; the plane-symmetric's: 3 s in the block
+    order, more than 100 s in the degree order).
+
+    Raises
+    ------
+    NotTreated
+        If every order declines (the reasons say why).
+    """
+    variants = [None] if hint is None else [None, hint]
+    stop, reasons = threading.Event(), []
+    with ThreadPoolExecutor(max_workers=len(variants)) as pool:
+        pending = {
+            pool.submit(_one_order, projection, d, style, v, characteristic, timeout, stop)
+            for v in variants
+        }
+        try:
+            while pending:
+                done, pending = wait(pending, timeout=0.1, return_when=FIRST_COMPLETED)
+                if cancel is not None and cancel.is_set():
+                    stop.set()
+                for future in done:
+                    try:
+                        return future.result()
+                    except NotTreated as exc:
+                        reasons.append(str(exc))
+        finally:
+            stop.set()
+    raise NotTreated("; ".join(reasons))
+
+
+def _one_order(
+    projection: Projection,
+    d: int,
+    style: int,
+    hint: str | None,
+    characteristic: int,
+    timeout: float,
+    cancel,
+) -> NoetherCertificate:
+    """One run of the checks (block order, or degree order with ``hint``)."""
+    script = noether_script(projection, d, characteristic, style, hint)
+    allowance = FILTER_PROCESSOR_SECONDS if characteristic else EXACT_PROCESSOR_SECONDS
+    order = "block order" if hint is None else "degree order"
+    try:
+        run = _limited(script, allowance, timeout, cancel)
+        return _read(run.output, projection, d, style=style, hint=hint)
+    except NotTreated as exc:
+        raise NotTreated(f"in the {order}: {exc}") from None
+
+
 def _limited(script: str, processor_seconds: float, timeout: float, cancel):
     """One Singular run of the route within ``processor_seconds`` of its processor time
     (beyond it the route declines: whether it answers does not depend on the load)."""
@@ -355,15 +498,17 @@ def _limited(script: str, processor_seconds: float, timeout: float, cancel):
         ) from None
 
 
-def _general_forms(projection: Projection, d: int, *, timeout: float, cancel) -> int:
+def _general_forms(
+    projection: Projection, d: int, hint: str | None, *, timeout: float, cancel
+) -> int:
     """The first style of forms (`FORM_STYLES`) that passes the structural checks modulo
-    `MODULAR_PRIME`: a quick filter (declining is no claim; the exact run decides)."""
+    `MODULAR_PRIME` in either order: a quick filter (declining is no claim; the exact run
+    decides)."""
     reasons = []
     for style in FORM_STYLES:
-        script = noether_script(projection, d, MODULAR_PRIME, style)
-        run = _limited(script, FILTER_PROCESSOR_SECONDS, timeout, cancel)
         try:
-            _read(run.output, projection, d)
+            _first_certificate(projection, d, style, hint, timeout=timeout, cancel=cancel,
+                               characteristic=MODULAR_PRIME)  # fmt: skip
         except NotTreated as exc:
             reasons.append(str(exc))
             continue
@@ -378,7 +523,9 @@ def _tagged_int(output: str, tag: str) -> int:
     raise SingularFailed(f"incomplete Singular output ({tag})", output=output)
 
 
-def _read(output: str, projection: Projection, d: int, *, style: int = 0) -> NoetherCertificate:
+def _read(
+    output: str, projection: Projection, d: int, *, style: int = 0, hint: str | None = None
+) -> NoetherCertificate:
     """The checks' verdict from the script's output (raises `NotTreated` on a failure of
     the free module or of the reduced fibre; the Galois orbits are read, not judged)."""
     lines = [line.strip() for line in output.splitlines()]
@@ -393,14 +540,16 @@ def _read(output: str, projection: Projection, d: int, *, style: int = 0) -> Noe
     torsion = _checked_torsion(values, d)
     curve = tuple(line[4:] for line in body if line.startswith("@@C ")) if torsion else ()
     points = _isolated_points(body)
-    missing = [y[int(v) - 1] for v, ok in (line.split()[1:] for line in body
+    missing = [v for v, ok in (line.split()[1:] for line in body
                if line.startswith("@@PURE")) if ok == "0"]  # fmt: skip
     if missing:
         raise NotTreated(f"not finite over the linear forms (no pure power of {missing})")
     point, rank, orbits = _separated_fibre(body)
+    forms = linear_forms(y, d, style)
+    substituted = substituted_variable(forms[0]) if hint is not None else ""
     return NoetherCertificate(d, rank, int(values["@@MULT"][0]), tuple(point.split(";")),
-                              orbits, linear_forms(y, d, style), torsion, curve,
-                              points)  # fmt: skip
+                              orbits, forms, torsion, curve, points,
+                              substituted)  # fmt: skip
 
 
 def _checked_torsion(values: dict, d: int) -> int:
@@ -415,6 +564,11 @@ def _checked_torsion(values: dict, d: int) -> int:
     if int(values["@@DIMX"][0]) != d:
         raise NotTreated(f"the dimension modulo a prime ({d}) is not the dimension over Q")
     torsion = int(values["@@TORSION"][0])
+    if "@@HINT" in values:
+        raise NotTreated(
+            "the configurations off the curves' equation on two joints (from an "
+            "elimination) are not a finite set: the torsion was not split off"
+        )
     if "@@ZDIM" in values and int(values["@@ZDIM"][0]) != 0:
         raise NotTreated("the torsion's points are not a finite set")
     if int(values["@@XLEAD"][0]):
