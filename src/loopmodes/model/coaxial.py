@@ -89,9 +89,17 @@ def coaxial_pair(mechanism: Mechanism) -> int | None:
         first, second = rows[k - 1], rows[k]
         if not (first.revolute and second.revolute):
             continue
-        if sp.simplify(first.a) == 0 and sp.simplify(sp.sin(first.alpha)) == 0:
+        if _vanishes(first.a) and _vanishes(sp.sin(first.alpha)):
             return k
     return None
+
+
+def _vanishes(value) -> bool:
+    """Whether an exact value is zero: a 30-digit evaluation first (a value far from 0 is
+    not 0; ``simplify`` on ``sin(7*pi/18)`` takes 0.2 s), ``simplify`` near 0."""
+    if abs(complex(sp.N(value, 30))) > 1e-20:
+        return False
+    return sp.simplify(value) == 0
 
 
 def merge_coaxial(mechanism: Mechanism, k: int) -> MergedJoints:
