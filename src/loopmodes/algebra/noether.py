@@ -28,7 +28,15 @@ bases take minutes):
    Trager and Zacharias), and the checks above and below are made on E (it must be
    free). Every configuration off V(E) lies over a root of h: the isolated ones are
    ``V((I'_X + (h)) : E^infinity)``, a zero-dimensional set whose minimal primes Singular
-   gives.
+   gives. None of this depends on the monomial order, or on where h comes from (any
+   nonzero h in K[X] whose E passes the checks will do), so the checks also run in a
+   *degree order* (`noether_script` with a hint: the variable of the form's last term
+   ranked first, so that ``X - l`` eliminates it, X last), raced against the block order
+   (`_first_certificate`): its basis is often much faster (the line-symmetric Bricard:
+   3.5 s against 15-22 s), sometimes much slower (the plane-symmetric Bricard: more than
+   100 s against 3 s). There h is the eliminant of X of ``I'_X : f^infinity``, f a
+   polynomial that vanishes on the curves' projection onto two joints
+   (`loopmodes.algebra.torsion_hint`); a wrong f only makes a check fail.
 2. *A reduced fibre.* At a rational point x of K^d, ``M / (X - x) M`` is the fibre's
    ring (dimension r, as M is free); its Gröbner basis gives its dimension (``vdim``),
    and the minimal polynomial m of a linear form u on it (the univariate element of a
