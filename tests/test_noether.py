@@ -168,8 +168,9 @@ def test_degree_and_block_orders_prove_the_same_curve_and_points(singular):
 
     ideal = loop_ideal(loopmodes.load("bricard-line-symmetric"))
     projection = project(ideal, timeout=60)
-    hint = curve_hint(projection, timeout=60)
-    assert hint is not None
+    found = curve_hint(projection, timeout=60)
+    assert found is not None
+    hint = found.torus[0]
     by_order = {
         name: noether._one_order(projection, 1, 0, h, 0, 120, None)
         for name, h in (("degree", hint), ("block", None))

@@ -353,7 +353,8 @@ def noether_components(
     d = _tagged_int(run.output, "@@DIM")
     if d < 1:
         raise NotTreated(f"the configuration set has dimension {d} (rigid or empty)")
-    hint = curve_hint(projection, timeout=min(timeout, HINT_SECONDS)) if d == 1 else None
+    found_hint = curve_hint(projection, timeout=min(timeout, HINT_SECONDS)) if d == 1 else None
+    hint = found_hint.torus[0] if found_hint is not None else None
     style = _general_forms(projection, d, hint, timeout=timeout, cancel=cancel)
     certificate = _first_certificate(projection, d, style, hint, timeout=timeout,
                                      cancel=cancel)  # fmt: skip
@@ -402,7 +403,7 @@ def noether_components(
     generators = certificate.curve or (*projection.conditions, *projection.kept_circles)
     prime = Component(dimension=d, generators=(*generators, *lifts), ring=projection.ring,
                       degree=None)  # fmt: skip
-    found = [ProvedComponent(prime, proof, sliced=False)]
+    found = [ProvedComponent(prime, proof, sliced=False, plane_hint=found_hint)]
     for point in certificate.points:
         found.append(ProvedComponent(
             Component(dimension=0, generators=(*point, *lifts), ring=projection.ring,

@@ -5,8 +5,12 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from loopmodes.algebra.decompose import Component
+
+if TYPE_CHECKING:
+    from loopmodes.algebra.torsion_hint import CurveHint
 
 
 class NotTreated(ValueError):
@@ -40,6 +44,9 @@ class ProvedComponent:
         Whether its real points come from slices of the projection
         (`loopmodes.algebra.torus_samples`: a factor, a torus ``theta_i = pi`` or the
         whole torus); False for a component known by its prime only.
+    plane_hint : CurveHint or None
+        For a curve known by its prime only: its equation on two kept joints (not
+        proved; `loopmodes.algebra.plane_model` proves a plane model from it).
     """
 
     prime: Component
@@ -48,3 +55,4 @@ class ProvedComponent:
     locked: tuple[int, ...] = ()
     on_torus: tuple[str, ...] = ()
     sliced: bool = True
+    plane_hint: CurveHint | None = None

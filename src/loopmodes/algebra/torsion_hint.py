@@ -21,14 +21,36 @@ configurations' projection finitely many points, so the gcd is the curves' equat
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from loopmodes.algebra.msolve import MsolveError, MsolveSystem, elimination_basis
 from loopmodes.algebra.projection import Projection
 from loopmodes.algebra.terms import Terms, polynomial_terms
 from loopmodes.algebra.torus_prime import torus_prime
 
 
-def curve_hint(projection: Projection, *, timeout: float) -> str | None:
-    """f (see the module docstring) in the kept joints' variables, or None.
+@dataclass(frozen=True)
+class CurveHint:
+    """The curves' equation on the first two kept joints (not proved: a hint).
+
+    Attributes
+    ----------
+    joints : (int, int)
+        The two kept joints (1-based).
+    half_angle : str
+        Its square-free part in their half-angle variables (Singular text, over Q).
+    torus : tuple of str
+        Its exponential form on the torus (`loopmodes.algebra.torus_prime.torus_prime`:
+        one or two polynomials in the two joints' cosines and sines); ``torus[0]`` is f.
+    """
+
+    joints: tuple[int, int]
+    half_angle: str
+    torus: tuple[str, ...]
+
+
+def curve_hint(projection: Projection, *, timeout: float) -> CurveHint | None:
+    """f (see the module docstring) and its half-angle form, or None.
 
     Parameters
     ----------
@@ -39,8 +61,7 @@ def curve_hint(projection: Projection, *, timeout: float) -> str | None:
 
     Returns
     -------
-    str or None
-        Singular text of a polynomial in the first two kept joints' cosines and sines;
+    CurveHint or None
         None if the curves do not project to a curve on those two joints (constant
         joints) or msolve did not answer.
     """
@@ -72,7 +93,9 @@ def curve_hint(projection: Projection, *, timeout: float) -> str | None:
             gcd = quotient
     if gcd.total_degree() < 1:
         return None
-    return torus_prime(str(gcd).replace("**", "^"), projection)[0]
+    half_angle = str(gcd).replace("**", "^")
+    joints = (projection.kept[0], projection.kept[1])
+    return CurveHint(joints, half_angle, torus_prime(half_angle, projection))
 
 
 def _half_angle(terms: Terms, context):

@@ -1,4 +1,4 @@
-"""The real circuits of a 1-DOF component of a four-joint loop, counted exactly.
+"""The real circuits of a 1-DOF component counted exactly on a curve of two joints.
 
 On the elimination route a four-joint loop keeps two joints i, j: a 1-DOF component is
 isomorphic (the lifts are polynomial both ways, `loopmodes.algebra.projection`) to the
@@ -6,16 +6,19 @@ curve of its half-angle factor ``f(t_i, t_j)`` on the torus of those two joints,
 circle ``theta_i = pi``. Its real points are homeomorphic to the real points of that
 curve, so its circuits are the curve's (`loopmodes.algebra.real_circuits`). Each circuit
 gets a representative configuration: its sample point on the curve, with the two
-eliminated joints from their lifts, checked to close the loop.
+eliminated joints from their lifts, checked to close the loop. A curve of a five- or
+six-joint loop with a plane model (`loopmodes.algebra.plane_model`: proved isomorphic to
+its projection onto two kept joints) is counted the same way on that projection.
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
+from loopmodes.algebra.plane_model import PlaneModel
 from loopmodes.algebra.projection import Projection
 from loopmodes.algebra.proved import ProvedComponent
 from loopmodes.algebra.real_circuits import CurveCircuits, NotCounted, count_circuits
@@ -61,9 +64,15 @@ class ExactCircuits:
         return self.curve.locate(float(theta[i - 1]), float(theta[j - 1]))
 
 
-def exact_circuits(proved: ProvedComponent, projection: Projection,
-                   mechanism: Mechanism) -> tuple[ExactCircuits | None, str]:  # fmt: skip
-    """The exact circuits of a 1-DOF component of a loop with two kept joints.
+def exact_circuits(
+    proved: ProvedComponent,
+    projection: Projection,
+    mechanism: Mechanism,
+    plane: PlaneModel | None = None,
+) -> tuple[ExactCircuits | None, str]:
+    """The exact circuits of a 1-DOF component of a loop with two kept joints, or of a
+    curve with a plane model (`loopmodes.algebra.plane_model`: the curve is isomorphic to
+    its projection onto two joints, so its real circuits are the projection's).
 
     Returns
     -------
@@ -72,14 +81,19 @@ def exact_circuits(proved: ProvedComponent, projection: Projection,
     why : str
         Empty, or why not (for notes).
     """
-    if proved.prime.dimension != 1 or len(projection.kept) != 2:
+    if proved.prime.dimension != 1 or (len(projection.kept) != 2 and plane is None):
         return None, "circuits are counted exactly for curves on the torus of two joints"
     started = time.process_time()
     ring = projection.ring
     kept = projection.kept
     try:
         field = RealField.of(ring.minpoly, ring.parameter, ring.parameter_value)
-        if proved.factor is not None:
+        if plane is not None:
+            i, j = plane.joints
+            curve = count_circuits(plane.factor, (f"t{i}", f"t{j}"), field=field)
+            curve = replace(curve, proof=f"{plane.proof}; {curve.proof}")
+            joints = plane.joints
+        elif proved.factor is not None:
             curve = count_circuits(proved.factor, (f"t{kept[0]}", f"t{kept[1]}"), field=field)
             joints = kept
         elif proved.locked:
@@ -95,7 +109,11 @@ def exact_circuits(proved: ProvedComponent, projection: Projection,
     mask = np.zeros(mechanism.n_joints, dtype=bool)
     mask[[j - 1 for j in joints]] = True
     for circuit in curve.circuits:
-        angles = dict(zip(joints, circuit.sample, strict=True))
+        angles = (
+            plane.kept_angles(*circuit.sample, projection)
+            if plane is not None
+            else dict(zip(joints, circuit.sample, strict=True))
+        )
         theta = lifted_configuration(angles, projection)
         closed, residual = closed_configurations(mechanism, theta[None, :], mask)
         if len(closed):

@@ -416,7 +416,10 @@ class EliminationRoute:
             raise EngineDeclined(f"engine elimination not used: {exc}") from None
         except SingularError as exc:
             raise EngineDeclined(f"elimination route failed: {exc}") from None
-        degrees = _degrees(proved, ideal, deadline, cancel)
+        with ThreadPoolExecutor(max_workers=1) as pool:  # two Singular runs side by side
+            models = pool.submit(_plane_models, proved, projection, deadline, cancel)
+            degrees = _degrees(proved, ideal, deadline, cancel)
+            planes = models.result()
         real = {
             k: sample_component(c, projection, mechanism, seed=k,
                                 **SLICING.get(c.prime.dimension, SLICING[3]))
@@ -428,7 +431,8 @@ class EliminationRoute:
                 "the loop equations have no solution, not even complex ones (elimination "
                 "route: " + "; ".join(notes) + ")"
             )
-        circuits = [exact_circuits(c, projection, mechanism) for c in proved]
+        circuits = [exact_circuits(c, projection, mechanism, plane)
+                    for c, plane in zip(proved, planes, strict=True)]  # fmt: skip
         # each component's singular locus: its own torus equations, else (a component known
         # by its prime only) the twist Jacobian's rank drop, as on Singular's route
         own = [_singular_equations(c, projection, ideal) for c in proved]
@@ -506,6 +510,23 @@ minutes, so it is not computed)."""
 
 DEGREE_PROCESSOR_SECONDS = 2.0
 """Singular's processor time for the degree of a component known by its prime only."""
+
+
+def _plane_models(proved, projection, deadline: Deadline, cancel) -> list:
+    """Per component, its plane model (`loopmodes.algebra.plane_model`) where it has a
+    hint (a curve known by its prime only), else None."""
+    from loopmodes.algebra.plane_model import plane_model
+
+    lifts = set(projection.lift_equations)
+    out = []
+    for c in proved:
+        if c.plane_hint is None or c.prime.dimension != 1:
+            out.append(None)
+            continue
+        curve = tuple(g for g in c.prime.generators if g not in lifts)
+        out.append(plane_model(curve, projection, c.plane_hint, timeout=_seconds(deadline),
+                               cancel=cancel))  # fmt: skip
+    return out
 
 
 def _degrees(proved, ideal: LoopIdeal, deadline: Deadline, cancel) -> list[int | None]:
