@@ -21,7 +21,7 @@ computations over Q:
    in v, with A in ``Q[c_i, s_i, c_j, s_j]`` and B free of v and of the variables not yet
    determined, are collected; if the A's have no common zero on D (their ideal with D's
    prime is the unit ideal), v = -B / A is a regular function on D. With every other
-   variable so determined (in the order of the block, last first), the map
+   variable so determined (in rounds, until a round determines none), the map
    ``phi: D -> C`` is regular, and ``phi(pi(c)) = c`` on C; as ``pi(C)`` is dense in D and
    C is closed, ``phi(D) = C``: pi is an isomorphism, and so is its restriction to the
    real points (the real circuits of C are those of D on the real torus).
@@ -193,15 +193,16 @@ def _irreducible(factor: str, projection: Projection) -> bool:
 
 
 def _script(curve, others: list[str], plane: list[str], hint: CurveHint) -> str:
-    """Singular lines of the three checks: ``@@IN`` (F's exponential form in E), per
-    other variable from the last: ``@@V name``, its pairs ``@@A``/``@@B`` and ``@@DET``
-    (1 when the A's have no common zero on D)."""
+    """Singular lines of the three checks: ``@@IN`` (F's exponential form in E), then,
+    for each other variable in the order they are determined (rounds until none is
+    added): ``@@V name``, its pairs ``@@A``/``@@B`` and ``@@DET`` (``unit`` when the A's
+    have no common zero on D, else ``zeros`` and their ideal's ``@@Z`` generators)."""
     lines = [
         f"ring P=0,({','.join([*others, *plane])}),(dp({len(others)}),dp(4));",
         "short=0;",
         "option(redSB);",
         "ideal E=std(ideal(" + ",".join(curve) + "));",
-        "int j; int k; int ok; poly g; poly a; ideal D; ideal A; ideal Z;",
+        "int j; int k; int ok; poly g; poly a; ideal D; ideal A; ideal Z; list AL; list BL;",
         "for (j=1; j<=ncols(E); j++) { if (E[j]!=0) { ok=1;",
         f"  for (k=1; k<={len(others)}; k++) {{ if (diff(E[j],var(k))!=0) {{ ok=0; }} }}",
         "  if (ok) { D=D,E[j]; } } }",
@@ -211,21 +212,26 @@ def _script(curve, others: list[str], plane: list[str], hint: CurveHint) -> str:
         f'print("{_BEGIN}");',
         'print("@@IN "+string(ok));',
     ]
-    for position in range(len(others), 0, -1):
-        undetermined = list(range(1, position))  # variables ranked above, not yet known
-        lines += [
-            f'print("@@V "+string(var({position})));',
-            "A=0;",
-            "for (j=1; j<=ncols(E); j++) { g=E[j]; a=diff(g,var(" + str(position) + "));",
-            "  ok=(a!=0 && diff(a,var(" + str(position) + "))==0);",
-            f"  for (k=1; k<={len(others)}; k++) {{ if (diff(a,var(k))!=0) {{ ok=0; }} }}",
-            *(f"  if (diff(g,var({u}))!=0) {{ ok=0; }}" for u in undetermined),
-            '  if (ok) { A=A,a; print("@@A "+string(a));'
-            ' print("@@B "+string(g-a*var(' + str(position) + "))); } }",
-            'if (size(A)==0) { print("@@DET none"); } else { Z=std(D+A);',
-            '  if (dim(Z)==-1) { print("@@DET unit"); } else { print("@@DET zeros");',
-            '  for (j=1; j<=ncols(Z); j++) { print("@@Z "+string(Z[j])); } } }',
-        ]
+    m = len(others)
+    lines += [
+        f"intvec done={','.join(['0'] * m)}; int v; int u; int progress=1;",
+        "while (progress) { progress=0;",
+        f" for (v=1; v<={m}; v++) {{ if (done[v]==0) {{",
+        "  A=0; AL=list(); BL=list();",
+        "  for (j=1; j<=ncols(E); j++) { g=E[j]; a=diff(g,var(v));",
+        "   ok=(a!=0 && diff(a,var(v))==0);",
+        f"   for (k=1; k<={m}; k++) {{ if (diff(a,var(k))!=0) {{ ok=0; }}",
+        "     if (k!=v && done[k]==0 && diff(g,var(k))!=0) { ok=0; } }",
+        "   if (ok) { A=A,a; AL=insert(AL,a,size(AL)); BL=insert(BL,g-a*var(v),size(BL)); } }",
+        "  if (size(A)>0) { done[v]=1; progress=1;",
+        '   print("@@V "+string(var(v)));',
+        "   for (j=1; j<=size(AL); j++) {",
+        '    print("@@A "+string(AL[j])); print("@@B "+string(BL[j])); }',
+        "   Z=std(D+A);",
+        '   if (dim(Z)==-1) { print("@@DET unit"); } else { print("@@DET zeros");',
+        '    for (j=1; j<=ncols(Z); j++) { print("@@Z "+string(Z[j])); } } }',
+        " } } }",
+    ]
     lines.append(f'print("{_END}");')
     return "\n".join(lines)
 
