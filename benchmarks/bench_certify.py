@@ -11,7 +11,9 @@ RRRRRS, a generic 7R, a 6R of right twists) prints the wall time of the whole an
 answered, whether the answer is certified, what it found, and, in the same process with
 the same limit, the time of Singular's minAssGTZ over Q (or the number field) on the whole
 loop ideal alone, or that it did not finish. The last column is the ratio of the two
-times (how many times faster the analysis answers than Singular alone decomposes).
+times (how many times faster the analysis answers than Singular alone decomposes). The
+circuits column gives, per 1-DOF mode, its real circuits, ``x`` when counted exactly and
+``t`` when counted by tracing.
 Goal (2 quiet cores): every loop certified, each under 10 s, four-joint loops under 1 s.
 """
 
@@ -54,7 +56,7 @@ def main() -> None:
     names = args.names or [*PRESETS, *sorted(str(p) for p in LOOPS.glob("*.toml"))]
     header = (
         f"{'loop':<26} {'analysis':>9}  {'route':<12} {'certified':<9} "
-        f"{'found':<30} {'Singular alone':>15} {'ratio':>6}"
+        f"{'found':<30} {'circuits':<9} {'Singular alone':>15} {'ratio':>6}"
     )
     print(header)
     print("-" * len(header))
@@ -76,6 +78,14 @@ def main() -> None:
             f"{len(analysis.modes)} modes ({dofs}), {len(analysis.transitions)} tr, "
             f"{len(analysis.isolated)} iso"
         )
+        curves = [m for m in analysis.modes if m.dof == 1]
+        circuits = (
+            ",".join(
+                f"{m.circuits if m.circuits is not None else '?'}{'x' if m.circuits_proof else 't'}"
+                for m in curves
+            )
+            or "-"
+        )
         alone, ratio = "-", ""
         if not args.skip_singular:
             ideal, _ = exact_loop_ideal(mech)
@@ -88,7 +98,8 @@ def main() -> None:
                 alone, ratio = f"> {args.limit:g} s", f"> {args.limit / seconds:.2g}"
         print(
             f"{label:<26} {seconds:>7.2f} s  {analysis.engine:<12} "
-            f"{'yes' if analysis.certified else 'no':<9} {found:<30} {alone:>15} {ratio:>6}"
+            f"{'yes' if analysis.certified else 'no':<9} {found:<30} {circuits:<9} "
+            f"{alone:>15} {ratio:>6}"
         )
     print(f"\n{certified} of {total} loops certified (budget {args.limit:g} s each)")
 

@@ -241,10 +241,10 @@ def _torsion_lines(
         "int nz=size(LZ);",
         ring,
         f"map value=R,{names},{form};",
-        "ideal H=simplify(value(E),2);",
+        "option(redSB); ideal H=std(simplify(value(E),2));",  # one basis, whichever order won
         'for (j=1; j<=ncols(H); j++) { print("@@C "+string(H[j])); }',
         "list LK; if (nz>0) { LK=value(LZ); }",
-        "for (k=1; k<=size(LK); k++) { H=simplify(LK[k],2);",
+        "for (k=1; k<=size(LK); k++) { H=std(simplify(LK[k],2));",
         '  print("@@P"); for (j=1; j<=ncols(H); j++) { print("@@G "+string(H[j])); }',
         '  print("@@E"); }',
         "setring R; G=E;",
