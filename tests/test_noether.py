@@ -191,3 +191,6 @@ def test_degree_and_block_orders_prove_the_same_curve_and_points(singular):
     assert [line for line in out if line.startswith("@@R ")] == ["@@R 0"] * len(reductions)
     for name in by_order:
         assert sum(int(line.split()[2]) for line in out if line.startswith(f"@@V {name}")) == 4
+    # and the output does not depend on which order answered: the same reduced bases
+    assert by_order["degree"].curve == by_order["block"].curve
+    assert by_order["degree"].points == by_order["block"].points
