@@ -107,3 +107,27 @@ def test_line_symmetric_bricard_circuits_are_counted_exactly(singular):
         ranges.append((theta3.min(), theta3.max()))
     (_, high1), (low2, _) = sorted(ranges)
     assert high1 < low2  # two pieces: theta3 never takes a value of the other
+
+
+def test_line_symmetric_bricard_has_no_plane_model_on_joints_1_and_4(singular):
+    """Along its mode theta4 = theta1 (the line symmetry: theta_{i+3} = theta_i; Baker,
+    "The Bricard linkages", 1980): the projection onto joints 1, 4 is one circle, onto
+    which the two circuits cannot map one-to-one. Onto joints 2, 3 it can."""
+    from loopmodes.algebra.polynomials import loop_ideal
+    from loopmodes.algebra.projection import project
+    from loopmodes.algebra.real_circuits import count_circuits
+    from loopmodes.algebra.torsion_hint import curve_hint
+    from loopmodes.algebra.torus import torus_components
+
+    projection = project(loop_ideal(loopmodes.load("bricard-line-symmetric")), timeout=60)
+    proved, _ = torus_components(projection, timeout=120)
+    lifts = set(projection.lift_equations)
+    curve = tuple(g for g in proved[0].prime.generators if g not in lifts)
+    models = {}
+    for pair in ((1, 4), (2, 3)):
+        hint = curve_hint(projection, timeout=60, joints=pair)
+        models[pair] = plane_model(curve, projection, hint, timeout=60)
+    assert models[(1, 4)] is None
+    model = models[(2, 3)]
+    assert model is not None
+    assert count_circuits(model.factor, ("t2", "t3")).count == 2

@@ -124,7 +124,7 @@ def plane_model(
     PlaneModel or None
         None if a check fails or Singular did not finish in `PROCESSOR_SECONDS`.
     """
-    if not _irreducible(hint.half_angle, projection):
+    if not _irreducible(hint.half_angle, hint.joints):
         return None
     i, j = hint.joints
     plane = [f"c{i}", f"s{i}", f"c{j}", f"s{j}"]
@@ -175,14 +175,14 @@ def _no_real_point(generators: list[str], plane: list[str], timeout: float) -> b
     return answer.status == "inconsistent" or (answer.zero_dimensional and not answer.boxes)
 
 
-def _irreducible(factor: str, projection: Projection) -> bool:
-    """Whether a half-angle polynomial of the first two kept joints is irreducible over Q
-    (flint's factorisation)."""
+def _irreducible(factor: str, joints: tuple[int, int]) -> bool:
+    """Whether a half-angle polynomial of two joints is irreducible over Q (flint's
+    factorisation)."""
     import flint
 
     from loopmodes.algebra.terms import polynomial_terms
 
-    names = projection.half_angle.variables[:2]
+    names = tuple(f"t{j}" for j in joints)
     terms = polynomial_terms(factor, names)
     context = flint.fmpq_mpoly_ctx.get(tuple(names), "degrevlex")
     polynomial = context.from_dict(

@@ -49,7 +49,9 @@ class CurveHint:
     torus: tuple[str, ...]
 
 
-def curve_hint(projection: Projection, *, timeout: float) -> CurveHint | None:
+def curve_hint(
+    projection: Projection, *, timeout: float, joints: tuple[int, int] | None = None
+) -> CurveHint | None:
     """f (see the module docstring) and its half-angle form, or None.
 
     Parameters
@@ -58,6 +60,8 @@ def curve_hint(projection: Projection, *, timeout: float) -> CurveHint | None:
         Over Q, with at least three kept joints.
     timeout : float
         Seconds for msolve.
+    joints : (int, int), optional
+        The two kept joints (1-based) to project onto; the first two if omitted.
 
     Returns
     -------
@@ -67,8 +71,11 @@ def curve_hint(projection: Projection, *, timeout: float) -> CurveHint | None:
     """
     import flint
 
+    kept = list(projection.kept)
+    first, second = joints or (kept[0], kept[1])
+    pair = [f"c{first}", f"s{first}", f"c{second}", f"s{second}"]
     y = list(projection.kept_variables)
-    order = (*y[4:], *y[:4])
+    order = (*(v for v in y if v not in pair), *pair)
     polynomials = tuple(
         polynomial_terms(p, order) for p in (*projection.conditions, *projection.kept_circles)
     )
@@ -76,8 +83,8 @@ def curve_hint(projection: Projection, *, timeout: float) -> CurveHint | None:
         basis = elimination_basis(MsolveSystem(order, polynomials), len(y) - 4, timeout=timeout)
     except MsolveError:
         return None
-    first, second = projection.half_angle.variables[:2]
-    context = flint.fmpq_mpoly_ctx.get((first, second), "degrevlex")
+    names = (f"t{first}", f"t{second}")
+    context = flint.fmpq_mpoly_ctx.get(names, "degrevlex")
     gcd = None
     for terms in basis:
         half = _half_angle(terms, context)
@@ -94,8 +101,7 @@ def curve_hint(projection: Projection, *, timeout: float) -> CurveHint | None:
     if gcd.total_degree() < 1:
         return None
     half_angle = str(gcd).replace("**", "^")
-    joints = (projection.kept[0], projection.kept[1])
-    return CurveHint(joints, half_angle, torus_prime(half_angle, projection))
+    return CurveHint((first, second), half_angle, torus_prime(half_angle, projection))
 
 
 def _half_angle(terms: Terms, context):
