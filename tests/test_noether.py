@@ -22,9 +22,8 @@ import loopmodes
 from loopmodes.algebra.decompose import minimal_primes
 from loopmodes.algebra.noether import noether_components
 from loopmodes.algebra.polynomials import loop_ideal
-from loopmodes.algebra.projection import Projection, project
+from loopmodes.algebra.projection import project
 from loopmodes.algebra.proved import NotTreated
-from loopmodes.algebra.ring import Ring
 from loopmodes.algebra.singular import (
     SingularProcessorLimit,
     run_singular,
@@ -34,18 +33,9 @@ from loopmodes.analysis.general import find_modes_general
 from loopmodes.limits import Deadline
 
 from independent import chain_frames
+from toy_projections import toy_projection
 
 LOOPS = "benchmarks/loops"
-
-
-def toy_projection(conditions) -> Projection:
-    """A projection onto joints 1, 2, 3 whose conditions are given by hand."""
-    ring = Ring(variables=("c1", "s1", "c2", "s2", "c3", "s3"))
-    half = Ring(variables=("t1", "t2", "t3"))
-    return Projection(ring=ring, half_angle=half, kept=(1, 2, 3), eliminated=(4, 5),
-                      lift="twist", conditions=tuple(conditions), main=conditions[0],
-                      hypersurface=False, main_on_pi=(), half_angle_conditions=(),
-                      half_angle_main="", lifts=())  # fmt: skip
 
 
 def test_a_circle_on_three_joints_is_one_component_with_its_prime(singular):

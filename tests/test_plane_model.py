@@ -22,23 +22,13 @@ from scipy.optimize import least_squares
 import loopmodes
 from loopmodes.algebra.plane_model import plane_model
 from loopmodes.algebra.projection import Projection
-from loopmodes.algebra.ring import Ring
 from loopmodes.algebra.torsion_hint import CurveHint
 from loopmodes.algebra.torus_prime import torus_prime
 from loopmodes.analysis.general import find_modes_general
 from loopmodes.limits import Deadline
 
 from independent import chain_frames
-
-
-def toy_projection(conditions) -> Projection:
-    ring = Ring(variables=("c1", "s1", "c2", "s2", "c3", "s3"))
-    half = Ring(variables=("t1", "t2", "t3"))
-    return Projection(ring=ring, half_angle=half, kept=(1, 2, 3), eliminated=(4, 5),
-                      lift="twist", conditions=tuple(conditions), main=conditions[0],
-                      hypersurface=False, main_on_pi=(), half_angle_conditions=(),
-                      half_angle_main="", lifts=())  # fmt: skip
-
+from toy_projections import toy_projection
 
 CIRCLES = ("c1^2+s1^2-1", "c2^2+s2^2-1", "c3^2+s3^2-1")
 
