@@ -339,6 +339,9 @@ def test_witness_route_finds_the_isolated_assembly_numerically():
     assert len(witness.isolated) == 1
     (off,) = mixed_3r_assemblies_off_the_mode()
     assert same_angles(witness.isolated[0].theta, off, 1e-6)
+    # asked for by name, the outline must not say that an exact route ran out of time
+    assert "no exact route was run (engine witness was asked for)" in witness.outline[0]
+    assert not any("did not finish" in line for line in witness.outline)
 
 
 SEVEN_R_ROWS = (("3/5", "1", "1/3"), ("1", "7/5", "0"), ("6/5", "1/2", "2/3"),

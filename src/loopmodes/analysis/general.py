@@ -180,7 +180,7 @@ def find_modes_general(
             return on_approximations(answer) if approximated else answer
         try:
             answer = _assemble(mechanism, ideal, found, list(notes), timings, deadline, say,
-                               seed, start)  # fmt: skip
+                               seed, start, asked=engine)  # fmt: skip
         except NUMERICAL_FAILURES as exc:  # decompose has put the engine in ``failed``
             notes.append(numerical_failure(f"the {route} route", exc))
             failed.add(route)
@@ -234,7 +234,8 @@ def _next_route(mechanism: Mechanism, ideal, engine: str, registry, deadline: De
 
 
 def _assemble(mechanism: Mechanism, ideal, found: Components, notes: list, timings: dict,
-              deadline: Deadline, say, seed: int, start: float) -> ModeAnalysis:  # fmt: skip
+              deadline: Deadline, say, seed: int, start: float,
+              asked: str = "auto") -> ModeAnalysis:  # fmt: skip
     """The modes, transitions and isolated configurations of a route's components: real
     points, rigid points of the numerical search, meetings, traced modes."""
     notes += list(found.notes)
@@ -335,7 +336,7 @@ def _assemble(mechanism: Mechanism, ideal, found: Components, notes: list, timin
         and all(m.dimension is not None for m in meetings)
     )
     timings["total"] = time.perf_counter() - start
-    outline = route_outline(found, components)
+    outline = route_outline(found, components, asked=asked)
     return ModeAnalysis(
         mechanism=mechanism.name,
         engine=found.engine,
@@ -557,7 +558,7 @@ def _run_engine(name: str, engine, mechanism: Mechanism, ideal, share: Deadline,
     return None
 
 
-def route_outline(found: Components, components) -> list[str]:
+def route_outline(found: Components, components, asked: str = "auto") -> list[str]:
     """What is known and what is not, for a route that is not certified.
 
     Parameters
@@ -566,6 +567,9 @@ def route_outline(found: Components, components) -> list[str]:
         The engine's answer.
     components : sequence of Component
         The components used (with any point set added by the numerical search).
+    asked : str, optional
+        The engine asked for: ``auto`` (the exact routes ran first), or the outline's
+        own engine (the exact routes were not asked for, and the outline says so).
 
     Returns
     -------
@@ -574,11 +578,16 @@ def route_outline(found: Components, components) -> list[str]:
     """
     if found.certified:
         return []
+    why = (
+        f"no exact route was run (engine {asked} was asked for)"
+        if asked == found.engine
+        else "the exact decomposition did not finish in time"
+    )
     if found.engine == "modular":
         lifted = sum(c.exact for c in found.components)
         total = len(found.components)
         return [
-            "modular route (not certified): the exact decomposition did not finish in time",
+            f"modular route (not certified): {why}",
             "known: the number of components, their dimensions and degrees (Singular modulo a "
             "large prime; they hold unless the prime is unlucky); "
             f"{lifted} of {total} component(s) lifted to Q and checked exactly (each contains "
@@ -595,7 +604,7 @@ def route_outline(found: Components, components) -> list[str]:
         top = found.components[0]
         extra = len(components) - len(found.components)
         return [
-            "witness route (not certified): the exact decomposition did not finish in time",
+            f"witness route (not certified): {why}",
             f"known: the configuration set has dimension {top.dimension} and a single "
             f"top-dimensional component of degree {top.degree} (witness slices, "
             "probabilistic): the mode, written by the loop equations; its real points, "
