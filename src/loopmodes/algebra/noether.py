@@ -179,7 +179,7 @@ def substituted_variable(form: str) -> str:
     return form.split("+")[-1].split("*")[-1]
 
 
-def _degree_ring(projection: Projection, first: str, characteristic: int = 0) -> list[str]:
+def _degree_ring(projection: Projection, first: str) -> list[str]:
     """The variables of the degree order's ring: ``first``, the other kept joints'
     variables, X1 (one degree reverse lexicographic block). Its reduced basis is
     ``first - (X1 - ...)`` and the basis of the ideal with ``first`` substituted, in the

@@ -38,11 +38,7 @@ import numpy as np
 
 from loopmodes.algebra.evaluate import numeric_polynomial
 from loopmodes.algebra.projection import Projection
-from loopmodes.algebra.singular import (
-    SingularError,
-    SingularProcessorLimit,
-    run_singular_processor_limited,
-)
+from loopmodes.algebra.singular import SingularError, run_singular_processor_limited
 from loopmodes.algebra.torsion_hint import CurveHint
 
 PROCESSOR_SECONDS = 2.0
@@ -134,9 +130,7 @@ def plane_model(
             _script(curve, others, plane, hint), processor_seconds=PROCESSOR_SECONDS,
             timeout=timeout, cancel=cancel,
         )  # fmt: skip
-    except SingularProcessorLimit:
-        return None
-    except SingularError:
+    except SingularError:  # its processor allowance used up included
         return None
     return _read(run.output, others, plane, hint, timeout)
 
