@@ -8,7 +8,8 @@ RRRRS by its family's structured route, the rest by the general core), the time 
 its stage "singular configurations and limits" (`timings["singular"]`), its share of the
 total and the ratio total / (total - stage): the goal is at most 2 (the extra analysis
 does not more than double the time of the analysis). The exact circuit count runs inside
-the elimination route; its processor time (``circuits``) is counted in the stage here.
+the elimination route; its processor time (``circuits``) is counted in the stage here, and
+so are the circuits of the 2-DOF modes (``surface_circuits``).
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ LOOPS = (
     "benchmarks/loops/planar-5r-collinear.toml",
     "benchmarks/loops/planar-5r.toml",
     "benchmarks/loops/spherical-4r-degrees.toml",
+    "benchmarks/loops/rrrrrs-generic.toml",
 )
 
 
@@ -51,7 +53,7 @@ def main() -> None:
         mechanism = loopmodes.load(name)
         found = find_modes(mechanism)
         total, stage = found.timings["total"], found.timings.get("singular", 0.0)
-        circuits = found.timings.get("circuits", 0.0)
+        circuits = found.timings.get("circuits", 0.0) + found.timings.get("surface_circuits", 0.0)
         stage += circuits
         ratio = total / max(total - stage, 1e-9)
         worst = max(worst, ratio)

@@ -30,10 +30,16 @@ from loopmodes.algebra.twist_jacobian import loop_columns, loop_rows, minors
 from loopmodes.model.mechanism import Mechanism
 
 
-def limit_equations(mechanism: Mechanism, *, values=None, joints=None,
-                    expired=None) -> dict[int, tuple[str, ...]] | None:  # fmt: skip
+def limit_equations(mechanism: Mechanism, *, values=None, joints=None, expired=None,
+                    dof: int = 1, held=()) -> dict[int, tuple[str, ...]] | None:  # fmt: skip
     """Per joint, equations whose common zeros on a 1-DOF component are that joint's limit
     positions (and the points where the twist Jacobian drops rank further).
+
+    On a component of ``dof`` dimensions with the joints ``held`` fixed (a curve when
+    ``len(held) == dof - 1``, a surface's critical points of the joint when ``held`` is
+    empty and ``dof == 2``) the same reasoning gives the ``(n - dof)``-minors of J without
+    the joint's and the held joints' columns: the joint's rate vanishes on every motion
+    there, or J drops rank.
 
     Parameters
     ----------
@@ -43,6 +49,10 @@ def limit_equations(mechanism: Mechanism, *, values=None, joints=None,
         The exact values the components were computed with (``LoopIdeal.values``).
     joints : sequence of int, optional
         The joints (1-based) to write equations for; all if omitted.
+    dof : int
+        The component's dimension (``n - dof`` between 1 and the Jacobian's rows).
+    held : sequence of int
+        Joints (1-based) held fixed: their columns are left out too.
     expired : callable, optional
         Returns True when the time is up: the computation then stops and returns None.
 
@@ -56,14 +66,16 @@ def limit_equations(mechanism: Mechanism, *, values=None, joints=None,
     chain = exact_chain(mechanism, values=values)
     minor = minors(loop_columns(mechanism, chain), chain.context)
     out = {}
+    size = n - dof
     for joint in range(1, n + 1) if joints is None else joints:
-        others = tuple(i for i in range(n) if i != joint - 1)
+        others = tuple(i for i in range(n) if i != joint - 1 and i + 1 not in held)
         found = []
-        for rows in itertools.combinations(range(loop_rows(mechanism)), n - 1):
-            if expired is not None and expired():
-                return None
-            text = generator_text(minor(rows, others), chain.names, chain.field.minpoly)
-            if text != "0":
-                found.append(text)
+        for rows in itertools.combinations(range(loop_rows(mechanism)), size):
+            for cols in itertools.combinations(others, size):
+                if expired is not None and expired():
+                    return None
+                text = generator_text(minor(rows, cols), chain.names, chain.field.minpoly)
+                if text != "0":
+                    found.append(text)
         out[joint] = tuple(dict.fromkeys(found))
     return out

@@ -74,6 +74,7 @@ from loopmodes.analysis.race import race_exact
 from loopmodes.analysis.result import ModeAnalysis
 from loopmodes.analysis.rigid_points import rigid_points
 from loopmodes.analysis.singularities import singular_configurations
+from loopmodes.analysis.surface_circuits import with_surface_circuits
 from loopmodes.errors import AnalysisError, InputError, NotAssemblable
 from loopmodes.kinematics.jacobian import first_order_dof
 from loopmodes.limits import DEFAULT_TIMEOUT, Deadline, TimeLimitExceeded
@@ -328,6 +329,12 @@ def _assemble(mechanism: Mechanism, ideal, found: Components, notes: list, timin
     notes += more
     modes = with_limit_positions(mechanism, modes, limits)
     timings["singular"] = time.perf_counter() - t
+    t = time.perf_counter()
+    values = ideal.values if ideal is not None else None
+    modes, more = with_surface_circuits(mechanism, values, components, reals, modes, mode_of,
+                                        deadline.share(0.5))  # fmt: skip
+    notes += more
+    timings["surface_circuits"] = time.perf_counter() - t
     timings["circuits"] = sum(c.circuits.seconds for c in components if c.circuits is not None)
     certified = (
         found.certified

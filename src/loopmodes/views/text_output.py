@@ -467,12 +467,16 @@ def isolated_kind(configuration) -> str:
 
 
 def _circuits_text(mode) -> list[str]:
-    """The real circuits of a 1-DOF mode: how many, how they were counted, one
-    configuration and the ranges of each."""
+    """The real circuits of a mode: how many, how they were counted, one configuration
+    and the ranges of each."""
     if mode.circuits is None:
         return []
     if mode.circuits_proof:
         how = "counted exactly"
+    elif mode.dof >= 2:
+        how = ("fibres of one joint traced from its exact critical points"
+               + (" and one fibre's exact points" if mode.circuits_reached else "")
+               + " and joined by traced paths: numerical, not proved")  # fmt: skip
     elif mode.circuits_reached:
         how = ("counted by tracing from a point on every circuit (exact limit positions); "
                "the joins are numerical")  # fmt: skip
