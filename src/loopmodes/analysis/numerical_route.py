@@ -15,6 +15,7 @@ from loopmodes.algebra.realpoints import (
 )
 from loopmodes.analysis.assembly import (
     distances,
+    spread_samples,
 )
 from loopmodes.analysis.components import Component
 from loopmodes.analysis.engines import (
@@ -197,6 +198,20 @@ def snap_angles(mechanism: Mechanism, theta: np.ndarray, step: float = np.pi / 1
     return theta
 
 
+RIGID_FIRST = 4
+"""Configurations tested first when deciding whether all of a set are rigid: one that
+moves decides it (the local test costs about 0.1 s per configuration)."""
+
+
+def _all_rigid(mechanism: Mechanism, points: np.ndarray) -> bool:
+    """True when the local test finds every configuration rigid (local DOF 0); a few
+    spread ones first, the rest only when those are all rigid."""
+    first = spread_samples(mechanism, points, np.zeros((0, points.shape[1])), RIGID_FIRST)
+    if any(m.local_dof > 0 for m in local_mobilities(mechanism, np.array(first), starts=32)):
+        return False
+    return all(m.local_dof == 0 for m in local_mobilities(mechanism, points, starts=32))
+
+
 def numeric_real_points(mechanism: Mechanism, components, reals, numeric: np.ndarray) -> list[str]:
     """Give components on which the exact slices found no real point the configurations
     of the numerical search that lie on them: real points off the generic slices (e.g. a
@@ -212,7 +227,7 @@ def numeric_real_points(mechanism: Mechanism, components, reals, numeric: np.nda
         on = numeric[residual < MEMBERSHIP]
         if not len(on):
             continue
-        rigid = all(m.local_dof == 0 for m in local_mobilities(mechanism, on, starts=32))
+        rigid = _all_rigid(mechanism, on)
         before = reals[c.index]
         reals[c.index] = RealSampling(
             points=on,

@@ -1,0 +1,97 @@
+"""Real circuits of 2-DOF modes (`loopmodes.analysis.surface_circuits`), against answers
+known from outside the code:
+
+- the planar pentagon linkage (5R, one link fixed): its configuration space is the planar
+  polygon space modulo orientation-preserving isometries, which is connected unless three
+  sides are long (each pair of them longer than half the perimeter), and then has exactly
+  two components (Kapovich and Millson, On the moduli space of polygons in the Euclidean
+  plane, J. Differential Geom. 42 (1995), Theorem 1; for four sides it is Grashof's
+  rule). With three long sides i, j, the sign of the cross product of their directions
+  tells the two components apart (they can never be parallel: parallel, the other sides
+  could not close the polygon), which is checked at the two reported configurations;
+- the Sarrus linkage's folded mode (theta2 = theta5 = pi, theta3 = -theta1, theta6 =
+  -theta4, both limbs turning freely: a torus, one circuit; derived by hand in the
+  preset's notes).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import loopmodes
+from loopmodes.analysis.modes import find_modes
+from loopmodes.model.mechfile import parse_mechanism
+
+from independent import chain_frames
+
+
+def planar_5r(lengths) -> str:
+    rows = "".join(f"[[joints]]\nalpha = 0\na = {a}\nd = 0\n" for a in lengths)
+    name = "p5-" + "-".join(str(a) for a in lengths)
+    return f'name = "{name}"\nangle_unit = "rad"\n{rows}[closure]\ntype = "rigid"\n'
+
+
+def long_sides(lengths) -> tuple[int, ...]:
+    """The sides each pair of which is longer than half the perimeter (three or none)."""
+    half = sum(lengths) / 2
+    order = sorted(range(len(lengths)), key=lambda i: -lengths[i])[:3]
+    i, j, k = order
+    pairs = (lengths[i] + lengths[j], lengths[i] + lengths[k], lengths[j] + lengths[k])
+    return tuple(sorted(order)) if min(pairs) > half else ()
+
+
+def the_surface(lengths):
+    mechanism = parse_mechanism(planar_5r(lengths), source="test")
+    found = find_modes(mechanism)
+    (mode,) = [m for m in found.modes if m.dof == 2]
+    return mode
+
+
+def link_directions(lengths, theta) -> np.ndarray:
+    """Unit direction of each link in the base plane, from hand D-H products."""
+    rows = [(0.0, float(a), 0.0) for a in lengths]
+    frames = chain_frames(rows, theta)
+    return np.array([f[:3, 0] for f in frames[1:]])
+
+
+@pytest.mark.parametrize(
+    "lengths",
+    [(5, 5, 5, 1, 2), (5, 1, 5, 2, 5), (2, 3, 5, 7, 8), (3, 4, 4, 4, 6)],
+)
+def test_planar_pentagon_circuits_follow_kapovich_millson(lengths):
+    mode = the_surface(lengths)
+    long = long_sides(lengths)
+    assert mode.circuits == (2 if long else 1)
+    assert mode.circuits_reached
+    assert not mode.circuits_proof  # traced joins: not claimed as proved
+    assert len(mode.circuit_list) == mode.circuits
+    for circuit in mode.circuit_list:
+        frames = chain_frames([(0.0, float(a), 0.0) for a in lengths], circuit.configuration)
+        assert np.allclose(frames[-1], np.eye(4), atol=1e-8)  # the loop closes
+    if long:
+        i, j = long[:2]
+        signs = []
+        for circuit in mode.circuit_list:
+            u = link_directions(lengths, circuit.configuration)
+            signs.append(np.sign(u[i][0] * u[j][1] - u[i][1] * u[j][0]))
+        assert sorted(signs) == [-1.0, 1.0]
+
+
+def test_sarrus_folded_mode_is_one_torus():
+    found = find_modes(loopmodes.load("sarrus"))
+    (folded,) = [m for m in found.modes if m.dof == 2]
+    assert folded.circuits == 1
+    (circuit,) = folded.circuit_list
+    theta = np.array(circuit.configuration)
+    assert np.allclose(np.cos(theta[[1, 4]]), -1.0, atol=1e-8)  # both limbs folded
+    assert np.allclose(np.sin(theta[0] + theta[2]), 0.0, atol=1e-8)
+    assert any("real critical point" in n for n in folded.notes)
+
+
+def test_a_mode_whose_critical_points_are_not_finitely_many_is_not_counted():
+    # links 1, 1, 1, 1, 2: folding two unit links back makes two joints coaxial, and the
+    # joint between them then turns alone: every joint's critical set is a curve
+    mode = the_surface((1, 1, 1, 1, 2))
+    assert mode.circuits is None
+    assert not mode.circuit_list
