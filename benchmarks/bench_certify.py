@@ -12,8 +12,8 @@ answered, whether the answer is certified, what it found, and, in the same proce
 the same limit, the time of Singular's minAssGTZ over Q (or the number field) on the whole
 loop ideal alone, or that it did not finish. The last column is the ratio of the two
 times (how many times faster the analysis answers than Singular alone decomposes). The
-circuits column gives, per 1-DOF mode, its real circuits, ``x`` when counted exactly and
-``t`` when counted by tracing.
+circuits column gives, per 1- or 2-DOF mode, its real circuits, ``x`` when counted exactly
+and ``t`` when counted by tracing (for 2-DOF modes: fibres between exact critical points).
 Goal (2 quiet cores): every loop certified, each under 10 s, four-joint loops under 1 s.
 """
 
@@ -78,7 +78,7 @@ def main() -> None:
             f"{len(analysis.modes)} modes ({dofs}), {len(analysis.transitions)} tr, "
             f"{len(analysis.isolated)} iso"
         )
-        curves = [m for m in analysis.modes if m.dof == 1]
+        curves = [m for m in analysis.modes if m.dof <= 2]
         circuits = (
             ",".join(
                 f"{m.circuits if m.circuits is not None else '?'}{'x' if m.circuits_proof else 't'}"

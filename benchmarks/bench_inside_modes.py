@@ -9,7 +9,7 @@ its stage "singular configurations and limits" (`timings["singular"]`), its shar
 total and the ratio total / (total - stage): the goal is at most 2 (the extra analysis
 does not more than double the time of the analysis). The exact circuit count runs inside
 the elimination route; its processor time (``circuits``) is counted in the stage here, and
-so are the circuits of the 2-DOF modes (``surface_circuits``).
+so are the circuits and joint ranges of the 2-DOF modes (``surfaces``).
 """
 
 from __future__ import annotations
@@ -53,7 +53,7 @@ def main() -> None:
         mechanism = loopmodes.load(name)
         found = find_modes(mechanism)
         total, stage = found.timings["total"], found.timings.get("singular", 0.0)
-        circuits = found.timings.get("circuits", 0.0) + found.timings.get("surface_circuits", 0.0)
+        circuits = found.timings.get("circuits", 0.0) + found.timings.get("surfaces", 0.0)
         stage += circuits
         ratio = total / max(total - stage, 1e-9)
         worst = max(worst, ratio)

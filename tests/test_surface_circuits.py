@@ -89,9 +89,31 @@ def test_sarrus_folded_mode_is_one_torus():
     assert any("real critical point" in n for n in folded.notes)
 
 
-def test_a_mode_whose_critical_points_are_not_finitely_many_is_not_counted():
-    # links 1, 1, 1, 1, 2: folding two unit links back makes two joints coaxial, and the
-    # joint between them then turns alone: every joint's critical set is a curve
+def test_a_singular_pentagon_is_counted_right_or_not_at_all():
+    # links 1, 1, 1, 1, 2 (no three long sides: connected, Kapovich-Millson); folding two
+    # unit links back makes two joints coaxial and the joint between them turns alone:
+    # the critical set of joints 2, 3, 4 is a curve, and the mode is singular along it
     mode = the_surface((1, 1, 1, 1, 2))
-    assert mode.circuits is None
-    assert not mode.circuit_list
+    assert mode.circuits in (None, 1)
+
+
+def test_planar_pentagon_joint_ranges_are_exact():
+    # links 2, 3, 5, 7, 8; joint i lies between links i - 1 and i (link 0 is link 5), and
+    # the distance between the far ends of links i - 1 and i is
+    # d^2 = a^2 + b^2 + 2 a b cos(theta_i); the other three links span every distance in
+    # [max(0, longest - the other two), their sum]. Joint 4 (links 5, 7; the rest 8, 2, 3
+    # spans [3, 13]) stops where d = 3: cos(theta4) = (9 - 74) / 70; joint 5 (links 7, 8;
+    # the rest 2, 3, 5 spans [0, 10]) where d = 10: cos(theta5) = (100 - 113) / 112;
+    # joints 1, 2, 3 take every value (their d ranges lie inside the rest's spans)
+    found = find_modes(parse_mechanism(planar_5r((2, 3, 5, 7, 8)), source="test"))
+    (mode,) = found.modes
+    limits = {j.joint: j for j in found.joint_limits if j.mode == mode.id}
+    assert {name for name, j in limits.items() if j.crank} == {"theta1", "theta2", "theta3"}
+    stop4 = np.arccos((9 - 74) / 70)
+    stop5 = np.arccos((100 - 113) / 112)
+    assert np.allclose(sorted(limits["theta4"].values), [-stop4, stop4], atol=1e-9)
+    assert np.allclose(sorted(np.abs(limits["theta5"].values)), [stop5, stop5], atol=1e-9)
+    assert np.allclose(mode.ranges["theta4"], [(-stop4, stop4)], atol=1e-9)
+    rows = [(0.0, float(a), 0.0) for a in (2, 3, 5, 7, 8)]
+    for theta in limits["theta4"].positions + limits["theta5"].positions:
+        assert np.allclose(chain_frames(rows, theta)[-1], np.eye(4), atol=1e-8)

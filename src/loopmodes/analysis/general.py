@@ -74,7 +74,7 @@ from loopmodes.analysis.race import race_exact
 from loopmodes.analysis.result import ModeAnalysis
 from loopmodes.analysis.rigid_points import rigid_points
 from loopmodes.analysis.singularities import singular_configurations
-from loopmodes.analysis.surface_circuits import with_surface_circuits
+from loopmodes.analysis.surfaces import with_surfaces
 from loopmodes.errors import AnalysisError, InputError, NotAssemblable
 from loopmodes.kinematics.jacobian import first_order_dof
 from loopmodes.limits import DEFAULT_TIMEOUT, Deadline, TimeLimitExceeded
@@ -331,10 +331,11 @@ def _assemble(mechanism: Mechanism, ideal, found: Components, notes: list, timin
     timings["singular"] = time.perf_counter() - t
     t = time.perf_counter()
     values = ideal.values if ideal is not None else None
-    modes, more = with_surface_circuits(mechanism, values, components, reals, modes, mode_of,
-                                        deadline.share(0.5))  # fmt: skip
+    modes, surface_limits, more = with_surfaces(mechanism, values, components, reals, modes,
+                                                mode_of, deadline.share(0.5))  # fmt: skip
+    limits = tuple(sorted((*limits, *surface_limits), key=lambda j: j.mode))
     notes += more
-    timings["surface_circuits"] = time.perf_counter() - t
+    timings["surfaces"] = time.perf_counter() - t
     timings["circuits"] = sum(c.circuits.seconds for c in components if c.circuits is not None)
     certified = (
         found.certified

@@ -35,7 +35,8 @@ class Signature:
         values were replaced by nearby rational ones (listed in `notes`).
     circuits : tuple of (int or None)
         Real circuits of each mode, in the order of ``dofs`` (None where not counted:
-        modes of 2 or more DOF); empty when the route does not count them.
+        modes of 3 or more DOF, 2-DOF modes whose critical points were not found);
+        empty when the route does not count them.
     singular : int or None
         Singular configurations inside the modes (crossings of two branches of one mode,
         cusps, acnodes); None when not computed.

@@ -1,26 +1,20 @@
 """Real circuits of a 2-DOF mode (its connected pieces), from the fibres of one joint.
 
-A revolute joint k that moves on the mode's component M restricts to a function on its
-real points M_R (compact: every joint revolute). Its critical points, where the twist
-Jacobian J without column k has rank below n - 2 (every (n - 2)-minor vanishes:
-`loopmodes.algebra.joint_limits.limit_equations` with ``dof=2``), include the singular
-points of M and where other modes cross it; msolve lists them exactly. Between two
-consecutive critical values joint k is a proper submersion of M_R onto the open arc, a
-locally trivial fibration (Ehresmann): the circuits of the fibre at the middle level of
-each arc stand for all its levels. So every connected piece of M_R contains a critical
-point or meets every fibre, and the pieces are the connected parts of a graph:
+Between consecutive critical values of a joint k on the mode's component M, its fibres
+all look the same (`loopmodes.analysis.surface_fibres`), so every connected piece of the
+real points M_R contains a critical point or meets every fibre, and the pieces are the
+connected parts of a graph:
 
-- nodes: the real critical points, and the circuits of the fibre at each middle level
-  (traced by continuation on M's own equations, joint k held);
+- nodes: the real critical points of k (exact), and the circuits of the fibre at the
+  middle level of each arc between critical values (traced by continuation on M's own
+  equations, joint k held);
 - edges: paths on M traced by continuation with joint k moving monotonically: from
   points round each critical point (in every direction of M's tangent space there) to
   the middle levels on either side, and from a point of each circuit across the
   critical value to the next middle level in both directions.
 
-The starts are the critical points and, for pieces without one, the points of one fibre
-found exactly: at a middle level, the limit positions of a second joint j on that fibre
-(`limit_equations` with joint k held) and the slice where j takes one value, which meet
-every compact circuit of the fibre.
+The starts are the critical points and the exact points of one fibre (which meet every
+compact circuit of it: pieces without a critical point).
 
 What this proves: the critical values and the starts are exact (msolve); the fibre
 circuits and the paths that join them are traced, so the count is numerical. A path
@@ -30,18 +24,19 @@ jumps sheets could undercount; neither is seen on the loops checked.
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
-from loopmodes.algebra.evaluate import joint_equations
-from loopmodes.algebra.joint_limits import limit_equations
-from loopmodes.algebra.meetings import meeting
-from loopmodes.algebra.realpoints import circle_point
 from loopmodes.analysis.assembly import fibre_equations, polyline_distance
-from loopmodes.analysis.result import ModeCircuit
-from loopmodes.kinematics.forward import loop_residual
+from loopmodes.analysis.local import local_mobility
+from loopmodes.analysis.surface_fibres import (
+    SAME_LEVEL,
+    critical_levels,
+    fibre_points,
+    held_at,
+    middle_levels,
+)
 from loopmodes.kinematics.joint_space import wrap_configuration
 from loopmodes.kinematics.tracing import trace_branch
 from loopmodes.limits import Deadline
@@ -49,17 +44,11 @@ from loopmodes.model.mechanism import Mechanism
 
 ROUND = 0.05
 """Distance (rad) from a critical point of the points round it that start paths."""
-DIRECTIONS = 24
-"""Directions round a critical point (in its tangent space) that start paths."""
+DIRECTIONS = 12
+"""Directions round a critical point (in its tangent plane; four times as many at a
+singular point) that start paths, besides the four principal ones."""
 ON_CIRCUIT = 5e-3
 """A path's end this close (rad) to a traced circuit's polyline lies on that circuit."""
-SAME_LEVEL = 1e-7
-"""Critical values closer than this (rad) are one level."""
-MODE_SECONDS = 10.0
-"""Wall-clock seconds for the circuits of one 2-DOF mode at most (within the command's
-budget); a mode not done by then says its circuits were not counted in time."""
-JOINTS_TRIED = 3
-"""Joints tried in turn until one has finitely many critical points on the mode."""
 SAMPLE_STARTS = 8
 """Real points of the mode that start circuits too when one fibre's points were not all
 found exactly."""
@@ -76,9 +65,12 @@ class SurfaceCircuits:
     Attributes
     ----------
     count : int
-        Connected pieces of the mode's real points found.
+        Connected pieces of the mode's real points found that move (circuits).
     configurations : tuple of tuple of float
-        One configuration on each piece (radians).
+        One configuration on each piece (radians), isolated real points included.
+    isolated : tuple of bool
+        For each configuration: an isolated real point of the mode (a critical point
+        that the local test finds rigid and no path reached).
     joint : int
         0-based joint whose fibres were traced.
     critical : int
@@ -92,6 +84,7 @@ class SurfaceCircuits:
 
     count: int
     configurations: tuple[tuple[float, ...], ...]
+    isolated: tuple[bool, ...]
     joint: int
     critical: int
     reached: bool
@@ -99,9 +92,18 @@ class SurfaceCircuits:
 
 
 def surface_circuits(
-    mechanism: Mechanism, values, component, samples, deadline: Deadline
+    mechanism: Mechanism,
+    values,
+    component,
+    equations,
+    k: int,
+    j: int,
+    critical: np.ndarray,
+    samples,
+    deadline: Deadline,
 ) -> SurfaceCircuits | None:
-    """The real circuits of an exact 2-DOF component with real points.
+    """The real circuits of an exact 2-DOF component with real points, from the fibres of
+    joint k (module docstring).
 
     Parameters
     ----------
@@ -111,6 +113,13 @@ def surface_circuits(
         The exact values of the component (``LoopIdeal.values``).
     component : Component
         Exact, of dimension 2.
+    equations : JointEquations
+        Its equations.
+    k, j : int
+        0-based: the joint whose fibres are traced, and a joint that moves along them
+        (`loopmodes.analysis.surface_fibres.moving_joints`).
+    critical : numpy.ndarray, shape (N, n)
+        The real critical points of joint k on the component (exact).
     samples : numpy.ndarray, shape (S, n)
         Real points of the mode (radians), starts for pieces the exact starts miss.
     deadline : Deadline
@@ -118,124 +127,40 @@ def surface_circuits(
     Returns
     -------
     SurfaceCircuits or None
-        None when it cannot be counted (time, a prismatic joint, a critical set of
-        positive dimension).
+        None when the time ran out, or a critical point that moves (local test) was
+        joined to no fibre circuit (the paths from it failed: a singular point).
     """
-    if not bool(np.all(mechanism.dh.revolute)) or component.dimension != 2 or not len(samples):
-        return None
-    equations = joint_equations(component.generators, component.ring, mechanism.kinds)
-    critical, k, j = None, 0, 1
-    for k, j in _fibre_joints(equations, np.asarray(samples[0], dtype=float))[:JOINTS_TRIED]:  # noqa: B007
-        limits = limit_equations(mechanism, values=values, joints=(k + 1,), dof=2,
-                                 expired=deadline.expired)  # fmt: skip
-        critical = _solved(mechanism, component, limits, k, deadline)
-        if critical is not None or deadline.expired():
-            break
-    if critical is None:
-        return None
-    levels = _middle_levels(critical[:, k])
-    level = levels[int(np.argmax(_arc_widths(critical[:, k], levels)))]
-    fibre_starts, reached = _fibre_points(mechanism, values, component, k, j, level, deadline)
-    graph = _Graph(mechanism, equations, k, levels, deadline)
+    levels = critical_levels(critical[:, k])
+    middles, widths = middle_levels(levels)
+    widest = int(np.argmax(widths))
+    low = levels[widest] if len(levels) else middles[widest] - np.pi
+    held = held_at(k, middles[widest], low, low + widths[widest])
+    fibre_starts, reached = (
+        fibre_points(mechanism, values, component, k, j, held, deadline) if held else ([], False)
+    )
+    graph = _Graph(mechanism, equations, k, middles, deadline)
     graph.add_critical(critical)
     graph.add_start(fibre_starts if reached else [*fibre_starts, *samples[:SAMPLE_STARTS]])
     graph.close()
     if deadline.expired():  # a path or a fibre cut short: pieces may not have been joined
         return None
     pieces = graph.pieces()
+    alone = [p for p, has_circuit in pieces if not has_circuit]
+    if any(local_mobility(mechanism, p).local_dof > 0 for p in alone):
+        return None  # a critical point that moves but joined no fibre circuit: not decided
     configurations = tuple(tuple(float(x) for x in wrap_configuration(mechanism, p))
-                           for p in pieces)  # fmt: skip
+                           for p, _ in pieces)  # fmt: skip
+    isolated = tuple(not has_circuit for _, has_circuit in pieces)
     name = mechanism.variable_names[k]
     how = (
         f"real circuits from the fibres of {name}: {len(critical)} real critical point(s) "
         f"(exact, msolve), {len(graph.circuits)} fibre circuit(s) traced at "
-        f"{len(levels)} level(s) between them and joined by {graph.joins} traced path(s)"
+        f"{len(middles)} level(s) between them and joined by {graph.joins} traced path(s)"
     )
     if not reached:
         how += "; one fibre's points were not found exactly, so a piece may be missed"
-    return SurfaceCircuits(len(pieces), configurations, k, len(critical), reached, how)  # fmt: skip
-
-
-def _fibre_joints(equations, sample: np.ndarray) -> list[tuple[int, int]]:
-    """Joints k whose fibres may be traced, largest rate on the tangent plane at the
-    sample first, each with the joint j that moves most along its fibre there."""
-    _, jac = equations(sample[None])
-    kernel = np.linalg.svd(jac[0])[2][-2:]  # rows span the tangent plane (rank n - 2)
-    rates = np.linalg.norm(kernel, axis=0)
-    out = []
-    for k in np.argsort(-rates):
-        if rates[k] < 1e-6:
-            break
-        along = kernel[0] * kernel[1][k] - kernel[1] * kernel[0][k]  # no rate of joint k
-        along[k] = 0.0
-        out.append((int(k), int(np.argmax(np.abs(along)))))
-    return out
-
-
-def _solved(mechanism, component, equations, k, deadline) -> np.ndarray | None:
-    """The real points of the component where the equations of joint k vanish, or None."""
-    if equations is None or not equations.get(k + 1):
-        return None if equations is None else np.zeros((0, mechanism.n_joints))
-    found = meeting(component.generators, equations[k + 1], component.ring, mechanism,
-                    pair=(component.index, component.index), deadline=deadline)  # fmt: skip
-    if found.dimension is None or found.dimension > 0:
-        return None
-    if found.real is None:
-        return np.zeros((0, mechanism.n_joints))
-    return np.asarray(found.real.points, dtype=float).reshape(-1, mechanism.n_joints)
-
-
-def _middle_levels(values: np.ndarray) -> np.ndarray:
-    """The middle level of each arc between consecutive critical values on the circle
-    (one level, opposite the critical value or at 0, when there are fewer than two)."""
-    c = np.sort(np.mod(values, 2 * np.pi))
-    if len(c):
-        c = c[np.concatenate([[True], np.diff(c) > SAME_LEVEL])]
-    if len(c) == 0:
-        return np.array([0.0])
-    following = np.concatenate([c[1:], [c[0] + 2 * np.pi]])
-    return np.mod(0.5 * (c + following), 2 * np.pi)
-
-
-def _arc_widths(values: np.ndarray, levels: np.ndarray) -> np.ndarray:
-    """Width of each level's arc (the whole circle with fewer than two critical values)."""
-    c = np.unique(np.round(np.mod(values, 2 * np.pi), 9))
-    if len(c) < 2:
-        return np.full(len(levels), 2 * np.pi)
-    return np.mod(np.concatenate([c[1:], [c[0] + 2 * np.pi]]) - c, 2 * np.pi)
-
-
-def _fibre_points(mechanism, values, component, k, j, level, deadline):
-    """Exact points of the fibre of joint k at ``level`` that lie on every compact circuit
-    of that fibre: the limit positions of joint j on it and a slice of j."""
-    fibre = [*component.generators, *_held_at(k, level)]
-    limits = limit_equations(mechanism, values=values, joints=(j + 1,), dof=2, held=(k + 1,),
-                             expired=deadline.expired)  # fmt: skip
-    points = []
-    reached = limits is not None
-    if limits is not None and limits.get(j + 1):
-        found = meeting(fibre, limits[j + 1], component.ring, mechanism,
-                        pair=(component.index, component.index), deadline=deadline)  # fmt: skip
-        reached = found.dimension is not None and found.dimension <= 0
-        if found.real is not None and found.dimension == 0:
-            points += list(found.real.points)
-    found = meeting(fibre, _held_at(j, 0.5), component.ring, mechanism,
-                    pair=(component.index, component.index), deadline=deadline)  # fmt: skip
-    reached = reached and found.dimension is not None and found.dimension <= 0
-    if found.real is not None and found.dimension == 0:
-        points += list(found.real.points)
-    return [np.asarray(p, dtype=float) for p in points], reached
-
-
-def _held_at(joint: int, angle: float) -> list[str]:
-    """Equations holding a revolute joint (0-based) at the rational point of the circle
-    next to the angle (t = tan(angle / 2) to 3 digits; the level of a fibre need only be
-    inside its arc)."""
-    c, s = circle_point(math.tan(angle / 2), 1000)
-    return [
-        f"{c.denominator}*c{joint + 1}-({c.numerator})",
-        f"{s.denominator}*s{joint + 1}-({s.numerator})",
-    ]
+    return SurfaceCircuits(len(pieces) - len(alone), configurations, isolated, k, len(critical),
+                           reached, how)  # fmt: skip
 
 
 class _Graph:
@@ -346,17 +271,24 @@ class _Graph:
                 if end is not None:
                     self._join(node, self._circuit_at(end, level))
 
-    def pieces(self) -> list[np.ndarray]:
-        """One configuration per connected part (a circuit's point where it has one)."""
-        out: dict[int, np.ndarray] = {}
+    def pieces(self) -> list[tuple[np.ndarray, bool]]:
+        """One configuration per connected part (a circuit's point where it has one), and
+        whether the part has a circuit (else it is one critical point alone)."""
+        circuit_nodes = {node for node, _, _ in self.circuits}
+        out: dict[int, tuple[np.ndarray, bool]] = {}
         for node in range(len(self.parent)):
-            out.setdefault(self._root(node), self.where[node])
+            root = self._root(node)
+            if node in circuit_nodes or root not in out:
+                if root not in out or not out[root][1]:
+                    out[root] = (self.where[node], node in circuit_nodes)
         return list(out.values())
 
 
 def _round(equations, p: np.ndarray, k: int) -> list[np.ndarray]:
     """Points of the component at distance about `ROUND` from p in every direction of its
-    tangent space there (wider at a singular point), off the level of p."""
+    tangent space there (wider at a singular point), off the level of p. In a tangent
+    plane, the principal directions of joint k's Hessian are added (fitted to its values
+    at the points): at a saddle they point into the middle of its four sectors."""
     _, jac = equations(p[None])
     _, sigma, vt = np.linalg.svd(jac[0])
     rank = int(np.sum(sigma > 1e-8 * max(float(sigma[0]), 1.0)))
@@ -365,12 +297,18 @@ def _round(equations, p: np.ndarray, k: int) -> list[np.ndarray]:
         return []
     if len(kernel) == 2:
         angles = np.linspace(0, 2 * np.pi, DIRECTIONS, endpoint=False)
-        directions = np.cos(angles)[:, None] * kernel[0] + np.sin(angles)[:, None] * kernel[1]
+        plane = np.stack([np.cos(angles), np.sin(angles)], axis=1)
     else:
-        mix = np.random.default_rng(len(kernel)).standard_normal((4 * DIRECTIONS, len(kernel)))
-        directions = mix @ kernel
-        directions /= np.linalg.norm(directions, axis=1, keepdims=True)
-    q, ok = _newton(equations, p + ROUND * directions)
+        plane = np.random.default_rng(len(kernel)).standard_normal((4 * DIRECTIONS, len(kernel)))
+        plane /= np.linalg.norm(plane, axis=1, keepdims=True)
+    q, ok = _newton(equations, p + ROUND * (plane @ kernel))
+    if len(kernel) == 2 and ok.sum() >= 3:
+        x, y = ((q[ok] - p) @ kernel.T).T
+        fit = np.linalg.lstsq(np.stack([x * x, 2 * x * y, y * y], axis=1), q[ok, k] - p[k],
+                              rcond=None)[0]  # fmt: skip
+        axes = np.linalg.eigh(np.array([[fit[0], fit[1]], [fit[1], fit[2]]]))[1].T
+        extra, good = _newton(equations, p + ROUND * (np.concatenate([axes, -axes]) @ kernel))
+        q, ok = np.concatenate([q, extra]), np.concatenate([ok, good])
     far = np.linalg.norm(q - p, axis=1)
     keep = ok & (far > 0.3 * ROUND) & (far < 3 * ROUND) & (np.abs(q[:, k] - p[k]) > SAME_LEVEL)
     return list(q[keep])
@@ -430,55 +368,3 @@ def _paths(equations, x: np.ndarray, k: int, target: np.ndarray, deadline: Deadl
         h[active[~ok]] *= 0.5
         alive[active[~ok][h[active[~ok]] < _SMALLEST]] = False
     return [x[i].copy() if done[i] else None for i in range(len(x))]
-
-
-def with_surface_circuits(mechanism: Mechanism, values, components, reals, modes,
-                          mode_of: dict[int, int],
-                          deadline: Deadline) -> tuple[tuple, list[str]]:  # fmt: skip
-    """The modes with the real circuits of each exact 2-DOF mode counted (`surface_circuits`).
-
-    Parameters
-    ----------
-    mechanism : Mechanism
-    values : tuple of (str, sympy.Expr) or None
-        The exact values of the components (``LoopIdeal.values``).
-    components : sequence of Component
-    reals : dict of int to RealSampling
-        Real points of each component.
-    modes : tuple of Mode
-    mode_of : dict of int to int
-        Component index -> mode id.
-    deadline : Deadline
-
-    Returns
-    -------
-    modes : tuple of Mode
-    notes : list of str
-    """
-    surfaces = [c for c in components if c.dimension == 2 and c.exact
-                and c.route != "numerical" and c.index in mode_of]  # fmt: skip
-    if not surfaces or not bool(np.all(mechanism.dh.revolute)):
-        return tuple(modes), []
-    by_id = {m.id: m for m in modes}
-    notes: list[str] = []
-    for k, c in enumerate(surfaces):
-        mode = by_id[mode_of[c.index]]
-        samples = np.array([s.theta for s in mode.samples] + list(reals[c.index].points))
-        share = deadline.share(1.0 / (len(surfaces) - k), at_most=MODE_SECONDS)
-        found = surface_circuits(mechanism, values, c, samples, share)
-        if found is None:
-            notes.append(f"mode {mode.id}: real circuits not counted (the critical points of "
-                         f"the joints tried were not found within {MODE_SECONDS:g} s, or are "
-                         "not finitely many)")  # fmt: skip
-            continue
-        theta = np.array(found.configurations)
-        residuals = loop_residual(mechanism, theta)
-        listed = tuple(
-            ModeCircuit(index=i + 1, configuration=tuple(float(x) for x in p),
-                        residual=float(r), isolated=False, ranges={})
-            for i, (p, r) in enumerate(zip(theta, residuals, strict=True))
-        )  # fmt: skip
-        by_id[mode.id] = replace(mode, circuits=found.count, circuits_proof="",
-                                 circuits_reached=found.reached, circuit_list=listed,
-                                 notes=(*mode.notes, found.how))  # fmt: skip
-    return tuple(by_id[m.id] for m in modes), notes

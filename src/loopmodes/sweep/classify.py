@@ -97,7 +97,7 @@ def general_signature(mechanism: Mechanism, deadline: Deadline | None = None) ->
         notes=tuple(notes),
         certified=found.certified,
         route=found.route,
-        circuits=tuple(m.circuits if m.dof == 1 else None for m in modes),
+        circuits=tuple(m.circuits for m in modes),
         singular=len(found.singular) if found.singular_known else None,
     )
 

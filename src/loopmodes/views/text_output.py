@@ -502,12 +502,15 @@ def _circuits_text(mode) -> list[str]:
 
 
 def _turning_text(m: ModeAnalysis, mode_id: int) -> list[str]:
-    """Cranks and rocking joints of one 1-DOF mode, with the limit values."""
+    """Cranks and rocking joints of one 1-DOF mode (of a 2-DOF mode: the joints that take
+    every value and those that stop), with the limit values."""
     limits = [j for j in m.joint_limits if j.mode == mode_id]
     if not limits:
         return []
     cranks = ", ".join(j.joint for j in limits if j.crank) or "none"
-    lines = [f"        turn fully on every circuit (cranks): {cranks}"]
+    surface = any(mode.id == mode_id and mode.dof == 2 for mode in m.modes)
+    where = "take every value on the mode" if surface else "turn fully on every circuit (cranks)"
+    lines = [f"        {where}: {cranks}"]
     for j in limits:
         if not j.crank:
             angle = j.joint.startswith("theta")
