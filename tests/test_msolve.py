@@ -121,3 +121,34 @@ def test_huge_coefficients_modulo_a_prime(msolve):
     names = ["x", "y"]
     line = MsolveSystem(tuple(names), (polynomial_terms(f"{big}*x-{3 * big + 1}*y+5", names),))
     assert dimension_mod_p(line, timeout=30) == 1
+
+
+def _dense_quadrics(n: int, seed: int) -> tuple[tuple[str, ...], Ring]:
+    """n random dense quadrics in n variables (2^n complex solutions: msolve needs
+    seconds for n = 8)."""
+    rng = np.random.default_rng(seed)
+    names = [f"x{i}" for i in range(n)]
+    generators = []
+    for _ in range(n):
+        terms = [f"{rng.integers(1, 10)}*{names[i]}*{names[j]}"
+                 for i in range(n) for j in range(i, n)]  # fmt: skip
+        terms += [f"{rng.integers(1, 10)}*{x}" for x in names] + ["-7"]
+        generators.append("+".join(terms))
+    return tuple(generators), Ring(variables=tuple(names))
+
+
+def test_a_processor_allowance_stops_msolve_and_counts_its_time(msolve):
+    from loopmodes.algebra.msolve import MsolveTimeout
+    from loopmodes.limits import Deadline, ProcessorAllowance
+
+    generators, ring = _dense_quadrics(8, seed=1)
+    allowance = ProcessorAllowance(0.3, Deadline.after(120))
+    with pytest.raises(MsolveTimeout):
+        ring_real_solutions(generators, ring, timeout=120, allowance=allowance)
+    assert allowance.spent() >= 0.3  # msolve's own processor time was counted
+    assert allowance.expired() and allowance.left() == 0.0
+    enough = ProcessorAllowance(60, Deadline.after(120))
+    circle_hyperbola = ring_real_solutions(("x^2+y^2-4", "x*y-1"), Ring(variables=("x", "y")),
+                                           timeout=120, allowance=enough)  # fmt: skip
+    assert len(circle_hyperbola.points) == 4  # x^2 = 2 +- sqrt(3), as in the test above
+    assert 0.0 < enough.spent() < 60

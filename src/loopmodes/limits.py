@@ -169,6 +169,60 @@ class ProcessClock:
         return self._last
 
 
+def processor_seconds() -> float:
+    """Processor time of this process (all threads) and of its ended children, seconds:
+    what a computation has cost, whatever else the machine is doing."""
+    children = os.times()
+    return time.process_time() + children.children_user + children.children_system
+
+
+class ProcessorAllowance:
+    """Processor seconds for one stage, within a wall-clock deadline.
+
+    The stage's own processor time (this process, all threads) and that of the programs
+    it runs, each reported as it ends (`add_child`; a program is also stopped once it
+    alone has used what was left when it started). A busy machine makes the stage take
+    longer, not stop elsewhere. Where a `Deadline` is expected, it stands for one:
+    `expired` and `remaining` (the wall clock's).
+
+    Parameters
+    ----------
+    seconds : float
+        The allowance, processor seconds.
+    deadline : Deadline
+        The wall-clock bound (the command's budget).
+    """
+
+    def __init__(self, seconds: float, deadline: Deadline) -> None:
+        self.seconds = float(seconds)
+        self.deadline = deadline
+        self._start = time.process_time()
+        self._children = 0.0
+        self._lock = threading.Lock()
+
+    def add_child(self, seconds: float) -> None:
+        """Count the processor time of a program this stage ran."""
+        with self._lock:
+            self._children += float(seconds)
+
+    def spent(self) -> float:
+        """Processor seconds used so far."""
+        with self._lock:
+            return time.process_time() - self._start + self._children
+
+    def left(self) -> float:
+        """Processor seconds left (0 when used up)."""
+        return max(self.seconds - self.spent(), 0.0)
+
+    def expired(self) -> bool:
+        """True when the allowance is used up or the wall-clock deadline has passed."""
+        return self.deadline.expired() or self.left() <= 0.0
+
+    def remaining(self) -> float:
+        """Wall-clock seconds left (of the deadline)."""
+        return self.deadline.remaining()
+
+
 def run_limited(
     function: Callable[..., _T],
     *args: Any,

@@ -59,20 +59,25 @@ def meeting(
     *,
     pair: tuple[int, int],
     deadline: Deadline,
+    allowance=None,
 ) -> Meeting:
-    """The intersection of two components given by their generators over ``ring``."""
+    """The intersection of two components given by their generators over ``ring``
+    (``allowance``: a `loopmodes.limits.ProcessorAllowance` for the zero-dimensional
+    solve; a set of positive dimension is then reported as not decided)."""
     generators = tuple(first) + tuple(second)
     seconds = (
         max(deadline.remaining(), SHORTEST_WAIT) if np.isfinite(deadline.remaining()) else 600.0
     )
     try:
-        answer = ring_real_solutions(generators, ring, timeout=seconds)
+        answer = ring_real_solutions(generators, ring, timeout=seconds, allowance=allowance)
     except MsolveTimeout:
         return Meeting(pair, None, None)
     if answer.status == "inconsistent":
         return Meeting(pair, -1, None)
     if answer.status != "positive-dimensional":
         return Meeting(pair, 0, every_real_point(answer, ring, mechanism))
+    if allowance is not None:
+        return Meeting(pair, None, None)
     try:
         independent = independent_set(
             ring_system(generators, ring), timeout=max(deadline.remaining(), SHORTEST_WAIT)

@@ -258,6 +258,7 @@ def run_msolve(
     leading_ideal: bool = False,
     eliminate: int = 0,
     binary=None,
+    allowance=None,
 ) -> tuple[str, float]:
     """Run msolve on a system and return its output text and the wall time.
 
@@ -272,6 +273,9 @@ def run_msolve(
     eliminate : int
         With k > 0, the reduced Gröbner basis of the ideal's intersection with the ring of
         the last variables: the first k are eliminated (``-e k -g 2``).
+    allowance : loopmodes.limits.ProcessorAllowance, optional
+        Stop msolve once it has used the processor time left in it (a timeout), and count
+        what it used there.
 
     Raises
     ------
@@ -283,27 +287,33 @@ def run_msolve(
     with tempfile.TemporaryDirectory(prefix="loopmodes-msolve-") as folder:
         source, target = Path(folder, "in.ms"), Path(folder, "out.ms")
         source.write_text(msolve_input(system))
-        command = [str(path), "-f", str(source), "-o", str(target), "-t", "1"]
-        if parametrize:
-            command += ["-P", "1"]
-        if leading_ideal:
-            command += ["-g", "1"]
-        if eliminate:
-            command += ["-e", str(eliminate), "-g", "2"]
+        command = _command(path, source, target, parametrize, leading_ideal, eliminate)
         environment = dict(os.environ, OMP_WAIT_POLICY="passive", OMP_NUM_THREADS="1")
         start = time.monotonic()
         try:
             process = start_program(command, env=environment)
         except OSError as exc:
             raise MsolveFailed(f"cannot start msolve ({path}): {exc}") from None
+        clock, limit = None, 0.0
+        if allowance is not None:
+            from loopmodes.limits import ProcessClock
+
+            clock, limit = ProcessClock(), allowance.left()
+            clock.start(process.pid)
         try:
-            _, errors = process.communicate(timeout=timeout)
+            _, errors = _communicate(process, timeout, clock, limit)
         except subprocess.TimeoutExpired:
             stop_program(process)
             raise MsolveTimeout("msolve", timeout) from None
+        except _OverAllowance:
+            stop_program(process)
+            raise MsolveTimeout("msolve", limit) from None
         except BaseException:
             stop_program(process)
             raise
+        finally:
+            if clock is not None:
+                allowance.add_child(clock.seconds())
         elapsed = time.monotonic() - start
         if process.returncode != 0:
             detail = errors.strip().splitlines()[-1:] or ["no message"]
@@ -312,6 +322,40 @@ def run_msolve(
             return target.read_text(), elapsed
         except OSError as exc:
             raise MsolveFailed(f"msolve wrote no output: {exc}") from None
+
+
+def _command(path, source, target, parametrize, leading_ideal, eliminate) -> list[str]:
+    """msolve's command line (one thread; see `run_msolve` for the options)."""
+    command = [str(path), "-f", str(source), "-o", str(target), "-t", "1"]
+    if parametrize:
+        command += ["-P", "1"]
+    if leading_ideal:
+        command += ["-g", "1"]
+    if eliminate:
+        command += ["-e", str(eliminate), "-g", "2"]
+    return command
+
+
+class _OverAllowance(Exception):
+    """msolve used the processor time left in its allowance."""
+
+
+def _communicate(process, timeout: float, clock, limit: float):
+    """``process.communicate``, also stopped (`_OverAllowance`) once the process has
+    used ``limit`` processor seconds by ``clock`` (polled every 0.05 s) when one is
+    given."""
+    if clock is None:
+        return process.communicate(timeout=timeout)
+    end = time.monotonic() + timeout
+    while True:
+        left = end - time.monotonic()
+        if left <= 0:
+            raise subprocess.TimeoutExpired(process.args, timeout)
+        try:
+            return process.communicate(timeout=min(0.05, left))
+        except subprocess.TimeoutExpired:
+            if clock.seconds() > limit:
+                raise _OverAllowance() from None
 
 
 # ----- output -------------------------------------------------------------------------
@@ -455,15 +499,22 @@ def _parametrization(block) -> Parametrization:
 
 # ----- what callers use ---------------------------------------------------------------
 def solve_system(
-    system: MsolveSystem, *, timeout: float, parametrize: bool = False, binary=None
+    system: MsolveSystem,
+    *,
+    timeout: float,
+    parametrize: bool = False,
+    binary=None,
+    allowance=None,
 ) -> MsolveAnswer:
-    """msolve's answer for a system over Q (see `MsolveAnswer`).
+    """msolve's answer for a system over Q (see `MsolveAnswer`; ``allowance`` as in
+    `run_msolve`).
 
     Raises
     ------
     MsolveNotFound, MsolveTimeout, MsolveFailed
     """
-    text, elapsed = run_msolve(system, timeout=timeout, parametrize=parametrize, binary=binary)
+    text, elapsed = run_msolve(system, timeout=timeout, parametrize=parametrize, binary=binary,
+                               allowance=allowance)  # fmt: skip
     answer = parse_msolve_output(text, system.variables)
     return MsolveAnswer(answer.status, answer.boxes, answer.parametrization, elapsed)
 
@@ -675,6 +726,7 @@ def ring_real_solutions(
     extra: Sequence[Terms] = (),
     parametrize: bool = False,
     binary=None,
+    allowance=None,
 ) -> RealSolutions:
     """Every real solution of a zero-dimensional system of a ring, certified by msolve.
 
@@ -689,6 +741,8 @@ def ring_real_solutions(
         Seconds.
     parametrize : bool
         Also count the complex solutions (``-P 1``).
+    allowance : loopmodes.limits.ProcessorAllowance, optional
+        As in `run_msolve`.
 
     Returns
     -------
@@ -697,7 +751,8 @@ def ring_real_solutions(
         msolve says so.
     """
     system = ring_system(generators, ring, fixed=fixed, extra=extra)
-    answer = solve_system(system, timeout=timeout, parametrize=parametrize, binary=binary)
+    answer = solve_system(system, timeout=timeout, parametrize=parametrize, binary=binary,
+                          allowance=allowance)  # fmt: skip
     v = len(ring.variables)
     points = answer.midpoints()
     empty = np.zeros((0, v))

@@ -74,10 +74,10 @@ from loopmodes.analysis.race import race_exact
 from loopmodes.analysis.result import ModeAnalysis
 from loopmodes.analysis.rigid_points import rigid_points
 from loopmodes.analysis.singularities import singular_configurations
-from loopmodes.analysis.surfaces import with_surfaces
+from loopmodes.analysis.surfaces import allowance, with_surfaces
 from loopmodes.errors import AnalysisError, InputError, NotAssemblable
 from loopmodes.kinematics.jacobian import first_order_dof
-from loopmodes.limits import DEFAULT_TIMEOUT, Deadline, TimeLimitExceeded
+from loopmodes.limits import DEFAULT_TIMEOUT, Deadline, TimeLimitExceeded, processor_seconds
 from loopmodes.model.coaxial import coaxial_pair, merge_coaxial
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.tolerance import CLOSURE_TOLERANCE, MEMBERSHIP
@@ -167,6 +167,7 @@ def find_modes_general(
     deadline = deadline or Deadline.after(DEFAULT_TIMEOUT)
     registry = engines if engines is not None else default_engines()
     start = time.perf_counter()
+    cpu_start = processor_seconds()
     timings: dict[str, float] = {}
     ideal, notes = exact_loop_ideal(mechanism)
     approximated = bool(notes)  # each note is a value replaced by a nearby exact one
@@ -181,7 +182,7 @@ def find_modes_general(
             return on_approximations(answer) if approximated else answer
         try:
             answer = _assemble(mechanism, ideal, found, list(notes), timings, deadline, say,
-                               seed, start, asked=engine)  # fmt: skip
+                               seed, start, asked=engine, cpu_start=cpu_start)  # fmt: skip
         except NUMERICAL_FAILURES as exc:  # decompose has put the engine in ``failed``
             notes.append(numerical_failure(f"the {route} route", exc))
             failed.add(route)
@@ -236,7 +237,7 @@ def _next_route(mechanism: Mechanism, ideal, engine: str, registry, deadline: De
 
 def _assemble(mechanism: Mechanism, ideal, found: Components, notes: list, timings: dict,
               deadline: Deadline, say, seed: int, start: float,
-              asked: str = "auto") -> ModeAnalysis:  # fmt: skip
+              asked: str = "auto", cpu_start: float = 0.0) -> ModeAnalysis:  # fmt: skip
     """The modes, transitions and isolated configurations of a route's components: real
     points, rigid points of the numerical search, meetings, traced modes."""
     notes += list(found.notes)
@@ -331,8 +332,16 @@ def _assemble(mechanism: Mechanism, ideal, found: Components, notes: list, timin
     timings["singular"] = time.perf_counter() - t
     t = time.perf_counter()
     values = ideal.values if ideal is not None else None
-    modes, surface_limits, more = with_surfaces(mechanism, values, components, reals, modes,
-                                                mode_of, deadline.share(0.5))  # fmt: skip
+    modes, surface_limits, more = with_surfaces(
+        mechanism,
+        values,
+        components,
+        reals,
+        modes,
+        mode_of,
+        deadline.share(0.5),
+        allowance(processor_seconds() - cpu_start),
+    )
     limits = tuple(sorted((*limits, *surface_limits), key=lambda j: j.mode))
     notes += more
     timings["surfaces"] = time.perf_counter() - t

@@ -66,7 +66,7 @@ class Sample:
 
 @dataclass(frozen=True)
 class ModeCircuit:
-    """One real circuit of a 1-DOF mode (a connected piece of its real points).
+    """One real circuit of a 1-DOF or 2-DOF mode (a connected piece of its real points).
 
     Attributes
     ----------
@@ -146,20 +146,24 @@ class Mode:
         Number of real circuits (connected pieces of the real mode) of a 1-DOF mode: its
         traced branches, those that touch counted as one. A mode irreducible over C can
         have two (a Grashof four-bar's two assembly modes). On the RRRRS route: its
-        branches of theta2(theta1), joined where they end on one another or cross. None if
-        not traced (DOF >= 2, an RRRRS mode that is not a curve piece, or branches that do
-        not join up).
+        branches of theta2(theta1), joined where they end on one another or cross. Of a
+        2-DOF mode of the general core: the pieces of its real points, from the fibres of
+        one joint between its exact critical points (`loopmodes.analysis.surface_circuits`,
+        numerical). None if not counted (DOF >= 3, an RRRRS mode that is not a curve piece,
+        branches that do not join up, a 2-DOF mode not decided in its allowance).
     certificate : str
         How the component was proved (route and check), or what is not proved.
     circuits_proof : str
         How ``circuits`` was counted exactly (empty: by tracing, not proved).
     circuits_reached : bool
         True when tracing started from a point on every compact real circuit (exact limit
-        positions of the slice joint), so that no circuit is missed; the joins of the
-        traced pieces into circuits are still numerical.
+        positions of the slice joint; of a 2-DOF mode, its critical points and one exact
+        fibre), so that no circuit is missed; the joins of the traced pieces into circuits
+        are still numerical.
     circuit_list : tuple of ModeCircuit
         Each real circuit (and isolated real point) with a configuration on it and its
-        joint ranges, where the circuits are counted exactly.
+        joint ranges, where the circuits are counted exactly, and of a 2-DOF mode whose
+        circuits are counted (from the fibres of one joint: numerical; no ranges).
     """
 
     id: int
@@ -365,7 +369,8 @@ class SingularConfiguration:
 
 @dataclass(frozen=True)
 class JointLimits:
-    """How one joint moves along a 1-DOF mode: fully round, or between limit positions.
+    """How one joint moves along a 1-DOF mode: fully round, or between limit positions
+    (on a 2-DOF mode: whether it takes every value, else where its range ends).
 
     Attributes
     ----------
@@ -373,10 +378,12 @@ class JointLimits:
     joint : str
         Its variable (``"theta3"``).
     crank : bool
-        True when it turns fully on every real circuit of the mode (no limit position).
+        True when it turns fully on every real circuit of the mode (no limit position);
+        on a 2-DOF mode, when it takes every value on the mode.
     positions : tuple of tuple of float
         The limit configurations (dead-centre positions of this joint: it stops and turns
-        back, or pauses at an inflection), radians.
+        back, or pauses at an inflection; on a 2-DOF mode, the critical points at the
+        ends of its range), radians.
     values : tuple of float
         The joint's value at each, radians (length units for a prismatic joint).
     certified : bool

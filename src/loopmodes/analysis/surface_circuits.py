@@ -39,7 +39,7 @@ from loopmodes.analysis.surface_fibres import (
 )
 from loopmodes.kinematics.joint_space import wrap_configuration
 from loopmodes.kinematics.tracing import trace_branch
-from loopmodes.limits import Deadline
+from loopmodes.limits import ProcessorAllowance
 from loopmodes.model.mechanism import Mechanism
 
 ROUND = 0.05
@@ -100,7 +100,7 @@ def surface_circuits(
     j: int,
     critical: np.ndarray,
     samples,
-    deadline: Deadline,
+    budget: ProcessorAllowance,
 ) -> SurfaceCircuits | None:
     """The real circuits of an exact 2-DOF component with real points, from the fibres of
     joint k (module docstring).
@@ -122,7 +122,8 @@ def surface_circuits(
         The real critical points of joint k on the component (exact).
     samples : numpy.ndarray, shape (S, n)
         Real points of the mode (radians), starts for pieces the exact starts miss.
-    deadline : Deadline
+    budget : ProcessorAllowance
+        The stage's processor time (and wall-clock deadline).
 
     Returns
     -------
@@ -136,13 +137,13 @@ def surface_circuits(
     low = levels[widest] if len(levels) else middles[widest] - np.pi
     held = held_at(k, middles[widest], low, low + widths[widest])
     fibre_starts, reached = (
-        fibre_points(mechanism, values, component, k, j, held, deadline) if held else ([], False)
+        fibre_points(mechanism, values, component, k, j, held, budget) if held else ([], False)
     )
-    graph = _Graph(mechanism, equations, k, middles, deadline)
+    graph = _Graph(mechanism, equations, k, middles, budget)
     graph.add_critical(critical)
     graph.add_start(fibre_starts if reached else [*fibre_starts, *samples[:SAMPLE_STARTS]])
     graph.close()
-    if deadline.expired():  # a path or a fibre cut short: pieces may not have been joined
+    if budget.expired():  # a path or a fibre cut short: pieces may not have been joined
         return None
     pieces = graph.pieces()
     alone = [p for p, has_circuit in pieces if not has_circuit]
@@ -166,12 +167,12 @@ def surface_circuits(
 class _Graph:
     """Critical points and fibre circuits, joined by traced paths (union-find)."""
 
-    def __init__(self, mechanism, equations, k, levels, deadline):
+    def __init__(self, mechanism, equations, k, levels, budget):
         self.mechanism = mechanism
         self.equations = equations
         self.k = k
         self.levels = levels
-        self.deadline = deadline
+        self.budget = budget
         self.revolute = mechanism.dh.revolute
         self.parent: list[int] = []
         self.where: list[np.ndarray] = []  # a configuration of each node
@@ -206,7 +207,7 @@ class _Graph:
             if at == level and polyline_distance(point[None], line, self.revolute) < ON_CIRCUIT:
                 return node
         fibre = fibre_equations(self.equations, self.k, float(point[self.k]))
-        branch = trace_branch(fibre, point, revolute=self.revolute, deadline=self.deadline,
+        branch = trace_branch(fibre, point, revolute=self.revolute, deadline=self.budget,
                               input_joint=self.k, step=0.08, max_points=3000)  # fmt: skip
         node = self._node(point)
         self.circuits.append((node, level, branch.points))
@@ -225,7 +226,7 @@ class _Graph:
         gap = np.where(ways == 0, np.angle(np.exp(1j * gap)), gap)
         gap = np.where((ways > 0) & (gap < SAME_LEVEL), gap + 2 * np.pi, gap)
         gap = np.where(ways < 0, gap - 2 * np.pi, gap)
-        return _paths(self.equations, np.array(points), self.k, now + gap, self.deadline)
+        return _paths(self.equations, np.array(points), self.k, now + gap, self.budget)
 
     def add_critical(self, points: np.ndarray) -> None:
         """The critical points: nodes, each joined to the circuits that paths from round it
@@ -256,7 +257,7 @@ class _Graph:
 
     def close(self) -> None:
         """Paths from each circuit to the next level both ways, until none is new."""
-        while self.waiting and not self.deadline.expired():
+        while self.waiting and not self.budget.expired():
             due = [self.circuits[w] for w in self.waiting]
             self.waiting = []
             starts, levels, ways, owners = [], [], [], []
@@ -336,7 +337,9 @@ def _newton(equations, x: np.ndarray, held: int | None = None) -> tuple[np.ndarr
     return x, done
 
 
-def _paths(equations, x: np.ndarray, k: int, target: np.ndarray, deadline: Deadline) -> list:
+def _paths(
+    equations, x: np.ndarray, k: int, target: np.ndarray, budget: ProcessorAllowance
+) -> list:
     """Continuation along the component from each row of x (shape (B, n)) with joint k
     moving monotonically to its target: tangent predictor (the component's tangent with
     unit rate of joint k, least norm), corrector with joint k held. The ends, None where
@@ -352,7 +355,7 @@ def _paths(equations, x: np.ndarray, k: int, target: np.ndarray, deadline: Deadl
         left = (target - x[:, k]) * sign
         done |= alive & (left <= 1e-12)
         active = np.flatnonzero(alive & ~done)
-        if not len(active) or deadline.expired():
+        if not len(active) or budget.expired():
             break
         _, jac = equations(x[active])
         rate = np.zeros((len(active), n))

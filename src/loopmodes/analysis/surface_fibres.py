@@ -24,7 +24,7 @@ import numpy as np
 from loopmodes.algebra.joint_limits import limit_equations
 from loopmodes.algebra.meetings import meeting
 from loopmodes.algebra.realpoints import circle_point
-from loopmodes.limits import Deadline
+from loopmodes.limits import ProcessorAllowance
 from loopmodes.model.mechanism import Mechanism
 
 SAME_LEVEL = 1e-7
@@ -59,7 +59,7 @@ def moving_joints(equations, sample: np.ndarray) -> list[tuple[int, int]]:
 
 
 def critical_points(mechanism: Mechanism, values, component, joint: int,
-                    deadline: Deadline) -> np.ndarray | None:  # fmt: skip
+                    budget: ProcessorAllowance) -> np.ndarray | None:  # fmt: skip
     """The real critical points of a joint on a 2-DOF component (module docstring).
 
     Parameters
@@ -71,7 +71,8 @@ def critical_points(mechanism: Mechanism, values, component, joint: int,
         Exact, of dimension 2.
     joint : int
         0-based.
-    deadline : Deadline
+    budget : ProcessorAllowance
+        The stage's processor time (and wall-clock deadline).
 
     Returns
     -------
@@ -79,13 +80,14 @@ def critical_points(mechanism: Mechanism, values, component, joint: int,
         The points (radians); None when they are not finitely many or the time ran out.
     """
     equations = limit_equations(mechanism, values=values, joints=(joint + 1,), dof=2,
-                                expired=deadline.expired)  # fmt: skip
+                                expired=budget.expired)  # fmt: skip
     if equations is None:
         return None
     if not equations.get(joint + 1):  # no minor is nonzero: the joint is critical everywhere
         return None
     found = meeting(component.generators, equations[joint + 1], component.ring, mechanism,
-                    pair=(component.index, component.index), deadline=deadline)  # fmt: skip
+                    pair=(component.index, component.index), deadline=budget.deadline,
+                    allowance=budget)  # fmt: skip
     if found.dimension is None or found.dimension > 0:
         return None
     if found.real is None:
@@ -133,7 +135,7 @@ def fibre_points(
     k: int,
     j: int,
     held: list[str],
-    deadline: Deadline,
+    budget: ProcessorAllowance,
     *,
     any_point: bool = False,
 ) -> tuple[list[np.ndarray], bool]:
@@ -143,6 +145,7 @@ def fibre_points(
 
     Parameters
     ----------
+    budget : ProcessorAllowance
     any_point : bool
         Stop after the slice when it has a point (enough to show the fibre is not empty).
 
@@ -158,18 +161,19 @@ def fibre_points(
     points: list[np.ndarray] = []
     c, s = circle_point(math.tan(0.25), 1000)
     sliced = [_linear(f"c{j + 1}", c), _linear(f"s{j + 1}", s)]
-    found = meeting(fibre, sliced, component.ring, mechanism, pair=pair, deadline=deadline)
+    found = meeting(fibre, sliced, component.ring, mechanism, pair=pair,
+                    deadline=budget.deadline, allowance=budget)  # fmt: skip
     complete = found.dimension is not None and found.dimension <= 0
     if found.real is not None and found.dimension == 0:
         points += list(found.real.points)
     if any_point and points:
         return [np.asarray(p, dtype=float) for p in points], False
     limits = limit_equations(mechanism, values=values, joints=(j + 1,), dof=2, held=(k + 1,),
-                             expired=deadline.expired)  # fmt: skip
+                             expired=budget.expired)  # fmt: skip
     complete = complete and limits is not None and bool(limits.get(j + 1))
     if complete:
         found = meeting(fibre, limits[j + 1], component.ring, mechanism, pair=pair,
-                        deadline=deadline)  # fmt: skip
+                        deadline=budget.deadline, allowance=budget)  # fmt: skip
         complete = found.dimension is not None and found.dimension <= 0
         if found.real is not None and found.dimension == 0:
             points += list(found.real.points)

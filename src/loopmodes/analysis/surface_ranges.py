@@ -28,7 +28,7 @@ from loopmodes.analysis.surface_fibres import (
     middle_levels,
 )
 from loopmodes.kinematics.joint_space import wrap_configuration
-from loopmodes.limits import Deadline
+from loopmodes.limits import ProcessorAllowance
 from loopmodes.model.mechanism import Mechanism
 
 
@@ -58,8 +58,15 @@ class SurfaceRange:
     how: str
 
 
-def surface_range(mechanism: Mechanism, values, component, k: int, j: int,
-                  critical: np.ndarray, deadline: Deadline) -> SurfaceRange | None:  # fmt: skip
+def surface_range(
+    mechanism: Mechanism,
+    values,
+    component,
+    k: int,
+    j: int,
+    critical: np.ndarray,
+    budget: ProcessorAllowance,
+) -> SurfaceRange | None:
     """The range of joint k on an exact 2-DOF component (module docstring).
 
     Parameters
@@ -74,7 +81,8 @@ def surface_range(mechanism: Mechanism, values, component, k: int, j: int,
         0-based: the joint, and a joint that moves along its fibres.
     critical : numpy.ndarray, shape (N, n)
         The real critical points of joint k on the component (exact).
-    deadline : Deadline
+    budget : ProcessorAllowance
+        The stage's processor time (and wall-clock deadline).
 
     Returns
     -------
@@ -94,13 +102,13 @@ def surface_range(mechanism: Mechanism, values, component, k: int, j: int,
 
     def decide(equations):
         points, complete = fibre_points(
-            mechanism, values, component, k, j, equations, deadline, any_point=True
+            mechanism, values, component, k, j, equations, budget, any_point=True
         )
         return True if points else (False if complete else None)
 
     with ThreadPoolExecutor(max_workers=WORKERS) as pool:  # msolve runs: one per core
         occupied = list(pool.map(decide, held))
-    if any(o is None for o in occupied) or deadline.expired():
+    if any(o is None for o in occupied):
         return None
     arcs = [(lo, w) for lo, w, o in zip(levels, widths, occupied, strict=True) if o]
     arcs += [(v, 0.0) for v in levels]  # every critical value is taken

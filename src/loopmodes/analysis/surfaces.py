@@ -4,7 +4,8 @@ For each moving joint the critical points on the mode are solved first
 (`loopmodes.analysis.surface_fibres`, msolve, two at a time); the first joint with
 finitely many gives the circuits (`loopmodes.analysis.surface_circuits`, traced), every
 such joint its exact range (`loopmodes.analysis.surface_ranges`). All within the
-command's budget and at most `MODE_SECONDS` per mode; what is not done says so.
+command's budget and a processor-time allowance (`allowance`: processor time, so that
+a busy machine does not change what is done); what is not done says so.
 """
 
 from __future__ import annotations
@@ -21,12 +22,11 @@ from loopmodes.analysis.surface_circuits import surface_circuits
 from loopmodes.analysis.surface_fibres import critical_points, moving_joints
 from loopmodes.analysis.surface_ranges import surface_range
 from loopmodes.kinematics.forward import loop_residual
-from loopmodes.limits import Deadline
+from loopmodes.limits import Deadline, ProcessorAllowance
 from loopmodes.model.mechanism import Mechanism
 
-MODE_SECONDS = 15.0
-"""Wall-clock seconds for one 2-DOF mode at most (within the command's budget); what is
-not done by then is said to be not computed in time."""
+LEAST_SECONDS = 6.0
+"""Processor seconds the 2-DOF modes of an analysis get at least (`allowance`)."""
 
 
 def with_surfaces(
@@ -37,6 +37,7 @@ def with_surfaces(
     modes,
     mode_of: dict[int, int],
     deadline: Deadline,
+    seconds: float,
 ) -> tuple[tuple, tuple, list[str]]:
     """The modes with the circuits and joint ranges of each exact 2-DOF mode.
 
@@ -52,6 +53,9 @@ def with_surfaces(
     mode_of : dict of int to int
         Component index -> mode id.
     deadline : Deadline
+        The wall-clock bound (the command's budget).
+    seconds : float
+        Processor seconds for all 2-DOF modes together (`allowance`).
 
     Returns
     -------
@@ -67,46 +71,58 @@ def with_surfaces(
     by_id = {m.id: m for m in modes}
     limits: list[JointLimits] = []
     notes: list[str] = []
-    for position, c in enumerate(surfaces):
+    for c in surfaces:
         mode = by_id[mode_of[c.index]]
-        share = deadline.share(1.0 / (len(surfaces) - position), at_most=MODE_SECONDS)
-        updated, found, said = _one_mode(mechanism, values, c, mode, reals[c.index], share)
+        budget = ProcessorAllowance(seconds / len(surfaces), deadline)
+        updated, found, said = _one_mode(mechanism, values, c, mode, reals[c.index], budget)
         by_id[mode.id] = updated
         limits += found
         notes += said
     return tuple(by_id[m.id] for m in modes), tuple(limits), notes
 
 
-def _one_mode(mechanism: Mechanism, values, component, mode, real, deadline: Deadline):
-    """The mode with its circuits and exact ranges, its JointLimits, and notes."""
+def allowance(spent: float) -> float:
+    """Processor seconds for the 2-DOF modes of an analysis that has used ``spent``
+    processor seconds so far: as much again (the extra analysis at most doubles its
+    cost), at least `LEAST_SECONDS`."""
+    return max(LEAST_SECONDS, spent)
+
+
+def _one_mode(mechanism: Mechanism, values, component, mode, real, budget: ProcessorAllowance):
+    """The mode with its circuits and exact ranges, its JointLimits, and notes: the
+    critical points of one joint after another until its fibres give the circuits, then
+    those of the other joints (two at a time) for their ranges."""
     names = mechanism.variable_names
     samples = np.array([s.theta for s in mode.samples] + list(real.points))
     equations = joint_equations(component.generators, component.ring, mechanism.kinds)
     pairs = [(k, j) for k, j in moving_joints(equations, samples[0])
              if names[k] not in mode.locked]  # fmt: skip
-
-    def solve(pair):
-        return critical_points(mechanism, values, component, pair[0], deadline)
-
-    with ThreadPoolExecutor(max_workers=WORKERS) as pool:  # msolve runs: one per core
-        critical = list(pool.map(solve, pairs))
-    notes: list[str] = []
+    critical: dict[int, np.ndarray | None] = {}
     found_circuits = None
-    for (k, j), points in zip(pairs, critical, strict=True):
-        if points is not None and not deadline.expired():
+    for k, j in pairs:
+        if budget.expired():
+            break
+        critical[k] = critical_points(mechanism, values, component, k, budget)
+        if critical[k] is not None:
             found_circuits = surface_circuits(mechanism, values, component, equations, k, j,
-                                              points, samples, deadline)  # fmt: skip
+                                              critical[k], samples, budget)  # fmt: skip
         if found_circuits is not None:
             break
+    rest = [k for k, _ in pairs if k not in critical]
+    with ThreadPoolExecutor(max_workers=WORKERS) as pool:  # msolve runs: one per core
+        solved = list(pool.map(
+            lambda k: None if budget.expired()
+            else critical_points(mechanism, values, component, k, budget), rest))  # fmt: skip
+    critical.update(zip(rest, solved, strict=True))
     ranges = dict(mode.ranges)
-    limits = []
-    for (k, j), points in zip(pairs, critical, strict=True):
-        found = None if points is None else surface_range(mechanism, values, component, k, j,
-                                                          points, deadline)  # fmt: skip
+    limits, notes, traced = [], [], []
+    for k, j in pairs:
+        points = critical[k]
+        found = None
+        if points is not None and not budget.expired():
+            found = surface_range(mechanism, values, component, k, j, points, budget)
         if found is None:
-            notes.append(f"mode {mode.id}: the range of {names[k]} is traced (its critical "
-                         "points or fibres were not decided exactly in time, or not finitely "
-                         "many)")  # fmt: skip
+            traced.append(names[k])
             continue
         ranges[names[k]] = found.arcs
         limits.append(JointLimits(
@@ -115,10 +131,14 @@ def _one_mode(mechanism: Mechanism, values, component, mode, real, deadline: Dea
             certificate=found.how if component.certified else "not certified: " + found.how,
         ))  # fmt: skip
     limits.sort(key=lambda lim: names.index(lim.joint))
+    if traced:
+        notes.append(f"mode {mode.id}: the range of {', '.join(traced)} is traced (critical "
+                     "points or fibres not decided exactly within the processor time of "
+                     f"{budget.seconds:.1f} s, or not finitely many)")  # fmt: skip
     if found_circuits is None:
         notes.append(f"mode {mode.id}: real circuits not counted (no joint has finitely many "
-                     "critical points found in time whose fibres were joined through every "
-                     "critical point)")  # fmt: skip
+                     "critical points, found within the processor time, whose fibres were "
+                     "joined through every critical point)")  # fmt: skip
         return replace(mode, ranges=ranges), limits, notes
     theta = np.array(found_circuits.configurations)
     residuals = loop_residual(mechanism, theta)
