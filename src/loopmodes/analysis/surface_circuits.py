@@ -45,8 +45,8 @@ from loopmodes.model.mechanism import Mechanism
 ROUND = 0.05
 """Distance (rad) from a critical point of the points round it that start paths."""
 DIRECTIONS = 12
-"""Directions round a critical point (in its tangent plane; four times as many at a
-singular point) that start paths, besides the four principal ones."""
+"""Directions round a critical point (in its tangent plane; twice as many, at random, in
+the wider kernel at a singular point) that start paths, besides the four principal ones."""
 ON_CIRCUIT = 5e-3
 """A path's end this close (rad) to a traced circuit's polyline lies on that circuit."""
 SAMPLE_STARTS = 8
@@ -55,7 +55,7 @@ found exactly."""
 _STEP = 0.1  # largest step of a path, joint units
 _SMALLEST = 1e-5  # smallest step before a path is given up
 _SOLVED = 1e-11  # relative residual of the component's equations on a path
-_PATH_POINTS = 4000  # steps of one path at most
+_PATH_POINTS = 800  # steps of one path at most
 
 
 @dataclass(frozen=True)
@@ -300,7 +300,7 @@ def _round(equations, p: np.ndarray, k: int) -> list[np.ndarray]:
         angles = np.linspace(0, 2 * np.pi, DIRECTIONS, endpoint=False)
         plane = np.stack([np.cos(angles), np.sin(angles)], axis=1)
     else:
-        plane = np.random.default_rng(len(kernel)).standard_normal((4 * DIRECTIONS, len(kernel)))
+        plane = np.random.default_rng(len(kernel)).standard_normal((2 * DIRECTIONS, len(kernel)))
         plane /= np.linalg.norm(plane, axis=1, keepdims=True)
     q, ok = _newton(equations, p + ROUND * (plane @ kernel))
     if len(kernel) == 2 and ok.sum() >= 3:
