@@ -117,3 +117,16 @@ def test_planar_pentagon_joint_ranges_are_exact():
     rows = [(0.0, float(a), 0.0) for a in (2, 3, 5, 7, 8)]
     for theta in limits["theta4"].positions + limits["theta5"].positions:
         assert np.allclose(chain_frames(rows, theta)[-1], np.eye(4), atol=1e-8)
+
+
+@pytest.mark.parametrize("middle", [2, 5, 8])
+def test_five_bar_sweep_members_see_the_long_triangle(middle):
+    # links 5, 5, m, 1, 2: the three long sides are 5, 5, m when 3 < m < 7 (each pair
+    # longer than half the perimeter (13 + m) / 2), so two circuits there and one outside
+    from loopmodes.sweep.classify import classify
+
+    lengths = (5, 5, middle, 1, 2)
+    result = classify(parse_mechanism(planar_5r(lengths), source="test"), timeout=120)
+    assert result.status == "ok" and result.dofs == (2,)
+    assert result.circuits == ((2,) if long_sides(lengths) else (1,))
+    assert ("circuits 2" in result.signature) == (3 < middle < 7)
