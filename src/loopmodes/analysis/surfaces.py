@@ -66,8 +66,19 @@ def with_surfaces(
     """
     surfaces = [c for c in components if c.dimension == 2 and c.exact
                 and c.route != "numerical" and c.index in mode_of]  # fmt: skip
-    if not surfaces or not bool(np.all(mechanism.dh.revolute)):
+    if not surfaces:
         return tuple(modes), (), []
+    if not bool(np.all(mechanism.dh.revolute)):  # its real points need not be compact
+        ids = ", ".join(str(mode_of[c.index]) for c in surfaces)
+        return (
+            tuple(modes),
+            (),
+            [
+                f"mode(s) {ids}: real circuits and exact joint ranges not "
+                "computed (for all-revolute loops only: with a prismatic "
+                "joint the real points need not be compact)"
+            ],
+        )
     by_id = {m.id: m for m in modes}
     limits: list[JointLimits] = []
     notes: list[str] = []
