@@ -130,3 +130,42 @@ def test_five_bar_sweep_members_see_the_long_triangle(middle):
     assert result.status == "ok" and result.dofs == (2,)
     assert result.circuits == ((2,) if long_sides(lengths) else (1,))
     assert ("circuits 2" in result.signature) == (3 < middle < 7)
+
+
+def planar_stops(lengths) -> dict[str, tuple[float, float] | None]:
+    """By hand, for a planar polygon linkage: joint i lies between links i - 1 and i
+    (lengths a, b); the distance between their far ends is d, d^2 = a^2 + b^2 +
+    2 a b cos(theta_i), and the other links span every distance from max(0, longest -
+    the others) to their sum. The joint stops (returns the interval of cos(theta_i))
+    where d would leave that span, None where it takes every value."""
+    out = {}
+    n = len(lengths)
+    for i in range(n):
+        a, b = lengths[i - 1], lengths[i]
+        rest = [lengths[k] for k in range(n) if k not in (i, (i - 1) % n)]
+        low, high = max(0, 2 * max(rest) - sum(rest)), sum(rest)
+        cos_low = max(-1.0, (low**2 - a * a - b * b) / (2 * a * b))
+        cos_high = min(1.0, (high**2 - a * a - b * b) / (2 * a * b))
+        full = cos_low <= -1.0 and cos_high >= 1.0
+        out[f"theta{i + 1}"] = None if full else (cos_low, cos_high)
+    return out
+
+
+def test_planar_six_bar_joint_ranges_are_exact():
+    # a 3-DOF mode: links 1, 2, 3, 4, 5, 12 (the long link makes four joints rock)
+    lengths = (1, 2, 3, 4, 5, 12)
+    rows = "".join(f"[[joints]]\nalpha = 0\na = {a}\nd = 0\n" for a in lengths)
+    text = f'name = "p6"\nangle_unit = "rad"\n{rows}[closure]\ntype = "rigid"\n'
+    found = find_modes(parse_mechanism(text, source="test"))
+    (mode,) = found.modes
+    assert mode.dof == 3
+    limits = {j.joint: j for j in found.joint_limits if j.mode == mode.id}
+    expected = planar_stops(lengths)
+    assert set(limits) == set(expected)
+    for name, cosines in expected.items():
+        assert limits[name].crank == (cosines is None)
+        if cosines is not None:
+            stops = sorted({round(float(np.cos(v)), 9) for v in limits[name].values})
+            bound = [c for c in cosines if -1.0 < c < 1.0]
+            assert np.allclose(stops, sorted(bound), atol=1e-9)
+            assert limits[name].certified

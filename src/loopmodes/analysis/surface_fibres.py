@@ -1,17 +1,19 @@
-"""A joint on a 2-DOF mode: its critical points and its fibres, exactly.
+"""A joint on a mode of 2 or more DOF: its critical points and its fibres, exactly.
 
-For a revolute joint k on an exact 2-DOF component M (every joint revolute, so its real
-points M_R are compact), the critical points of k on M are where the twist Jacobian J
-without column k has rank below n - 2 (every (n - 2)-minor vanishes:
-`loopmodes.algebra.joint_limits.limit_equations` with ``dof=2``). They include the
+For a revolute joint k on an exact component M of dimension d >= 2 (every joint
+revolute, so its real points M_R are compact), the critical points of k on M are where
+the twist Jacobian J without column k has rank below n - d (every (n - d)-minor vanishes:
+`loopmodes.algebra.joint_limits.limit_equations` with ``dof=d``). They include the
 singular points of M and where other modes cross it; msolve lists the real ones exactly.
 Between two consecutive critical values joint k is a proper submersion of M_R onto the
 open arc, hence a locally trivial fibration (Ehresmann): every fibre over the arc looks
 the same, empty or not.
 
-The fibre at a level is a curve; a point on each of its compact circuits is found
-exactly as for a 1-DOF mode: the limit positions of a second joint j on the fibre
-(`limit_equations` with joint k held) and the slice where j takes one value.
+On a 2-DOF mode the fibre at a level is a curve; a point on each of its compact circuits
+is found exactly as for a 1-DOF mode: the limit positions of a second joint j on the
+fibre (`limit_equations` with joint k held) and the slice where j takes one value. Whether
+a fibre of any dimension has a real point at all is decided the same way, recursively
+(`has_real_point`).
 """
 
 from __future__ import annotations
@@ -58,9 +60,69 @@ def moving_joints(equations, sample: np.ndarray) -> list[tuple[int, int]]:
     return out
 
 
+def joint_order(equations, sample: np.ndarray, dof: int) -> list[int]:
+    """Joints that move on a mode of ``dof`` dimensions at the sample (0-based), largest
+    rate on its tangent space first."""
+    _, jac = equations(sample[None])
+    kernel = np.linalg.svd(jac[0])[2][-dof:]  # rows span the tangent space (rank n - dof)
+    rates = np.linalg.norm(kernel, axis=0)
+    return [int(k) for k in np.argsort(-rates) if rates[k] >= 1e-6]
+
+
+def has_real_point(mechanism: Mechanism, values, component, held: dict[int, list[str]],
+                   order: list[int], budget: ProcessorAllowance) -> bool | None:  # fmt: skip
+    """Whether the fibre of a component over held joints has a real point, decided
+    exactly: True, False, or None (not decided in time, or a critical set of positive
+    dimension).
+
+    The fibre X (compact) of dimension m = d - (held joints) is sliced by the first free
+    joint j of ``order`` at one value, recursively down to dimension 0 (msolve); if that
+    slice is empty, X has a real point exactly where j has a real critical point on X
+    (a submersion of a nonempty compact X onto the circle would meet every slice): the
+    (n - d)-minors of the twist Jacobian without the columns of j and the held joints.
+
+    Parameters
+    ----------
+    held : dict of int to list of str
+        Held joint (0-based) -> the equations that hold it (`held_at`).
+    order : list of int
+        The joints (0-based) to slice by, in turn.
+    """
+    fibre = [*component.generators, *(e for equations in held.values() for e in equations)]
+    pair = (component.index, component.index)
+    if len(held) >= component.dimension:
+        found = meeting(fibre, (), component.ring, mechanism, pair=pair,
+                        deadline=budget.deadline, allowance=budget)  # fmt: skip
+        if found.dimension is None or found.dimension > 0:
+            return None
+        return found.real is not None and found.dimension == 0 and bool(found.real.count)
+    free = [j for j in order if j not in held]
+    if not free:
+        return None
+    j = free[0]
+    c, s = circle_point(math.tan(0.25), 1000)
+    sliced = has_real_point(mechanism, values, component,
+                            {**held, j: [_linear(f"c{j + 1}", c), _linear(f"s{j + 1}", s)]},
+                            order, budget)  # fmt: skip
+    if sliced:
+        return True
+    limits = limit_equations(mechanism, values=values, joints=(j + 1,), dof=component.dimension,
+                             held=tuple(h + 1 for h in held), expired=budget.expired)  # fmt: skip
+    if limits is None or not limits.get(j + 1):
+        return None
+    found = meeting(fibre, limits[j + 1], component.ring, mechanism, pair=pair,
+                    deadline=budget.deadline, allowance=budget)  # fmt: skip
+    if found.dimension is None or found.dimension > 0:
+        return None
+    if found.real is not None and found.dimension == 0 and found.real.count:
+        return True
+    return None if sliced is None else False
+
+
 def critical_points(mechanism: Mechanism, values, component, joint: int,
                     budget: ProcessorAllowance) -> np.ndarray | None:  # fmt: skip
-    """The real critical points of a joint on a 2-DOF component (module docstring).
+    """The real critical points of a joint on a component of dimension d >= 2 (module
+    docstring; the (n - d)-minors of the twist Jacobian without the joint's column).
 
     Parameters
     ----------
@@ -68,7 +130,7 @@ def critical_points(mechanism: Mechanism, values, component, joint: int,
     values : tuple of (str, sympy.Expr) or None
         The exact values of the component (``LoopIdeal.values``).
     component : Component
-        Exact, of dimension 2.
+        Exact, of dimension 2 or more.
     joint : int
         0-based.
     budget : ProcessorAllowance
@@ -79,8 +141,8 @@ def critical_points(mechanism: Mechanism, values, component, joint: int,
     numpy.ndarray, shape (N, n), or None
         The points (radians); None when they are not finitely many or the time ran out.
     """
-    equations = limit_equations(mechanism, values=values, joints=(joint + 1,), dof=2,
-                                expired=budget.expired)  # fmt: skip
+    equations = limit_equations(mechanism, values=values, joints=(joint + 1,),
+                                dof=component.dimension, expired=budget.expired)  # fmt: skip
     if equations is None:
         return None
     if not equations.get(joint + 1):  # no minor is nonzero: the joint is critical everywhere
@@ -136,8 +198,6 @@ def fibre_points(
     j: int,
     held: list[str],
     budget: ProcessorAllowance,
-    *,
-    any_point: bool = False,
 ) -> tuple[list[np.ndarray], bool]:
     """Exact real points of the fibre of joint k (held by the equations ``held``) on
     every compact circuit of it: a slice of joint j and the limit positions of j on the
@@ -146,8 +206,6 @@ def fibre_points(
     Parameters
     ----------
     budget : ProcessorAllowance
-    any_point : bool
-        Stop after the slice when it has a point (enough to show the fibre is not empty).
 
     Returns
     -------
@@ -166,8 +224,6 @@ def fibre_points(
     complete = found.dimension is not None and found.dimension <= 0
     if found.real is not None and found.dimension == 0:
         points += list(found.real.points)
-    if any_point and points:
-        return [np.asarray(p, dtype=float) for p in points], False
     limits = limit_equations(mechanism, values=values, joints=(j + 1,), dof=2, held=(k + 1,),
                              expired=budget.expired)  # fmt: skip
     complete = complete and limits is not None and bool(limits.get(j + 1))

@@ -1,14 +1,14 @@
-"""The exact range of a joint on a 2-DOF mode: full turn or limit values.
+"""The exact range of a joint on a mode of 2 or more DOF: full turn or limit values.
 
-The range of a revolute joint on the compact real points M_R of a 2-DOF component is a
+The range of a revolute joint on the compact real points M_R of such a component is a
 union of closed arcs whose ends are critical values of the joint (an extreme value is
 taken at a critical point). Over each open arc between consecutive critical values the
 fibres are all empty or all not (`loopmodes.analysis.surface_fibres`: Ehresmann), so one
-fibre, at an exact level inside the arc, decides the whole arc: msolve finds a point on
-every compact circuit of it or proves there is none. The range is then the closure of
-the arcs with points, with every critical value (a critical point is a real point of
-M_R). The joint turns fully when no arc is empty; where one is, the critical points at
-its ends are the joint's limit configurations on the mode.
+fibre, at an exact level inside the arc, decides the whole arc: whether it has a real
+point is decided exactly (`loopmodes.analysis.surface_fibres.has_real_point`, msolve).
+The range is then the closure of the arcs with points, with every critical value (a
+critical point is a real point of M_R). The joint turns fully when no arc is empty;
+where one is, the critical points at its ends are the joint's limit configurations.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from loopmodes.analysis.ranges import arc_union
 from loopmodes.analysis.surface_fibres import (
     SAME_LEVEL,
     critical_levels,
-    fibre_points,
+    has_real_point,
     held_at,
     middle_levels,
 )
@@ -34,7 +34,7 @@ from loopmodes.model.mechanism import Mechanism
 
 @dataclass(frozen=True)
 class SurfaceRange:
-    """The range of one joint on a 2-DOF mode, exactly.
+    """The range of one joint on a mode of 2 or more DOF, exactly.
 
     Attributes
     ----------
@@ -63,11 +63,12 @@ def surface_range(
     values,
     component,
     k: int,
-    j: int,
+    order: list[int],
     critical: np.ndarray,
     budget: ProcessorAllowance,
 ) -> SurfaceRange | None:
-    """The range of joint k on an exact 2-DOF component (module docstring).
+    """The range of joint k on an exact component of dimension 2 or more (module
+    docstring).
 
     Parameters
     ----------
@@ -76,9 +77,11 @@ def surface_range(
     values : tuple of (str, sympy.Expr) or None
         The exact values of the component (``LoopIdeal.values``).
     component : Component
-        Exact, of dimension 2, with real points.
-    k, j : int
-        0-based: the joint, and a joint that moves along its fibres.
+        Exact, of dimension 2 or more, with real points.
+    k : int
+        0-based: the joint.
+    order : list of int
+        The joints (0-based) that slice its fibres, in turn (`has_real_point`).
     critical : numpy.ndarray, shape (N, n)
         The real critical points of joint k on the component (exact).
     budget : ProcessorAllowance
@@ -100,11 +103,10 @@ def surface_range(
     if any(h is None for h in held):
         return None
 
+    others = [i for i in order if i != k]
+
     def decide(equations):
-        points, complete = fibre_points(
-            mechanism, values, component, k, j, equations, budget, any_point=True
-        )
-        return True if points else (False if complete else None)
+        return has_real_point(mechanism, values, component, {k: equations}, others, budget)
 
     with ThreadPoolExecutor(max_workers=WORKERS) as pool:  # msolve runs: one per core
         occupied = list(pool.map(decide, held))

@@ -508,7 +508,7 @@ def _turning_text(m: ModeAnalysis, mode_id: int) -> list[str]:
     if not limits:
         return []
     cranks = ", ".join(j.joint for j in limits if j.crank) or "none"
-    surface = any(mode.id == mode_id and mode.dof == 2 for mode in m.modes)
+    surface = any(mode.id == mode_id and mode.dof >= 2 for mode in m.modes)
     where = "take every value on the mode" if surface else "turn fully on every circuit (cranks)"
     lines = [f"        {where}: {cranks}"]
     for j in limits:
