@@ -87,6 +87,11 @@ def test_sarrus_folded_mode_is_one_torus():
     assert np.allclose(np.cos(theta[[1, 4]]), -1.0, atol=1e-8)  # both limbs folded
     assert np.allclose(np.sin(theta[0] + theta[2]), 0.0, atol=1e-8)
     assert any("real critical point" in n for n in folded.notes)
+    # theta1, theta4 free on the whole torus, theta3 = -theta1, theta6 = -theta4: every
+    # moving joint takes every value (theta3 follows theta1: sliced by another joint)
+    limits = {j.joint: j for j in found.joint_limits if j.mode == folded.id}
+    assert set(limits) == {"theta1", "theta3", "theta4", "theta6"}
+    assert all(j.crank and j.certified for j in limits.values())
 
 
 def test_a_singular_pentagon_is_counted_right_or_not_at_all():

@@ -75,11 +75,13 @@ def has_real_point(mechanism: Mechanism, values, component, held: dict[int, list
     exactly: True, False, or None (not decided in time, or a critical set of positive
     dimension).
 
-    The fibre X (compact) of dimension m = d - (held joints) is sliced by the first free
-    joint j of ``order`` at one value, recursively down to dimension 0 (msolve); if that
-    slice is empty, X has a real point exactly where j has a real critical point on X
-    (a submersion of a nonempty compact X onto the circle would meet every slice): the
+    The fibre X (compact) of dimension m = d - (held joints) is sliced by a free joint j
+    of ``order`` at one value, recursively down to dimension 0 (msolve); if that slice is
+    empty, X has a real point exactly where j has a real critical point on X (a
+    submersion of a nonempty compact X onto the circle would meet every slice): the
     (n - d)-minors of the twist Jacobian without the columns of j and the held joints.
+    Where those are not finitely many (j is fixed along the fibre, e.g. a joint that
+    follows the held one) the next joint of ``order`` is tried.
 
     Parameters
     ----------
@@ -96,27 +98,30 @@ def has_real_point(mechanism: Mechanism, values, component, held: dict[int, list
         if found.dimension is None or found.dimension > 0:
             return None
         return found.real is not None and found.dimension == 0 and bool(found.real.count)
-    free = [j for j in order if j not in held]
-    if not free:
-        return None
-    j = free[0]
     c, s = circle_point(math.tan(0.25), 1000)
-    sliced = has_real_point(mechanism, values, component,
-                            {**held, j: [_linear(f"c{j + 1}", c), _linear(f"s{j + 1}", s)]},
-                            order, budget)  # fmt: skip
-    if sliced:
-        return True
-    limits = limit_equations(mechanism, values=values, joints=(j + 1,), dof=component.dimension,
-                             held=tuple(h + 1 for h in held), expired=budget.expired)  # fmt: skip
-    if limits is None or not limits.get(j + 1):
-        return None
-    found = meeting(fibre, limits[j + 1], component.ring, mechanism, pair=pair,
-                    deadline=budget.deadline, allowance=budget)  # fmt: skip
-    if found.dimension is None or found.dimension > 0:
-        return None
-    if found.real is not None and found.dimension == 0 and found.real.count:
-        return True
-    return None if sliced is None else False
+    for j in (j for j in order if j not in held):  # a joint fixed on the fibre: the next
+        sliced = has_real_point(mechanism, values, component,
+                                {**held, j: [_linear(f"c{j + 1}", c), _linear(f"s{j + 1}", s)]},
+                                order, budget)  # fmt: skip
+        if sliced:
+            return True
+        limits = limit_equations(mechanism, values=values, joints=(j + 1,),
+                                 dof=component.dimension, held=tuple(h + 1 for h in held),
+                                 expired=budget.expired)  # fmt: skip
+        if limits is None or budget.expired():
+            return None
+        if not limits.get(j + 1):
+            continue
+        found = meeting(fibre, limits[j + 1], component.ring, mechanism, pair=pair,
+                        deadline=budget.deadline, allowance=budget)  # fmt: skip
+        if found.dimension is None and budget.expired():
+            return None
+        if found.dimension is None or found.dimension > 0:
+            continue  # j is critical all along a part of the fibre: slice by another
+        if found.real is not None and found.dimension == 0 and found.real.count:
+            return True
+        return None if sliced is None else False
+    return None
 
 
 def critical_points(mechanism: Mechanism, values, component, joint: int,
