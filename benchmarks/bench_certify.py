@@ -13,7 +13,8 @@ the same limit, the time of Singular's minAssGTZ over Q (or the number field) on
 loop ideal alone, or that it did not finish. The last column is the ratio of the two
 times (how many times faster the analysis answers than Singular alone decomposes). The
 circuits column gives, per 1- or 2-DOF mode, its real circuits, ``x`` when counted exactly
-and ``t`` when counted by tracing (for 2-DOF modes: fibres between exact critical points).
+and ``t`` when counted by tracing (for 2-DOF modes: fibres between exact critical points),
+``?`` when not counted.
 Goal (2 quiet cores): every loop certified, each under 10 s, four-joint loops under 1 s.
 """
 
@@ -81,7 +82,7 @@ def main() -> None:
         curves = [m for m in analysis.modes if m.dof <= 2]
         circuits = (
             ",".join(
-                f"{m.circuits if m.circuits is not None else '?'}{'x' if m.circuits_proof else 't'}"
+                "?" if m.circuits is None else f"{m.circuits}{'x' if m.circuits_proof else 't'}"
                 for m in curves
             )
             or "-"
