@@ -174,3 +174,21 @@ def test_planar_six_bar_joint_ranges_are_exact():
             bound = [c for c in cosines if -1.0 < c < 1.0]
             assert np.allclose(stops, sorted(bound), atol=1e-9)
             assert limits[name].certified
+
+
+def test_each_circuit_of_a_five_bar_gets_its_grid():
+    # links 5, 5, 5, 1, 2: the two circuits have theta2 of opposite signs (theta2 is
+    # never 0 or 180 deg there: the first two links can neither lie straight, 10 > 8,
+    # nor fold, 0 < 2); the figures draw each circuit's grid
+    from loopmodes.analysis.analyze import analyze
+
+    result = analyze(parse_mechanism(planar_5r((5, 5, 5, 1, 2)), source="test"))
+    grids = [g for g in result.paths.grids if g.mode == 1]
+    assert len(grids) == 2
+    signs = []
+    for g in grids:
+        theta2 = g.theta[..., 1][np.isfinite(g.theta[..., 1])]
+        assert len(theta2) > 100
+        assert np.all(np.sin(theta2) > 0) or np.all(np.sin(theta2) < 0)
+        signs.append(float(np.sign(np.sin(theta2[0]))))
+    assert sorted(signs) == [-1.0, 1.0]

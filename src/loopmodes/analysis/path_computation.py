@@ -14,6 +14,7 @@ from loopmodes.analysis.mode_circuits import trace_modes
 from loopmodes.analysis.mode_grids import mode_grid
 from loopmodes.analysis.mode_tangents import start_sample
 from loopmodes.analysis.mode_tours import tour_path
+from loopmodes.analysis.path_metric import joint_distance, joint_weights
 from loopmodes.analysis.paths import ConfigurationPath, ModeGrid, Paths, readonly
 from loopmodes.analysis.transition_paths import crossing_path, transition_path
 from loopmodes.kinematics.forward import loop_residual
@@ -82,7 +83,8 @@ def _along_modes(
     mechanism, modes, starts, deadline: Deadline, notes: list[str]
 ) -> tuple[list[ConfigurationPath], list[ModeGrid]]:
     """The paths along every mode (the 1-DOF modes traced all at once, one path per
-    circuit; a tour of each mode of 2+ DOF) and the grid of every 2-DOF mode; what
+    circuit; a tour of each mode of 2+ DOF) and the grid of every 2-DOF mode (one per
+    counted circuit, from its configuration, where the first does not reach it); what
     could not be traced is added to ``notes``."""
     curves = [m for m in modes.modes if m.dof == 1 and starts[m.id] is not None]
     traced = trace_modes(mechanism, curves, starts, deadline)
@@ -104,8 +106,30 @@ def _along_modes(
             path = tour_path(mechanism, m, starts[m.id])
             paths.append(path)
             if m.dof == 2:
-                grids.append(mode_grid(mechanism, m, starts[m.id], path.drive))
+                mine = [mode_grid(mechanism, m, starts[m.id], path.drive)]
+                for circuit in m.circuit_list:  # a grid on every other circuit too
+                    theta = np.array(circuit.configuration, dtype=float)
+                    if circuit.isolated or not len(theta) or _on_grids(mechanism, mine, theta):
+                        continue
+                    start = (theta, None, starts[m.id][2])
+                    mine.append(mode_grid(mechanism, m, start, path.drive))
+                grids += mine
     return paths, grids
+
+
+_ON_GRID = 0.5
+"""Joint units: a configuration this close to a grid's node lies on that grid's sheet."""
+
+
+def _on_grids(mechanism, grids, theta: np.ndarray) -> bool:
+    """True when the configuration lies near a node of one of the grids."""
+    weights = joint_weights(mechanism)
+    for grid in grids:
+        nodes = grid.theta.reshape(-1, grid.theta.shape[-1])
+        nodes = nodes[np.isfinite(nodes).all(axis=1)]
+        if len(nodes) and joint_distance(nodes - theta, mechanism, weights).min() < _ON_GRID:
+            return True
+    return False
 
 
 def _through_transitions(

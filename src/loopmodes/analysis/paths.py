@@ -230,7 +230,8 @@ class Paths:
         Along every mode of 1 DOF or more, in mode order (``mode-<id>``); a mode with
         several real circuits has one path per circuit (``mode-<id>-circuit-<k>``).
     grids : tuple of ModeGrid
-        One per 2-DOF mode.
+        One per 2-DOF mode, and one more per counted circuit of it that the first does
+        not reach (from the circuit's configuration; the viewer drives the first).
     transitions : tuple of ConfigurationPath
         One per transition that could be passed (``transition-<id>``).
     branches : tuple of ConfigurationPath

@@ -218,7 +218,9 @@ def modes_figure(analysis) -> Figure:
     FigureCanvasAgg(fig)
     axes = np.atleast_1d(fig.subplots(rows, 1, sharex=True))
     revolute = mech.dh.revolute
-    grids = {grid.mode: grid for grid in analysis.paths.grids}
+    grids: dict[int, list] = {}
+    for grid in analysis.paths.grids:  # one or more per 2-DOF mode (one per circuit)
+        grids.setdefault(grid.mode, []).append(grid)
     order = sorted({p.modes[0] for p in analysis.paths.modes} | set(grids))
     seen: dict[int, set[str]] = {m: set() for m in order}  # "area", "line", "disc"
     stacked: set[str] = set()
@@ -270,7 +272,9 @@ def _modes_panel_shapes(ax, analysis, order, grids, row: int, seen) -> tuple[dic
     lines, points = {}, {}
     for m in order:
         if m in grids:
-            areas, pieces = _region_parts(grids[m], 0, row, revolute)
+            parts = [_region_parts(g, 0, row, revolute) for g in grids[m]]
+            areas = [a for part, _ in parts for a in part]
+            pieces = [p for _, part in parts for p in part]
             if len(areas):
                 ax.add_collection(PolyCollection(areas, facecolors=mode_hex(m),
                                                  edgecolors="none", alpha=REGION_ALPHA,
