@@ -71,10 +71,6 @@ class SurfaceCircuits:
     isolated : tuple of bool
         For each configuration: an isolated real point of the mode (a critical point
         that the local test finds rigid and no path reached).
-    joint : int
-        0-based joint whose fibres were traced.
-    critical : int
-        Its real critical points on the mode (exact).
     reached : bool
         True when the starts meet every piece (the critical points and one fibre's
         points were found exactly); the joins are traced either way.
@@ -85,8 +81,6 @@ class SurfaceCircuits:
     count: int
     configurations: tuple[tuple[float, ...], ...]
     isolated: tuple[bool, ...]
-    joint: int
-    critical: int
     reached: bool
     how: str
 
@@ -160,8 +154,7 @@ def surface_circuits(
     )
     if not reached:
         how += "; one fibre's points were not found exactly, so a piece may be missed"
-    return SurfaceCircuits(len(pieces) - len(alone), configurations, isolated, k, len(critical),
-                           reached, how)  # fmt: skip
+    return SurfaceCircuits(len(pieces) - len(alone), configurations, isolated, reached, how)
 
 
 class _Graph:

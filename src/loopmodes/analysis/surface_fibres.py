@@ -37,8 +37,8 @@ _DENOMINATORS = (1000, 10**6, 10**9)  # of tan(level / 2), smallest that lands i
 
 
 def moving_joints(equations, sample: np.ndarray) -> list[tuple[int, int]]:
-    """Joints k that move on the mode at the sample, largest rate on its tangent plane
-    first, each with the joint j that moves most along the fibre of k there (0-based).
+    """Joints k that move on a 2-DOF mode at the sample (`joint_order`), each with the
+    joint j that moves most along the fibre of k there (0-based).
 
     Parameters
     ----------
@@ -47,26 +47,26 @@ def moving_joints(equations, sample: np.ndarray) -> list[tuple[int, int]]:
     sample : numpy.ndarray, shape (n,)
         A smooth real point of the 2-DOF component (radians).
     """
-    _, jac = equations(sample[None])
-    kernel = np.linalg.svd(jac[0])[2][-2:]  # rows span the tangent plane (rank n - 2)
-    rates = np.linalg.norm(kernel, axis=0)
+    kernel = _tangent_space(equations, sample, 2)
     out = []
-    for k in np.argsort(-rates):
-        if rates[k] < 1e-6:
-            break
+    for k in joint_order(equations, sample, 2):
         along = kernel[0] * kernel[1][k] - kernel[1] * kernel[0][k]  # no rate of joint k
         along[k] = 0.0
-        out.append((int(k), int(np.argmax(np.abs(along)))))
+        out.append((k, int(np.argmax(np.abs(along)))))
     return out
 
 
 def joint_order(equations, sample: np.ndarray, dof: int) -> list[int]:
     """Joints that move on a mode of ``dof`` dimensions at the sample (0-based), largest
     rate on its tangent space first."""
-    _, jac = equations(sample[None])
-    kernel = np.linalg.svd(jac[0])[2][-dof:]  # rows span the tangent space (rank n - dof)
-    rates = np.linalg.norm(kernel, axis=0)
+    rates = np.linalg.norm(_tangent_space(equations, sample, dof), axis=0)
     return [int(k) for k in np.argsort(-rates) if rates[k] >= 1e-6]
+
+
+def _tangent_space(equations, sample: np.ndarray, dof: int) -> np.ndarray:
+    """Rows spanning the mode's tangent space at a smooth sample (rank n - dof), (dof, n)."""
+    _, jac = equations(sample[None])
+    return np.linalg.svd(jac[0])[2][-dof:]
 
 
 def has_real_point(mechanism: Mechanism, values, component, held: dict[int, list[str]],
@@ -98,11 +98,9 @@ def has_real_point(mechanism: Mechanism, values, component, held: dict[int, list
         if found.dimension is None or found.dimension > 0:
             return None
         return found.real is not None and found.dimension == 0 and bool(found.real.count)
-    c, s = circle_point(math.tan(0.25), 1000)
     for j in (j for j in order if j not in held):  # a joint fixed on the fibre: the next
-        sliced = has_real_point(mechanism, values, component,
-                                {**held, j: [_linear(f"c{j + 1}", c), _linear(f"s{j + 1}", s)]},
-                                order, budget)  # fmt: skip
+        sliced = has_real_point(mechanism, values, component, {**held, j: _slice(j)}, order,
+                                budget)  # fmt: skip
         if sliced:
             return True
         limits = limit_equations(mechanism, values=values, joints=(j + 1,),
@@ -191,6 +189,14 @@ def held_at(joint: int, angle: float, low: float, high: float) -> list[str] | No
     return None
 
 
+def _slice(joint: int) -> list[str]:
+    """Equations holding a revolute joint (0-based) at the one slicing value: the
+    rational point of the circle with tan(theta / 2) = 1/4 (theta about 0.49 rad; any
+    value serves)."""
+    c, s = circle_point(0.25, 4)
+    return [_linear(f"c{joint + 1}", c), _linear(f"s{joint + 1}", s)]
+
+
 def _linear(variable: str, value: Fraction) -> str:
     return f"{value.denominator}*{variable}-({value.numerator})"
 
@@ -222,9 +228,7 @@ def fibre_points(
     fibre = [*component.generators, *held]
     pair = (component.index, component.index)
     points: list[np.ndarray] = []
-    c, s = circle_point(math.tan(0.25), 1000)
-    sliced = [_linear(f"c{j + 1}", c), _linear(f"s{j + 1}", s)]
-    found = meeting(fibre, sliced, component.ring, mechanism, pair=pair,
+    found = meeting(fibre, _slice(j), component.ring, mechanism, pair=pair,
                     deadline=budget.deadline, allowance=budget)  # fmt: skip
     complete = found.dimension is not None and found.dimension <= 0
     if found.real is not None and found.dimension == 0:
