@@ -217,12 +217,82 @@ def test_sarrus_family_gains_its_folded_mode_only_at_equal_links():
     path = Path(__file__).resolve().parent.parent / "docs" / "examples" / "sarrus-family.toml"
     found = family_special_values(path, deadline=Deadline.after(200))
     assert found.argument == "mobility" and not found.certified
+    assert "below 6" in found.not_regular  # overconstrained: rank 5 everywhere
     assert [v.member.value for v in found.special] == ["1"]
     at_one = found.special[0].member
     assert sorted(at_one.dofs) == [1, 1, 2] and at_one.transitions == 6  # the Sarrus preset
     for interval in found.intervals:
         assert 2 not in interval.member.dofs
     assert "NOT proved" in found.proof()
+
+
+def _polygon(links, free: str, interval: tuple[str, str]) -> str:
+    rows = [f'[[joints]]\nalpha = 0\na = "{value}"\nd = 0\n' for value in links]
+    return (
+        f'name = "polygon"\nangle_unit = "rad"\n[parameters]\n'
+        f'{free} = {{ from = "{interval[0]}", to = "{interval[1]}", count = 5 }}\n'
+        + "\n".join(rows)
+        + '\n[closure]\ntype = "rigid"\n'
+    )
+
+
+def _three_long(links) -> bool:
+    """Kapovich and Millson (J. Differential Geom. 42, 1995): the planar polygon space of
+    five sides is disconnected (two components) exactly when three sides are long, each
+    pair of them longer than half the perimeter."""
+    half = sum(links) / 2
+    return any(all(links[i] + links[j] > half for i, j in itertools.combinations(three, 2))
+               for three in itertools.combinations(range(len(links)), 3))  # fmt: skip
+
+
+def test_planar_polygon_family_changes_where_it_folds_flat(tmp_path):
+    # a five-bar 5, 5, m, 1, 2 folds flat where some signed sum of its links vanishes
+    # (m = 1, 3, 7, 9, 11, 13 for m > 0); in [2, 8] that is 3 and 7, with three long sides
+    # (two circuits) exactly for 3 < m < 7
+    path = tmp_path / "polygon.toml"
+    path.write_text(_polygon(["5", "5", "m", "1", "2"], "m", ("2", "8")))
+    found = family_special_values(path, deadline=Deadline.after(280))
+    assert found.argument == "regular" and found.generic_dof == 2 and not found.certified
+    flat = sorted(x for x in _folding([5, 5, 1, 2]) if 2 <= x <= 8)
+    assert [float(v.member.value) for v in found.special] == flat == [3.0, 7.0]
+    for v in found.special:
+        assert v.member.singular  # the flat configurations
+    assert [(float(i.low), float(i.high)) for i in found.intervals] == [(2, 3), (3, 7), (7, 8)]
+    for interval in found.intervals:
+        middle = float(sp.Rational(interval.member.value))
+        expected = 2 if _three_long([5, 5, middle, 1, 2]) else 1
+        assert interval.member.circuits == (expected,) and interval.consistent
+        assert interval.member.dofs == (2,) and not interval.member.singular
+    assert "Ehresmann" in found.proof() and "NOT proved: which real circuits" in found.proof()
+
+
+def test_critical_values_of_a_planar_six_bar_are_its_flat_lengths():
+    # every configuration of a planar six-bar 1, 2, 3, 4, 5, m is regular (the Jacobian's
+    # three rows of rank 3) unless it lies on a line: m = |+-1 +-2 +-3 +-4 +-5|
+    from dataclasses import replace
+
+    from loopmodes.special.critical_values import critical_values
+    from loopmodes.special.mobility_values import family_ideal
+
+    text = _polygon(["1", "2", "3", "4", "5", "m"], "m", ("1", "16"))
+    family = load_family_text(text)
+    mechanism = replace(family.mechanism, parameters={**family.mechanism.parameters, "m": 1})
+    found = critical_values(mechanism, family_ideal(mechanism, "m"),
+                            deadline=Deadline.after(60))  # fmt: skip
+    assert found.rank == 3
+    roots = sorted({float(r.expr()) for f in found.factors for r in real_roots(f)})
+    flat = _folding([1, 2, 3, 4, 5])
+    assert roots == sorted(flat | {-x for x in flat})
+
+
+def load_family_text(text: str):
+    """`load_family` of a family file's text (through a temporary file)."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "family.toml"
+        path.write_text(text)
+        return load_family(path)
 
 
 def _end_point(thetas, rows):

@@ -43,13 +43,14 @@ def loop_rows(mechanism: Mechanism) -> int:
     return CENTRE_ROWS if mechanism.closure.type == "spherical" else TWIST_ROWS
 
 
-def loop_columns(mechanism: Mechanism, chain) -> list[list]:
+def loop_columns(mechanism: Mechanism, chain, *, forward: bool = False) -> list[list]:
     """The loop Jacobian's columns, exactly: the joints' twists for a rigid closure
     (`twists`, 6 entries each), the velocity of the spherical joint's centre for a
-    spherical one (`centre_velocities`, 3 entries each)."""
+    spherical one (`centre_velocities`, 3 entries each). ``forward``: the frames by the
+    forward products only (the Jacobian of the open chain, off the loop too)."""
     if mechanism.closure.type == "spherical":
         return centre_velocities(mechanism, chain)
-    return twists(mechanism, chain)
+    return twists(mechanism, chain, forward=forward)
 
 
 def centre_velocities(mechanism: Mechanism, chain) -> list[list]:
@@ -73,9 +74,10 @@ def centre_velocities(mechanism: Mechanism, chain) -> list[list]:
     return out
 
 
-def twists(mechanism: Mechanism, chain) -> list[list]:
+def twists(mechanism: Mechanism, chain, *, forward: bool = False) -> list[list]:
     """Twist of every joint in the base frame, six polynomials each (see the module
-    docstring), in python-flint polynomials of ``chain.context``."""
+    docstring), in python-flint polynomials of ``chain.context``; ``forward``: every frame
+    by the forward product (equal on the loop, and the open chain's twists off it)."""
     context = chain.context
     one, zero = context.constant(1), context.constant(0)
     identity = [[one if r == k else zero for k in range(4)] for r in range(4)]
@@ -84,7 +86,7 @@ def twists(mechanism: Mechanism, chain) -> list[list]:
     for i, kind in enumerate(mechanism.kinds):  # joint i + 1, frame F_i
         if i == 0:
             frame = identity
-        elif i <= n - i:
+        elif forward or i <= n - i:
             frame = product(chain.forward[:i])
         else:
             frame = product(chain.inverse[i:][::-1])

@@ -78,6 +78,17 @@ class FamilyIdeal(OneParameter):
         (denominators of the twists' cosines and sines).
     geometry : str
         What kind of loop, for the proof.
+    minpoly : str
+        As above.
+    table : tuple of tuple of sympy.Expr
+        Per joint (cos alpha, sin alpha, a, d), polynomials over Q in `quantities` and w:
+        a value that depends on u is one of the `quantities` (its `relations` give it).
+    center : tuple of sympy.Expr or None
+        The spherical joint's centre, likewise (None for a rigid closure).
+    quantities : tuple of str
+        The names of the values that depend on u (``q1``, ``q2``, ...).
+    relations : tuple of str
+        Singular text, one per quantity: ``D(u) q - N(u)`` for the quantity ``N / D``.
     """
 
     coordinates: tuple
@@ -86,6 +97,10 @@ class FamilyIdeal(OneParameter):
     exceptional: tuple[sp.Poly, ...]
     geometry: str
     minpoly: str = ""
+    table: tuple = ()
+    center: tuple | None = None
+    quantities: tuple[str, ...] = ()
+    relations: tuple[str, ...] = ()
 
     @property
     def extra(self) -> tuple[str, ...]:
@@ -136,7 +151,19 @@ def family_ideal(mechanism: Mechanism, parameter: str) -> FamilyIdeal:
         numerator, denominator = sp.fraction(sp.together(sp.expand(equation)))
         denominators.append(denominator)
         numerators.append(sp.expand(numerator))
-    field, numerators = _over_field(numerators, symbols)
+    table, quantities, relations = _table(
+        data, closure.center if closure.type == "spherical" else None
+    )
+    extra = [sp.Symbol(q) for q in quantities]
+    # one field for the loop equations and the table (`loopmodes.special.critical_values`
+    # writes the loop's Jacobian from the table, beside these generators)
+    flat = [e for row in table for e in row]
+    field, written = _over_field([*numerators, *relations, *flat], [*symbols, *extra])
+    numerators = written[: len(numerators)]
+    relations = written[len(numerators) : len(numerators) + len(relations)]
+    flat = written[len(numerators) + len(relations) :]
+    table = [tuple(flat[k : k + 4]) for k in range(0, len(flat), 4)]
+    center = tuple(table.pop()[:3]) if closure.type == "spherical" else None
     generators = [t for t in (_integer_text(e, [*symbols, _W]) for e in numerators) if t != "0"]
     generators += [f"c{i}^2+s{i}^2-1" for i in range(1, n + 1)]
     minpoly = "" if field.minpoly is None else _integer_text(field.minpoly.as_expr(), [_W])
@@ -146,7 +173,35 @@ def family_ideal(mechanism: Mechanism, parameter: str) -> FamilyIdeal:
     over = "Q" if field.minpoly is None else f"Q({field.root}), as the variable w"
     return FamilyIdeal(data.coordinates, variables, tuple(generators), tuple(exceptional),
                        f"{n}-joint loop of revolute joints, {closure.type} closure, fixed "
-                       f"values in {over}", minpoly=minpoly)  # fmt: skip
+                       f"values in {over}", minpoly=minpoly, table=tuple(table),
+                       center=center, quantities=quantities,
+                       relations=tuple(_integer_text(e, [*extra, U, _W])
+                                       for e in relations))  # fmt: skip
+
+
+def _table(data, center) -> tuple[list[tuple], tuple[str, ...], list[sp.Expr]]:
+    """The D-H table (cos alpha, sin alpha, a, d per joint, then the centre padded to four
+    entries for a spherical closure) with every value that depends on u replaced by a
+    quantity ``q_k``, the quantities' names and their relations ``D q_k - N``."""
+    rows = [(p, q, a, d) for (p, q), (a, d) in zip(data.cos_sin, data.lengths, strict=True)]
+    if center is not None:
+        rows.append((*center, sp.Integer(0)))
+    names: list[str] = []
+    relations: list[sp.Expr] = []
+    table = []
+    for row in rows:
+        out = []
+        for value in row:
+            value = sp.sympify(value)
+            if not value.has(U):
+                out.append(value)
+                continue
+            numerator, denominator = sp.fraction(sp.together(value))
+            names.append(f"q{len(names) + 1}")
+            relations.append(sp.expand(denominator * sp.Symbol(names[-1]) - numerator))
+            out.append(sp.Symbol(names[-1]))
+        table.append(tuple(out))
+    return table, tuple(names), relations
 
 
 def _over_field(numerators: list, symbols: list):

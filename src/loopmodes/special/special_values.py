@@ -8,7 +8,11 @@
    consecutive exceptional values (the argument is in `loopmodes.special.candidates`);
    for a spatial four-joint loop, its conditions (`rigid_family`): outside the
    exceptional values every member is rigid with the same number of real assemblies
-   (the argument is in `loopmodes.special.rigid_family`);
+   (the argument is in `loopmodes.special.rigid_family`); for any other loop, where a
+   member gains mobility (`mobility_values`) and, where the family allows it, where a
+   member has a configuration that is not a regular point of its loop map
+   (`critical_values`: between those values the members' real configuration sets are
+   diffeomorphic);
 2. each exceptional value in the interval (an algebraic number, exact) is analysed by
    the exact core at that very value (`loopmodes.sweep.classify.general_signature`);
 3. each open interval between them is analysed at one rational member; the answer must
@@ -29,10 +33,16 @@ from dataclasses import dataclass, replace
 
 import sympy as sp
 
-from loopmodes.algebra.parametric import SpatialLoop
+from loopmodes.algebra.parametric import NotTreated, SpatialLoop
 from loopmodes.limits import Deadline
 from loopmodes.model.mechanism import Mechanism
-from loopmodes.special.candidates import CHARTS, exceptional_set
+from loopmodes.special.candidates import (
+    CHARTS,
+    Exceptional,
+    exceptional_set,
+    irreducible_factors,
+)
+from loopmodes.special.critical_values import critical_values
 from loopmodes.special.family_curve import FamilyCurve, family_curve
 from loopmodes.special.member import Member, analyse_member
 from loopmodes.special.mobility_values import FamilyIdeal, family_ideal, mobility_values
@@ -142,10 +152,17 @@ class FamilyValues:
     seconds: float
     argument: str = "curve"
     """What proves the list: ``"curve"`` (`loopmodes.special.candidates`), ``"rigid"``
-    (`loopmodes.special.rigid_family`) or ``"mobility"``
-    (`loopmodes.special.mobility_values`: only where mobility is gained; not certified)."""
+    (`loopmodes.special.rigid_family`), ``"regular"`` (`mobility_values` and
+    `loopmodes.special.critical_values`: everything but which circuits share a mode; not
+    certified) or ``"mobility"`` (`mobility_values` alone: only where mobility is
+    gained; not certified)."""
     generic_dof: int | None = None
-    """For the mobility argument: the DOF of the family's generic members."""
+    """For the mobility and regular arguments: the DOF of the family's generic members."""
+    not_regular: str = ""
+    """For the mobility argument: why the argument by regular configurations did not
+    apply."""
+    regular_rank: int | None = None
+    """For the regular argument: the loop Jacobian's rank at a regular configuration."""
 
     @property
     def special(self) -> tuple[SpecialValue, ...]:
@@ -175,13 +192,37 @@ class FamilyValues:
         if not all(i.consistent for i in self.intervals):
             lines.append(
                 "WARNING: an interval's member does not have the answer the "
-                + ("rigidity" if self.argument == "rigid" else "smoothness")
+                + {"rigid": "rigidity", "regular": "regularity"}.get(self.argument, "smoothness")
                 + " argument allows; the list is not proved."
             )
         return " ".join(lines)
 
     def _argument(self) -> list[str]:
         """The sentences of the argument that proves the list (`argument`)."""
+        roots = (
+            "The values listed include every root of "
+            + ", ".join(self.exceptional or ("(none)",))
+            + " in the interval (those roots, and where the construction changes)"
+        )
+        if self.argument == "regular":
+            return [
+                f"The family's loop equations, with the family coordinate as one more "
+                f"variable, define one variety W ({self.curve}). A configuration is "
+                f"regular where the loop Jacobian has rank {self.regular_rank}, the most "
+                "its rows that are not zero allow: there W is a smooth manifold, the "
+                "projection to the parameter a submersion (constant rank theorem) and the "
+                f"member {_dof(self.generic_dof)}. The configurations that are not regular "
+                "(W with a left null vector of the Jacobian, on each chart of its "
+                "projective space; Singular's eliminate over Q, exact) lie over the roots "
+                "of a nonzero polynomial. " + roots + ": outside them every configuration "
+                "of every member is regular, so between consecutive values the members' "
+                "real configuration sets, compact smooth manifolds, are all "
+                "diffeomorphic (Ehresmann): the same DOF and number of real circuits, no "
+                "transition, singular or isolated configuration, no gain of mobility.",
+                "NOT proved: which real circuits share a mode (modes may join or split "
+                "at infinity, at a bond, without any configuration that is not "
+                "regular); that was checked at one member per interval.",
+            ]
         if self.argument == "mobility":
             d = self.generic_dof
             if d:
@@ -201,14 +242,14 @@ class FamilyValues:
                 f"variable, define one variety W ({self.curve}). Eliminating all joints "
                 f"but a few (Singular's eliminate over Q, exact): W's projection {generic}: "
                 "at the roots of the gcd of the coefficients of that elimination ideal "
-                "(modulo the joints' circles). The values listed include every root of "
-                + ", ".join(self.exceptional or ("(none)",))
-                + " in the interval (those roots, and where the construction changes): no "
-                "other member gains mobility.",
-                f"NOT proved: that nothing else changes between the values listed ({rest} "
-                "that only some members have, modes that split or join, circuits, "
-                "transitions); each interval was checked at one member only.",
-            ]
+                "(modulo the joints' circles).",
+                roots + ": no other member gains mobility.",
+                f"NOT proved: that nothing else changes between the values listed "
+                f"({rest} that only some members have, modes that split or join, "
+                "circuits, transitions); each interval was checked at one member only"
+                + (f" (the argument by regular configurations: {self.not_regular})"
+                   if self.not_regular else "") + ".",
+            ]  # fmt: skip
         if self.argument == "rigid":
             return [
                 f"The family's configuration sets are the common zeros W of four conditions "
@@ -281,11 +322,21 @@ def special_values(mechanism: Mechanism, parameter: str, low: sp.Expr, high: sp.
     start = time.perf_counter()
     curve: FamilyCurve | RigidFamily | FamilyIdeal
     generic_dof = None
+    not_regular, regular_rank = "", None
     if mechanism.n_joints != 4 or mechanism.closure.type != "rigid":
-        curve, argument = family_ideal(mechanism, parameter), "mobility"
+        curve = family_ideal(mechanism, parameter)
         deadline.check("the family's loop equations")
-        mobility = mobility_values(curve, deadline=deadline)
-        exceptional, generic_dof = mobility.exceptional, mobility.generic_dof
+        try:
+            critical = critical_values(mechanism, curve, deadline=deadline)
+        except NotTreated as exc:
+            not_regular, argument = str(exc), "mobility"
+            mobility = mobility_values(curve, deadline=deadline)
+            exceptional, generic_dof = mobility.exceptional, mobility.generic_dof
+        else:
+            argument, regular_rank = "regular", critical.rank
+            generic_dof = mechanism.n_joints - critical.rank
+            factors = irreducible_factors([*critical.factors, *curve.exceptional])
+            exceptional = Exceptional(factors=factors, singular=())
     else:
         try:
             curve, argument = family_curve(mechanism, parameter), "curve"
@@ -314,7 +365,7 @@ def special_values(mechanism: Mechanism, parameter: str, low: sp.Expr, high: sp.
         last = replace(intervals[-1], high=str(high), high_decimal=float(sp.N(high, 20)))
         intervals = (*intervals[:-1], last)
     certified = (
-        argument != "mobility"  # it proves where mobility is gained, not the rest
+        argument not in ("mobility", "regular")  # they leave part unproved (their notes)
         and all(v.member.certified for v in values)
         and all(i.member.certified and i.consistent for i in intervals)
     )
@@ -333,7 +384,13 @@ def special_values(mechanism: Mechanism, parameter: str, low: sp.Expr, high: sp.
         seconds=time.perf_counter() - start,
         argument=argument,
         generic_dof=generic_dof,
+        not_regular=not_regular,
+        regular_rank=regular_rank,
     )
+
+
+def _dof(dof: int | None) -> str:
+    return "is rigid" if not dof else f"moves with {dof} DOF"
 
 
 def _joints(count: int) -> str:
@@ -360,6 +417,13 @@ def _consistent(member: Member, argument: str, generic_dof: int | None) -> bool:
     the generic DOF."""
     if argument == "mobility":
         return max(member.dofs, default=0) <= generic_dof
+    if argument == "regular":  # smooth compact members of the generic DOF
+        return (
+            all(d == generic_dof for d in member.dofs)
+            and (member.isolated == 0 or generic_dof == 0)
+            and member.transitions == 0
+            and not member.singular
+        )
     return (
         member.dofs in (((),) if argument == "rigid" else ((), (1,)))
         and (member.isolated == 0 or argument == "rigid")

@@ -32,7 +32,10 @@ def family_values_text(result: FamilyValues) -> str:
     lines += ["", "Proof: " + result.proof()]
     routes = sorted({v.member.route for v in result.values}
                     | {i.member.route for i in result.intervals})  # fmt: skip
-    why = "only where mobility is gained is proved; " if result.argument == "mobility" else ""
+    why = {
+        "mobility": "only where mobility is gained is proved; ",
+        "regular": "which circuits share a mode is checked at one member per interval; ",
+    }.get(result.argument, "")
     lines.append(
         f"Certified: {'yes' if result.certified else 'no'} ({why}routes: {', '.join(routes)}); "
         f"{len(result.values)} exceptional values and {len(result.intervals)} intervals "
