@@ -51,7 +51,7 @@ from loopmodes.special.mobility_values import FamilyIdeal
 
 _BEGIN, _END = "@@BEGIN", "@@END"
 _W = "w"
-SHARE = 0.5
+SHARE = 0.25
 """The elimination's processor time: this share of the time left to the command."""
 MULTIPLIERS = 6
 """Variables of a left null vector of the loop Jacobian (its rows at most)."""
@@ -126,7 +126,7 @@ def critical_values(mechanism: Mechanism, family: FamilyIdeal, *,
     except SingularProcessorLimit:
         raise NotTreated(
             f"the configurations that are not regular were not eliminated within "
-            f"{seconds:.0f} s of processor time (half the time left)"
+            f"{seconds:.0f} s of processor time (a quarter of the time left)"
         ) from None
     eliminants = _read(run.output, len(charts))
     if any(e.is_zero for e in eliminants):
