@@ -11,11 +11,10 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-import sympy as sp
 
 from loopmodes.algebra.ring import Ring
 
-_LARGEST = sp.Integer(2) ** 1000
+_LARGEST = 2**1000
 """A polynomial with a coefficient above this size (about 1e301, beyond which floats and
 their sums overflow) is scaled by a power of two before it is rounded to floats: its
 zeros are kept (its values are those of the scaled polynomial)."""
@@ -132,21 +131,33 @@ def numeric_polynomial(text: str, ring: Ring) -> NumericPolynomial:
     ring : Ring
         Its ring; the parameter w is replaced by ``ring.parameter_value``.
     """
-    symbols = ring.symbols()
-    expr = ring.to_sympy(text)
+    from fractions import Fraction
+
+    from loopmodes.algebra.terms import polynomial_terms
+
+    count = len(ring.variables)
     parameter = ring.parameter_symbol()
-    if parameter is not None:
-        expr = expr.subs(parameter, sp.Float(ring.parameter_value, 30))
-    poly = sp.Poly(sp.expand(expr), *symbols)
-    monomials = poly.monoms() or [(0,) * len(symbols)]
-    exact = poly.coeffs() or [sp.Integer(0)]
+    names = [*ring.variables, *([str(parameter)] if parameter is not None else [])]
+    terms = polynomial_terms(text, names)
+    if parameter is not None:  # w at its value (the float, exactly): exact coefficients
+        w = Fraction(ring.parameter_value)
+        merged: dict[tuple[int, ...], Fraction] = {}
+        for monomial, c in terms.items():
+            key = monomial[:count]
+            merged[key] = merged.get(key, Fraction(0)) + c * w ** monomial[count]
+        terms = {m: c for m, c in merged.items() if c}
+    monomials = sorted(terms, reverse=True) or [(0,) * count]  # SymPy's (lex) order
+    exact = [terms[m] for m in monomials] if terms else [Fraction(0)]
     # exact values of many digits can give coefficients beyond the range of floats: a
     # power of two (exact in floats) brings the largest near 1, the zeros stay (`_LARGEST`)
-    largest = max(abs(sp.Rational(c) if c.is_Rational else c) for c in exact)
-    shift = int(sp.floor(sp.log(largest, 2))) if largest > _LARGEST else 0
-    coefficients = [float(c / sp.Integer(2) ** shift) for c in exact]
+    largest = max(abs(c) for c in exact)
+    shift = 0
+    if largest > _LARGEST:
+        shift = largest.numerator.bit_length() - largest.denominator.bit_length()
+        shift -= Fraction(2) ** shift > largest  # floor(log2(largest))
+    coefficients = [float(c / Fraction(2) ** shift) for c in exact]
     return NumericPolynomial(
-        exponents=np.array(monomials, dtype=int).reshape(len(monomials), len(symbols)),
+        exponents=np.array(monomials, dtype=int).reshape(len(monomials), count),
         coefficients=np.array(coefficients, dtype=float),
     )
 
