@@ -266,6 +266,27 @@ def test_planar_polygon_family_changes_where_it_folds_flat(tmp_path):
     assert "Ehresmann" in found.proof() and "NOT proved: which real circuits" in found.proof()
 
 
+def test_an_offset_out_of_the_plane_leaves_only_the_planar_member(tmp_path):
+    # the five-bar 5, 5, 5, 1, 2 with an offset m on its third joint: its axes stay
+    # parallel, so the offsets must add up to zero for the loop to close (no complex
+    # solution otherwise: "cannot be assembled"); at m = 0 it is the planar five-bar with
+    # three long sides, two circuits (Kapovich and Millson)
+    text = _polygon(["5", "5", "5", "1", "2"], "m", ("-1", "1")).replace(
+        'a = "5"\nd = 0\n\n[[joints]]\nalpha = 0\na = "1"',
+        'a = "5"\nd = "m"\n\n[[joints]]\nalpha = 0\na = "1"',
+    )
+    path = tmp_path / "offset.toml"
+    path.write_text(text)
+    found = family_special_values(path, deadline=Deadline.after(200))
+    assert found.argument == "regular"
+    [flat] = found.special
+    assert flat.member.value == "0" and flat.member.dofs == (2,) and flat.member.circuits == (2,)
+    assert len(found.intervals) == 2
+    for interval in found.intervals:
+        assert interval.member.dofs == () and interval.member.isolated == 0
+        assert interval.member.signature == "cannot be assembled"
+
+
 def test_critical_values_of_a_planar_six_bar_are_its_flat_lengths():
     # every configuration of a planar six-bar 1, 2, 3, 4, 5, m is regular (the Jacobian's
     # three rows of rank 3) unless it lies on a line: m = |+-1 +-2 +-3 +-4 +-5|

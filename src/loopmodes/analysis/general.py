@@ -534,10 +534,11 @@ def decompose(mechanism: Mechanism, ideal, engine: str, registry, deadline: Dead
     return found
 
 
-def _cannot_close(mechanism: Mechanism, exc: LoopCannotClose) -> InputError:
-    """The error for a loop that an engine proved cannot close anywhere."""
-    return InputError(f"the loop cannot close anywhere: {exc}", source=mechanism.source,
-                      field="joints")  # fmt: skip
+def _cannot_close(mechanism: Mechanism, exc: LoopCannotClose) -> NotAssemblable:
+    """The error for a loop that an engine proved cannot close anywhere (a sweep's or a
+    family's member: "cannot be assembled")."""
+    return NotAssemblable(f"the loop cannot close anywhere: {exc}", source=mechanism.source,
+                          field="joints")  # fmt: skip
 
 
 def _raced(registry, order, mechanism: Mechanism, ideal, deadline: Deadline, say, notes: list,

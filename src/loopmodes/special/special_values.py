@@ -211,7 +211,7 @@ class FamilyValues:
                 f"regular where the loop Jacobian has rank {self.regular_rank}, the most "
                 "its rows that are not zero allow: there W is a smooth manifold, the "
                 "projection to the parameter a submersion (constant rank theorem) and the "
-                f"member {_dof(self.generic_dof)}. The configurations that are not regular "
+                f"member {_dof(self.generic_dof)} near it. The configurations that are not regular "
                 "(W with a left null vector of the Jacobian, on each chart of its "
                 "projective space; Singular's eliminate over Q, exact) lie over the roots "
                 "of a nonzero polynomial. " + roots + ": outside them every configuration "
