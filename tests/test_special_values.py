@@ -287,6 +287,24 @@ def test_an_offset_out_of_the_plane_leaves_only_the_planar_member(tmp_path):
         assert interval.member.signature == "cannot be assembled"
 
 
+def test_five_bar_over_two_links_has_its_flat_lines_and_the_three_long_triangle():
+    # links 5, 5, m, k, 2: flat where a signed sum vanishes, in the box m + k = 8 and
+    # m - k = 2; two circuits exactly where 5, 5, m are the three long sides
+    path = Path(__file__).resolve().parent.parent / "docs" / "examples" / "five-bar-two-links.toml"
+    found = family_special_values(path, deadline=Deadline.after(280))
+    assert found.argument == "regular" and not found.certified
+    m, k = sp.symbols("m k")
+    lines = [sp.expand(sp.sympify(c.polynomial.split("=")[0])) for c in found.curves]
+    assert {e if e.coeff(m) > 0 else -e for e in lines} == {m + k - 8, m - k - 2}
+    for curve in found.curves:
+        assert curve.member.singular  # a flat configuration
+    for cell in found.cells:
+        a, b = cell.point
+        assert cell.member.circuits == (2 if _three_long([5, 5, a, b, 2]) else 1,)
+    assert {c.member.circuits for c in found.cells} == {(1,), (2,)}
+    assert "Ehresmann" in found.proof()
+
+
 def test_critical_values_of_a_planar_six_bar_are_its_flat_lengths():
     # every configuration of a planar six-bar 1, 2, 3, 4, 5, m is regular (the Jacobian's
     # three rows of rank 3) unless it lies on a line: m = |+-1 +-2 +-3 +-4 +-5|

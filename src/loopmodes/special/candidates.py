@@ -97,17 +97,18 @@ def exceptional_set(curve: FamilyCurve, *, timeout: float, cancel=None) -> Excep
     return Exceptional(factors=irreducible_factors(pieces), singular=tuple(eliminants))
 
 
-def irreducible_factors(pieces) -> tuple[sp.Poly, ...]:
-    """The distinct irreducible factors over Q (monic, in u) of polynomials in u,
-    ordered by degree; constants are left out."""
+def irreducible_factors(pieces, symbols=(U,)) -> tuple[sp.Poly, ...]:
+    """The distinct irreducible factors over Q (monic, in u, or in ``symbols``) of
+    polynomials, ordered by degree; constants are left out."""
     factors: dict[sp.Expr, sp.Poly] = {}
     for piece in pieces:
-        if piece.degree() <= 0:
-            continue
-        for factor, _ in sp.factor_list(piece.as_expr(), U)[1]:
-            f = sp.Poly(factor, U, domain=sp.QQ).monic()
-            factors.setdefault(f.as_expr(), f)
-    return tuple(sorted(factors.values(), key=lambda f: (f.degree(), str(f.as_expr()))))
+        expr = piece.as_expr() if isinstance(piece, sp.Poly) else sp.expand(piece)
+        for factor, _ in sp.factor_list(expr, *symbols)[1]:
+            f = sp.Poly(factor, *symbols, domain=sp.QQ)
+            if f.total_degree() > 0:
+                f = f.monic()
+                factors.setdefault(f.as_expr(), f)
+    return tuple(sorted(factors.values(), key=lambda f: (f.total_degree(), str(f.as_expr()))))
 
 
 def singular_eliminants(curve: FamilyCurve, *, timeout: float, cancel=None) -> list[sp.Poly]:

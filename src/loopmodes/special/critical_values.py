@@ -41,7 +41,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from loopmodes.algebra.parametric import NotTreated, U
+from loopmodes.algebra.parametric import NotTreated
 from loopmodes.algebra.parse import parse_polynomial
 from loopmodes.algebra.singular import SingularFailed, run_singular_processor_limited
 from loopmodes.limits import Deadline
@@ -128,15 +128,22 @@ def critical_values(mechanism: Mechanism, family: FamilyIdeal, *,
             f"the configurations that are not regular were not eliminated within "
             f"{seconds:.0f} s of processor time (a quarter of the time left)"
         ) from None
-    eliminants = _read(run.output, len(charts))
-    if any(e.is_zero for e in eliminants):
+    eliminants, isolated = _read(run.output, len(charts), family.symbols)
+    if isolated:
+        raise NotTreated(
+            "the values over which a configuration is not regular include isolated points "
+            "of the parameter plane besides curves; the special curves of this family are "
+            "not computed"
+        )
+    if any(e == 0 for e in eliminants):
         raise NotTreated(
             f"the configurations where the loop Jacobian's rank is below {rank} (its rows "
             "that are not zero) lie over every value of the parameter, complex ones "
             "perhaps (an overconstrained loop, or singular configurations every member "
             "has): the argument by regular configurations does not apply"
         )
-    return CriticalValues(irreducible_factors(eliminants), rank)
+    symbols = tuple(c.symbol for c in family.coordinates)
+    return CriticalValues(irreducible_factors(eliminants, symbols), rank)
 
 
 def _chain(mechanism: Mechanism, family: FamilyIdeal):
@@ -229,21 +236,24 @@ def _script(family: FamilyIdeal, charts: list[list[str]]) -> str:
     """Per chart, eliminate every variable but u from W, the quantities' relations and
     lambda^T J = 0, and print the gcd of what is left."""
     names = [*family.variables, *family.quantities, *family.extra, *_multipliers()]
-    lines = [f"ring R=0,({','.join([*names, 'u'])}),dp;", "short=0;",
+    lines = [f"ring R=0,({','.join([*names, *family.symbols])}),dp;", "short=0;",
              f"ideal W={','.join([*family.generators, *family.relations])};",
-             "ideal E; poly g; int i;", f'print("{_BEGIN}");']  # fmt: skip
+             "ideal E; ideal K; poly g; int i;", f'print("{_BEGIN}");']  # fmt: skip
     for equations in charts:
         lines += [
             f"E=eliminate(W+ideal({','.join(equations)}),{'*'.join(names)});",
             "g=0; for (i=1; i<=ncols(E); i++) { g=gcd(g,E[i]); }",
             'print("@@G "+string(g));',
         ]
+        if len(family.symbols) == 2:  # E = (g): no isolated points off the curve g = 0
+            lines.append('if (g!=0) { K=std(quotient(E,g)); print("@@POINTS "+string(K[1]!=1)); }')
     lines += [f'print("{_END}");', "quit;"]
     return "\n".join(lines)
 
 
-def _read(output: str, count: int) -> list[sp.Poly]:
-    """Each chart's gcd, a polynomial in u over Q."""
+def _read(output: str, count: int, symbols: tuple[str, ...]) -> tuple[list[sp.Expr], bool]:
+    """Each chart's gcd, a polynomial in the coordinates over Q, and whether some chart's
+    elimination ideal has isolated points off its curve (two coordinates)."""
     lines = [line.strip() for line in output.splitlines()]
     try:
         body = lines[lines.index(_BEGIN) + 1 : lines.index(_END)]
@@ -253,4 +263,6 @@ def _read(output: str, count: int) -> list[sp.Poly]:
     values = [line[4:].strip() for line in body if line.startswith("@@G ")]
     if len(values) != count:
         raise SingularFailed("critical values: incomplete Singular output", output=output)
-    return [sp.Poly(parse_polynomial(v, {"u": U}), U, domain=sp.QQ) for v in values]
+    names = {name: sp.Symbol(name) for name in symbols}
+    isolated = any(line == "@@POINTS 1" for line in body)
+    return [sp.expand(parse_polynomial(v, names)) for v in values], isolated

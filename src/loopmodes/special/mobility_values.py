@@ -107,25 +107,29 @@ class FamilyIdeal(OneParameter):
         """``("w",)`` over a number field, else empty."""
         return (str(_W),) if self.minpoly else ()
 
+    @property
+    def symbols(self) -> tuple[str, ...]:
+        """The family coordinates' names: ``("u",)`` or ``("u", "v")``."""
+        return tuple(str(c.symbol) for c in self.coordinates)
+
     def describe(self) -> str:
         """One sentence for the proof."""
         return (
-            f"{self.geometry}; {self.coordinates[0].text()}; the loop equations in "
-            f"{', '.join(self.variables)} and u"
+            f"{self.geometry}; {'; '.join(c.text() for c in self.coordinates)}; the loop "
+            f"equations in {', '.join(self.variables)} and {' and '.join(self.symbols)}"
         )
 
 
-def family_ideal(mechanism: Mechanism, parameter: str) -> FamilyIdeal:
-    """The family's loop equations with its coordinate u as a variable.
+def family_ideal(mechanism: Mechanism, parameter) -> FamilyIdeal:
+    """The family's loop equations with its coordinate u (and v, for two parameters: a
+    tuple of two names) as variables.
 
     Raises
     ------
     loopmodes.algebra.parametric.NotTreated
-        For two parameters, a closure other than rigid or spherical, fixed values that
-        are not algebraic numbers.
+        For a closure other than rigid or spherical, fixed values that are not algebraic
+        numbers.
     """
-    if not isinstance(parameter, str):
-        raise NotTreated("special curves of two parameters are computed for four-bars only")
     if mechanism.closure.type not in ("rigid", "spherical"):
         raise NotTreated(
             "the exact special values are computed for loops with a rigid or spherical "
@@ -145,7 +149,8 @@ def family_ideal(mechanism: Mechanism, parameter: str) -> FamilyIdeal:
     inverse_left = product([dh_inverse(*row) for row in rows[:k]][::-1])
     right = product([dh_matrix(*row) for row in rows[k:]])
     variables = tuple(name for pair in cs for name in map(str, pair))
-    symbols = [s for pair in cs for s in pair] + [U]
+    coordinates = [c.symbol for c in data.coordinates]
+    symbols = [s for pair in cs for s in pair] + coordinates
     numerators, denominators = [], []
     for equation in closure.equations(inverse_left, right):
         numerator, denominator = sp.fraction(sp.together(sp.expand(equation)))
@@ -169,20 +174,28 @@ def family_ideal(mechanism: Mechanism, parameter: str) -> FamilyIdeal:
     minpoly = "" if field.minpoly is None else _integer_text(field.minpoly.as_expr(), [_W])
     if minpoly:
         generators.append(minpoly)
-    exceptional = u_numerators([*denominators, *data.denominators])
+    if len(coordinates) == 1:
+        exceptional = u_numerators([*denominators, *data.denominators])
+    else:  # two coordinates: the numerators that involve them, as polynomials in both
+        exceptional = [sp.Poly(n, *coordinates, domain=sp.QQ) for n in
+                       (sp.fraction(sp.together(q))[0] for q in
+                        (*denominators, *data.denominators))
+                       if n.has(*coordinates)]  # fmt: skip
     over = "Q" if field.minpoly is None else f"Q({field.root}), as the variable w"
     return FamilyIdeal(data.coordinates, variables, tuple(generators), tuple(exceptional),
                        f"{n}-joint loop of revolute joints, {closure.type} closure, fixed "
                        f"values in {over}", minpoly=minpoly, table=tuple(table),
                        center=center, quantities=quantities,
-                       relations=tuple(_integer_text(e, [*extra, U, _W])
+                       relations=tuple(_integer_text(e, [*extra, *coordinates, _W])
                                        for e in relations))  # fmt: skip
 
 
 def _table(data, center) -> tuple[list[tuple], tuple[str, ...], list[sp.Expr]]:
     """The D-H table (cos alpha, sin alpha, a, d per joint, then the centre padded to four
-    entries for a spherical closure) with every value that depends on u replaced by a
-    quantity ``q_k``, the quantities' names and their relations ``D q_k - N``."""
+    entries for a spherical closure) with every value that depends on the coordinates
+    replaced by a quantity ``q_k``, the quantities' names and their relations
+    ``D q_k - N``."""
+    coordinates = [c.symbol for c in data.coordinates]
     rows = [(p, q, a, d) for (p, q), (a, d) in zip(data.cos_sin, data.lengths, strict=True)]
     if center is not None:
         rows.append((*center, sp.Integer(0)))
@@ -193,7 +206,7 @@ def _table(data, center) -> tuple[list[tuple], tuple[str, ...], list[sp.Expr]]:
         out = []
         for value in row:
             value = sp.sympify(value)
-            if not value.has(U):
+            if not value.has(*coordinates):
                 out.append(value)
                 continue
             numerator, denominator = sp.fraction(sp.together(value))

@@ -35,9 +35,11 @@ from loopmodes.algebra.parse import parse_polynomial
 from loopmodes.algebra.singular import SingularFailed, run_singular
 from loopmodes.limits import Deadline
 from loopmodes.model.mechanism import Mechanism
-from loopmodes.special.candidates import FLIPS, EverySingular, chart_text
+from loopmodes.special.candidates import FLIPS, EverySingular, chart_text, irreducible_factors
+from loopmodes.special.critical_values import critical_values
 from loopmodes.special.family_curve import FamilyCurve, family_curve
 from loopmodes.special.member import Member, analyse_member
+from loopmodes.special.mobility_values import FamilyIdeal, family_ideal
 from loopmodes.special.roots import RealRoot, compare, number, rational_between, real_roots
 
 _BEGIN, _END = "@@BEGIN", "@@END"
@@ -126,8 +128,13 @@ class FamilyPlane:
     slabs: tuple[tuple[float, float], ...]
     certified: bool
     seconds: float
-    curve: FamilyCurve
+    curve: FamilyCurve | FamilyIdeal
     factors: tuple[sp.Poly, ...]
+    argument: str = "curve"
+    """``"curve"`` (the members' curves, `loopmodes.special.candidates`) or ``"regular"``
+    (`loopmodes.special.critical_values`)."""
+    regular_rank: int | None = None
+    """For the regular argument: the loop Jacobian's rank at a regular configuration."""
 
     def regions(self) -> dict[str, int]:
         """Each signature met in a cell and how many cells have it."""
@@ -138,19 +145,37 @@ class FamilyPlane:
 
     def proof(self) -> str:
         """What the map proves, in a few sentences."""
+        if self.argument == "regular":
+            outside = (
+                f"The family's loop equations define one variety W ({self.coordinates}). "
+                "Outside the special curves (where some member has a configuration at which "
+                f"the loop Jacobian's rank is below {self.regular_rank}, the most its rows "
+                "that are not zero allow: W with a left null vector of the Jacobian, the "
+                "joints eliminated by Singular over Q on each chart, each checked to have "
+                "no isolated points; and the construction's polynomials) every "
+                "configuration is regular, so the members' real configuration sets are "
+                "diffeomorphic on each connected piece of the box without them (constant "
+                "rank theorem, Ehresmann): same DOF and circuits, no transition, singular "
+                "or isolated configuration. NOT proved: which circuits share a mode "
+                "(checked at the cell's member). A cylindrical "
+            )
+        else:
+            outside = (
+                f"The members' curves are one polynomial G ({self.coordinates}). Outside the "
+                "special curves (the zero sets of the eliminants of (G, G_x, G_y) on the four "
+                "charts of P1 x P1, each checked to have no isolated points, and of the "
+                "construction's polynomials) every member's curve is smooth, so the signature "
+                "is constant on each connected piece of the box without them. A cylindrical "
+            )
         return (
-            f"The members' curves are one polynomial G ({self.coordinates}). Outside the "
-            "special curves (the zero sets of the eliminants of (G, G_x, G_y) on the four "
-            "charts of P1 x P1, each checked to have no isolated points, and of the "
-            "construction's polynomials) every member's curve is smooth, so the signature "
-            "is constant on each connected piece of the box without them. A cylindrical "
-            f"decomposition over {self.parameters[0]} (slabs between the critical values: "
+            outside
+            + f"decomposition over {self.parameters[0]} (slabs between the critical values: "
             "leading coefficients, discriminants, resultants, edges) splits that set into "
             f"{len(self.cells)} connected cells; each was analysed at one rational member "
             "by the exact core"
             + (
                 "; every answer is certified."
-                if self.certified
+                if all(c.member.certified for c in self.cells)
                 else "; NOT every answer is certified."
             )
             + " Each special curve's signature is that of one member on it."
@@ -190,17 +215,7 @@ def special_curves(mechanism: Mechanism, parameters: tuple[str, str], box, *,
         When the method does not apply.
     """
     start = time.perf_counter()
-    try:
-        curve = family_curve(mechanism, parameters)
-    except NotTreated as exc:  # the one-parameter route treats more loops: say which case
-        raise NotTreated(f"with two free parameters, {exc}") from None
-    if curve.minpoly is not None:
-        raise NotTreated(
-            "two free parameters are computed for rational fixed values only (this family's "
-            "fixed values need a number field)"
-        )
-    deadline.check("the family's curve")
-    factors = exceptional_curves(curve, deadline)
+    curve, argument, factors, rank = _special_set(mechanism, parameters, deadline)
     cu, cv = curve.coordinates
     (ulo, uhi), (vlo, vhi) = ((number(c.of(a)), number(c.of(b))) for c, (a, b) in
                               zip((cu, cv), box, strict=True))  # fmt: skip
@@ -226,8 +241,10 @@ def special_curves(mechanism: Mechanism, parameters: tuple[str, str], box, *,
             member = _member(mechanism, curve, *on, deadline)
             curves.append(SpecialCurve(_text(f, curve), member))
             inside.append(f)
-    certified = all(c.member.certified for c in cells) and all(
-        c.member is None or c.member.certified for c in curves
+    certified = (
+        argument == "curve"  # the regular argument leaves which circuits share a mode open
+        and all(c.member.certified for c in cells)
+        and all(c.member is None or c.member.certified for c in curves)
     )
     return FamilyPlane(
         family=family or mechanism.name,
@@ -241,7 +258,43 @@ def special_curves(mechanism: Mechanism, parameters: tuple[str, str], box, *,
         seconds=time.perf_counter() - start,
         curve=curve,
         factors=tuple(inside),
+        argument=argument,
+        regular_rank=rank,
     )
+
+
+def _special_set(mechanism: Mechanism, parameters, deadline: Deadline):
+    """The family's construction, the argument (``"curve"`` for a four-bar, else
+    ``"regular"``), the special curves' irreducible polynomials in u, v and, for the
+    regular argument, the regular rank.
+
+    Raises
+    ------
+    NotTreated, EverySingular
+        When neither argument applies.
+    """
+    curve: FamilyCurve | FamilyIdeal
+    if mechanism.n_joints == 4 and mechanism.closure.type == "rigid":
+        try:
+            curve = family_curve(mechanism, parameters)
+        except NotTreated as exc:  # the one-parameter route treats more loops: say which
+            raise NotTreated(f"with two free parameters, {exc}") from None
+    else:
+        curve = family_ideal(mechanism, parameters)
+    if curve.minpoly:
+        raise NotTreated(
+            "two free parameters are computed for rational fixed values only (this family's "
+            "fixed values need a number field)"
+        )
+    deadline.check("the family's curve")
+    if isinstance(curve, FamilyCurve):
+        return curve, "curve", exceptional_curves(curve, deadline), None
+    try:
+        critical = critical_values(mechanism, curve, deadline=deadline)
+    except NotTreated as exc:
+        raise NotTreated(f"with two free parameters, {exc}") from None
+    factors = irreducible_factors([*critical.factors, *curve.exceptional], (U, V))
+    return curve, "regular", list(factors), critical.rank
 
 
 def exceptional_curves(curve: FamilyCurve, deadline: Deadline) -> list[sp.Poly]:
@@ -276,14 +329,7 @@ def exceptional_curves(curve: FamilyCurve, deadline: Deadline) -> list[sp.Poly]:
                 "the exceptional set has isolated points besides its curves; the special "
                 "curves of this family are not computed"
             )
-    found: dict[sp.Expr, sp.Poly] = {}
-    for piece in pieces:
-        for factor, _ in sp.factor_list(sp.expand(piece), U, V)[1]:
-            f = sp.Poly(factor, U, V, domain=sp.QQ)
-            if f.total_degree() > 0:
-                f = sp.Poly(f.as_expr() / f.LC(), U, V, domain=sp.QQ)
-                found.setdefault(f.as_expr(), f)
-    return sorted(found.values(), key=lambda f: (f.total_degree(), str(f.as_expr())))
+    return list(irreducible_factors(pieces, (U, V)))
 
 
 def _script(curve: FamilyCurve) -> str:

@@ -110,6 +110,8 @@ def family_plane_text(result: FamilyPlane) -> str:
                      f"{example.member.value} (the loop {_phrase(example.member)})")  # fmt: skip
     lines += ["", "Proof: " + result.proof()]
     count = len(result.cells) + len(result.curves)
-    lines.append(f"Certified: {'yes' if result.certified else 'no'}; {count} member"
+    why = " (which circuits share a mode is checked at each cell's member)" if (
+        result.argument == "regular") else ""  # fmt: skip
+    lines.append(f"Certified: {'yes' if result.certified else 'no'}{why}; {count} member"
                  f"{'s' if count != 1 else ''} analysed in {result.seconds:.1f} s")  # fmt: skip
     return "\n".join(lines)
