@@ -1,6 +1,7 @@
 """The exact special values of a family against a sweep of its members.
 
-Run: ``PYTHONPATH=src .venv/bin/python benchmarks/bench_special_values.py [--members N]``
+Run: ``PYTHONPATH=src .venv/bin/python benchmarks/bench_special_values.py [--members N]
+[--only NAME]``
 
 For each family (the docs' four-bar families and `benchmarks/families/`; a family of two
 free parameters is timed to its whole map, its special curves counted as "special"):
@@ -32,6 +33,8 @@ FAMILIES = (
     ROOT / "docs" / "examples" / "bennett-family.toml",
     ROOT / "docs" / "examples" / "sarrus-family.toml",
     ROOT / "docs" / "examples" / "rrrrs-twist-family.toml",
+    ROOT / "docs" / "examples" / "five-bar-family.toml",
+    ROOT / "docs" / "examples" / "five-bar-two-links.toml",
     *sorted((ROOT / "benchmarks" / "families").glob("*.toml")),
 )
 
@@ -39,10 +42,11 @@ FAMILIES = (
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--members", type=int, default=40)
+    parser.add_argument("--only", default="", help="only the families whose name has this")
     args = parser.parse_args()
     print(f"{'family':<26} {'exact':>8} {'special':>7} {'sweep/member':>12} "
           f"{'1000 members':>12} {'ratio':>6}")  # fmt: skip
-    for path in FAMILIES:
+    for path in (p for p in FAMILIES if args.only in p.stem):
         start = time.perf_counter()
         result = family_special_values(path, deadline=Deadline.after(300))
         exact = time.perf_counter() - start
