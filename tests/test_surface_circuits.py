@@ -192,3 +192,10 @@ def test_each_circuit_of_a_five_bar_gets_its_grid():
         assert np.all(np.sin(theta2) > 0) or np.all(np.sin(theta2) < 0)
         signs.append(float(np.sign(np.sin(theta2[0]))))
     assert sorted(signs) == [-1.0, 1.0]
+    # the viewer offers both, each its own entry with two sliders
+    from loopmodes.views.viewer import viewer_data
+
+    entries = [e for e in viewer_data(result)["paths"] if e["kind"] == "grid"]
+    assert [e["name"] for e in entries] == ["mode-1-grid", "mode-1-grid-2"]
+    assert entries[0]["title"].endswith("(circuit 1 of 2)")
+    assert entries[1]["title"].endswith("(circuit 2 of 2)")

@@ -55,15 +55,18 @@ def viewer_entries(analysis) -> list[dict]:
     -------
     list of dict
         Each with ``group``, ``kind`` (``"path"`` or ``"grid"``) and ``path``
-        (ConfigurationPath) or ``grid`` (ModeGrid).
+        (ConfigurationPath) or ``grid`` (ModeGrid, with ``circuit``: (k, count), one grid
+        per counted circuit of a 2-DOF mode).
     """
     paths = analysis.paths
     out = []
     for path in paths.modes:
         mode_id = path.modes[0]
-        grid = paths.grid(mode_id) if path.name == f"mode-{mode_id}" else None
-        if grid is not None:
-            out.append({"group": "Modes", "kind": "grid", "grid": grid, "path": path})
+        grids = [g for g in paths.grids if g.mode == mode_id] if (
+            path.name == f"mode-{mode_id}") else []  # fmt: skip
+        for k, grid in enumerate(grids):  # one per circuit the first grid does not reach
+            out.append({"group": "Modes", "kind": "grid", "grid": grid, "path": path,
+                        "circuit": (k + 1, len(grids))})  # fmt: skip
         out.append({"group": "Modes", "kind": "path", "path": path})
     out += [{"group": "Transitions", "kind": "path", "path": p} for p in paths.transitions]
     out += [{"group": "Crossings inside modes", "kind": "path", "path": p} for p in paths.singular]
@@ -215,11 +218,13 @@ def _entry(mech, scene, entry: dict, elev: float, azim: float) -> dict:
         cells = np.round(theta, 10)
         nested = [[None if not np.isfinite(c).all() else c.tolist() for c in row] for row in cells]
         i, j = grid.drive
+        k, count = entry.get("circuit", (1, 1))
         return {
-            "name": f"{path.name}-grid",
+            "name": f"{path.name}-grid" + (f"-{k}" if k > 1 else ""),
             "group": entry["group"],
             "kind": "grid",
-            "title": f"mode {grid.mode} (2-DOF): set {names[i]} and {names[j]}",
+            "title": f"mode {grid.mode} (2-DOF): set {names[i]} and {names[j]}"
+            + (f" (circuit {k} of {count})" if count > 1 else ""),
             "drive": [int(i), int(j)],
             "values": [np.round(v, 10).tolist() for v in grid.values],
             "theta": nested,
