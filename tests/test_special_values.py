@@ -514,3 +514,20 @@ def test_sweep_map_gets_the_exact_special_values():
         )
     )
     assert sweep_curves(two, "a4", None)[0] == []
+
+
+def test_sweep_map_gets_the_regular_values_of_a_five_bar():
+    # the sweep's map of the five-bar family draws its flat lengths (3 and 7 in the box)
+    from loopmodes.special.sweep_curves import sweep_curves
+
+    path = Path(__file__).resolve().parent.parent / "docs" / "examples" / "five-bar-family.toml"
+    functions, note = sweep_curves(load_family(path), "m", None)
+    assert "drawn" in note and functions
+    grid = [2 + k * 0.01 for k in range(601)]
+    crossings = sorted(
+        round((a + b) / 2, 1)
+        for f in functions
+        for a, b in itertools.pairwise(grid)
+        if f(a, 0.0) == 0 or f(a, 0.0) * f(b, 0.0) < 0
+    )
+    assert crossings == [3.0, 7.0]

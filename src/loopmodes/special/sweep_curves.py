@@ -2,7 +2,9 @@
 
 When every varied parameter of a sweep's family is one of the map's axes and the family
 is one `loopmodes.special.family_curve` treats, the exceptional set (without analysing
-any member: the chart eliminants only, `candidates`, `plane`) is drawn on the map:
+any member: the chart eliminants only, `candidates`, `plane`) is drawn on the map; for
+other loops, the values where a member has a configuration that is not regular
+(`loopmodes.special.critical_values`):
 vertical lines on a strip, curves on a two-parameter map. Each is a function of the
 plotted coordinates (degrees for twists, as the map draws them).
 """
@@ -17,7 +19,7 @@ import sympy as sp
 from loopmodes.algebra.parametric import NotTreated, U, V
 from loopmodes.algebra.singular import SingularError
 from loopmodes.limits import Deadline
-from loopmodes.special.candidates import EverySingular, exceptional_set
+from loopmodes.special.candidates import EverySingular, exceptional_set, irreducible_factors
 from loopmodes.special.family_curve import family_curve
 
 TIMEOUT = 30.0
@@ -45,18 +47,12 @@ def sweep_curves(family, x: str, y: str | None) -> tuple[list, str]:
     values = {axis.name: axis.start for axis in family.axes}
     mechanism = replace(family.mechanism, parameters={**family.mechanism.parameters, **values})
     try:
-        curve = family_curve(mechanism, names)
-        if y is None:
-            polynomials = list(exceptional_set(curve, timeout=TIMEOUT).factors)
-        else:
-            from loopmodes.special.plane import exceptional_curves
-
-            polynomials = exceptional_curves(curve, Deadline.after(TIMEOUT))
+        polynomials, coordinates = _special_polynomials(mechanism, names)
     except (NotTreated, EverySingular, SingularError) as exc:
         return [], f"special values not drawn: {exc}"
     degrees = dict(family.angle_parameters)
-    cu = curve.coordinates[0]
-    cv = curve.coordinates[1] if y is not None else None
+    cu = coordinates[0]
+    cv = coordinates[1] if y is not None else None
 
     def to_u(value):  # plotted values are degrees for twists
         return cu.numeric(np.asarray(value) / degrees.get(cu.parameter, 1.0))
@@ -72,3 +68,25 @@ def sweep_curves(family, x: str, y: str | None) -> tuple[list, str]:
         else:
             functions.append(lambda gx, gy, g=numeric: g(to_u(gx), to_v(gy)))
     return functions, f"exact special values drawn on the map ({len(functions)} polynomials)"
+
+
+def _special_polynomials(mechanism, names: tuple[str, ...]) -> tuple[list, tuple]:
+    """The special values' irreducible polynomials in u (and v) and the family
+    coordinates: a four-bar's exceptional set (`candidates`, `plane`), else where a
+    member has a configuration that is not regular (`critical_values`)."""
+    if mechanism.n_joints == 4 and mechanism.closure.type == "rigid":
+        curve = family_curve(mechanism, names)
+        if len(names) == 1:
+            return list(exceptional_set(curve, timeout=TIMEOUT).factors), curve.coordinates
+        from loopmodes.special.plane import exceptional_curves
+
+        return exceptional_curves(curve, Deadline.after(TIMEOUT)), curve.coordinates
+    from loopmodes.special.critical_values import critical_values
+    from loopmodes.special.mobility_values import family_ideal
+
+    ideal = family_ideal(mechanism, names if len(names) == 2 else names[0])
+    found = critical_values(mechanism, ideal, deadline=Deadline.after(TIMEOUT))
+    symbols = (U, V) if len(names) == 2 else (U,)
+    return list(irreducible_factors([*found.factors, *ideal.exceptional], symbols)), (
+        ideal.coordinates
+    )
