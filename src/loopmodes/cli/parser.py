@@ -382,7 +382,11 @@ def _add_family_command(sub) -> None:
             "free parameters: the special curves in their plane and the signature of every "
             "region between them. Treated: four-joint families (planar, spherical, "
             "spatial) over lengths or twists, certified; families of 3 to 7 revolute "
-            "joints with a rigid or spherical closure, where they gain mobility."
+            "joints with a rigid or spherical closure: where a member has a configuration "
+            "that is not regular (between those values the members' real configuration "
+            "sets are diffeomorphic; which circuits share a mode is checked at one member "
+            "per interval), or, where every member has such configurations, where they "
+            "gain mobility."
         ),
     )
     timeout_argument(p)
