@@ -531,3 +531,24 @@ def test_sweep_map_gets_the_regular_values_of_a_five_bar():
         if f(a, 0.0) == 0 or f(a, 0.0) * f(b, 0.0) < 0
     )
     assert crossings == [3.0, 7.0]
+
+
+def test_generic_rrrrs_over_a_link_loses_a_circuit_where_it_stops_being_regular():
+    # the generic RRRRS of the presets with its second link a2 = x free: the eliminant of
+    # its configurations that are not regular has one root in [1, 2], x = 1.7644 (degree
+    # 64, not analysed at its own value); the RRRRS family's own route (its quartic,
+    # independent of the general core) counts 2 circuits just before it and 1 just after
+    from loopmodes.analysis.analyze import analyze
+
+    path = Path(__file__).resolve().parent.parent / "benchmarks" / "families" / "rrrrs-link.toml"
+    found = family_special_values(path, deadline=Deadline.after(280))
+    assert found.argument == "regular" and not found.certified
+    [value] = found.special
+    assert value.member.decimal == pytest.approx(1.764383363, abs=1e-8)
+    assert value.member.route == "not analysed"
+    assert [i.member.circuits for i in found.intervals] == [(2,), (1,)]
+    family = load_family(path)
+    for x, circuits in ((1.76, 2), (1.77, 1)):
+        member = family.mechanism.with_parameters(x=x)
+        [mode] = analyze(member, deadline=Deadline.after(120)).modes.modes
+        assert mode.circuits == circuits

@@ -566,9 +566,10 @@ def independent_set_mod_p(
 
 
 def elimination_basis(system: MsolveSystem, eliminate: int, *, timeout: float,
-                      binary=None) -> tuple[Terms, ...]:  # fmt: skip
+                      binary=None, allowance=None) -> tuple[Terms, ...]:  # fmt: skip
     """The reduced Gröbner basis of the ideal's intersection with the ring of the variables
-    after the first ``eliminate`` (msolve, over Q; its multi-modular lift is msolve's own).
+    after the first ``eliminate`` (msolve, over Q; its multi-modular lift is msolve's own;
+    ``allowance``: as `run_msolve`).
 
     Returns
     -------
@@ -582,7 +583,8 @@ def elimination_basis(system: MsolveSystem, eliminate: int, *, timeout: float,
     """
     if not 0 < eliminate < len(system.variables):
         raise ValueError(f"eliminate must be in 1..{len(system.variables) - 1}, got {eliminate}")
-    text, _ = run_msolve(system, timeout=timeout, eliminate=eliminate, binary=binary)
+    text, _ = run_msolve(system, timeout=timeout, eliminate=eliminate, binary=binary,
+                         allowance=allowance)  # fmt: skip
     body = "".join(line for line in text.splitlines() if not line.lstrip().startswith("#"))
     body = body.strip()
     if not (body.startswith("[") and body.endswith("]:")):

@@ -51,8 +51,15 @@ from loopmodes.special.mobility_values import FamilyIdeal
 
 _BEGIN, _END = "@@BEGIN", "@@END"
 _W = "w"
+SINGULAR_SECONDS = 10.0
+"""Processor seconds for Singular's exact elimination (at most `SHARE` of the time left)."""
 SHARE = 0.25
-"""The elimination's processor time: this share of the time left to the command."""
+"""msolve's processor time, when Singular did not finish: this share of the time left."""
+SINGULAR = "Singular's eliminate over Q, exact"
+MSOLVE = (
+    "msolve's elimination over Q, multi-modular: exact arithmetic, correct with high "
+    "probability but not checked (Singular did not finish)"
+)
 MULTIPLIERS = 6
 """Variables of a left null vector of the loop Jacobian (its rows at most)."""
 
@@ -72,6 +79,8 @@ class CriticalValues:
 
     factors: tuple[sp.Poly, ...]
     rank: int
+    engine: str = SINGULAR
+    """How the eliminants were computed (`SINGULAR` or `MSOLVE`), for the proof."""
 
 
 def critical_values(mechanism: Mechanism, family: FamilyIdeal, *,
@@ -95,7 +104,6 @@ def critical_values(mechanism: Mechanism, family: FamilyIdeal, *,
         From the Singular run (a wall-clock time-out included).
     """
     from loopmodes.algebra.polynomials import generator_text
-    from loopmodes.algebra.singular import SingularProcessorLimit
     from loopmodes.algebra.twist_jacobian import loop_columns
 
     chain, names, minpoly = _chain(mechanism, family)
@@ -118,17 +126,7 @@ def critical_values(mechanism: Mechanism, family: FamilyIdeal, *,
                                                                         strict=True)),
                                           chain.context.constant(0)), names, minpoly)
                        for col in columns])  # fmt: skip
-    seconds = SHARE * deadline.remaining()
-    try:
-        run = run_singular_processor_limited(
-            _script(family, charts), processor_seconds=seconds, timeout=deadline.remaining()
-        )
-    except SingularProcessorLimit:
-        raise NotTreated(
-            f"the configurations that are not regular were not eliminated within "
-            f"{seconds:.0f} s of processor time (a quarter of the time left)"
-        ) from None
-    eliminants, isolated = _read(run.output, len(charts), family.symbols)
+    eliminants, isolated, engine = _eliminate(family, charts, deadline)
     if isolated:
         raise NotTreated(
             "the values over which a configuration is not regular include isolated points "
@@ -143,7 +141,59 @@ def critical_values(mechanism: Mechanism, family: FamilyIdeal, *,
             "has): the argument by regular configurations does not apply"
         )
     symbols = tuple(c.symbol for c in family.coordinates)
-    return CriticalValues(irreducible_factors(eliminants, symbols), rank)
+    return CriticalValues(irreducible_factors(eliminants, symbols), rank, engine)
+
+
+def _eliminate(family: FamilyIdeal, charts: list[list[str]], deadline: Deadline):
+    """Each chart's eliminant and whether isolated points are left (two coordinates), by
+    Singular (exact) within `SINGULAR_SECONDS` of processor time, else by msolve's
+    multi-modular elimination (probabilistic) within `SHARE` of the time left; and which
+    of the two answered (the text for the proof).
+
+    Raises
+    ------
+    NotTreated
+        When neither finishes in its processor time.
+    """
+    from loopmodes.algebra.msolve import MsolveError, MsolveSystem, elimination_basis
+    from loopmodes.algebra.singular import SingularProcessorLimit
+    from loopmodes.algebra.terms import polynomial_terms, terms_text
+    from loopmodes.limits import ProcessorAllowance
+
+    first = min(SINGULAR_SECONDS, SHARE * deadline.remaining())
+    try:
+        run = run_singular_processor_limited(
+            _script(family, charts), processor_seconds=first, timeout=deadline.remaining()
+        )
+    except SingularProcessorLimit:
+        pass
+    else:
+        eliminants, isolated = _read(run.output, len(charts), family.symbols)
+        return eliminants, isolated, SINGULAR
+    names = (*family.variables, *family.quantities, *family.extra, *_multipliers())
+    order = (*names, *family.symbols)
+    seconds = SHARE * deadline.remaining()
+    allowance = ProcessorAllowance(seconds, deadline)
+    symbols = {name: sp.Symbol(name) for name in family.symbols}
+    eliminants, isolated = [], False
+    try:
+        for equations in charts:
+            polynomials = tuple(polynomial_terms(p, order) for p in
+                                (*family.generators, *family.relations, *equations))  # fmt: skip
+            system = MsolveSystem(order, polynomials)
+            basis = elimination_basis(system, len(names), timeout=deadline.remaining(),
+                                      allowance=allowance)  # fmt: skip
+            parts = [sp.expand(parse_polynomial(terms_text(b, family.symbols), symbols))
+                     if b else sp.Integer(0) for b in basis]  # fmt: skip
+            eliminants.append(sp.gcd_list(parts) if len(parts) > 1 else parts[0])
+            isolated |= len(family.symbols) == 2 and len(parts) > 1
+    except MsolveError as exc:
+        raise NotTreated(
+            f"the configurations that are not regular were not eliminated: Singular not "
+            f"within {first:.0f} s of processor time, msolve not within {seconds:.0f} s "
+            f"(a quarter of the time left; {exc})"
+        ) from None
+    return eliminants, isolated, MSOLVE
 
 
 def _chain(mechanism: Mechanism, family: FamilyIdeal):

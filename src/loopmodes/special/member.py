@@ -96,3 +96,25 @@ def analyse_member(mechanism: Mechanism, values: dict, deadline: Deadline) -> Me
         route=signature.route,
         seconds=seconds,
     )
+
+
+NOT_ANALYSED = "not analysed"
+"""The route of a member that was not analysed at its own value (`not_analysed`)."""
+
+
+def not_analysed(value: str, decimal: float, reason: str) -> Member:
+    """A member the exact core was not run on (``reason``: why), e.g. at an algebraic
+    number of too large a degree; its signature says so."""
+    return Member(
+        value=value,
+        decimal=decimal,
+        signature=f"not analysed ({reason})",
+        dofs=(),
+        circuits=(),
+        isolated=0,
+        transitions=0,
+        singular=None,
+        certified=False,
+        route=NOT_ANALYSED,
+        seconds=0.0,
+    )

@@ -135,6 +135,8 @@ class FamilyPlane:
     (`loopmodes.special.critical_values`)."""
     regular_rank: int | None = None
     """For the regular argument: the loop Jacobian's rank at a regular configuration."""
+    regular_engine: str = ""
+    """For the regular argument: how the eliminants were computed."""
 
     def regions(self) -> dict[str, int]:
         """Each signature met in a cell and how many cells have it."""
@@ -151,8 +153,8 @@ class FamilyPlane:
                 "Outside the special curves (where some member has a configuration at which "
                 f"the loop Jacobian's rank is below {self.regular_rank}, the most its rows "
                 "that are not zero allow: W with a left null vector of the Jacobian, the "
-                "joints eliminated by Singular over Q on each chart, each checked to have "
-                "no isolated points; and the construction's polynomials) every "
+                f"joints eliminated on each chart ({self.regular_engine}), each checked to "
+                "have no isolated points; and the construction's polynomials) every "
                 "configuration is regular, so the members' real configuration sets are "
                 "diffeomorphic on each connected piece of the box without them (constant "
                 "rank theorem, Ehresmann): same DOF and circuits, no transition, singular "
@@ -215,7 +217,7 @@ def special_curves(mechanism: Mechanism, parameters: tuple[str, str], box, *,
         When the method does not apply.
     """
     start = time.perf_counter()
-    curve, argument, factors, rank = _special_set(mechanism, parameters, deadline)
+    curve, argument, factors, rank, engine = _special_set(mechanism, parameters, deadline)
     cu, cv = curve.coordinates
     (ulo, uhi), (vlo, vhi) = ((number(c.of(a)), number(c.of(b))) for c, (a, b) in
                               zip((cu, cv), box, strict=True))  # fmt: skip
@@ -260,13 +262,14 @@ def special_curves(mechanism: Mechanism, parameters: tuple[str, str], box, *,
         factors=tuple(inside),
         argument=argument,
         regular_rank=rank,
+        regular_engine=engine,
     )
 
 
 def _special_set(mechanism: Mechanism, parameters, deadline: Deadline):
     """The family's construction, the argument (``"curve"`` for a four-bar, else
     ``"regular"``), the special curves' irreducible polynomials in u, v and, for the
-    regular argument, the regular rank.
+    regular argument, the regular rank and how the eliminants were computed.
 
     Raises
     ------
@@ -288,13 +291,13 @@ def _special_set(mechanism: Mechanism, parameters, deadline: Deadline):
         )
     deadline.check("the family's curve")
     if isinstance(curve, FamilyCurve):
-        return curve, "curve", exceptional_curves(curve, deadline), None
+        return curve, "curve", exceptional_curves(curve, deadline), None, ""
     try:
         critical = critical_values(mechanism, curve, deadline=deadline)
     except NotTreated as exc:
         raise NotTreated(f"with two free parameters, {exc}") from None
     factors = irreducible_factors([*critical.factors, *curve.exceptional], (U, V))
-    return curve, "regular", list(factors), critical.rank
+    return curve, "regular", list(factors), critical.rank, critical.engine
 
 
 def exceptional_curves(curve: FamilyCurve, deadline: Deadline) -> list[sp.Poly]:

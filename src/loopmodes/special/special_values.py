@@ -33,7 +33,7 @@ from dataclasses import dataclass, replace
 
 import sympy as sp
 
-from loopmodes.algebra.parametric import NotTreated, SpatialLoop
+from loopmodes.algebra.parametric import NotTreated, SpatialLoop, U
 from loopmodes.limits import Deadline
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.special.candidates import (
@@ -44,7 +44,7 @@ from loopmodes.special.candidates import (
 )
 from loopmodes.special.critical_values import critical_values
 from loopmodes.special.family_curve import FamilyCurve, family_curve
-from loopmodes.special.member import Member, analyse_member
+from loopmodes.special.member import NOT_ANALYSED, Member, analyse_member, not_analysed
 from loopmodes.special.mobility_values import FamilyIdeal, family_ideal, mobility_values
 from loopmodes.special.rigid_family import RigidFamily, rigid_exceptional, rigid_family
 from loopmodes.special.roots import (
@@ -163,6 +163,8 @@ class FamilyValues:
     apply."""
     regular_rank: int | None = None
     """For the regular argument: the loop Jacobian's rank at a regular configuration."""
+    regular_engine: str = ""
+    """For the regular argument: how the eliminants were computed."""
 
     @property
     def special(self) -> tuple[SpecialValue, ...]:
@@ -173,9 +175,15 @@ class FamilyValues:
         """What the lists prove and how, in a few sentences."""
         unchanged = [v.member.value for v in self.values if not v.changes]
         lines = self._argument()
+        skipped = [v.member.value for v in self.values if v.member.route == NOT_ANALYSED]
         lines.append(
-            "Each root in the interval was analysed exactly at its own value, and each "
-            "interval at one rational member, by the exact core"
+            "Each root in the interval was analysed exactly at its own value"
+            + (
+                f" (except {', '.join(skipped)}: beyond the exact core's number fields)"
+                if skipped
+                else ""
+            )
+            + ", and each interval at one rational member, by the exact core"
             + (
                 "; every answer is certified."
                 if all(v.member.certified for v in self.values)
@@ -197,11 +205,22 @@ class FamilyValues:
             )
         return " ".join(lines)
 
+    def _polynomials(self) -> str:
+        """The exceptional polynomials for the proof, a long one by its degree (the JSON
+        has it in full)."""
+        out = []
+        for text in self.exceptional or ("(none)",):
+            if len(text) > LONG_POLYNOMIAL:
+                degree = sp.Poly(sp.sympify(text), U).degree()
+                text = f"a polynomial of degree {degree} (in full in the JSON)"
+            out.append(text)
+        return ", ".join(out)
+
     def _argument(self) -> list[str]:
         """The sentences of the argument that proves the list (`argument`)."""
         roots = (
             "The values listed include every root of "
-            + ", ".join(self.exceptional or ("(none)",))
+            + self._polynomials()
             + " in the interval (those roots, and where the construction changes)"
         )
         if self.argument == "regular":
@@ -213,8 +232,8 @@ class FamilyValues:
                 "projection to the parameter a submersion (constant rank theorem) and the "
                 f"member {_dof(self.generic_dof)} near it. The configurations that are not regular "
                 "(W with a left null vector of the Jacobian, on each chart of its "
-                "projective space; Singular's eliminate over Q, exact) lie over the roots "
-                "of a nonzero polynomial. " + roots + ": outside them every configuration "
+                f"projective space; {self.regular_engine}) lie over the roots of a nonzero "
+                "polynomial. " + roots + ": outside them every configuration "
                 "of every member is regular, so between consecutive values the members' "
                 "real configuration sets, compact smooth manifolds, are all "
                 "diffeomorphic (Ehresmann): the same DOF and number of real circuits, no "
@@ -255,7 +274,7 @@ class FamilyValues:
                 f"The family's configuration sets are the common zeros W of four conditions "
                 f"({self.curve}).",
                 "Outside the real roots of "
-                + ", ".join(self.exceptional or ("(none)",))
+                + self._polynomials()
                 + " (the values over which a minimal prime of W lies, where a prime "
                 "dominating the parameter is singular or tangent to a member, or two "
                 "primes meet, on each of the charts "
@@ -268,7 +287,7 @@ class FamilyValues:
         return [
             f"The family's configuration curves are one polynomial G ({self.curve}).",
             "Outside the real roots of "
-            + ", ".join(self.exceptional or ("(none)",))
+            + self._polynomials()
             + " (the values where G's curve is singular on one of the charts "
             + ", ".join(CHARTS)
             + " of P1 x P1, computed by Singular's eliminate, and where the construction "
@@ -322,7 +341,7 @@ def special_values(mechanism: Mechanism, parameter: str, low: sp.Expr, high: sp.
     start = time.perf_counter()
     curve: FamilyCurve | RigidFamily | FamilyIdeal
     generic_dof = None
-    not_regular, regular_rank = "", None
+    not_regular, regular_rank, regular_engine = "", None, ""
     if mechanism.n_joints != 4 or mechanism.closure.type != "rigid":
         curve = family_ideal(mechanism, parameter)
         deadline.check("the family's loop equations")
@@ -334,6 +353,7 @@ def special_values(mechanism: Mechanism, parameter: str, low: sp.Expr, high: sp.
             exceptional, generic_dof = mobility.exceptional, mobility.generic_dof
         else:
             argument, regular_rank = "regular", critical.rank
+            regular_engine = critical.engine
             generic_dof = mechanism.n_joints - critical.rank
             factors = irreducible_factors([*critical.factors, *curve.exceptional])
             exceptional = Exceptional(factors=factors, singular=())
@@ -349,7 +369,7 @@ def special_values(mechanism: Mechanism, parameter: str, low: sp.Expr, high: sp.
     every = [r for f in exceptional.factors for r in real_roots(f)]
     lo, hi = (end_number(curve.coordinate(v), every) for v in (low, high))
     roots = _roots_between(every, lo, hi)
-    at_roots = [_member(mechanism, curve, r.expr(), deadline) for r in roots]
+    at_roots = [_root_member(mechanism, curve, r, deadline) for r in roots]
     ends = [lo, *roots, hi]
     pieces = []
     for a, b in itertools.pairwise(ends):
@@ -386,6 +406,7 @@ def special_values(mechanism: Mechanism, parameter: str, low: sp.Expr, high: sp.
         generic_dof=generic_dof,
         not_regular=not_regular,
         regular_rank=regular_rank,
+        regular_engine=regular_engine,
     )
 
 
@@ -403,6 +424,24 @@ def _roots_between(every: list[RealRoot], lo: RealRoot, hi: RealRoot) -> list[Re
 
     inside = [r for r in every if compare(r, lo) >= 0 and compare(r, hi) <= 0]
     return sorted(inside, key=functools.cmp_to_key(compare))
+
+
+LONG_POLYNOMIAL = 200
+"""An exceptional polynomial whose text is longer than this is named by its degree in the
+proof."""
+MEMBER_DEGREE = 12
+"""A special value that is an algebraic number of a larger degree is not analysed at its
+own value (its number field is beyond the exact core; the intervals beside it are)."""
+
+
+def _root_member(mechanism: Mechanism, curve, root: RealRoot, deadline: Deadline) -> Member:
+    """The exact analysis at a root, or a member marked not analysed when the root's
+    degree exceeds `MEMBER_DEGREE`."""
+    degree = root.polynomial.degree()
+    if degree > MEMBER_DEGREE:
+        return not_analysed(_text(curve, root), _decimal(curve, root),
+                            f"an algebraic number of degree {degree}")  # fmt: skip
+    return _member(mechanism, curve, root.expr(), deadline)
 
 
 def _member(mechanism: Mechanism, curve, u: sp.Expr, deadline: Deadline) -> Member:
@@ -440,7 +479,10 @@ def _merge(curve, roots, at_roots, pieces, argument: str, generic_dof: int | Non
         left = [p for p in pieces if compare(p[1], root) == 0]
         right = [p for p in pieces if compare(p[0], root) == 0]
         neighbours = [p[2].signature for p in left + right]
-        changes = any(s != member.signature for s in neighbours) or not neighbours
+        if member.route == NOT_ANALYSED:  # special where its two sides differ
+            changes = len(set(neighbours)) != 1
+        else:
+            changes = any(s != member.signature for s in neighbours) or not neighbours
         values.append(SpecialValue(str(root.polynomial.as_expr()), member, changes))
     intervals: list[Interval] = []
     for a, b, member in pieces:
@@ -462,10 +504,18 @@ def _merge(curve, roots, at_roots, pieces, argument: str, generic_dof: int | Non
 
 
 def _text(curve, root: RealRoot) -> str:
+    """The parameter value at a root, exactly (in decimals, as a root of its polynomial,
+    above `MEMBER_DEGREE`)."""
+    if root.polynomial.degree() > MEMBER_DEGREE:
+        return f"{_decimal(curve, root):.10g} (a root of degree {root.polynomial.degree()})"
     return str(sp.simplify(curve.parameter_value(root.expr())))
 
 
 def _decimal(curve, root: RealRoot) -> float:
+    """The parameter value at a root, in decimals."""
+    if root.polynomial.degree() > MEMBER_DEGREE:
+        u = sp.Rational(*root.refined(sp.Rational(1, 10**16)).interval[:1])
+        return float(sp.N(curve.parameter_value(u), 20))
     return float(sp.N(curve.parameter_value(root.expr()), 20))
 
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from loopmodes.special.member import Member
+from loopmodes.special.member import NOT_ANALYSED, Member
 from loopmodes.special.plane import FamilyPlane
 from loopmodes.special.special_values import FamilyValues
 
@@ -64,6 +64,8 @@ def _sentences(result: FamilyValues) -> list[str]:
 
 def _phrase(member: Member) -> str:
     """``has 1 mode (1 DOF) with 2 circuits``, ``cannot be assembled``, ..."""
+    if member.route == NOT_ANALYSED:
+        return f"was not analysed at its own value ({member.signature[14:-1]})"
     if not member.dofs and not member.isolated:
         return "cannot be assembled"
     parts = []
