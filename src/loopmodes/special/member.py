@@ -98,6 +98,9 @@ def analyse_member(mechanism: Mechanism, values: dict, deadline: Deadline) -> Me
     )
 
 
+MEMBER_DEGREE = 12
+"""A special value that is an algebraic number of a larger degree is not analysed at its
+own value (its number field is beyond the exact core; the intervals beside it are)."""
 NOT_ANALYSED = "not analysed"
 """The route of a member that was not analysed at its own value (`not_analysed`)."""
 

@@ -38,7 +38,7 @@ from loopmodes.model.mechanism import Mechanism
 from loopmodes.special.candidates import FLIPS, EverySingular, chart_text, irreducible_factors
 from loopmodes.special.critical_values import critical_values
 from loopmodes.special.family_curve import FamilyCurve, family_curve
-from loopmodes.special.member import Member, analyse_member
+from loopmodes.special.member import MEMBER_DEGREE, Member, analyse_member, not_analysed
 from loopmodes.special.mobility_values import FamilyIdeal, family_ideal
 from loopmodes.special.roots import RealRoot, compare, number, rational_between, real_roots
 
@@ -240,7 +240,7 @@ def special_curves(mechanism: Mechanism, parameters: tuple[str, str], box, *,
     for k, f in enumerate(factors):
         on = _point_on(k, f, points, slab_ends, vlo, vhi)
         if on is not None:
-            member = _member(mechanism, curve, *on, deadline)
+            member = _curve_member(mechanism, curve, *on, deadline)
             curves.append(SpecialCurve(_text(f, curve), member))
             inside.append(f)
     certified = (
@@ -425,13 +425,27 @@ def _point_on(k, f, points, slab_ends, vlo, vhi):
     if sp.degree(f, V) == 0:
         for r in real_roots(sp.Poly(f.as_expr(), U)):
             if compare(r, slab_ends[0]) > 0 and compare(r, slab_ends[-1]) < 0:
-                return r.expr(), rational_between(vlo, vhi)
+                return r, number(rational_between(vlo, vhi))
         return None
     for u, roots in points:
         for index, r in roots:
             if index == k:
-                return u, r.expr()
+                return number(u), r
     return None
+
+
+def _curve_member(mechanism: Mechanism, curve, u: RealRoot, v: RealRoot,
+                  deadline: Deadline) -> Member:  # fmt: skip
+    """The member at a point of a special curve, or one marked not analysed when a
+    coordinate is an algebraic number of a degree above `MEMBER_DEGREE`."""
+    degree = max(u.polynomial.degree(), v.polynomial.degree())
+    if degree <= MEMBER_DEGREE:
+        return _member(mechanism, curve, u.expr(), v.expr(), deadline)
+    cu, cv = curve.coordinates
+    a, b = (float(sp.N(c.value(sp.Rational(r.refined(sp.Rational(1, 10**16)).interval[0])), 15))
+            for c, r in ((cu, u), (cv, v)))  # fmt: skip
+    return not_analysed(f"{cu.parameter} = {a:.10g}, {cv.parameter} = {b:.10g}", a,
+                        f"an algebraic number of degree {degree}")  # fmt: skip
 
 
 def _member(mechanism: Mechanism, curve: FamilyCurve, u, v, deadline: Deadline) -> Member:

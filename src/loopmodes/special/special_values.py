@@ -44,7 +44,13 @@ from loopmodes.special.candidates import (
 )
 from loopmodes.special.critical_values import critical_values
 from loopmodes.special.family_curve import FamilyCurve, family_curve
-from loopmodes.special.member import NOT_ANALYSED, Member, analyse_member, not_analysed
+from loopmodes.special.member import (
+    MEMBER_DEGREE,
+    NOT_ANALYSED,
+    Member,
+    analyse_member,
+    not_analysed,
+)
 from loopmodes.special.mobility_values import FamilyIdeal, family_ideal, mobility_values
 from loopmodes.special.rigid_family import RigidFamily, rigid_exceptional, rigid_family
 from loopmodes.special.roots import (
@@ -429,9 +435,6 @@ def _roots_between(every: list[RealRoot], lo: RealRoot, hi: RealRoot) -> list[Re
 LONG_POLYNOMIAL = 200
 """An exceptional polynomial whose text is longer than this is named by its degree in the
 proof."""
-MEMBER_DEGREE = 12
-"""A special value that is an algebraic number of a larger degree is not analysed at its
-own value (its number field is beyond the exact core; the intervals beside it are)."""
 
 
 def _root_member(mechanism: Mechanism, curve, root: RealRoot, deadline: Deadline) -> Member:
