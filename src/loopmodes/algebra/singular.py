@@ -293,6 +293,26 @@ def run_singular_processor_limited(
         done.set()
 
 
+BEGIN, END = "@@BEGIN", "@@END"
+"""The markers a script prints around its answer (`between_markers`)."""
+
+
+def between_markers(output: str, what: str) -> list[str]:
+    """The stripped lines a script printed between `BEGIN` and `END`.
+
+    Raises
+    ------
+    SingularFailed
+        ``"{what}: incomplete Singular output"`` when a marker is missing (the run
+        stopped early).
+    """
+    lines = [line.strip() for line in output.splitlines()]
+    try:
+        return lines[lines.index(BEGIN) + 1 : lines.index(END)]
+    except ValueError:
+        raise SingularFailed(f"{what}: incomplete Singular output", output=output) from None
+
+
 def _first_error(output: str) -> list[str]:
     lines = [line.strip() for line in output.splitlines() if line.lstrip().startswith("?")]
     return lines[:2]

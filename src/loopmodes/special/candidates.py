@@ -35,12 +35,11 @@ import sympy as sp
 
 from loopmodes.algebra.parametric import U, X, Y
 from loopmodes.algebra.parse import parse_polynomial
-from loopmodes.algebra.singular import SingularFailed, run_singular
+from loopmodes.algebra.singular import BEGIN, END, SingularFailed, between_markers, run_singular
 from loopmodes.algebra.terms import terms_text
 from loopmodes.errors import AnalysisError
 from loopmodes.special.family_curve import FamilyCurve, W
 
-_BEGIN, _END = "@@BEGIN", "@@END"
 CHARTS = ("(x, y)", "(1/x, y)", "(x, 1/y)", "(1/x, 1/y)")
 FLIPS = ((False, False), (True, False), (False, True), (True, True))
 """For each chart of `CHARTS`: whether x and y are replaced by their inverses."""
@@ -171,22 +170,18 @@ def _script(systems, minpoly: sp.Poly | None, names) -> str:
         text = terms_text({(e,): Fraction(int(c.p), int(c.q)) for (e,), c in minpoly.terms()},
                           ["w"])  # fmt: skip
         ring = f"ring R=(0,w),({variables}),dp; minpoly={text};"
-    lines = [ring, "short=0;", "poly g; ideal E; int j;", f'print("{_BEGIN}");']
+    lines = [ring, "short=0;", "poly g; ideal E; int j;", f'print("{BEGIN}");']
     for first, *others in systems:
         lines.append(f"g={first};")
         lines.append(f"E=eliminate(ideal(g,{','.join(others)}),x*y);")
         lines.append('print("@@CHART");')
         lines.append('for (j=1; j<=ncols(E); j++) { print("@@E "+string(E[j])); }')
-    lines.append(f'print("{_END}");')
+    lines.append(f'print("{END}");')
     return "\n".join(lines)
 
 
 def _read(output: str, count: int, symbols) -> list[sp.Poly]:
-    lines = [line.strip() for line in output.splitlines()]
-    try:
-        body = lines[lines.index(_BEGIN) + 1 : lines.index(_END)]
-    except ValueError:
-        raise SingularFailed("special values: incomplete Singular output", output=output) from None
+    body = between_markers(output, "special values")
     names = {str(s): s for s in symbols} | {"w": W}
     out: list[list[sp.Expr]] = []
     for line in body:

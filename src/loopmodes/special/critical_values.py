@@ -43,13 +43,18 @@ import sympy as sp
 
 from loopmodes.algebra.parametric import NotTreated
 from loopmodes.algebra.parse import parse_polynomial
-from loopmodes.algebra.singular import SingularFailed, run_singular_processor_limited
+from loopmodes.algebra.singular import (
+    BEGIN,
+    END,
+    SingularFailed,
+    between_markers,
+    run_singular_processor_limited,
+)
 from loopmodes.limits import Deadline
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.special.candidates import irreducible_factors
 from loopmodes.special.mobility_values import FamilyIdeal
 
-_BEGIN, _END = "@@BEGIN", "@@END"
 _W = "w"
 SINGULAR_SECONDS = 10.0
 """Processor seconds for Singular's exact elimination (at most `SHARE` of the time left)."""
@@ -288,7 +293,7 @@ def _script(family: FamilyIdeal, charts: list[list[str]]) -> str:
     names = [*family.variables, *family.quantities, *family.extra, *_multipliers()]
     lines = [f"ring R=0,({','.join([*names, *family.symbols])}),dp;", "short=0;",
              f"ideal W={','.join([*family.generators, *family.relations])};",
-             "ideal E; ideal K; poly g; int i;", f'print("{_BEGIN}");']  # fmt: skip
+             "ideal E; ideal K; poly g; int i;", f'print("{BEGIN}");']  # fmt: skip
     for equations in charts:
         lines += [
             f"E=eliminate(W+ideal({','.join(equations)}),{'*'.join(names)});",
@@ -297,19 +302,14 @@ def _script(family: FamilyIdeal, charts: list[list[str]]) -> str:
         ]
         if len(family.symbols) == 2:  # E = (g): no isolated points off the curve g = 0
             lines.append('if (g!=0) { K=std(quotient(E,g)); print("@@POINTS "+string(K[1]!=1)); }')
-    lines += [f'print("{_END}");', "quit;"]
+    lines += [f'print("{END}");', "quit;"]
     return "\n".join(lines)
 
 
 def _read(output: str, count: int, symbols: tuple[str, ...]) -> tuple[list[sp.Expr], bool]:
     """Each chart's gcd, a polynomial in the coordinates over Q, and whether some chart's
     elimination ideal has isolated points off its curve (two coordinates)."""
-    lines = [line.strip() for line in output.splitlines()]
-    try:
-        body = lines[lines.index(_BEGIN) + 1 : lines.index(_END)]
-    except ValueError:
-        raise SingularFailed("critical values: incomplete Singular output",
-                             output=output) from None  # fmt: skip
+    body = between_markers(output, "critical values")
     values = [line[4:].strip() for line in body if line.startswith("@@G ")]
     if len(values) != count:
         raise SingularFailed("critical values: incomplete Singular output", output=output)

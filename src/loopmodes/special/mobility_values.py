@@ -45,13 +45,12 @@ import sympy as sp
 from loopmodes.algebra.fields import PARAMETER
 from loopmodes.algebra.parametric import NotTreated, OneParameter, U, family_data, u_numerators
 from loopmodes.algebra.parse import parse_polynomial
-from loopmodes.algebra.singular import SingularFailed, run_singular
+from loopmodes.algebra.singular import BEGIN, END, SingularFailed, between_markers, run_singular
 from loopmodes.kinematics.chain import dh_inverse, dh_matrix, product
 from loopmodes.limits import Deadline
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.special.candidates import Exceptional, irreducible_factors
 
-_BEGIN, _END = "@@BEGIN", "@@END"
 _W = sp.Symbol(PARAMETER)
 """The primitive element of the fixed values' number field, as one more variable (its
 minimal polynomial among the generators: the variety is then the union of the conjugate
@@ -320,7 +319,7 @@ def _script(family: FamilyIdeal, subsets: list[tuple[int, ...]]) -> str:
     if family.minpoly:  # the tests run over Q(w): w a parameter of the second ring
         lines += [f"ring Rw=(0,w),({','.join([*joints, 'u'])}),dp;",
                   f"minpoly={family.minpoly};", "short=0;"]  # fmt: skip
-    lines += ["ideal F; ideal C; matrix M; poly g; int i; int k;", f'print("{_BEGIN}");']
+    lines += ["ideal F; ideal C; matrix M; poly g; int i; int k;", f'print("{BEGIN}");']
     for subset in subsets:
         others = "*".join(f"c{j}*s{j}" for j in range(1, n + 1) if j not in subset)
         circles = ",".join(f"c{j}^2+s{j}^2-1" for j in subset)
@@ -335,9 +334,9 @@ def _script(family: FamilyIdeal, subsets: list[tuple[int, ...]]) -> str:
             "  for (k=1; k<=ncols(M); k++) { g=gcd(g,M[2,k]); }",
             "} }",
             'print("@@G "+string(g));',
-            f'if (g==0) {{ print("{_END}"); quit; }}',  # one filled set settles its level
+            f'if (g==0) {{ print("{END}"); quit; }}',  # one filled set settles its level
         ]
-    lines.append(f'print("{_END}");')
+    lines.append(f'print("{END}");')
     return "\n".join(line for line in lines if line)
 
 
@@ -345,11 +344,7 @@ def _read(output: str, family: FamilyIdeal, count: int) -> list[sp.Poly | None]:
     """The gcd of each set as a polynomial in u over Q (over Q(w): its norm, the
     resultant with w's minimal polynomial, whose roots include the conjugates'); None:
     the set is filled (the last one read when the script stopped there)."""
-    lines = [line.strip() for line in output.splitlines()]
-    try:
-        body = lines[lines.index(_BEGIN) + 1 : lines.index(_END)]
-    except ValueError:
-        raise SingularFailed("special values: incomplete Singular output", output=output) from None
+    body = between_markers(output, "special values")
     values = [line[4:].strip() for line in body if line.startswith("@@G ")]
     if not values or len(values) > count or (len(values) < count and values[-1] != "0"):
         raise SingularFailed("special values: incomplete Singular output", output=output)

@@ -32,7 +32,7 @@ import sympy as sp
 
 from loopmodes.algebra.parametric import NotTreated, U, V
 from loopmodes.algebra.parse import parse_polynomial
-from loopmodes.algebra.singular import SingularFailed, run_singular
+from loopmodes.algebra.singular import BEGIN, END, between_markers, run_singular
 from loopmodes.limits import Deadline
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.special.candidates import FLIPS, EverySingular, chart_text, irreducible_factors
@@ -41,8 +41,6 @@ from loopmodes.special.family_curve import FamilyCurve, family_curve
 from loopmodes.special.member import MEMBER_DEGREE, Member, analyse_member, not_analysed
 from loopmodes.special.mobility_values import FamilyIdeal, family_ideal
 from loopmodes.special.roots import RealRoot, compare, number, rational_between, real_roots
-
-_BEGIN, _END = "@@BEGIN", "@@END"
 
 
 @dataclass(frozen=True)
@@ -309,12 +307,7 @@ def exceptional_curves(curve: FamilyCurve, deadline: Deadline) -> list[sp.Poly]:
         Every member singular; isolated exceptional points.
     """
     run = run_singular(_script(curve), timeout=deadline.remaining())
-    lines = [line.strip() for line in run.output.splitlines()]
-    try:
-        body = lines[lines.index(_BEGIN) + 1 : lines.index(_END)]
-    except ValueError:
-        raise SingularFailed("special curves: incomplete Singular output",
-                             output=run.output) from None  # fmt: skip
+    body = between_markers(run.output, "special curves")
     pieces = [f.as_expr() for f in curve.exceptional]
     names = {"u": U, "v": V}
     for line in body:
@@ -337,14 +330,14 @@ def exceptional_curves(curve: FamilyCurve, deadline: Deadline) -> list[sp.Poly]:
 
 def _script(curve: FamilyCurve) -> str:
     lines = ["ring R=0,(x,y,u,v),dp;", "short=0;", "option(redSB);",
-             "poly g; poly h; ideal E; ideal K; int j;", f'print("{_BEGIN}");']  # fmt: skip
+             "poly g; poly h; ideal E; ideal K; int j;", f'print("{BEGIN}");']  # fmt: skip
     for flip in FLIPS:
         lines.append(f"g={chart_text(curve.polynomial, curve.bidegree, flip, (U, V))};")
         lines.append("E=eliminate(ideal(g,diff(g,x),diff(g,y)),x*y);")
         lines.append("h=0; for (j=1; j<=ncols(E); j++) { h=gcd(h,E[j]); }")
         lines.append('print("@@G "+string(h));')
         lines.append('if (h!=0) { K=std(quotient(E,h)); print("@@POINTS "+string(K[1]!=1)); }')
-    lines.append(f'print("{_END}");')
+    lines.append(f'print("{END}");')
     return "\n".join(lines)
 
 

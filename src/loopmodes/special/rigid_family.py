@@ -51,7 +51,7 @@ from loopmodes.algebra.parametric import (
     u_numerators,
 )
 from loopmodes.algebra.parse import parse_polynomial
-from loopmodes.algebra.singular import SingularFailed, run_singular
+from loopmodes.algebra.singular import BEGIN, END, SingularFailed, between_markers, run_singular
 from loopmodes.model.mechanism import Mechanism
 from loopmodes.special.candidates import (
     CHARTS,
@@ -64,7 +64,6 @@ from loopmodes.special.family_curve import cut_joint, cut_matrix
 
 BIDEGREE = (2, 2)
 """Bidegree of every condition as a form on P^1 x P^1."""
-_BEGIN, _END = "@@BEGIN", "@@END"
 
 
 @dataclass(frozen=True)
@@ -174,7 +173,7 @@ def rigid_exceptional(family: RigidFamily, *, timeout: float, cancel=None) -> Ex
 
 def _script(charts: list[list[str]]) -> str:
     lines = ['LIB "primdec.lib";', "ring R=0,(x,y,u),dp;", "short=0;",
-             "ideal W, J, E; list L; int i, j, k;", f'print("{_BEGIN}");']  # fmt: skip
+             "ideal W, J, E; list L; int i, j, k;", f'print("{BEGIN}");']  # fmt: skip
     for conditions in charts:
         lines += [
             f"W=ideal({','.join(conditions)});",
@@ -195,17 +194,13 @@ def _script(charts: list[list[str]]) -> str:
             "  }",
             "}",
         ]
-    lines.append(f'print("{_END}");')
+    lines.append(f'print("{END}");')
     return "\n".join(lines)
 
 
 def _read(output: str, count: int) -> list[list[tuple[str, sp.Poly | None]]]:
     """Per chart: (tag, the gcd of the printed polynomials in u) for each line."""
-    lines = [line.strip() for line in output.splitlines()]
-    try:
-        body = lines[lines.index(_BEGIN) + 1 : lines.index(_END)]
-    except ValueError:
-        raise SingularFailed("special values: incomplete Singular output", output=output) from None
+    body = between_markers(output, "special values")
     out: list[list[tuple[str, sp.Poly | None]]] = []
     for line in body:
         if line == "@@CHART":
