@@ -552,3 +552,23 @@ def test_generic_rrrrs_over_a_link_loses_a_circuit_where_it_stops_being_regular(
         member = family.mechanism.with_parameters(x=x)
         [mode] = analyze(member, deadline=Deadline.after(120)).modes.modes
         assert mode.circuits == circuits
+
+
+def test_spherical_five_bar_in_degrees_lists_its_flat_twists():
+    # twists 30, 70, 50, 80 deg and b free: flat (all axes in one plane) where
+    # b = |+-30 +-70 +-50 +-80| mod 360, i.e. 70 and 90 in [40, 120]; b = 90 is rational in
+    # u = tan(b/2) and analysed (a singular configuration), 70 is of degree 6 and listed
+    # without being analysed, as are the conjugate families' values
+    path = Path(__file__).resolve().parent.parent / "benchmarks" / "families"
+    found = family_special_values(path / "spherical-5r-degrees-twist.toml",
+                                  deadline=Deadline.after(280))  # fmt: skip
+    flat = {abs(a + b + c + d) % 360 for a, b, c, d in itertools.product(
+        (30, -30), (70, -70), (50, -50), (80, -80))}  # fmt: skip
+    flat = {min(x, 360 - x) for x in flat if 40 <= min(x, 360 - x) <= 120}
+    assert flat == {70, 90}
+    listed = {round(v.member.decimal, 6): v.member for v in found.special}
+    assert flat <= set(listed)
+    assert listed[90].route != "not analysed" and listed[90].singular
+    assert listed[70].route == "not analysed"
+    for interval in found.intervals:
+        assert interval.member.dofs == (2,) and not interval.member.singular

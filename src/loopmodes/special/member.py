@@ -98,9 +98,10 @@ def analyse_member(mechanism: Mechanism, values: dict, deadline: Deadline) -> Me
     )
 
 
-MEMBER_DEGREE = 12
+MEMBER_DEGREE = 2
 """A special value that is an algebraic number of a larger degree is not analysed at its
-own value (its number field is beyond the exact core; the intervals beside it are)."""
+own value: a mechanism's values are written with radicals and trigonometric functions, and
+a root of degree 3 or more is not (the intervals beside it are analysed)."""
 NOT_ANALYSED = "not analysed"
 """The route of a member that was not analysed at its own value (`not_analysed`)."""
 

@@ -185,7 +185,9 @@ class FamilyValues:
         lines.append(
             "Each root in the interval was analysed exactly at its own value"
             + (
-                f" (except {', '.join(skipped)}: beyond the exact core's number fields)"
+                f" (except {', '.join(skipped)}: algebraic numbers of degree 3 or more, "
+                "which a mechanism's values are not written with; such a value may also "
+                "be one of a conjugate family's, over the fixed values' other embeddings)"
                 if skipped
                 else ""
             )
@@ -482,10 +484,12 @@ def _merge(curve, roots, at_roots, pieces, argument: str, generic_dof: int | Non
         left = [p for p in pieces if compare(p[1], root) == 0]
         right = [p for p in pieces if compare(p[0], root) == 0]
         neighbours = [p[2].signature for p in left + right]
-        if member.route == NOT_ANALYSED:  # special where its two sides differ
-            changes = len(set(neighbours)) != 1
-        else:
-            changes = any(s != member.signature for s in neighbours) or not neighbours
+        # a value not analysed is listed: what happens there is not known
+        changes = (
+            member.route == NOT_ANALYSED
+            or any(s != member.signature for s in neighbours)
+            or not neighbours
+        )
         values.append(SpecialValue(str(root.polynomial.as_expr()), member, changes))
     intervals: list[Interval] = []
     for a, b, member in pieces:
