@@ -175,7 +175,7 @@ def _eliminate(family: FamilyIdeal, charts: list[list[str]], deadline: Deadline)
     else:
         eliminants, isolated = _read(run.output, len(charts), family.symbols)
         return eliminants, isolated, SINGULAR
-    names = (*family.variables, *family.quantities, *family.extra, *_multipliers())
+    names = _eliminated(family)
     order = (*names, *family.symbols)
     seconds = SHARE * deadline.remaining()
     allowance = ProcessorAllowance(seconds, deadline)
@@ -245,9 +245,9 @@ def _rows(mechanism: Mechanism, chain, family: FamilyIdeal) -> tuple[int, ...]:
     from loopmodes.algebra.twist_jacobian import loop_columns
     from loopmodes.kinematics.chain import dh_matrix, product
 
-    columns = loop_columns(mechanism, chain, forward=True)
     if mechanism.closure.type == "spherical":
         return tuple(range(3))
+    columns = loop_columns(mechanism, chain, forward=True)
     context = chain.context
     one, zero = context.constant(1), context.constant(0)
     moving = set(family.quantities)
@@ -287,10 +287,15 @@ def _multipliers() -> tuple[str, ...]:
     return tuple(f"l{k}" for k in range(1, MULTIPLIERS + 1))
 
 
+def _eliminated(family: FamilyIdeal) -> tuple[str, ...]:
+    """The variables eliminated: joints, quantities, w, the null vector's entries."""
+    return (*family.variables, *family.quantities, *family.extra, *_multipliers())
+
+
 def _script(family: FamilyIdeal, charts: list[list[str]]) -> str:
     """Per chart, eliminate every variable but u from W, the quantities' relations and
     lambda^T J = 0, and print the gcd of what is left."""
-    names = [*family.variables, *family.quantities, *family.extra, *_multipliers()]
+    names = _eliminated(family)
     lines = [f"ring R=0,({','.join([*names, *family.symbols])}),dp;", "short=0;",
              f"ideal W={','.join([*family.generators, *family.relations])};",
              "ideal E; ideal K; poly g; int i;", f'print("{BEGIN}");']  # fmt: skip
